@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.25)
+project(spacehil VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(SPACEHIL_BUILD_TESTS "Build the tests" ON)
+option(SPACEHIL_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(mujoco REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# Warnings everywhere in our own code; the core must stay clean.
+add_library(spacehil_warnings INTERFACE)
+target_compile_options(spacehil_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+  -Wno-sign-conversion)
+
+# Source of the shared reference data (tests only; the product never reads it).
+set(SPACEHIL_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "shared/ folder with reference inputs for tests")
+
+add_subdirectory(src)
+add_subdirectory(apps)
+if(SPACEHIL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SPACEHIL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

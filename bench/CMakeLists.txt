@@ -1,0 +1,7 @@
+find_package(benchmark REQUIRED)
+file(GLOB SPACEHIL_BENCH_SOURCES CONFIGURE_DEPENDS *.cpp)
+if(SPACEHIL_BENCH_SOURCES)
+  add_executable(spacehil_bench ${SPACEHIL_BENCH_SOURCES})
+  target_link_libraries(spacehil_bench PRIVATE spacehil_io spacehil_core benchmark::benchmark)
+  target_compile_options(spacehil_bench PRIVATE -O3)
+endif()

@@ -1,0 +1,77 @@
+#include "spacehil/dynamics/momentum.hpp"
+
+#include "spacehil/kinematics/kinematics.hpp"
+#include "spacehil/model/rotations.hpp"
+
+namespace spacehil {
+
+void update_mass_distribution(const Arm& arm, const Satellite* satellite, Data& d) {
+  const int n = arm.n;
+  d.m_sub[n] = 0.0;
+  d.h_sub[n].setZero();
+  d.I_sub[n].setZero();
+  for (int i = n - 1; i >= 0; --i) {
+    const RigidBodyInertia& b = arm.links[i].inertia;
+    const Matrix3d& R = d.R_ine_link[i];
+    d.r_com_ine[i] = d.r_link_ine[i] + R * b.com_F;
+    d.I_com_ine[i] = R * b.I_com_F * R.transpose();
+    const Vector3d c = d.r_com_ine[i] - d.r_ref_ine;
+    // Parallel-axis theorem: I_o = I_c + m (|c|^2 1 - c c^T).
+    Matrix3d I_o = d.I_com_ine[i] - b.mass * c * c.transpose();
+    I_o.diagonal().array() += b.mass * c.squaredNorm();
+    d.m_sub[i] = d.m_sub[i + 1] + b.mass;
+    d.h_sub[i] = d.h_sub[i + 1] + b.mass * c;
+    d.I_sub[i] = d.I_sub[i + 1] + I_o;
+  }
+  if (satellite != nullptr) {
+    d.I_sat_ine = d.sat.R_ine_sat * satellite->I_com_sat * d.sat.R_ine_sat.transpose();
+  }
+}
+
+void compute_momentum_matrices(const SystemModel& model, Data& d) {
+  update_mass_distribution(model.arm, &model.satellite, d);
+  const double m_tot = model.satellite.mass + d.m_sub[0];
+  const Vector3d& h = d.h_sub[0];  // satellite CoM is the reference point: adds nothing
+  d.H2.topLeftCorner<3, 3>() = m_tot * Matrix3d::Identity();
+  d.H2.topRightCorner<3, 3>() = -skew(h);
+  d.H2.bottomLeftCorner<3, 3>() = skew(h);
+  d.H2.bottomRightCorner<3, 3>() = d.I_sat_ine + d.I_sub[0];
+  // Column j: momentum of links j..n-1 turning about joint j's axis at unit rate.
+  for (int j = 0; j < d.n; ++j) {
+    const Vector3d z = d.R_ine_link[j].col(2);
+    const Vector3d v_o = (d.r_link_ine[j] - d.r_ref_ine).cross(z);
+    d.H3.col(j).head<3>() = d.m_sub[j] * v_o - d.h_sub[j].cross(z);  // P
+    d.H3.col(j).tail<3>() = d.I_sub[j] * z + d.h_sub[j].cross(v_o);  // L about r_s
+  }
+  d.H2_llt.compute(d.H2);
+}
+
+void compute_dynamic_jacobian(Data& d) {
+  d.H2inv_H3 = d.H2_llt.solve(d.H3);
+  const Vector3d r = d.r_ee_ine - d.sat.r_s_ine;
+  for (int j = 0; j < d.n; ++j) {
+    const Vector3d X_v = d.H2inv_H3.col(j).head<3>();
+    const Vector3d X_w = d.H2inv_H3.col(j).tail<3>();
+    // J_s X = [X_v + X_w x r; X_w].
+    d.J_d.col(j).head<3>() = d.J_m.col(j).head<3>() - X_v - X_w.cross(r);
+    d.J_d.col(j).tail<3>() = d.J_m.col(j).tail<3>() - X_w;
+  }
+}
+
+void compute_model_plant(const SystemModel& model, Data& d, const SatellitePose& pose,
+                         const VectorJ& theta_m) {
+  forward_kinematics(model, d, pose, theta_m);
+  compute_jacobians(d);
+  compute_momentum_matrices(model, d);
+  compute_dynamic_jacobian(d);
+}
+
+Vector6d satellite_velocity(const Data& d, const VectorJ& dtheta_m) {
+  return -d.H2_llt.solve(d.H3 * dtheta_m);
+}
+
+Vector6d momentum(const Data& d, const VectorV& q_v) {
+  return d.H2 * q_v.head<6>() + d.H3 * q_v.tail(d.n);
+}
+
+}  // namespace spacehil

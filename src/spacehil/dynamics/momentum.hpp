@@ -1,0 +1,29 @@
+#pragma once
+// Momentum of the free-floating system and the Dynamic Jacobian (eqs. 6-8), computed from
+// composite inertias (no mass matrix needed). Momentum is taken about the satellite CoM r_s,
+// in inertial axes; with P = 0 it equals the angular momentum about any point.
+#include "spacehil/model/data.hpp"
+
+namespace spacehil {
+
+// Link CoMs and inertias in inertial axes, then the composite bodies i..n-1 about
+// data.r_ref_ine. Needs forward_kinematics.
+void update_mass_distribution(const Arm& arm, const Satellite* satellite, Data& data);
+
+// H2 (6x6) and H3 (6xn) of eq. 6, and the factorisation of H2. Needs forward_kinematics.
+void compute_momentum_matrices(const SystemModel& model, Data& data);
+
+// J_d = J_m - J_s H2^-1 H3 (eq. 8). Needs compute_jacobians and compute_momentum_matrices.
+void compute_dynamic_jacobian(Data& data);
+
+// Everything the model plant needs each cycle: FK, J_s, J_m, H2, H3, J_d.
+void compute_model_plant(const SystemModel& model, Data& data, const SatellitePose& pose,
+                         const VectorJ& theta_m);
+
+// [v_s; omega_s] = -H2^-1 H3 dtheta_m (eq. 7). Needs compute_momentum_matrices.
+Vector6d satellite_velocity(const Data& data, const VectorJ& dtheta_m);
+
+// [P; L] = H2 [v_s; omega_s] + H3 dtheta_m (eq. 6), L about the satellite CoM.
+Vector6d momentum(const Data& data, const VectorV& q_v);
+
+}  // namespace spacehil

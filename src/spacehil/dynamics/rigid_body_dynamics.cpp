@@ -1,0 +1,201 @@
+#include "spacehil/dynamics/rigid_body_dynamics.hpp"
+
+#include "spacehil/dynamics/momentum.hpp"
+#include "spacehil/kinematics/kinematics.hpp"
+
+namespace spacehil {
+namespace {
+
+// Spatial vectors: motion (omega; v at r_ref), force (torque about r_ref; force), inertial axes.
+inline Vector6d cross_motion(const Vector6d& V, const Vector6d& m) {
+  Vector6d out;
+  const Vector3d w = V.head<3>(), v = V.tail<3>();
+  out.head<3>() = w.cross(m.head<3>());
+  out.tail<3>() = w.cross(m.tail<3>()) + v.cross(m.head<3>());
+  return out;
+}
+
+// Motion of joint j at unit rate: omega = z, v at r_ref = (p_j - r_ref) x z.
+inline Vector6d joint_motion(const Data& d, int j) {
+  Vector6d s;
+  const Vector3d z = d.R_ine_link[j].col(2);
+  s.head<3>() = z;
+  s.tail<3>() = (d.r_link_ine[j] - d.r_ref_ine).cross(z);
+  return s;
+}
+
+// Newton-Euler of one body at its CoM c (relative to r_ref), returned as a force about r_ref.
+inline Vector6d body_force(double m, const Vector3d& c, const Matrix3d& I_c, const Vector6d& V,
+                           const Vector6d& A) {
+  const Vector3d w = V.head<3>();
+  const Vector3d v_c = V.tail<3>() + w.cross(c);
+  const Vector3d a_c = A.tail<3>() + A.head<3>().cross(c) + w.cross(v_c);
+  Vector6d f;
+  f.tail<3>() = m * a_c;
+  f.head<3>() = I_c * A.head<3>() + w.cross(I_c * w) + c.cross(f.tail<3>());
+  return f;
+}
+
+// Joint-space part of the CRBA, shared by both models. offset: row/col of joint 0 in M.
+void crba_joints(Data& d, int offset) {
+  for (int j = 0; j < d.n; ++j) {
+    const Vector6d s_j = joint_motion(d, j);
+    const Vector3d z = s_j.head<3>(), v_o = s_j.tail<3>();
+    const Vector3d L = d.I_sub[j] * z + d.h_sub[j].cross(v_o);
+    const Vector3d P = d.m_sub[j] * v_o - d.h_sub[j].cross(z);
+    for (int i = 0; i <= j; ++i) {
+      const Vector6d s_i = joint_motion(d, i);
+      const double Mij = s_i.head<3>().dot(L) + s_i.tail<3>().dot(P);
+      d.M(offset + i, offset + j) = Mij;
+      d.M(offset + j, offset + i) = Mij;
+    }
+  }
+}
+
+// RNEA over the arm given the base link's spatial velocity and acceleration (gravity folded
+// into A_base). Writes data.tau[offset + i] and leaves the total force on the base in f_base.
+template <class VecQd, class VecQdd>
+void rnea_joints(const Arm& arm, Data& d, const Vector6d& V_base, const Vector6d& A_base,
+                 const VecQd& qd, const VecQdd& qdd, int offset) {
+  Vector6d V = V_base, A = A_base;
+  for (int i = 0; i < arm.n; ++i) {
+    const Vector6d s = joint_motion(d, i);
+    V += s * qd[i];
+    A += s * qdd[i] + cross_motion(V, s * qd[i]);
+    d.V[i + 1] = V;
+    d.A[i + 1] = A;
+    d.f[i + 1] = body_force(arm.links[i].inertia.mass, d.r_com_ine[i] - d.r_ref_ine,
+                            d.I_com_ine[i], V, A);
+  }
+  Vector6d F = Vector6d::Zero();
+  for (int i = arm.n - 1; i >= 0; --i) {
+    F += d.f[i + 1];
+    d.tau[offset + i] = joint_motion(d, i).dot(F);
+  }
+  d.f[0] = F;  // force the arm exerts through its base, before adding the satellite's own
+}
+
+void rnea_floating(const SystemModel& model, Data& d, const VectorV& q_v, const VectorV& dq_v) {
+  const Vector3d v_s = q_v.head<3>(), w_s = q_v.segment<3>(3);
+  Vector6d V0, A0;
+  V0.head<3>() = w_s;
+  V0.tail<3>() = v_s;  // r_ref is the satellite CoM
+  // Spatial acceleration at the fixed point coinciding with r_s: a_s + v_s x omega_s.
+  A0.head<3>() = dq_v.segment<3>(3);
+  A0.tail<3>() = dq_v.head<3>() + v_s.cross(w_s) - model.gravity_ine;
+  rnea_joints(model.arm, d, V0, A0, q_v.tail(d.n), dq_v.tail(d.n), 6);
+  const Vector6d f_sat =
+      body_force(model.satellite.mass, Vector3d::Zero(), d.I_sat_ine, V0, A0);
+  const Vector6d F = d.f[0] + f_sat;
+  d.V[0] = V0;
+  d.A[0] = A0;
+  d.tau.head<3>() = F.tail<3>();  // F_s
+  d.tau.segment<3>(3) = F.head<3>();  // tau_s about the CoM
+}
+
+void prepare_floating(const SystemModel& model, Data& d, const SatellitePose& pose,
+                      const VectorJ& theta_m) {
+  forward_kinematics(model, d, pose, theta_m);
+  update_mass_distribution(model.arm, &model.satellite, d);
+}
+
+void prepare_fixed(const FixedBaseModel& model, Data& d, const VectorJ& theta_m) {
+  forward_kinematics(model, d, theta_m);
+  update_mass_distribution(model.arm, nullptr, d);
+}
+
+}  // namespace
+
+void crba(const SystemModel& model, Data& d, const SatellitePose& pose, const VectorJ& theta_m) {
+  forward_kinematics(model, d, pose, theta_m);
+  compute_momentum_matrices(model, d);  // also the mass distribution
+  d.M.topLeftCorner<6, 6>() = d.H2;
+  d.M.topRightCorner(6, d.n) = d.H3;
+  d.M.bottomLeftCorner(d.n, 6) = d.H3.transpose();
+  crba_joints(d, 6);
+}
+
+void rnea(const SystemModel& model, Data& d, const SatellitePose& pose, const VectorJ& theta_m,
+          const VectorV& q_v, const VectorV& dq_v) {
+  prepare_floating(model, d, pose, theta_m);
+  rnea_floating(model, d, q_v, dq_v);
+}
+
+void nonlinear_effects(const SystemModel& model, Data& d, const SatellitePose& pose,
+                       const VectorJ& theta_m, const VectorV& q_v) {
+  prepare_floating(model, d, pose, theta_m);
+  rnea_floating(model, d, q_v, VectorV::Zero(d.n + 6));
+  d.nle = d.tau;
+}
+
+void forward_dynamics(const SystemModel& model, Data& d, const SatellitePose& pose,
+                      const VectorJ& theta_m, const VectorV& q_v, const VectorV& Q) {
+  crba(model, d, pose, theta_m);  // kinematics and mass distribution are then current
+  rnea_floating(model, d, q_v, VectorV::Zero(d.n + 6));
+  d.nle = d.tau;
+  d.M_llt.compute(d.M);
+  d.qdd = Q - d.nle;
+  d.M_llt.solveInPlace(d.qdd);
+}
+
+void crba(const FixedBaseModel& model, Data& d, const VectorJ& theta_m) {
+  prepare_fixed(model, d, theta_m);
+  crba_joints(d, 0);
+}
+
+void rnea(const FixedBaseModel& model, Data& d, const VectorJ& theta_m, const VectorJ& dtheta_m,
+          const VectorJ& ddtheta_m) {
+  prepare_fixed(model, d, theta_m);
+  Vector6d A0 = Vector6d::Zero();
+  A0.tail<3>() = -model.gravity_ine;
+  rnea_joints(model.arm, d, Vector6d::Zero(), A0, dtheta_m, ddtheta_m, 0);
+}
+
+void nonlinear_effects(const FixedBaseModel& model, Data& d, const VectorJ& theta_m,
+                       const VectorJ& dtheta_m) {
+  rnea(model, d, theta_m, dtheta_m, VectorJ::Zero(d.n));
+  d.nle = d.tau;
+}
+
+void gravity_torques(const FixedBaseModel& model, Data& d, const VectorJ& theta_m) {
+  rnea(model, d, theta_m, VectorJ::Zero(d.n), VectorJ::Zero(d.n));
+}
+
+void forward_dynamics(const FixedBaseModel& model, Data& d, const VectorJ& theta_m,
+                      const VectorJ& dtheta_m, const VectorJ& tau_m) {
+  crba(model, d, theta_m);
+  Vector6d A0 = Vector6d::Zero();
+  A0.tail<3>() = -model.gravity_ine;
+  rnea_joints(model.arm, d, Vector6d::Zero(), A0, dtheta_m, VectorJ::Zero(d.n), 0);
+  d.nle = d.tau;
+  d.M_llt.compute(d.M);
+  d.qdd = tau_m - d.nle;
+  d.M_llt.solveInPlace(d.qdd);
+}
+
+double kinetic_energy(const SystemModel& model, const Data& d, const VectorV& q_v) {
+  const Vector3d w_s = q_v.segment<3>(3);
+  double T = 0.5 * model.satellite.mass * q_v.head<3>().squaredNorm() +
+             0.5 * w_s.dot(d.I_sat_ine * w_s);
+  Vector3d w = w_s;
+  Vector3d v_o = q_v.head<3>();  // velocity field of the moving body at r_ref
+  for (int i = 0; i < d.n; ++i) {
+    const Vector3d z = d.R_ine_link[i].col(2);
+    const double qd = q_v[6 + i];
+    w += z * qd;
+    v_o += (d.r_link_ine[i] - d.r_ref_ine).cross(z) * qd;
+    const Vector3d v_c = v_o + w.cross(d.r_com_ine[i] - d.r_ref_ine);
+    T += 0.5 * model.arm.links[i].inertia.mass * v_c.squaredNorm() +
+         0.5 * w.dot(d.I_com_ine[i] * w);
+  }
+  return T;
+}
+
+double potential_energy(const SystemModel& model, const Data& d) {
+  double U = -model.satellite.mass * model.gravity_ine.dot(d.sat.r_s_ine);
+  for (int i = 0; i < d.n; ++i)
+    U -= model.arm.links[i].inertia.mass * model.gravity_ine.dot(d.r_com_ine[i]);
+  return U;
+}
+
+}  // namespace spacehil

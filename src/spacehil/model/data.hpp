@@ -1,0 +1,67 @@
+#pragma once
+// Per-call workspace (Pinocchio's "Data"): preallocated once for a model, reused every call.
+// Every array has inline storage; no algorithm over it allocates.
+#include <Eigen/Cholesky>
+#include <array>
+
+#include "spacehil/model/model.hpp"
+
+namespace spacehil {
+
+// Position and attitude of the satellite body frame Pi_sat in the inertial frame Pi_ine.
+// r_s_ine is the satellite CoM (eq. 1); R_ine_sat maps Pi_sat coordinates to Pi_ine.
+struct SatellitePose {
+  Vector3d r_s_ine = Vector3d::Zero();
+  Matrix3d R_ine_sat = Matrix3d::Identity();
+};
+
+struct Data {
+  explicit Data(const SystemModel& model) : Data(model.arm.n, true) {}
+  explicit Data(const FixedBaseModel& model) : Data(model.arm.n, false) {}
+  Data(int n_joints, bool floating);
+
+  int n = 0;
+  bool floating = true;
+
+  // ---- Frames, inertial axes (forward_kinematics) ----
+  SatellitePose sat;           // satellite pose (floating) / unused (fixed)
+  Vector3d r_ref_ine;          // reference point of all spatial quantities: r_s (floating) or
+                               // the arm base origin (fixed base)
+  Matrix3d R_ine_base;         // arm base frame
+  Vector3d r_base_ine;
+  std::array<Matrix3d, kMaxJoints> R_ine_link;  // link frames L_i; column 2 = joint axis
+  std::array<Vector3d, kMaxJoints> r_link_ine;  // origins, on the joint axes
+  Matrix3d R_ine_ee;           // end-effector frame
+  Vector3d r_ee_ine;
+
+  // ---- Mass distribution, inertial axes (update_mass_distribution) ----
+  std::array<Vector3d, kMaxJoints> r_com_ine;  // link CoMs
+  std::array<Matrix3d, kMaxJoints> I_com_ine;  // link inertias about their CoMs
+  Matrix3d I_sat_ine;                          // satellite inertia about its CoM
+  // Composite bodies of links i..n-1 about r_ref: mass, first moment, rotational inertia.
+  std::array<double, kMaxJoints + 1> m_sub{};
+  std::array<Vector3d, kMaxJoints + 1> h_sub;
+  std::array<Matrix3d, kMaxJoints + 1> I_sub;
+
+  // ---- Velocity kinematics (eq. 5) ----
+  Matrix6d J_s;   // satellite Jacobian
+  Matrix6J J_m;   // manipulator Jacobian, inertial frame
+  // ---- Momentum (eqs. 6-8), about the satellite CoM, inertial axes ----
+  Matrix6d H2;
+  Matrix6J H3;
+  Eigen::LLT<Matrix6d> H2_llt;
+  Matrix6J H2inv_H3;  // H2^-1 H3: base velocity per unit joint velocity is minus this (eq. 7)
+  Matrix6J J_d;       // Dynamic Jacobian (eq. 8)
+
+  // ---- Equation of motion (eq. 4) ----
+  MatrixVV M;    // mass matrix (6+n or n)
+  VectorV tau;   // rnea output: generalised forces Q (6+n or n)
+  VectorV nle;   // C(q, q_v) q_v + G
+  VectorV qdd;   // forward dynamics output
+  Eigen::LLT<MatrixVV> M_llt;
+
+  // ---- RNEA workspace: spatial motion (ang; lin at r_ref) and force (torque at r_ref; force)
+  std::array<Vector6d, kMaxJoints + 1> V, A, f;  // index 0: satellite, i+1: link i
+};
+
+}  // namespace spacehil

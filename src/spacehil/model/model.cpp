@@ -1,0 +1,126 @@
+#include "spacehil/model/model.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <sstream>
+
+#include "spacehil/model/error.hpp"
+
+namespace spacehil {
+namespace {
+
+bool finite(const Eigen::MatrixBase<auto>& m) { return m.allFinite(); }
+
+[[noreturn]] void fail(const std::string& what, const std::string& msg) {
+  throw ModelError(what + ": " + msg);
+}
+
+void validate_rotation(const Matrix3d& R, const std::string& what) {
+  if (!finite(R)) fail(what, "rotation has non-finite entries");
+  if ((R.transpose() * R - Matrix3d::Identity()).norm() > 1e-9 || R.determinant() < 0.0)
+    fail(what, "is not a proper rotation matrix (R^T R != I or det R < 0)");
+}
+
+}  // namespace
+
+Vector3d principal_moments(const Matrix3d& I) {
+  Eigen::SelfAdjointEigenSolver<Matrix3d> es(0.5 * (I + I.transpose()), Eigen::EigenvaluesOnly);
+  return es.eigenvalues();
+}
+
+bool satisfies_triangle_inequality(const Matrix3d& I, double rel_tol) {
+  const Vector3d p = principal_moments(I);
+  return p[0] + p[1] >= p[2] * (1.0 - rel_tol);
+}
+
+Matrix3d make_inertia_physical(Matrix3d& I, double margin) {
+  Eigen::SelfAdjointEigenSolver<Matrix3d> es(0.5 * (I + I.transpose()));
+  Vector3d p = es.eigenvalues();
+  const double target = p[2] * (1.0 + margin);
+  if (p[0] + p[1] >= target) return Matrix3d::Zero();
+  const double delta = 0.5 * (target - p[0] - p[1]);
+  p[0] += delta;
+  p[1] += delta;
+  const Matrix3d V = es.eigenvectors();
+  const Matrix3d I_new = V * p.asDiagonal() * V.transpose();
+  const Matrix3d change = I_new - I;
+  I = I_new;
+  return change;
+}
+
+void validate(const RigidBodyInertia& body, const std::string& what) {
+  if (!std::isfinite(body.mass)) fail(what, "mass is not finite");
+  if (body.mass <= 0.0) {
+    std::ostringstream os;
+    os << "mass must be positive, got " << body.mass << " kg";
+    fail(what, os.str());
+  }
+  if (!finite(body.com_F)) fail(what, "centre of mass has non-finite entries");
+  if (!finite(body.I_com_F)) fail(what, "inertia tensor has non-finite entries");
+  if ((body.I_com_F - body.I_com_F.transpose()).norm() > 1e-12 * (1.0 + body.I_com_F.norm()))
+    fail(what, "inertia tensor is not symmetric");
+  const Vector3d p = principal_moments(body.I_com_F);
+  if (!(p[0] > 0.0)) {
+    std::ostringstream os;
+    os << "inertia tensor is not positive definite (smallest principal moment " << p[0]
+       << " kg m^2)";
+    fail(what, os.str());
+  }
+  if (p[0] + p[1] < p[2] * (1.0 - 1e-9)) {
+    std::ostringstream os;
+    os << "inertia tensor violates the triangle inequality A + B >= C of a physical body "
+          "(principal moments "
+       << p[0] << ", " << p[1] << ", " << p[2] << " kg m^2)";
+    fail(what, os.str());
+  }
+}
+
+void validate(const Arm& arm) {
+  const std::string who = "arm '" + arm.name + "'";
+  if (arm.n < 1 || arm.n > kMaxJoints) {
+    std::ostringstream os;
+    os << "number of joints must be 1.." << kMaxJoints << ", got " << arm.n;
+    fail(who, os.str());
+  }
+  for (int i = 0; i < arm.n; ++i) {
+    const Link& L = arm.links[i];
+    const std::string w = who + " link " + std::to_string(i + 1) + " ('" + L.name + "')";
+    validate_rotation(L.R_parent_link, w + " joint placement");
+    if (!finite(L.p_parent_link)) fail(w, "joint placement has non-finite entries");
+    validate(L.inertia, w);
+    const JointLimits& lim = L.limits;
+    if (std::isnan(lim.position_min) || std::isnan(lim.position_max) ||
+        !(lim.position_min < lim.position_max))
+      fail(w, "joint position limits must satisfy min < max");
+    if (std::isnan(lim.velocity_max) || !(lim.velocity_max > 0.0))
+      fail(w, "joint velocity limit must be positive");
+    if (std::isnan(lim.torque_max) || !(lim.torque_max > 0.0))
+      fail(w, "joint torque limit must be positive");
+    if (arm.controller_joint_sign[i] != 1.0 && arm.controller_joint_sign[i] != -1.0)
+      fail(w, "controller joint sign must be +1 or -1");
+  }
+  validate_rotation(arm.R_last_ee, who + " end-effector frame");
+  if (!finite(arm.p_last_ee)) fail(who, "end-effector offset has non-finite entries");
+}
+
+void validate(const Satellite& s) {
+  RigidBodyInertia body{s.mass, Vector3d::Zero(), s.I_com_sat};
+  validate(body, "satellite");
+  if (!finite(s.r_q_sat)) fail("satellite", "mounting position r_q has non-finite entries");
+  validate_rotation(s.R_sat_base, "satellite mounting rotation");
+}
+
+void validate(const SystemModel& model) {
+  validate(model.satellite);
+  validate(model.arm);
+  if (!finite(model.gravity_ine)) fail("system", "gravity has non-finite entries");
+}
+
+void validate(const FixedBaseModel& model) {
+  validate(model.arm);
+  validate_rotation(model.R_ine_base, "fixed base orientation");
+  if (!finite(model.r_base_ine)) fail("fixed base", "base position has non-finite entries");
+  if (!finite(model.gravity_ine)) fail("fixed base", "gravity has non-finite entries");
+}
+
+}  // namespace spacehil
