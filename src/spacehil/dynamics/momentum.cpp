@@ -28,7 +28,7 @@ void update_mass_distribution(const Arm& arm, const Satellite* satellite, Data& 
   }
 }
 
-void compute_momentum_matrices(const SystemModel& model, Data& d) {
+void compute_momentum_blocks(const SystemModel& model, Data& d) {
   update_mass_distribution(model.arm, &model.satellite, d);
   const double m_tot = model.satellite.mass + d.m_sub[0];
   const Vector3d& h = d.h_sub[0];  // satellite CoM is the reference point: adds nothing
@@ -38,11 +38,15 @@ void compute_momentum_matrices(const SystemModel& model, Data& d) {
   d.H2.bottomRightCorner<3, 3>() = d.I_sat_ine + d.I_sub[0];
   // Column j: momentum of links j..n-1 turning about joint j's axis at unit rate.
   for (int j = 0; j < d.n; ++j) {
-    const Vector3d z = d.R_ine_link[j].col(2);
-    const Vector3d v_o = (d.r_link_ine[j] - d.r_ref_ine).cross(z);
+    const Vector3d z = d.S_joint[j].head<3>();
+    const Vector3d v_o = d.S_joint[j].tail<3>();
     d.H3.col(j).head<3>() = d.m_sub[j] * v_o - d.h_sub[j].cross(z);  // P
     d.H3.col(j).tail<3>() = d.I_sub[j] * z + d.h_sub[j].cross(v_o);  // L about r_s
   }
+}
+
+void compute_momentum_matrices(const SystemModel& model, Data& d) {
+  compute_momentum_blocks(model, d);
   d.H2_llt.compute(d.H2);
 }
 

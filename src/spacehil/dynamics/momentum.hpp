@@ -12,6 +12,8 @@ void update_mass_distribution(const Arm& arm, const Satellite* satellite, Data& 
 
 // H2 (6x6) and H3 (6xn) of eq. 6, and the factorisation of H2. Needs forward_kinematics.
 void compute_momentum_matrices(const SystemModel& model, Data& data);
+// The same without factorising H2 (the mass matrix needs only the blocks).
+void compute_momentum_blocks(const SystemModel& model, Data& data);
 
 // J_d = J_m - J_s H2^-1 H3 (eq. 8). Needs compute_jacobians and compute_momentum_matrices.
 void compute_dynamic_jacobian(Data& data);

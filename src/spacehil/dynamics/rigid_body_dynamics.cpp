@@ -15,14 +15,8 @@ inline Vector6d cross_motion(const Vector6d& V, const Vector6d& m) {
   return out;
 }
 
-// Motion of joint j at unit rate: omega = z, v at r_ref = (p_j - r_ref) x z.
-inline Vector6d joint_motion(const Data& d, int j) {
-  Vector6d s;
-  const Vector3d z = d.R_ine_link[j].col(2);
-  s.head<3>() = z;
-  s.tail<3>() = (d.r_link_ine[j] - d.r_ref_ine).cross(z);
-  return s;
-}
+// Motion of joint j at unit rate: omega = z, v at r_ref = (p_j - r_ref) x z (from FK).
+inline const Vector6d& joint_motion(const Data& d, int j) { return d.S_joint[j]; }
 
 // Newton-Euler of one body at its CoM c (relative to r_ref), returned as a force about r_ref.
 inline Vector6d body_force(double m, const Vector3d& c, const Matrix3d& I_c, const Vector6d& V,
@@ -39,12 +33,12 @@ inline Vector6d body_force(double m, const Vector3d& c, const Matrix3d& I_c, con
 // Joint-space part of the CRBA, shared by both models. offset: row/col of joint 0 in M.
 void crba_joints(Data& d, int offset) {
   for (int j = 0; j < d.n; ++j) {
-    const Vector6d s_j = joint_motion(d, j);
+    const Vector6d& s_j = joint_motion(d, j);
     const Vector3d z = s_j.head<3>(), v_o = s_j.tail<3>();
     const Vector3d L = d.I_sub[j] * z + d.h_sub[j].cross(v_o);
     const Vector3d P = d.m_sub[j] * v_o - d.h_sub[j].cross(z);
     for (int i = 0; i <= j; ++i) {
-      const Vector6d s_i = joint_motion(d, i);
+      const Vector6d& s_i = joint_motion(d, i);
       const double Mij = s_i.head<3>().dot(L) + s_i.tail<3>().dot(P);
       d.M(offset + i, offset + j) = Mij;
       d.M(offset + j, offset + i) = Mij;
@@ -59,7 +53,7 @@ void rnea_joints(const Arm& arm, Data& d, const Vector6d& V_base, const Vector6d
                  const VecQd& qd, const VecQdd& qdd, int offset) {
   Vector6d V = V_base, A = A_base;
   for (int i = 0; i < arm.n; ++i) {
-    const Vector6d s = joint_motion(d, i);
+    const Vector6d& s = joint_motion(d, i);
     V += s * qd[i];
     A += s * qdd[i] + cross_motion(V, s * qd[i]);
     d.V[i + 1] = V;
@@ -108,7 +102,7 @@ void prepare_fixed(const FixedBaseModel& model, Data& d, const VectorJ& theta_m)
 
 void crba(const SystemModel& model, Data& d, const SatellitePose& pose, const VectorJ& theta_m) {
   forward_kinematics(model, d, pose, theta_m);
-  compute_momentum_matrices(model, d);  // also the mass distribution
+  compute_momentum_blocks(model, d);  // M_s = H2, M_sm = H3; also the mass distribution
   d.M.topLeftCorner<6, 6>() = d.H2;
   d.M.topRightCorner(6, d.n) = d.H3;
   d.M.bottomLeftCorner(d.n, 6) = d.H3.transpose();

@@ -20,6 +20,8 @@ void chain_kinematics(const Arm& arm, Data& d, const VectorJ& theta) {
     R.col(1) = c * R0.col(1) - s * R0.col(0);
     R.col(2) = R0.col(2);
     d.r_link_ine[i] = r_parent + R_parent * L.p_parent_link;
+    d.S_joint[i].head<3>() = R.col(2);
+    d.S_joint[i].tail<3>() = (d.r_link_ine[i] - d.r_ref_ine).cross(R.col(2));
     R_parent = R;
     r_parent = d.r_link_ine[i];
   }

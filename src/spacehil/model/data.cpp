@@ -13,6 +13,7 @@ Data::Data(int n_joints, bool is_floating) : n(n_joints), floating(is_floating) 
   for (int i = 0; i < kMaxJoints; ++i) {
     R_ine_link[i].setIdentity();
     r_link_ine[i].setZero();
+    S_joint[i].setZero();
     r_com_ine[i].setZero();
     I_com_ine[i].setZero();
   }

@@ -31,6 +31,8 @@ struct Data {
   Vector3d r_base_ine;
   std::array<Matrix3d, kMaxJoints> R_ine_link;  // link frames L_i; column 2 = joint axis
   std::array<Vector3d, kMaxJoints> r_link_ine;  // origins, on the joint axes
+  // Joint motion at unit rate as a spatial vector (z_i; (r_link_i - r_ref) x z_i).
+  std::array<Vector6d, kMaxJoints> S_joint;
   Matrix3d R_ine_ee;           // end-effector frame
   Vector3d r_ee_ine;
 
