@@ -47,13 +47,18 @@ void compute_momentum_blocks(const SystemModel& model, Data& d) {
 
 void compute_momentum_matrices(const SystemModel& model, Data& d) {
   compute_momentum_blocks(model, d);
-  d.H2_llt.compute(d.H2);
+  d.m_total = d.H2(0, 0);
+  d.c_sys = d.h_sub[0] / d.m_total;
+  // Parallel-axis theorem back to the system CoM: I_c = I_rs - m (|c|^2 1 - c c^T).
+  Matrix3d I_c = d.H2.bottomRightCorner<3, 3>() + d.m_total * d.c_sys * d.c_sys.transpose();
+  I_c.diagonal().array() -= d.m_total * d.c_sys.squaredNorm();
+  d.I_sys_inv = I_c.inverse();
 }
 
 void compute_dynamic_jacobian(Data& d) {
-  d.H2inv_H3 = d.H2_llt.solve(d.H3);
   const Vector3d r = d.r_ee_ine - d.sat.r_s_ine;
   for (int j = 0; j < d.n; ++j) {
+    d.H2inv_H3.col(j) = solve_H2(d, d.H3.col(j));
     const Vector3d X_v = d.H2inv_H3.col(j).head<3>();
     const Vector3d X_w = d.H2inv_H3.col(j).tail<3>();
     // J_s X = [X_v + X_w x r; X_w].
@@ -71,7 +76,7 @@ void compute_model_plant(const SystemModel& model, Data& d, const SatellitePose&
 }
 
 Vector6d satellite_velocity(const Data& d, const VectorJ& dtheta_m) {
-  return -d.H2_llt.solve(d.H3 * dtheta_m);
+  return -solve_H2(d, d.H3 * dtheta_m);
 }
 
 Vector6d momentum(const Data& d, const VectorV& q_v) {

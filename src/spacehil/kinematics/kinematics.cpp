@@ -14,7 +14,8 @@ void chain_kinematics(const Arm& arm, Data& d, const VectorJ& theta) {
   for (int i = 0; i < arm.n; ++i) {
     const Link& L = arm.links[i];
     const Matrix3d R0 = R_parent * L.R_parent_link;
-    const double c = std::cos(theta[i]), s = std::sin(theta[i]);
+    double s, c;
+    ::sincos(theta[i], &s, &c);  // glibc: one call for both
     Matrix3d& R = d.R_ine_link[i];
     R.col(0) = c * R0.col(0) + s * R0.col(1);
     R.col(1) = c * R0.col(1) - s * R0.col(0);

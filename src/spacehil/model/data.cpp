@@ -25,6 +25,8 @@ Data::Data(int n_joints, bool is_floating) : n(n_joints), floating(is_floating) 
   J_s.setIdentity();
   J_m.setZero(6, n);
   H2.setZero();
+  c_sys.setZero();
+  I_sys_inv.setZero();
   H3.setZero(6, n);
   H2inv_H3.setZero(6, n);
   J_d.setZero(6, n);

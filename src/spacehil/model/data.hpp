@@ -51,7 +51,11 @@ struct Data {
   // ---- Momentum (eqs. 6-8), about the satellite CoM, inertial axes ----
   Matrix6d H2;
   Matrix6J H3;
-  Eigen::LLT<Matrix6d> H2_llt;
+  // H2 solved in closed form through the system CoM: total mass, system CoM relative to r_s,
+  // inverse of the inertia about the system CoM (see solve_H2 in momentum.hpp).
+  double m_total = 0.0;
+  Vector3d c_sys;
+  Matrix3d I_sys_inv;
   Matrix6J H2inv_H3;  // H2^-1 H3: base velocity per unit joint velocity is minus this (eq. 7)
   Matrix6J J_d;       // Dynamic Jacobian (eq. 8)
 
