@@ -1,0 +1,412 @@
+#include "spacehil/io/urdf.hpp"
+
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <numbers>
+#include <sstream>
+#include <vector>
+
+#include "spacehil/model/error.hpp"
+#include "spacehil/model/rotations.hpp"
+
+namespace spacehil::io {
+namespace {
+
+// Rigid transform (R, p): x_parent = R * x_child + p.
+struct Frame {
+  Matrix3d R = Matrix3d::Identity();
+  Vector3d p = Vector3d::Zero();
+  Frame operator*(const Frame& o) const { return {R * o.R, R * o.p + p}; }
+};
+
+class UrdfError {
+ public:
+  explicit UrdfError(std::string source) : source_(std::move(source)) {}
+  [[noreturn]] void operator()(const std::string& msg) const {
+    throw ModelError("URDF '" + source_ + "': " + msg);
+  }
+
+ private:
+  std::string source_;
+};
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+std::string fmt(const Vector3d& v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v[0] << ", " << v[1] << ", " << v[2];
+  return os.str();
+}
+
+std::string joint_type_name(int type) {
+  switch (type) {
+    case urdf::Joint::REVOLUTE: return "revolute";
+    case urdf::Joint::CONTINUOUS: return "continuous";
+    case urdf::Joint::PRISMATIC: return "prismatic";
+    case urdf::Joint::FLOATING: return "floating";
+    case urdf::Joint::PLANAR: return "planar";
+    case urdf::Joint::FIXED: return "fixed";
+    default: return "unknown";
+  }
+}
+
+bool is_arm_joint(int type) {
+  return type == urdf::Joint::REVOLUTE || type == urdf::Joint::CONTINUOUS;
+}
+
+Frame frame_from_pose(const urdf::Pose& pose) {
+  Frame f;
+  // urdfdom stores the rpy of the XML as a unit quaternion, R = Rz(yaw) Ry(pitch) Rx(roll).
+  Eigen::Quaterniond q(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z);
+  f.R = q.normalized().toRotationMatrix();
+  f.p = Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  return f;
+}
+
+bool finite_pose(const urdf::Pose& pose) {
+  const double v[] = {pose.position.x, pose.position.y, pose.position.z, pose.rotation.x,
+                      pose.rotation.y, pose.rotation.z, pose.rotation.w};
+  for (double x : v)
+    if (!std::isfinite(x)) return false;
+  return true;
+}
+
+// Smallest rotation taking z onto the unit vector a.
+Matrix3d align_z_to(const Vector3d& a) {
+  const Vector3d z = Vector3d::UnitZ();
+  if (a.dot(z) < -1.0 + 1e-12) return rot_x(std::numbers::pi);
+  return Eigen::Quaterniond::FromTwoVectors(z, a).normalized().toRotationMatrix();
+}
+
+// Collects urdfdom's console_bridge messages while a parse runs (urdfdom reports why it failed
+// only there, and some errors it logs without failing the parse).
+class CaptureUrdfdomLog : public console_bridge::OutputHandler {
+ public:
+  CaptureUrdfdomLog() { console_bridge::useOutputHandler(this); }
+  ~CaptureUrdfdomLog() override { console_bridge::restorePreviousOutputHandler(); }
+  CaptureUrdfdomLog(const CaptureUrdfdomLog&) = delete;
+  CaptureUrdfdomLog& operator=(const CaptureUrdfdomLog&) = delete;
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) errors.push_back(text);
+  }
+  std::vector<std::string> errors;
+};
+
+std::mutex& parse_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+// Mass properties of one URDF link in its own link frame, checked.
+RigidBodyInertia link_inertia(const urdf::Link& link, const UrdfError& fail) {
+  const urdf::Inertial& in = *link.inertial;
+  const std::string who = "link '" + link.name + "'";
+  if (!std::isfinite(in.mass)) fail(who + ": inertial mass is not finite");
+  if (!(in.mass > 0.0)) fail(who + ": inertial mass must be positive, got " + fmt(in.mass) + " kg");
+  if (!finite_pose(in.origin)) fail(who + ": inertial origin has non-finite entries");
+  Matrix3d I;
+  I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  if (!I.allFinite()) fail(who + ": inertia tensor has non-finite entries");
+  const Vector3d p = principal_moments(I);
+  if (!(p[0] > 0.0)) {
+    fail(who + ": inertia tensor is not positive definite (principal moments " + fmt(p) +
+         " kg m^2)");
+  }
+  const Frame T_link_com = frame_from_pose(in.origin);
+  RigidBodyInertia b;
+  b.mass = in.mass;
+  b.com_F = T_link_com.p;
+  b.I_com_F = T_link_com.R * I * T_link_com.R.transpose();
+  return b;
+}
+
+// Sum of mass properties expressed in one frame (parallel-axis theorem).
+RigidBodyInertia combine(const std::vector<RigidBodyInertia>& parts) {
+  RigidBodyInertia out;
+  Vector3d first_moment = Vector3d::Zero();
+  for (const auto& b : parts) {
+    out.mass += b.mass;
+    first_moment += b.mass * b.com_F;
+  }
+  if (!(out.mass > 0.0)) return out;
+  out.com_F = first_moment / out.mass;
+  for (const auto& b : parts) {
+    const Vector3d d = b.com_F - out.com_F;
+    out.I_com_F += b.I_com_F + b.mass * (d.squaredNorm() * Matrix3d::Identity() - d * d.transpose());
+  }
+  out.I_com_F = 0.5 * (out.I_com_F + out.I_com_F.transpose());
+  return out;
+}
+
+double subtree_mass(const urdf::Link& link) {
+  double m = (link.inertial && std::isfinite(link.inertial->mass)) ? link.inertial->mass : 0.0;
+  for (const auto& c : link.child_links) m += subtree_mass(*c);
+  return m;
+}
+
+// One rigid body of the arm: the URDF links attached to `root` by fixed joints, with their
+// frames in the body frame.
+struct Body {
+  std::vector<std::string> links;
+  std::map<std::string, Frame> T_body_link;
+  std::vector<RigidBodyInertia> parts;  // in the body frame
+};
+
+// Walks down from `root` through fixed joints. `next_chain_joint` (may be null) ends the body;
+// any other moving joint starts a side branch that is ignored (noted).
+void collect_body(const urdf::Link& link, const Frame& T_body_link,
+                  const urdf::Joint* next_chain_joint, Body& body, std::vector<std::string>& notes,
+                  const UrdfError& fail) {
+  body.links.push_back(link.name);
+  body.T_body_link[link.name] = T_body_link;
+  if (link.inertial) {
+    const RigidBodyInertia b = link_inertia(link, fail);
+    body.parts.push_back({b.mass, T_body_link.R * b.com_F + T_body_link.p,
+                          T_body_link.R * b.I_com_F * T_body_link.R.transpose()});
+  }
+  for (const auto& j : link.child_joints) {
+    if (j.get() == next_chain_joint) continue;
+    const auto child = std::find_if(link.child_links.begin(), link.child_links.end(),
+                                    [&](const auto& c) { return c->name == j->child_link_name; });
+    if (child == link.child_links.end()) fail("joint '" + j->name + "': child link not found");
+    if (j->type == urdf::Joint::FIXED) {
+      if (!finite_pose(j->parent_to_joint_origin_transform))
+        fail("joint '" + j->name + "': origin has non-finite entries");
+      collect_body(**child, T_body_link * frame_from_pose(j->parent_to_joint_origin_transform),
+                   next_chain_joint, body, notes, fail);
+    } else {
+      notes.push_back("side branch at " + joint_type_name(j->type) + " joint '" + j->name +
+                      "' (child link '" + (*child)->name + "', " + fmt(subtree_mass(**child)) +
+                      " kg) is not on the chain and was ignored");
+    }
+  }
+}
+
+Arm build_arm(const std::string& xml, const std::string& base_link, const std::string& tip_link,
+              const std::string& source, const UrdfOptions& options) {
+  const UrdfError fail(source);
+
+  urdf::ModelInterfaceSharedPtr model;
+  {
+    std::lock_guard<std::mutex> lock(parse_mutex());
+    CaptureUrdfdomLog capture;
+    try {
+      model = urdf::parseURDF(xml);
+    } catch (const std::exception& e) {
+      capture.errors.push_back(e.what());
+      model.reset();
+    }
+    if (!model || !capture.errors.empty()) {
+      std::string why;
+      for (const auto& e : capture.errors) why += (why.empty() ? "" : "; ") + e;
+      if (why.empty()) why = "urdfdom could not parse it";
+      fail("malformed URDF: " + why);
+    }
+  }
+
+  const urdf::LinkConstSharedPtr base = model->getLink(base_link);
+  if (!base) fail("base link '" + base_link + "' not found");
+  const urdf::LinkConstSharedPtr tip = model->getLink(tip_link);
+  if (!tip) fail("tip link '" + tip_link + "' not found");
+
+  // The chain: joints from base down to tip.
+  std::vector<urdf::JointConstSharedPtr> chain;
+  for (urdf::LinkConstSharedPtr l = tip; l->name != base_link;) {
+    const urdf::JointConstSharedPtr j = l->parent_joint;
+    if (!j)
+      fail("no chain from base link '" + base_link + "' to tip link '" + tip_link + "' ('" +
+           tip_link + "' is not below '" + base_link + "')");
+    chain.insert(chain.begin(), j);
+    l = model->getLink(j->parent_link_name);
+    if (!l) fail("joint '" + j->name + "': parent link '" + j->parent_link_name + "' not found");
+  }
+
+  std::vector<const urdf::Joint*> arm_joints;
+  for (const auto& j : chain) {
+    if (j->type == urdf::Joint::FIXED) continue;
+    if (!is_arm_joint(j->type))
+      fail("joint '" + j->name + "' is " + joint_type_name(j->type) +
+           "; only revolute, continuous and fixed joints are supported");
+    if (j->mimic)
+      fail("joint '" + j->name + "' mimics joint '" + j->mimic->joint_name +
+           "'; coupled joints are not supported");
+    arm_joints.push_back(j.get());
+  }
+  const int n = static_cast<int>(arm_joints.size());
+  if (n == 0)
+    fail("no revolute or continuous joint between base link '" + base_link + "' and tip link '" +
+         tip_link + "'");
+  if (n > kMaxJoints)
+    fail("chain from '" + base_link + "' to '" + tip_link + "' has " + std::to_string(n) +
+         " joints; at most " + std::to_string(kMaxJoints) + " are supported");
+
+  Arm arm;
+  arm.name = model->getName();
+  arm.n = n;
+  std::vector<std::string> notes;
+  notes.push_back("loaded from URDF '" + source + "' (robot '" + model->getName() +
+                  "'), chain '" + base_link + "' -> '" + tip_link + "', " + std::to_string(n) +
+                  " joints");
+
+  // Body 0: the static base.
+  Body body;
+  collect_body(*base, Frame{}, arm_joints[0], body, notes, fail);
+  {
+    const RigidBodyInertia b = combine(body.parts);
+    if (b.mass > 0.0) {
+      std::string names;
+      for (const auto& l : body.links) names += (names.empty() ? "'" : ", '") + l + "'";
+      notes.push_back("links fixed to the arm base (" + names + ", " + fmt(b.mass) +
+                      " kg) are static and not part of the arm model");
+    }
+  }
+  std::vector<std::string> realigned;
+  for (int i = 0; i < n; ++i) {
+    const urdf::Joint& j = *arm_joints[i];
+    if (!finite_pose(j.parent_to_joint_origin_transform))
+      fail("joint '" + j.name + "': origin has non-finite entries");
+    const Vector3d axis_raw(j.axis.x, j.axis.y, j.axis.z);
+    if (!axis_raw.allFinite() || !(axis_raw.norm() > 1e-9))
+      fail("joint '" + j.name + "': axis must be a finite non-zero vector");
+    const Vector3d axis = axis_raw.normalized();
+    const Matrix3d R_align = align_z_to(axis);
+    if (!R_align.isIdentity(1e-15)) realigned.push_back(j.name);
+
+    // Placement of L_i in the previous body frame (the arm base for i = 0).
+    const auto parent = body.T_body_link.find(j.parent_link_name);
+    if (parent == body.T_body_link.end())
+      fail("joint '" + j.name + "': parent link '" + j.parent_link_name + "' not in the chain");
+    const Frame T_prev_Li =
+        parent->second * frame_from_pose(j.parent_to_joint_origin_transform) * Frame{R_align, {}};
+
+    Link& L = arm.links[i];
+    L.name = j.child_link_name;
+    L.joint_name = j.name;
+    L.R_parent_link = T_prev_Li.R;
+    L.p_parent_link = T_prev_Li.p;
+
+    // Limits.
+    JointLimits lim;
+    if (j.type == urdf::Joint::REVOLUTE) {
+      if (!j.limits) fail("revolute joint '" + j.name + "' has no <limit>");
+      if (!(j.limits->lower < j.limits->upper))
+        fail("joint '" + j.name + "': lower limit " + fmt(j.limits->lower) +
+             " must be below upper limit " + fmt(j.limits->upper));
+      lim.position_min = j.limits->lower;
+      lim.position_max = j.limits->upper;
+    }
+    if (j.limits) {
+      if (!(j.limits->velocity > 0.0))
+        fail("joint '" + j.name + "': velocity limit must be positive, got " +
+             fmt(j.limits->velocity));
+      if (!(j.limits->effort > 0.0))
+        fail("joint '" + j.name + "': effort limit must be positive, got " +
+             fmt(j.limits->effort));
+      lim.velocity_max = j.limits->velocity;
+      lim.torque_max = j.limits->effort;
+    }
+    L.limits = lim;
+
+    // The moving body: the child link and everything fixed to it; the URDF child frame is
+    // L_i * R_align^T.
+    const urdf::LinkConstSharedPtr child = model->getLink(j.child_link_name);
+    if (!child) fail("joint '" + j.name + "': child link '" + j.child_link_name + "' not found");
+    body = Body{};
+    collect_body(*child, Frame{R_align.transpose(), Vector3d::Zero()},
+                 i + 1 < n ? arm_joints[i + 1] : nullptr, body, notes, fail);
+    L.inertia = combine(body.parts);
+    if (!(L.inertia.mass > 0.0))
+      fail("link '" + child->name + "' (moved by joint '" + j.name +
+           "', with the links fixed to it) has no mass; every moving body needs an <inertial>");
+    if (body.links.size() > 1) {
+      std::string names;
+      for (std::size_t k = 1; k < body.links.size(); ++k)
+        names += (names.empty() ? "'" : ", '") + body.links[k] + "'";
+      notes.push_back("links " + names + " (fixed joints) merged into link '" + child->name + "'");
+    }
+  }
+  // End-effector frame: the tip link, in the last body's frame.
+  const auto ee = body.T_body_link.find(tip_link);
+  if (ee == body.T_body_link.end())
+    fail("tip link '" + tip_link + "' is not rigidly attached to the last joint's link");
+  arm.R_last_ee = ee->second.R;
+  arm.p_last_ee = ee->second.p;
+
+  if (!realigned.empty()) {
+    std::string names;
+    for (const auto& s : realigned) names += (names.empty() ? "'" : ", '") + s + "'";
+    notes.push_back("joints " + names +
+                    " have an axis other than +z: their spacehil link frames are the URDF joint "
+                    "frames rotated by the smallest rotation taking z onto the axis");
+  }
+
+  for (int i = 0; i < n; ++i) {
+    Matrix3d& I = arm.links[i].inertia.I_com_F;
+    if (!options.make_inertia_physical || satisfies_triangle_inequality(I)) continue;
+    const Vector3d before = principal_moments(I);
+    const Matrix3d change = make_inertia_physical(I);
+    const Vector3d after = principal_moments(I);
+    std::ostringstream os;
+    os.precision(6);
+    os << "link '" << arm.links[i].name << "': URDF inertia breaks A + B >= C (principal moments "
+       << fmt(before) << " kg m^2); the two smaller moments were raised by "
+       << (after[0] - before[0]) << " kg m^2 each (|dI|_F = " << change.norm() << ")";
+    notes.push_back(os.str());
+  }
+
+  arm.notes = std::move(notes);
+  try {
+    validate(arm);
+  } catch (const ModelError& e) {
+    fail(e.what());
+  }
+  return arm;
+}
+
+}  // namespace
+
+Arm arm_from_urdf_string(const std::string& xml, const std::string& base_link,
+                         const std::string& tip_link, const std::string& source_name,
+                         const UrdfOptions& options) {
+  return build_arm(xml, base_link, tip_link, source_name, options);
+}
+
+Arm arm_from_urdf_file(const std::string& path, const std::string& base_link,
+                       const std::string& tip_link, const UrdfOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ModelError("URDF '" + path + "': cannot open the file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw ModelError("URDF '" + path + "': read error");
+  return build_arm(ss.str(), base_link, tip_link, path, options);
+}
+
+Arm iiwa14_urdf() {
+  UrdfOptions options;
+  options.make_inertia_physical = true;
+  Arm arm = build_arm(std::string(iiwa14_urdf_text()), kIiwa14UrdfBaseLink, kIiwa14UrdfTipLink,
+                      "built-in iiwa14_urdf (lbr-stack/lbr_fri_ros2_stack iiwa14.urdf)", options);
+  arm.name = "kuka_lbr_iiwa14_r820 (lbr_fri_ros2_stack URDF, CAD inertias)";
+  for (int i = 0; i < arm.n; ++i) arm.controller_joint_sign[i] = 1.0;  // KUKA's own readings
+  arm.notes.push_back(
+      "joint angles are KUKA's controller readings (controller_joint_sign +1); they are the "
+      "paper's Table 1 angles with joints 2, 4, 6 negated, and the flange frame 'link_ee' is the "
+      "DH flange frame rotated 180 deg about z");
+  validate(arm);
+  return arm;
+}
+
+}  // namespace spacehil::io

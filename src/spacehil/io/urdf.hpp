@@ -1,0 +1,52 @@
+#pragma once
+// URDF import (Debian's urdfdom): the serial chain between two links of a URDF as a spacehil Arm.
+//
+// Conversion rules:
+// - The chain is the path of joints from `base_link` down to `tip_link`. The arm base frame is
+//   `base_link`'s URDF frame, the end-effector frame is `tip_link`'s URDF frame.
+// - Revolute and continuous joints become arm joints (continuous: unlimited position). Prismatic,
+//   floating, planar and unknown joints on the chain are rejected.
+// - Link frame of arm joint i: L_i = (URDF joint frame) * R_align_i, where R_align_i is the
+//   smallest rotation taking z onto the unit joint axis (identity for axis +z, Rx(180 deg) for
+//   -z). So L_i's z axis is the joint axis and the URDF child link frame is L_i * R_align_i^T.
+//   Placements, mass properties and the end-effector frame are expressed in these frames.
+// - Fixed joints are merged: every link attached by fixed joints to the child of an arm joint
+//   (on the chain or in a side branch) adds its mass properties to that moving body (parallel-
+//   axis theorem); fixed joints after the last arm joint go into the end-effector frame, fixed
+//   joints before the first one into the first joint's placement. Links fixed to the base are
+//   static and not part of the arm (arm.notes says how much mass that is). Side branches that
+//   hang off the chain through a moving joint are ignored (noted).
+// - Meshes, visuals, collisions, dynamics (damping/friction) and transmissions are ignored.
+// Errors (malformed XML, missing link, no chain, unsupported joint type, non-positive mass,
+// non-finite or non-positive-definite inertia, ...) throw spacehil::ModelError naming the
+// source, the link or joint, and what is wrong. The result passes validate(arm).
+#include <string>
+#include <string_view>
+
+#include "spacehil/model/model.hpp"
+
+namespace spacehil::io {
+
+struct UrdfOptions {
+  // Raise inertia tensors that break the triangle inequality A + B >= C minimally
+  // (make_inertia_physical) instead of rejecting them; each change is recorded in arm.notes.
+  bool make_inertia_physical = false;
+};
+
+Arm arm_from_urdf_string(const std::string& xml, const std::string& base_link,
+                         const std::string& tip_link, const std::string& source_name = "<string>",
+                         const UrdfOptions& options = {});
+Arm arm_from_urdf_file(const std::string& path, const std::string& base_link,
+                       const std::string& tip_link, const UrdfOptions& options = {});
+
+// Built-in second parameter set of the KUKA LBR iiwa 14 R820: the URDF of lbr-stack/
+// lbr_fri_ros2_stack (lbr_description/urdf/iiwa14/iiwa14.urdf, Apache-2.0), embedded verbatim.
+// CAD inertias; joint angles follow KUKA's controller readings (controller_joint_sign all +1),
+// which differ from the paper's Table 1 in the sign of joints 2, 4 and 6; the flange frame
+// `link_ee` is the DH flange frame rotated 180 deg about z.
+inline constexpr const char* kIiwa14UrdfBaseLink = "link_0";
+inline constexpr const char* kIiwa14UrdfTipLink = "link_ee";
+std::string_view iiwa14_urdf_text();
+Arm iiwa14_urdf();
+
+}  // namespace spacehil::io
