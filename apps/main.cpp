@@ -1,12 +1,31 @@
 // spacehil command line. Subcommands are added by their modules' issues.
+// Exit codes: 0 success, 2 bad command line or input, 1 unexpected failure.
 #include <CLI/CLI.hpp>
+#include <exception>
 #include <iostream>
+
+#include "model_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"spacehil: hardware-in-the-loop validation of space-manipulator control"};
   app.require_subcommand(1);
-  auto* model_cmd = app.add_subcommand("model", "print model quantities as JSON");
-  model_cmd->callback([] { std::cout << "{}\n"; });
-  CLI11_PARSE(app, argc, argv);
+  spacehil::app::ModelCommandOptions model_options;
+  spacehil::app::add_model_command(app, model_options, std::cout);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::cerr << "spacehil: error: " << e.what() << "\nRun 'spacehil --help' for the options.\n";
+    return 2;
+  } catch (const spacehil::app::UsageError& e) {
+    std::cerr << "spacehil: error: " << e.what() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "spacehil: unexpected failure: " << e.what() << '\n';
+    return 1;
+  } catch (...) {
+    std::cerr << "spacehil: unexpected failure\n";
+    return 1;
+  }
   return 0;
 }
