@@ -5,7 +5,7 @@ include(GoogleTest)
 foreach(module model kinematics dynamics io apps)
   file(GLOB _sources CONFIGURE_DEPENDS ${module}/*.cpp)
   if(_sources)
-    add_executable(test_${module} ${_sources} support/test_support.cpp)
+    add_executable(test_${module} ${_sources} support/test_support.cpp support/allocation_counter.cpp)
     target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(test_${module} PRIVATE spacehil_io spacehil_core GTest::gtest_main GTest::gtest)
     target_compile_definitions(test_${module} PRIVATE

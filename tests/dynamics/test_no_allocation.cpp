@@ -1,57 +1,39 @@
 // Every core algorithm runs without touching the heap: a counting global allocator proves it.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include <Eigen/Dense>
 
 #include "spacehil/dynamics/momentum.hpp"
 #include "spacehil/dynamics/rigid_body_dynamics.hpp"
 #include "spacehil/kinematics/kinematics.hpp"
 #include "spacehil/model/builtin.hpp"
+#include "support/allocation_counter.hpp"
 #include "support/test_support.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void* operator new(std::size_t size, std::align_val_t al) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::aligned_alloc(static_cast<std::size_t>(al), (size + static_cast<std::size_t>(al) - 1) & ~(static_cast<std::size_t>(al) - 1))) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size, std::align_val_t al) { return operator new(size, al); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 
 using namespace spacehil;
 
 namespace {
 template <class F>
 long allocations_in(F&& f) {
-  const long before = g_allocations.load();
-  f();
-  return g_allocations.load() - before;
+  return test::heap_allocations_during(std::forward<F>(f));
 }
 }  // namespace
 
 TEST(NoAllocation, CountingAllocatorSeesAllocations) {
-  // The counter itself must work, or the zero below proves nothing.
+  // The counter itself must work, or the zeros below prove nothing: it must see operator new
+  // and Eigen's dynamic storage (which calls malloc directly).
+  ASSERT_TRUE(test::allocation_counter_works());
   EXPECT_GE(allocations_in([] {
               auto* v = new std::vector<double>(100);
               delete v;
             }),
             2);
+  static volatile double sink = 0.0;
+  EXPECT_GE(allocations_in([] {
+              const Eigen::MatrixXd M = Eigen::MatrixXd::Constant(13, 13, sink + 1.0);
+              sink = M.sum();
+            }),
+            1);
 }
 
 TEST(NoAllocation, FloatingSystemAlgorithms) {
