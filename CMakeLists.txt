@@ -10,6 +10,23 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(SPACEHIL_BUILD_TESTS "Build the tests" ON)
+
+# Instruction set: x86-64-v3 (AVX2 + FMA) when the build machine runs it, which cuts the core's
+# instruction count by about a quarter (bench/, docs/performance.md). Applied to every target
+# alike, so that all translation units agree on Eigen's alignment. v3 rather than native keeps
+# valgrind (no AVX-512) usable for instruction counts.
+include(CheckCXXSourceRuns)
+set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
+check_cxx_source_runs("int main() { __builtin_cpu_init(); return (__builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\")) ? 0 : 1; }" SPACEHIL_HOST_HAS_X86_64_V3)
+unset(CMAKE_REQUIRED_FLAGS)
+if(SPACEHIL_HOST_HAS_X86_64_V3)
+  set(_arch_default "-march=x86-64-v3")
+else()
+  set(_arch_default "")
+endif()
+set(SPACEHIL_ARCH_FLAGS "${_arch_default}" CACHE STRING "Instruction-set flags for every target")
+separate_arguments(_arch_flags UNIX_COMMAND "${SPACEHIL_ARCH_FLAGS}")
+add_compile_options(${_arch_flags})
 option(SPACEHIL_BUILD_BENCH "Build the benchmarks" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
