@@ -34,6 +34,9 @@ find_package(mujoco REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Threads REQUIRED)
 
 # Warnings everywhere in our own code; the core must stay clean.
 add_library(spacehil_warnings INTERFACE)

@@ -1,15 +1,29 @@
 # Core: the constant model description and the algorithms over it. It knows nothing of
 # MuJoCo, files or sockets (module order = data flow of the HIL loop).
 file(GLOB_RECURSE SPACEHIL_CORE_SOURCES CONFIGURE_DEPENDS
-  spacehil/model/*.cpp spacehil/kinematics/*.cpp spacehil/dynamics/*.cpp)
+  spacehil/model/*.cpp spacehil/kinematics/*.cpp spacehil/dynamics/*.cpp
+  spacehil/control/*.cpp spacehil/plant/*.cpp)
 add_library(spacehil_core STATIC ${SPACEHIL_CORE_SOURCES})
 target_include_directories(spacehil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(spacehil_core PUBLIC Eigen3::Eigen PRIVATE spacehil_warnings)
 target_compile_options(spacehil_core PRIVATE -O3)
 
-# I/O: URDF import, MJCF export, the MuJoCo bridge, JSON.
+# I/O: URDF import, MJCF export, the MuJoCo bridge, JSON, YAML scenarios, HDF5 logs.
 file(GLOB_RECURSE SPACEHIL_IO_SOURCES CONFIGURE_DEPENDS spacehil/io/*.cpp)
 add_library(spacehil_io STATIC ${SPACEHIL_IO_SOURCES})
-target_include_directories(spacehil_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${urdfdom_INCLUDE_DIRS})
+target_include_directories(spacehil_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${urdfdom_INCLUDE_DIRS}
+  ${HDF5_INCLUDE_DIRS})
 target_link_libraries(spacehil_io PUBLIC spacehil_core mujoco::mujoco nlohmann_json::nlohmann_json
+  yaml-cpp Threads::Threads ${HDF5_C_LIBRARIES}
   PRIVATE ${urdfdom_LIBRARIES} spacehil_warnings)
+
+# Robots: the interface, the ideal robot, the MuJoCo virtual test-bed.
+file(GLOB_RECURSE SPACEHIL_ROBOT_SOURCES CONFIGURE_DEPENDS spacehil/robot/*.cpp)
+add_library(spacehil_robot STATIC ${SPACEHIL_ROBOT_SOURCES})
+target_link_libraries(spacehil_robot PUBLIC spacehil_io spacehil_core PRIVATE spacehil_warnings)
+
+# Runtime: scenario defaults, the HIL loop, clocks.
+file(GLOB_RECURSE SPACEHIL_RUNTIME_SOURCES CONFIGURE_DEPENDS spacehil/runtime/*.cpp)
+add_library(spacehil_runtime STATIC ${SPACEHIL_RUNTIME_SOURCES})
+target_link_libraries(spacehil_runtime PUBLIC spacehil_robot spacehil_io spacehil_core
+  PRIVATE spacehil_warnings)

@@ -1,0 +1,76 @@
+#pragma once
+// The outer loop of the paper's cascade (eqs. 9-11): end-effector pose error in the inertial
+// frame -> desired end-effector twist -> desired joint velocities through the Dynamic Jacobian.
+#include "spacehil/model/data.hpp"
+
+namespace spacehil {
+
+enum class OrientationError {
+  EulerZyx,        // the paper's eq. 10: E(Theta_act) (Theta_des - Theta_act)
+  RotationMatrix,  // rotation vector of R_des R_act^T (no Euler singularity)
+};
+
+enum class PseudoInverse {
+  Exact,   // Moore-Penrose J^T (J J^T)^-1 (eq. 9), undamped
+  Damped,  // damped least squares, damping chosen from the smallest singular value
+};
+
+struct ControllerOptions {
+  Vector3d K_v{1.0, 1.0, 1.0};      // 1/s, diagonal of K_v (eq. 10)
+  Vector3d K_omega{1.0, 1.0, 1.0};  // 1/s, diagonal of K_omega
+  Vector3d K_i_v = Vector3d::Zero();      // 1/s^2, integral gains (PI / PID outer loop)
+  Vector3d K_i_omega = Vector3d::Zero();
+  Vector3d K_d_v = Vector3d::Zero();      // dimensionless, derivative gains (PID)
+  Vector3d K_d_omega = Vector3d::Zero();
+  double integral_limit = 0.5;            // anti-windup: |integral| per component [m s, rad s]
+  OrientationError orientation_error = OrientationError::EulerZyx;
+  PseudoInverse pseudo_inverse = PseudoInverse::Damped;
+  // Damped least squares (Nakamura/Maciejewski): lambda^2 = (1 - (s/eps)^2) lambda_max^2 when
+  // the smallest singular value s < eps, else 0.
+  double dls_epsilon = 0.05;
+  double dls_lambda_max = 0.05;
+  // Joint-velocity limits: the whole vector is scaled so that no joint exceeds
+  // velocity_limit_fraction * its limit (direction kept).
+  double velocity_limit_fraction = 1.0;
+  // Joint-limit avoidance: within this margin of a position limit, motion further towards the
+  // limit is scaled down linearly to zero at the limit.
+  double joint_limit_margin = 5.0 * 3.14159265358979323846 / 180.0;  // rad
+};
+
+struct ControllerOutput {
+  VectorJ dtheta_desired;         // rad/s, after limits
+  Vector6d error;                 // [r_des - r_act; orientation error (rad, inertial axes)]
+  Vector6d twist_desired;         // [v_ee_des; omega_ee_des] (eq. 10 with PI/PID terms)
+  double manipulability = 0.0;    // sqrt(det(J_d J_d^T))
+  double sigma_min = 0.0;         // smallest singular value of J_d
+  double damping = 0.0;           // lambda used this cycle
+  double velocity_scale = 1.0;    // <= 1: factor applied to respect the velocity limits
+  bool limited = false;           // velocity or joint-limit scaling was active
+};
+
+// Controller state (integral of the error, previous error for the derivative, warm start of
+// the smallest-singular-vector iteration). Preallocated; update() never allocates or throws.
+class DynamicJacobianController {
+ public:
+  DynamicJacobianController(const Arm& arm, const ControllerOptions& options);
+  void reset();
+  // One control step: uses data.J_d (eq. 8) and data.r_ee_ine / data.R_ine_ee (eq. 12) from
+  // compute_model_plant, the measured joints for joint-limit avoidance and the period dt.
+  void update(const Data& data, const VectorJ& theta_m, const Vector3d& r_ee_des_ine,
+              const Matrix3d& R_ine_ee_des, double dt, ControllerOutput& out);
+  const ControllerOptions& options() const { return options_; }
+
+ private:
+  const Arm& arm_;
+  ControllerOptions options_;
+  Vector6d integral_;
+  Vector6d previous_error_;
+  bool has_previous_ = false;
+  Vector6d v_min_;  // warm start: last smallest eigenvector of J J^T
+};
+
+// Pose error of eq. 10 / its rotation-matrix variant, [position; orientation] in inertial axes.
+Vector6d pose_error(const Vector3d& r_des, const Matrix3d& R_des, const Vector3d& r_act,
+                    const Matrix3d& R_act, OrientationError kind);
+
+}  // namespace spacehil

@@ -1,0 +1,48 @@
+#pragma once
+// The robot as the HIL loop sees it (ros2_control style): read the state, write a command.
+// The virtual test-bed, the ideal robot and a real robot link are interchangeable behind it.
+// Joint quantities are in the MODEL's convention (the paper's DH signs); a driver applies
+// Arm::controller_joint_sign at its wire.
+#include <string>
+
+#include "spacehil/model/types.hpp"
+
+namespace spacehil {
+
+struct RobotState {
+  double t = 0.0;              // robot time stamp [s]
+  VectorJ theta_measured;      // encoder joint angles [rad]
+  VectorJ theta_commanded;     // position setpoint the robot's servo tracks [rad]
+  VectorJ tau_measured;        // net joint torques from the joint torque sensors [N m]
+  Matrix3d R_base_flange = Matrix3d::Identity();  // the robot's own flange pose, base frame
+  Vector3d r_flange_base = Vector3d::Zero();
+};
+
+struct RobotCommand {
+  VectorJ dtheta_desired;  // desired joint velocities [rad/s] (eq. 11)
+};
+
+enum class RobotStatus { Ok, ConnectionLost, Fault };
+
+class RobotInterface {
+ public:
+  virtual ~RobotInterface() = default;
+  virtual int n() const = 0;
+  virtual std::string name() const = 0;
+  // The robot's current state (a real robot: the newest message; blocks until one arrives).
+  virtual RobotStatus read(RobotState& state) = 0;
+  virtual RobotStatus write(const RobotCommand& command) = 0;
+  // Safe stop: hold the current position from now on.
+  virtual void stop() = 0;
+  // Human-readable reason after a non-Ok status.
+  virtual std::string error() const { return {}; }
+};
+
+// A robot whose time is simulated: the runtime advances it by the simulated duration of each
+// loop iteration (one control period, or longer when an iteration overruns).
+class SimulatedRobot : public RobotInterface {
+ public:
+  virtual void advance(double dt) = 0;
+};
+
+}  // namespace spacehil

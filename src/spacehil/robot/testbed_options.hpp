@@ -1,0 +1,35 @@
+#pragma once
+// Options of the virtual test-bed (the fixed-base robot in Earth's gravity).
+#include <cstdint>
+
+#include "spacehil/model/types.hpp"
+
+namespace spacehil {
+
+enum class TestbedKind {
+  Ideal,   // follows the commanded joint velocities exactly (no dynamics, no delay)
+  Mujoco,  // the iiwa in gravity simulated by MuJoCo with a KUKA-like joint servo
+};
+
+struct TestbedOptions {
+  TestbedKind kind = TestbedKind::Mujoco;
+  // Mounting of the robot base on the ground: base frame in the world (z up = upright).
+  Matrix3d R_world_base = Matrix3d::Identity();
+  Vector3d gravity_world{0.0, 0.0, -9.80665};
+  double physics_step = 0.0005;  // s, MuJoCo step (<= control period)
+  // Joint servo: commanded velocities are integrated into position targets, tracked by
+  // tau = G(theta) + K_p (theta_cmd - theta) + K_d (dtheta_cmd - dtheta), clipped to torque limits.
+  double servo_stiffness = 3000.0;   // N m / rad (scaled per joint by the link inertia in the test-bed)
+  double servo_damping_ratio = 1.0;  // critical damping
+  bool torque_limits = true;         // clip servo torques to the data-sheet limits
+  bool velocity_limits = true;       // clip commanded joint velocities to the data-sheet limits
+  // Measurement models.
+  double encoder_noise_std = 0.0;        // rad, Gaussian
+  double encoder_resolution = 0.0;       // rad per count (0: no quantisation)
+  double torque_noise_std = 0.0;         // N m, Gaussian
+  // Friction in the simulated joints (viscous [N m s/rad], static [N m]) from the reference
+  // file's identification; off by default.
+  bool friction = false;
+};
+
+}  // namespace spacehil

@@ -1,0 +1,62 @@
+#pragma once
+// One logged loop iteration: plain, fixed-size, trivially copyable (it travels through a
+// lock-free queue to the writer thread). Joint arrays hold n <= kMaxJoints valid entries.
+#include <array>
+#include <cstdint>
+#include <type_traits>
+
+#include "spacehil/model/types.hpp"
+
+namespace spacehil {
+
+using JointArray = std::array<double, kMaxJoints>;
+using Vec3Array = std::array<double, 3>;
+
+enum FaultFlags : std::uint32_t {
+  kFaultNone = 0,
+  kFaultCommandDropped = 1u << 0,
+  kFaultCommandDelayed = 1u << 1,
+  kFaultLongIteration = 1u << 2,
+  kFaultDeadlineMiss = 1u << 3,
+  kFaultVelocityLimited = 1u << 4,
+  kFaultJointLimitMargin = 1u << 5,
+};
+
+struct LogRecord {
+  std::uint64_t cycle = 0;
+  double t = 0.0;                 // simulated (or wall) time of the measurement [s]
+  double t_robot = 0.0;           // robot time stamp [s]
+  double period = 0.0;            // time since the previous iteration [s]
+  double compute_time = 0.0;      // model plant iteration (steps 2-5) [s]
+  double wake_lateness = 0.0;     // real-time mode: how late the loop woke [s]
+  std::uint32_t faults = 0;       // FaultFlags
+  std::uint32_t deadline_misses = 0;  // cumulative
+
+  JointArray theta_measured{};    // rad
+  JointArray theta_commanded{};   // rad (robot's servo setpoint)
+  JointArray dtheta_estimated{};  // rad/s (step 2)
+  JointArray dtheta_desired{};    // rad/s (step 5, sent in step 6)
+  JointArray tau_measured{};      // N m
+
+  Vec3Array r_s_ine{};            // m
+  Vec3Array Theta_s_ine{};        // rad, ZYX
+  std::array<double, 4> q_ine_sat{};  // w, x, y, z
+  Vec3Array v_s_ine{};            // m/s
+  Vec3Array omega_s_ine{};        // rad/s
+
+  Vec3Array r_ee_ine{};           // eq. 12
+  Vec3Array Theta_ee_ine{};
+  Vec3Array r_ee_base{};          // measured by the robot, base frame
+  Vec3Array Theta_ee_base{};
+  Vec3Array r_ee_desired_ine{};
+  Vec3Array Theta_ee_desired_ine{};
+  std::array<double, 6> error{};  // [position m; orientation rad]
+  double manipulability = 0.0;
+  double sigma_min = 0.0;
+  double damping = 0.0;
+  double velocity_scale = 1.0;
+};
+
+static_assert(std::is_trivially_copyable_v<LogRecord>);
+
+}  // namespace spacehil
