@@ -32,8 +32,9 @@ struct ControllerOptions {
   // Joint-velocity limits: the whole vector is scaled so that no joint exceeds
   // velocity_limit_fraction * its limit (direction kept).
   double velocity_limit_fraction = 1.0;
-  // Joint-limit avoidance: within this margin of a position limit, motion further towards the
-  // limit is scaled down linearly to zero at the limit.
+  // Joint-limit avoidance: within this margin of a position limit, a joint's motion further
+  // towards the limit is scaled down linearly to zero at the limit (that joint only, so the
+  // others keep moving; applied before the velocity scaling).
   double joint_limit_margin = 5.0 * 3.14159265358979323846 / 180.0;  // rad
 };
 
@@ -45,7 +46,9 @@ struct ControllerOutput {
   double sigma_min = 0.0;         // smallest singular value of J_d
   double damping = 0.0;           // lambda used this cycle
   double velocity_scale = 1.0;    // <= 1: factor applied to respect the velocity limits
-  bool limited = false;           // velocity or joint-limit scaling was active
+  bool velocity_limited = false;  // the whole vector was scaled to respect velocity limits
+  bool joint_limit_active = false;  // a joint inside its limit margin was slowed
+  bool valid = true;              // false: non-finite input, zero velocities commanded
 };
 
 // Controller state (integral of the error, previous error for the derivative, warm start of
@@ -54,10 +57,12 @@ class DynamicJacobianController {
  public:
   DynamicJacobianController(const Arm& arm, const ControllerOptions& options);
   void reset();
-  // One control step: uses data.J_d (eq. 8) and data.r_ee_ine / data.R_ine_ee (eq. 12) from
-  // compute_model_plant, the measured joints for joint-limit avoidance and the period dt.
-  void update(const Data& data, const VectorJ& theta_m, const Vector3d& r_ee_des_ine,
-              const Matrix3d& R_ine_ee_des, double dt, ControllerOutput& out);
+  // One control step (eq. 11): the Dynamic Jacobian J_d (eq. 8) and the end-effector pose
+  // (eq. 12), both in the inertial frame, the measured joints (joint-limit avoidance), the
+  // desired pose and the period dt. Non-finite input gives zero velocities and valid = false.
+  void update(const Matrix6J& J_d, const Vector3d& r_ee_ine, const Matrix3d& R_ine_ee,
+              const VectorJ& theta_m, const Vector3d& r_ee_des_ine, const Matrix3d& R_ine_ee_des,
+              double dt, ControllerOutput& out);
   const ControllerOptions& options() const { return options_; }
 
  private:

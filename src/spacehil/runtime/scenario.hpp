@@ -7,18 +7,10 @@
 #include "spacehil/control/controller.hpp"
 #include "spacehil/model/data.hpp"
 #include "spacehil/model/model.hpp"
+#include "spacehil/plant/model_plant.hpp"
 #include "spacehil/robot/testbed_options.hpp"
 
 namespace spacehil {
-
-struct PlantOptions {
-  // Joint velocities by numerical derivative of the measurements (section 4.1, step 2), then an
-  // optional first-order low-pass filter with this cut-off (0: off).
-  double derivative_cutoff_hz = 0.0;
-  // Satellite pose integration over one period (step 3): RK4 on eq. 7 with the joint angles
-  // interpolated linearly between the two measurements, in this many sub-steps.
-  int integration_substeps = 1;
-};
 
 enum class FaultProfile { None, Paper };
 

@@ -1,0 +1,69 @@
+#pragma once
+// The model plant of the HIL experiment (section 4.1, steps 2-4): from the robot's measured
+// joint angles to the drifting satellite and the end-effector pose in the inertial frame.
+//
+// Everything is computed in the satellite frame, where H2, H3 and J_d depend on the joint
+// angles only, and then rotated by the satellite attitude (J_d_ine = diag(R, R) J_d_sat).
+// Over one period the joint angles are taken as linear between the two measurements, so the
+// satellite's body rates of eq. 7 are a function of time alone and the attitude and position
+// are integrated with RK4 in time (joint angles at the start, the midpoint and the end: one
+// extra momentum evaluation per sub-step). The result conserves the momentum of the measured
+// joint path to the integration accuracy.
+#include "spacehil/model/data.hpp"
+
+namespace spacehil {
+
+struct PlantOptions {
+  // Joint velocities by numerical derivative of the measurements (section 4.1, step 2), then an
+  // optional first-order low-pass filter with this cut-off (0: off).
+  double derivative_cutoff_hz = 0.0;
+  // Satellite pose integration over one period (step 3): RK4 on eq. 7 with the joint angles
+  // interpolated linearly between the two measurements, in this many sub-steps.
+  int integration_substeps = 1;
+};
+
+
+struct ModelPlantOutput {
+  VectorJ dtheta_estimated;  // step 2: numerical derivative (optionally low-pass filtered)
+  // Step 2/3: satellite state after integration, inertial frame.
+  SatellitePose satellite;
+  Eigen::Quaterniond q_ine_sat = Eigen::Quaterniond::Identity();
+  Vector3d v_s_ine = Vector3d::Zero();
+  Vector3d omega_s_ine = Vector3d::Zero();
+  // Step 4 (eq. 12): end-effector pose, inertial frame, and the Dynamic Jacobian there.
+  Vector3d r_ee_ine = Vector3d::Zero();
+  Matrix3d R_ine_ee = Matrix3d::Identity();
+  Matrix6J J_d_ine;
+};
+
+class ModelPlant {
+ public:
+  ModelPlant(const SystemModel& model, const PlantOptions& options);
+  // Starts at rest (zero momentum) with the satellite at `pose` and the arm at theta.
+  void reset(const SatellitePose& pose, const VectorJ& theta);
+  // One iteration: new measurement theta taken dt after the previous one. Never allocates or
+  // throws; returns false (and leaves the state unchanged) for non-finite input or dt <= 0.
+  bool update(const VectorJ& theta_measured, double dt);
+  const ModelPlantOutput& output() const { return out_; }
+  const SystemModel& model() const { return model_; }
+
+ private:
+  // Body-frame satellite velocity [v; omega] (eq. 7) for joint angles theta and rates dtheta.
+  Vector6d body_velocity(const VectorJ& theta, const VectorJ& dtheta);
+  void evaluate_at_current();
+
+  const SystemModel& model_;
+  double cutoff_hz_;
+  int substeps_;
+  Data data_;      // full evaluation at the current measurement (satellite frame)
+  Data scratch_;   // momentum-only evaluations at intermediate joint angles
+  VectorJ theta_prev_;
+  VectorJ dtheta_filtered_;
+  Vector6d u_body_prev_ = Vector6d::Zero();  // body velocity per unit joint rate at theta_prev
+  Eigen::Quaterniond q_ine_sat_ = Eigen::Quaterniond::Identity();
+  Vector3d r_s_ine_ = Vector3d::Zero();
+  bool first_ = true;
+  ModelPlantOutput out_;
+};
+
+}  // namespace spacehil
