@@ -76,19 +76,20 @@ void DynamicJacobianController::update(const Matrix6J& J_d, const Vector3d& r_ee
 
   // Eq. 9 through A = J J^T (6x6): the same solve gives the manipulability and, by inverse
   // iteration warm-started from the last cycle, the smallest singular value (no SVD).
-  const Matrix6d A = J_d * J_d.transpose();
-  Eigen::LDLT<Matrix6d> ldlt(A);
-  const Vector6d D = ldlt.vectorD();
-  const double detA = D.prod();
-  out.manipulability = detA > 0.0 ? std::sqrt(detA) : 0.0;
+  Matrix6d A;
+  A.noalias() = J_d * J_d.transpose();
+  Eigen::LLT<Matrix6d> llt(A);  // fails only at an exact singularity
+  const bool regular = llt.info() == Eigen::Success;
+  const double sqrt_det = regular ? Eigen::Matrix<double, 6, 1>(llt.matrixLLT().diagonal()).prod() : 0.0;
+  out.manipulability = sqrt_det;  // sqrt(det(J J^T)) = prod(diag(L))
   if (v_min_.isZero() || !v_min_.allFinite()) {
     Eigen::SelfAdjointEigenSolver<Matrix6d> es(A);  // first cycle only: a full solve
     v_min_ = es.eigenvectors().col(0);
   }
   double lambda_min = 0.0;
-  if (D.minCoeff() > 1e-300) {
+  if (regular) {
     for (int it = 0; it < 2; ++it) {
-      Vector6d w = ldlt.solve(v_min_);
+      Vector6d w = llt.solve(v_min_);
       const double norm = w.norm();
       if (!(norm > 0.0) || !std::isfinite(norm)) break;
       v_min_ = w / norm;
@@ -98,15 +99,16 @@ void DynamicJacobianController::update(const Matrix6J& J_d, const Vector3d& r_ee
   out.sigma_min = std::sqrt(std::max(0.0, lambda_min));
 
   Vector6d y;
-  if (options_.pseudo_inverse == PseudoInverse::Damped && out.sigma_min < options_.dls_epsilon) {
-    const double r = out.sigma_min / options_.dls_epsilon;
+  if ((options_.pseudo_inverse == PseudoInverse::Damped && out.sigma_min < options_.dls_epsilon) ||
+      !regular) {
+    const double r = std::min(1.0, out.sigma_min / options_.dls_epsilon);
     const double lambda2 = (1.0 - r * r) * options_.dls_lambda_max * options_.dls_lambda_max;
     out.damping = std::sqrt(lambda2);
     Matrix6d Ad = A;
     Ad.diagonal().array() += lambda2;
-    y = Eigen::LDLT<Matrix6d>(Ad).solve(out.twist_desired);
+    y = Eigen::LLT<Matrix6d>(Ad).solve(out.twist_desired);
   } else {
-    y = ldlt.solve(out.twist_desired);
+    y = llt.solve(out.twist_desired);
   }
   VectorJ qd = J_d.transpose() * y;
 

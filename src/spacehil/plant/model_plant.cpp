@@ -64,18 +64,23 @@ bool ModelPlant::update(const VectorJ& theta, double dt) {
   first_ = false;
   out_.dtheta_estimated = dtheta_filtered_;
 
-  // Step 3: RK4 in time on eq. 7 along the linear joint path (momentum-consistent).
+  // Step 3: RK4 in time on eq. 7 along the linear joint path (momentum-consistent). The body
+  // rates at the start come from the previous evaluation (data_ still holds H2, H3 at
+  // theta_prev), those at the end from this cycle's full evaluation (needed for step 4 anyway):
+  // one extra momentum evaluation per sub-step, at its midpoint.
+  const Vector6d u_start = satellite_velocity(data_, rate);
+  compute_model_plant(model_, data_, kSatFrame, theta);  // step 4's quantities, satellite frame
+  const Vector6d u_end = satellite_velocity(data_, rate);
   Eigen::Vector4d q(q_ine_sat_.w(), q_ine_sat_.x(), q_ine_sat_.y(), q_ine_sat_.z());
   Vector3d r = r_s_ine_;
   const double h = dt / substeps_;
-  Vector6d u0 = body_velocity(theta_prev_, rate);
+  Vector6d u0 = u_start;
   for (int s = 0; s < substeps_; ++s) {
     const double a = static_cast<double>(s) / substeps_;
     const double b = static_cast<double>(s + 1) / substeps_;
-    const VectorJ th_mid = theta_prev_ + (0.5 * (a + b)) * (theta - theta_prev_);
-    const VectorJ th_end = theta_prev_ + b * (theta - theta_prev_);
-    const Vector6d um = body_velocity(th_mid, rate);
-    const Vector6d u1 = body_velocity(th_end, rate);
+    const Vector6d um = body_velocity(theta_prev_ + (0.5 * (a + b)) * (theta - theta_prev_), rate);
+    const Vector6d u1 =
+        s + 1 == substeps_ ? u_end : body_velocity(theta_prev_ + b * (theta - theta_prev_), rate);
     // Stages: k1 at (t, q), k2, k3 at the midpoint, k4 at the end; body rates depend on t only.
     const Eigen::Vector4d k1 = quat_rate(q, u0.tail<3>());
     const Eigen::Vector4d q2 = q + 0.5 * h * k1;
@@ -98,9 +103,7 @@ bool ModelPlant::update(const VectorJ& theta, double dt) {
   r_s_ine_ = r;
   theta_prev_ = theta;
 
-  // Step 4: everything at the new measurement, in the satellite frame, then rotated.
-  compute_model_plant(model_, data_, kSatFrame, theta);
-  const Vector6d u = satellite_velocity(data_, dtheta_filtered_);
+  const Vector6d u = cutoff_hz_ > 0.0 ? satellite_velocity(data_, dtheta_filtered_) : u_end;
   const Matrix3d R = q_ine_sat_.toRotationMatrix();
   out_.v_s_ine = R * u.head<3>();
   out_.omega_s_ine = R * u.tail<3>();
