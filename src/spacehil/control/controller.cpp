@@ -14,14 +14,13 @@ double wrap_angle(double a) { return std::remainder(a, 2.0 * std::numbers::pi); 
 
 }  // namespace
 
-Vector6d pose_error(const Vector3d& r_des, const Matrix3d& R_des, const Vector3d& r_act,
-                    const Matrix3d& R_act, OrientationError kind) {
+Vector6d pose_error(const Vector3d& r_des, const Matrix3d& R_des, const Vector3d& Theta_des,
+                    const Vector3d& r_act, const Matrix3d& R_act, OrientationError kind) {
   Vector6d e;
   e.head<3>() = r_des - r_act;
   if (kind == OrientationError::EulerZyx) {
     // Eq. 10: omega = T_Theta^-1 (Theta_des - Theta_act), T_Theta^-1 = E at the actual angles.
     const Vector3d Theta_act = euler_zyx_from_matrix(R_act);
-    const Vector3d Theta_des = euler_zyx_from_matrix(R_des);
     Vector3d dTheta = Theta_des - Theta_act;
     for (int i = 0; i < 3; ++i) dTheta[i] = wrap_angle(dTheta[i]);
     e.tail<3>() = euler_zyx_rate_matrix(Theta_act) * dTheta;
@@ -60,7 +59,12 @@ void DynamicJacobianController::update(const Matrix6J& J_d, const Vector3d& r_ee
   if (!out.valid) return;
 
   // Eq. 10 with the PI/PID extensions the paper's discussion asks for.
-  out.error = pose_error(r_ee_des_ine, R_ine_ee_des, r_ee_ine, R_ine_ee, options_.orientation_error);
+  if (R_ine_ee_des != R_des_cached_) {
+    R_des_cached_ = R_ine_ee_des;
+    Theta_des_cached_ = euler_zyx_from_matrix(R_ine_ee_des);
+  }
+  out.error = pose_error(r_ee_des_ine, R_ine_ee_des, Theta_des_cached_, r_ee_ine, R_ine_ee,
+                         options_.orientation_error);
   integral_ += out.error * dt;
   integral_ = integral_.cwiseMax(-options_.integral_limit).cwiseMin(options_.integral_limit);
   const Vector6d derivative = has_previous_ ? Vector6d((out.error - previous_error_) / dt)
@@ -110,7 +114,8 @@ void DynamicJacobianController::update(const Matrix6J& J_d, const Vector3d& r_ee
   } else {
     y = llt.solve(out.twist_desired);
   }
-  VectorJ qd = J_d.transpose() * y;
+  VectorJ qd(n);
+  qd.noalias() = J_d.transpose() * y;
 
   // Joint-limit margin: slow a joint moving towards its limit, linearly to zero at the limit.
   for (int i = 0; i < n; ++i) {

@@ -72,10 +72,13 @@ class DynamicJacobianController {
   Vector6d previous_error_;
   bool has_previous_ = false;
   Vector6d v_min_;  // warm start: last smallest eigenvector of J J^T
+  Matrix3d R_des_cached_ = Matrix3d::Zero();  // the desired pose rarely changes: its Euler
+  Vector3d Theta_des_cached_ = Vector3d::Zero();  // angles are computed once per change
 };
 
 // Pose error of eq. 10 / its rotation-matrix variant, [position; orientation] in inertial axes.
-Vector6d pose_error(const Vector3d& r_des, const Matrix3d& R_des, const Vector3d& r_act,
-                    const Matrix3d& R_act, OrientationError kind);
+// Theta_des are the ZYX angles of R_des (used by the Euler variant only).
+Vector6d pose_error(const Vector3d& r_des, const Matrix3d& R_des, const Vector3d& Theta_des,
+                    const Vector3d& r_act, const Matrix3d& R_act, OrientationError kind);
 
 }  // namespace spacehil
