@@ -1,0 +1,978 @@
+#include "spacehil/io/scenario_yaml.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <vector>
+
+#include "spacehil/io/robots.hpp"
+#include "spacehil/model/builtin.hpp"
+#include "spacehil/model/error.hpp"
+#include "spacehil/model/rotations.hpp"
+
+namespace spacehil::io {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+std::string format_error(const std::string& source, int line, int column, const std::string& key,
+                         const std::string& reason) {
+  std::string s = source.empty() ? std::string("<scenario>") : source;
+  if (line > 0) {
+    s += ":" + std::to_string(line);
+    if (column > 0) s += ":" + std::to_string(column);
+  }
+  s += ": ";
+  if (!key.empty()) s += key + ": ";
+  return s + reason;
+}
+
+// Shortest text that reads back as the same double; plain decimals (0.0005, not 5e-04) unless
+// the exponent form is much shorter.
+std::string num(double x) {
+  std::array<char, 400> buf{};
+  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), x);
+  std::string shortest(buf.data(), r.ptr);
+  const auto f = std::to_chars(buf.data(), buf.data() + buf.size(), x, std::chars_format::fixed);
+  if (f.ec != std::errc()) return shortest;
+  std::string plain(buf.data(), f.ptr);
+  return plain.size() <= shortest.size() + 4 ? plain : shortest;
+}
+
+// For messages: 6 significant digits.
+std::string short_num(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
+
+std::string num_list(const double* v, int n) {
+  std::string s = "[";
+  for (int i = 0; i < n; ++i) s += (i ? ", " : "") + num(v[i]);
+  return s + "]";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Schema: the known keys of every mapping, used for unknown-key checks and suggestions.
+
+const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> s = {
+      {"",
+       {"name", "description", "robot", "satellite", "initial", "desired", "controller", "plant",
+        "testbed", "faults", "output", "duration_s", "control_period_s", "seed"}},
+      {"satellite",
+       {"mass_kg", "inertia_kgm2", "r_q_m", "mount_rotation_deg", "mount_rotation_rad",
+        "mount_rotation_matrix", "mount_axis_angle"}},
+      {"satellite.mount_axis_angle", {"axis", "angle_deg", "angle_rad"}},
+      {"initial", {"theta_deg", "theta_rad", "r_s_m", "Theta_s_deg", "Theta_s_rad", "R_s_matrix"}},
+      {"desired", {"r_ee_m", "Theta_ee_deg", "Theta_ee_rad", "R_ee_matrix"}},
+      {"controller",
+       {"K_v", "K_omega", "K_i_v", "K_i_omega", "K_d_v", "K_d_omega", "orientation_error",
+        "pseudo_inverse", "dls_epsilon", "dls_lambda_max", "velocity_limit_fraction",
+        "joint_limit_margin_deg", "joint_limit_margin_rad", "integral_limit"}},
+      {"plant", {"derivative_cutoff_hz", "integration_substeps"}},
+      {"testbed",
+       {"kind", "physics_step_s", "servo_stiffness", "servo_damping_ratio", "torque_limits",
+        "velocity_limits", "encoder_noise_std_deg", "encoder_noise_std_rad",
+        "encoder_resolution_deg", "encoder_resolution_rad", "torque_noise_std_Nm", "friction",
+        "gravity_m_s2", "base_rotation_deg", "base_rotation_rad", "base_rotation_matrix"}},
+      {"faults",
+       {"profile", "command_delay_cycles", "command_delay_jitter_cycles", "drop_probability",
+        "long_iteration_probability", "long_iteration_min_s", "long_iteration_max_s"}},
+      {"output", {"directory", "log_every"}},
+  };
+  return s;
+}
+
+const std::vector<std::string>& known_keys(const std::string& section) {
+  for (const auto& [name, keys] : schema())
+    if (name == section) return keys;
+  static const std::vector<std::string> none;
+  return none;
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+std::size_t edit_distance(const std::string& a0, const std::string& b0) {
+  const std::string a = lower(a0), b = lower(b0);
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+// Closest known key: in this section if it is close; else an exact (case-insensitive) or close
+// key of another section, returned with its full path.
+std::string suggestion(const std::string& section, const std::string& key) {
+  const auto close = [&](const std::string& k, std::size_t& best) {
+    // A key without its unit suffix (mass for mass_kg) counts as one edit.
+    const bool unit_missing = lower(k).rfind(lower(key) + "_", 0) == 0;
+    const std::size_t d = unit_missing ? 1 : edit_distance(key, k);
+    const std::size_t limit = std::max<std::size_t>(2, std::min(key.size(), k.size()) / 3);
+    if (d <= limit && d < best) {
+      best = d;
+      return true;
+    }
+    return false;
+  };
+  std::size_t best = std::numeric_limits<std::size_t>::max();
+  std::string found;
+  for (const auto& k : known_keys(section))
+    if (close(k, best)) found = k;
+  if (!found.empty()) return "'" + found + "'";
+  for (const auto& [name, keys] : schema()) {
+    if (name == section) continue;
+    for (const auto& k : keys)
+      if (close(k, best)) found = name.empty() ? k : name + "." + k;
+  }
+  if (!found.empty()) return "'" + found + "' (in another section)";
+  return "";
+}
+
+template <class T>
+std::string join(const std::vector<T>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading values, with the key path and the node's position for messages.
+
+struct Reader {
+  std::string source;
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& path,
+                         const std::string& reason) const {
+    int line = 0, column = 0;
+    if (node.IsDefined()) {
+      const YAML::Mark m = node.Mark();
+      if (m.line >= 0) {
+        line = m.line + 1;
+        column = m.column + 1;
+      }
+    }
+    throw ScenarioError(source, line, column, path, reason);
+  }
+
+  std::string describe(const YAML::Node& n) const {
+    if (n.IsScalar()) return "'" + n.Scalar() + "'";
+    if (n.IsSequence()) return "a list of " + std::to_string(n.size());
+    if (n.IsMap()) return "a mapping";
+    return "nothing";
+  }
+
+  void need_scalar(const YAML::Node& n, const std::string& path, const char* what) const {
+    if (n.IsNull()) fail(n, path, std::string("has no value (expected ") + what + ")");
+    if (!n.IsScalar()) fail(n, path, std::string("must be ") + what + ", got " + describe(n));
+  }
+
+  double number(const YAML::Node& n, const std::string& path) const {
+    need_scalar(n, path, "a number");
+    if (n.Tag() == "!") fail(n, path, "must be a number, got the quoted string " + describe(n));
+    std::string s = n.Scalar();
+    const std::string l = lower(s);
+    double x = 0.0;
+    if (l == ".inf" || l == "+.inf") {
+      x = std::numeric_limits<double>::infinity();
+    } else if (l == "-.inf") {
+      x = -std::numeric_limits<double>::infinity();
+    } else if (l == ".nan") {
+      x = std::numeric_limits<double>::quiet_NaN();
+    } else {
+      const char* b = s.data();
+      const char* e = s.data() + s.size();
+      if (b != e && *b == '+') ++b;
+      const auto r = std::from_chars(b, e, x);
+      if (b == e || r.ec == std::errc::invalid_argument || r.ptr != e)
+        fail(n, path, "must be a number, got " + describe(n));
+      if (r.ec == std::errc::result_out_of_range)
+        fail(n, path, "number " + describe(n) + " is out of the range of a double");
+    }
+    if (!std::isfinite(x)) fail(n, path, "must be finite, got " + describe(n));
+    return x;
+  }
+
+  double positive(const YAML::Node& n, const std::string& path) const {
+    const double x = number(n, path);
+    if (!(x > 0.0)) fail(n, path, "must be positive (> 0), got " + num(x));
+    return x;
+  }
+  double nonnegative(const YAML::Node& n, const std::string& path) const {
+    const double x = number(n, path);
+    if (x < 0.0) fail(n, path, "must not be negative (>= 0), got " + num(x));
+    return x;
+  }
+  double probability(const YAML::Node& n, const std::string& path) const {
+    const double x = number(n, path);
+    if (x < 0.0 || x > 1.0) fail(n, path, "is a probability and must lie in [0, 1], got " + num(x));
+    return x;
+  }
+
+  long long integer(const YAML::Node& n, const std::string& path, long long min_value) const {
+    need_scalar(n, path, "an integer");
+    if (n.Tag() == "!") fail(n, path, "must be an integer, got the quoted string " + describe(n));
+    const std::string& s = n.Scalar();
+    const char* b = s.data();
+    const char* e = s.data() + s.size();
+    if (b != e && *b == '+') ++b;
+    long long v = 0;
+    const auto r = std::from_chars(b, e, v);
+    if (b == e || r.ec == std::errc::invalid_argument || r.ptr != e)
+      fail(n, path, "must be an integer, got " + describe(n));
+    if (r.ec == std::errc::result_out_of_range)
+      fail(n, path, "integer " + describe(n) + " is out of range");
+    if (v < min_value)
+      fail(n, path, "must be >= " + std::to_string(min_value) + ", got " + std::to_string(v));
+    if (v > std::numeric_limits<int>::max())
+      fail(n, path, "must be <= " + std::to_string(std::numeric_limits<int>::max()) + ", got " +
+                        std::to_string(v));
+    return v;
+  }
+
+  std::uint64_t unsigned64(const YAML::Node& n, const std::string& path) const {
+    need_scalar(n, path, "a non-negative integer");
+    if (n.Tag() == "!") fail(n, path, "must be an integer, got the quoted string " + describe(n));
+    const std::string& s = n.Scalar();
+    const char* b = s.data();
+    const char* e = s.data() + s.size();
+    if (b != e && *b == '+') ++b;
+    if (b != e && *b == '-') fail(n, path, "must not be negative, got " + describe(n));
+    std::uint64_t v = 0;
+    const auto r = std::from_chars(b, e, v);
+    if (b == e || r.ec == std::errc::invalid_argument || r.ptr != e)
+      fail(n, path, "must be a non-negative integer, got " + describe(n));
+    if (r.ec == std::errc::result_out_of_range)
+      fail(n, path, "integer " + describe(n) + " does not fit in 64 bits");
+    return v;
+  }
+
+  bool boolean(const YAML::Node& n, const std::string& path) const {
+    need_scalar(n, path, "true or false");
+    const std::string l = lower(n.Scalar());
+    if (n.Tag() != "!") {
+      if (l == "true") return true;
+      if (l == "false") return false;
+    }
+    fail(n, path, "must be true or false, got " + describe(n));
+  }
+
+  std::string string(const YAML::Node& n, const std::string& path) const {
+    need_scalar(n, path, "a string");
+    return n.Scalar();
+  }
+
+  // One of `names` (exact spelling), returning its index.
+  int choice(const YAML::Node& n, const std::string& path,
+             const std::vector<std::string>& names) const {
+    const std::string s = string(n, path);
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == s) return static_cast<int>(i);
+    std::string msg = "unknown value '" + s + "' (expected one of: " + join(names) + ")";
+    std::size_t best = std::numeric_limits<std::size_t>::max();
+    std::string found;
+    for (const auto& k : names) {
+      const std::size_t d = edit_distance(s, k);
+      if (d < best && d <= std::max<std::size_t>(2, k.size() / 3)) {
+        best = d;
+        found = k;
+      }
+    }
+    if (!found.empty()) msg += "; did you mean '" + found + "'?";
+    fail(n, path, msg);
+  }
+
+  void need_sequence(const YAML::Node& n, const std::string& path, std::size_t size,
+                     const std::string& what) const {
+    if (n.IsNull()) fail(n, path, "has no value (expected " + what + ")");
+    if (!n.IsSequence())
+      fail(n, path, "must be a list (" + what + "), got " + describe(n));
+    if (n.size() != size)
+      fail(n, path, "must have " + std::to_string(size) + " entries (" + what + "), got " +
+                        std::to_string(n.size()));
+  }
+
+  Vector3d vec3(const YAML::Node& n, const std::string& path) const {
+    need_sequence(n, path, 3, "3 numbers");
+    Vector3d v;
+    for (int i = 0; i < 3; ++i) v[i] = number(n[i], path + "[" + std::to_string(i) + "]");
+    return v;
+  }
+
+  Matrix3d mat3(const YAML::Node& n, const std::string& path) const {
+    need_sequence(n, path, 3, "3 rows of 3 numbers");
+    Matrix3d M;
+    for (int r = 0; r < 3; ++r) {
+      const std::string pr = path + "[" + std::to_string(r) + "]";
+      need_sequence(n[r], pr, 3, "a row of 3 numbers");
+      for (int c = 0; c < 3; ++c) M(r, c) = number(n[r][c], pr + "[" + std::to_string(c) + "]");
+    }
+    return M;
+  }
+
+  // A gain: one number for all three axes or [3]; every entry >= 0.
+  Vector3d gains(const YAML::Node& n, const std::string& path) const {
+    Vector3d v;
+    if (n.IsSequence()) {
+      v = vec3(n, path);
+      for (int i = 0; i < 3; ++i)
+        if (v[i] < 0.0)
+          fail(n[i], path + "[" + std::to_string(i) + "]",
+               "gain must not be negative (>= 0), got " + num(v[i]));
+    } else {
+      v.setConstant(nonnegative(n, path));
+    }
+    return v;
+  }
+
+  // A proper rotation matrix; entries rounded to about 1e-6 are projected onto the nearest
+  // rotation, exact ones (|R^T R - I| <= 1e-12) are kept bit for bit.
+  Matrix3d rotation_matrix(const YAML::Node& n, const std::string& path) const {
+    Matrix3d R = mat3(n, path);
+    const double err = (R.transpose() * R - Matrix3d::Identity()).norm();
+    if (err > 1e-6 || !(R.determinant() > 0.0)) {
+      std::ostringstream os;
+      os << "is not a proper rotation matrix (|R^T R - I| = " << err
+         << ", det R = " << R.determinant() << ")";
+      fail(n, path, os.str());
+    }
+    if (err > 1e-12) {
+      Eigen::Quaterniond q(R);
+      q.normalize();
+      R = q.toRotationMatrix();
+    }
+    return R;
+  }
+};
+
+// A mapping of the schema: checks its keys (unknown, duplicate, non-scalar) on construction.
+class Section {
+ public:
+  Section(const Reader& rd, const YAML::Node& node, std::string path)
+      : rd_(rd), node_(node), path_(std::move(path)) {
+    if (!node.IsDefined() || node.IsNull()) return;  // absent or empty: all defaults
+    if (!node.IsMap())
+      rd.fail(node, path_.empty() ? "<document>" : path_,
+              "must be a mapping of keys, got " + rd.describe(node));
+    const auto& known = known_keys(path_);
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      if (!it->first.IsScalar())
+        rd.fail(it->first, path_.empty() ? "<document>" : path_, "keys must be plain names");
+      const std::string key = it->first.Scalar();
+      const std::string full = key_path(key);
+      if (std::find(known.begin(), known.end(), key) == known.end()) {
+        std::string msg = "unknown key";
+        const std::string s = suggestion(path_, key);
+        if (!s.empty())
+          msg += "; did you mean " + s + "?";
+        else
+          msg += "; known keys here: " + join(known);
+        rd.fail(it->first, full, msg);
+      }
+      if (values_.count(key)) rd.fail(it->first, full, "duplicate key");
+      values_.emplace(key, it->second);
+    }
+  }
+
+  bool has(const std::string& key) const { return values_.count(key) != 0; }
+  const YAML::Node& at(const std::string& key) const { return values_.at(key); }
+  std::string key_path(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
+  const YAML::Node& node() const { return node_; }
+  const std::string& path() const { return path_; }
+
+  // At most one of `keys`; returns the one given or "" for none.
+  std::string one_of(const std::vector<std::string>& keys) const {
+    std::string given;
+    for (const auto& k : keys) {
+      if (!has(k)) continue;
+      if (!given.empty())
+        rd_.fail(at(k), key_path(k),
+                 "conflicts with " + key_path(given) + " (give only one of: " + join(keys) + ")");
+      given = k;
+    }
+    return given;
+  }
+
+  // Convenience readers: assign only when the key is present.
+  template <class F>
+  void read(const std::string& key, F&& f) const {
+    if (has(key)) f(at(key), key_path(key));
+  }
+
+ private:
+  const Reader& rd_;
+  YAML::Node node_;
+  std::string path_;
+  std::map<std::string, YAML::Node> values_;
+};
+
+// Rotation given as ZYX Euler angles in deg or rad, a matrix, or (optionally) an axis-angle.
+bool read_rotation(const Reader& rd, const Section& s, const std::string& deg_key,
+                   const std::string& rad_key, const std::string& matrix_key,
+                   const std::string& axis_angle_key, Matrix3d& R) {
+  std::vector<std::string> keys = {deg_key, rad_key, matrix_key};
+  if (!axis_angle_key.empty()) keys.push_back(axis_angle_key);
+  const std::string k = s.one_of(keys);
+  if (k.empty()) return false;
+  const YAML::Node& n = s.at(k);
+  const std::string path = s.key_path(k);
+  if (k == deg_key) {
+    R = matrix_from_euler_zyx(rd.vec3(n, path) * kDeg);
+  } else if (k == rad_key) {
+    R = matrix_from_euler_zyx(rd.vec3(n, path));
+  } else if (k == matrix_key) {
+    R = rd.rotation_matrix(n, path);
+  } else {
+    const Section aa(rd, n, path);
+    if (!aa.has("axis")) rd.fail(n, path, "needs 'axis' (3 numbers)");
+    const Vector3d axis = rd.vec3(aa.at("axis"), aa.key_path("axis"));
+    if (!(axis.norm() > 1e-12)) rd.fail(aa.at("axis"), aa.key_path("axis"), "must not be zero");
+    const std::string ak = aa.one_of({"angle_deg", "angle_rad"});
+    if (ak.empty()) rd.fail(n, path, "needs 'angle_deg' or 'angle_rad'");
+    double angle = rd.number(aa.at(ak), aa.key_path(ak));
+    if (ak == "angle_deg") angle *= kDeg;
+    R = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+  }
+  return true;
+}
+
+// Angle key in two spellings (x_deg, x_rad), >= 0.
+void read_angle_nonneg(const Reader& rd, const Section& s, const std::string& stem, double& out) {
+  const std::string k = s.one_of({stem + "_deg", stem + "_rad"});
+  if (k.empty()) return;
+  const double v = rd.nonnegative(s.at(k), s.key_path(k));
+  out = (k == stem + "_deg") ? v * kDeg : v;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Geometry for the workspace check: the arm's shoulder (a point fixed in the base frame whatever
+// the joint angles) and an upper bound of the distance from it to the end effector.
+
+struct Reach {
+  Vector3d shoulder_base = Vector3d::Zero();
+  double reach = 0.0;
+  int first_moving_link = 0;  // links from here on contribute their offsets
+};
+
+Reach arm_reach(const Arm& arm) {
+  Reach r;
+  // The first link's origin lies on joint 1's axis: fixed in the base frame.
+  r.shoulder_base = arm.links[0].p_parent_link;
+  r.first_moving_link = 1;
+  // If link 2's origin lies on joint 1's axis too (the iiwa's joint 2 at 0.36 m), it is fixed
+  // as well: the shoulder.
+  if (arm.n > 1) {
+    const Vector3d& p = arm.links[1].p_parent_link;
+    if (std::hypot(p.x(), p.y()) <= 1e-9 * (1.0 + p.norm())) {
+      r.shoulder_base += arm.links[0].R_parent_link * p;
+      r.first_moving_link = 2;
+    }
+  }
+  for (int i = r.first_moving_link; i < arm.n; ++i) r.reach += arm.links[i].p_parent_link.norm();
+  r.reach += arm.p_last_ee.norm();
+  return r;
+}
+
+std::string vec_text(const Vector3d& v, int precision) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(precision);
+  os << "[" << v.x() << ", " << v.y() << ", " << v.z() << "]";
+  return os.str();
+}
+
+std::string fixed(double x, int precision) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(precision);
+  os << x;
+  return os.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+Scenario parse(const YAML::Node& root, const std::string& source) {
+  Reader rd{source};
+  const Section top(rd, root, "");
+  Scenario sc;
+
+  // ---- Defaults: the paper's experiment (as runtime/scenario.cpp's paper_scenario_default();
+  // spacehil_io cannot call it, spacehil_runtime depends on this library). A test checks that an
+  // empty file gives exactly paper_scenario_default().
+  const builtin::PaperScenario paper = builtin::paper_scenario();
+  sc.name = std::filesystem::path(source).stem().string();
+  if (sc.name.empty()) sc.name = "scenario";
+  sc.description.clear();
+  sc.source = source;
+  sc.system.satellite = builtin::paper_satellite();
+  sc.system.gravity_ine.setZero();
+  sc.theta_initial = paper.theta_initial;
+  sc.satellite_initial = SatellitePose{};
+  sc.r_ee_desired_ine = paper.r_ee_desired_ine;
+  sc.R_ine_ee_desired = matrix_from_euler_zyx(paper.Theta_ee_desired_ine);
+  sc.controller = ControllerOptions{};
+  sc.controller.K_v = Vector3d::Constant(paper.K_v);
+  sc.controller.K_omega = Vector3d::Constant(paper.K_omega);
+  sc.plant = PlantOptions{};
+  sc.testbed = TestbedOptions{};
+  sc.testbed.kind = TestbedKind::Mujoco;
+  sc.faults = FaultOptions{};
+  sc.output = OutputOptions{};
+  sc.output.directory = "out";
+  sc.duration = paper.duration;
+  sc.control_period = 0.001;
+  sc.seed = 1;
+
+  // ---- Labels and the robot.
+  top.read("name", [&](const YAML::Node& n, const std::string& p) {
+    sc.name = rd.string(n, p);
+    if (sc.name.empty()) rd.fail(n, p, "must not be empty");
+  });
+  top.read("description", [&](const YAML::Node& n, const std::string& p) {
+    sc.description = rd.string(n, p);
+  });
+  sc.robot = builtin::kIiwa14Paper;
+  top.read("robot", [&](const YAML::Node& n, const std::string& p) {
+    sc.robot = rd.string(n, p);
+    const auto names = robot_names();
+    if (std::find(names.begin(), names.end(), sc.robot) == names.end()) {
+      (void)rd.choice(n, p, names);  // throws "unknown value ... did you mean ..."
+    }
+  });
+  try {
+    sc.system.arm = robot_by_name(sc.robot);
+  } catch (const ModelError& e) {
+    rd.fail(top.has("robot") ? top.at("robot") : root, "robot", e.what());
+  }
+  const Arm& arm = sc.system.arm;
+
+  // ---- satellite
+  {
+    const Section s(rd, top.has("satellite") ? top.at("satellite") : YAML::Node(), "satellite");
+    Satellite& sat = sc.system.satellite;
+    s.read("mass_kg", [&](const YAML::Node& n, const std::string& p) { sat.mass = rd.positive(n, p); });
+    s.read("inertia_kgm2", [&](const YAML::Node& n, const std::string& p) {
+      if (n.IsSequence() && n.size() == 3 && n[0].IsScalar()) {
+        sat.I_com_sat = rd.vec3(n, p).asDiagonal();
+      } else if (n.IsSequence() && n.size() == 3) {
+        sat.I_com_sat = rd.mat3(n, p);
+      } else {
+        rd.fail(n, p,
+                "must be the 3 principal moments [Ixx, Iyy, Izz] or a 3x3 matrix, got " +
+                    rd.describe(n));
+      }
+      try {
+        validate(RigidBodyInertia{sat.mass, Vector3d::Zero(), sat.I_com_sat}, "satellite");
+      } catch (const ModelError& e) {
+        std::string m = e.what();
+        const std::string prefix = "satellite: ";
+        if (m.rfind(prefix, 0) == 0) m = m.substr(prefix.size());
+        rd.fail(n, p, m);
+      }
+    });
+    s.read("r_q_m", [&](const YAML::Node& n, const std::string& p) { sat.r_q_sat = rd.vec3(n, p); });
+    read_rotation(rd, s, "mount_rotation_deg", "mount_rotation_rad", "mount_rotation_matrix",
+                  "mount_axis_angle", sat.R_sat_base);
+  }
+
+  // ---- initial
+  const Section init(rd, top.has("initial") ? top.at("initial") : YAML::Node(), "initial");
+  const std::string theta_key = init.one_of({"theta_deg", "theta_rad"});
+  if (theta_key.empty()) {
+    if (sc.robot != builtin::kIiwa14Paper)
+      rd.fail(init.node().IsDefined() ? init.node() : root, "initial.theta_deg",
+              "is required for robot '" + sc.robot +
+                  "' (the paper's joint angles are given for robot 'iiwa14'); give theta_deg or "
+                  "theta_rad");
+  } else {
+    const YAML::Node& n = init.at(theta_key);
+    const std::string p = init.key_path(theta_key);
+    rd.need_sequence(n, p, static_cast<std::size_t>(arm.n),
+                     "one angle per joint of robot '" + sc.robot + "'");
+    const double scale = theta_key == "theta_deg" ? kDeg : 1.0;
+    sc.theta_initial.resize(arm.n);
+    for (int i = 0; i < arm.n; ++i)
+      sc.theta_initial[i] = rd.number(n[i], p + "[" + std::to_string(i) + "]") * scale;
+  }
+  // Joint limits (the default too, in case the robot's limits are narrower).
+  for (int i = 0; i < arm.n; ++i) {
+    const JointLimits& lim = arm.links[i].limits;
+    const double th = sc.theta_initial[i];
+    if (th < lim.position_min || th > lim.position_max) {
+      const bool deg = theta_key != "theta_rad";
+      const double u = deg ? 1.0 / kDeg : 1.0;
+      const std::string unit = deg ? " deg" : " rad";
+      const std::string key = (theta_key.empty() ? std::string("initial.theta_deg")
+                                                 : init.key_path(theta_key)) +
+                              "[" + std::to_string(i) + "]";
+      const YAML::Node n = theta_key.empty() ? YAML::Node() : init.at(theta_key)[i];
+      rd.fail(n, key,
+              short_num(th * u) + unit + " is outside the limits of joint " +
+                  std::to_string(i + 1) + " ('" + arm.links[i].joint_name + "'): [" +
+                  short_num(lim.position_min * u) + ", " + short_num(lim.position_max * u) + "]" +
+                  unit);
+    }
+  }
+  init.read("r_s_m", [&](const YAML::Node& n, const std::string& p) {
+    sc.satellite_initial.r_s_ine = rd.vec3(n, p);
+  });
+  read_rotation(rd, init, "Theta_s_deg", "Theta_s_rad", "R_s_matrix", "",
+                sc.satellite_initial.R_ine_sat);
+
+  // ---- desired
+  const Section des(rd, top.has("desired") ? top.at("desired") : YAML::Node(), "desired");
+  des.read("r_ee_m", [&](const YAML::Node& n, const std::string& p) {
+    sc.r_ee_desired_ine = rd.vec3(n, p);
+  });
+  read_rotation(rd, des, "Theta_ee_deg", "Theta_ee_rad", "R_ee_matrix", "", sc.R_ine_ee_desired);
+  {
+    // Workspace: at t = 0 the desired position must be within the arm's reach of its shoulder.
+    const Reach r = arm_reach(arm);
+    const SatellitePose& ps = sc.satellite_initial;
+    const Satellite& sat = sc.system.satellite;
+    const Vector3d shoulder_ine =
+        ps.r_s_ine + ps.R_ine_sat * (sat.r_q_sat + sat.R_sat_base * r.shoulder_base);
+    const double dist = (sc.r_ee_desired_ine - shoulder_ine).norm();
+    if (dist > r.reach) {
+      rd.fail(des.has("r_ee_m") ? des.at("r_ee_m") : YAML::Node(), "desired.r_ee_m",
+              vec_text(sc.r_ee_desired_ine, 4) + " m is out of the workspace: " +
+                  fixed(dist, 4) + " m from the shoulder of robot '" + sc.robot + "' (at " +
+                  vec_text(shoulder_ine, 4) +
+                  " m in the inertial frame at t = 0), but the arm reaches at most " +
+                  fixed(r.reach, 4) + " m (sum of the link offsets from the shoulder to the end "
+                  "effector)");
+    }
+  }
+
+  // ---- controller
+  {
+    const Section s(rd, top.has("controller") ? top.at("controller") : YAML::Node(),
+                    "controller");
+    ControllerOptions& c = sc.controller;
+    s.read("K_v", [&](const YAML::Node& n, const std::string& p) { c.K_v = rd.gains(n, p); });
+    s.read("K_omega", [&](const YAML::Node& n, const std::string& p) { c.K_omega = rd.gains(n, p); });
+    s.read("K_i_v", [&](const YAML::Node& n, const std::string& p) { c.K_i_v = rd.gains(n, p); });
+    s.read("K_i_omega",
+           [&](const YAML::Node& n, const std::string& p) { c.K_i_omega = rd.gains(n, p); });
+    s.read("K_d_v", [&](const YAML::Node& n, const std::string& p) { c.K_d_v = rd.gains(n, p); });
+    s.read("K_d_omega",
+           [&](const YAML::Node& n, const std::string& p) { c.K_d_omega = rd.gains(n, p); });
+    s.read("orientation_error", [&](const YAML::Node& n, const std::string& p) {
+      c.orientation_error = rd.choice(n, p, {"euler_zyx", "rotation_matrix"}) == 0
+                                ? OrientationError::EulerZyx
+                                : OrientationError::RotationMatrix;
+    });
+    s.read("pseudo_inverse", [&](const YAML::Node& n, const std::string& p) {
+      c.pseudo_inverse =
+          rd.choice(n, p, {"exact", "damped"}) == 0 ? PseudoInverse::Exact : PseudoInverse::Damped;
+    });
+    s.read("dls_epsilon",
+           [&](const YAML::Node& n, const std::string& p) { c.dls_epsilon = rd.positive(n, p); });
+    s.read("dls_lambda_max", [&](const YAML::Node& n, const std::string& p) {
+      c.dls_lambda_max = rd.nonnegative(n, p);
+    });
+    s.read("velocity_limit_fraction", [&](const YAML::Node& n, const std::string& p) {
+      c.velocity_limit_fraction = rd.positive(n, p);
+      if (c.velocity_limit_fraction > 1.0)
+        rd.fail(n, p,
+                "must lie in (0, 1] (a fraction of the data-sheet joint speed), got " +
+                    num(c.velocity_limit_fraction));
+    });
+    read_angle_nonneg(rd, s, "joint_limit_margin", c.joint_limit_margin);
+    s.read("integral_limit",
+           [&](const YAML::Node& n, const std::string& p) { c.integral_limit = rd.positive(n, p); });
+  }
+
+  // ---- plant
+  const Section plant(rd, top.has("plant") ? top.at("plant") : YAML::Node(), "plant");
+  plant.read("derivative_cutoff_hz", [&](const YAML::Node& n, const std::string& p) {
+    sc.plant.derivative_cutoff_hz = rd.nonnegative(n, p);
+  });
+  plant.read("integration_substeps", [&](const YAML::Node& n, const std::string& p) {
+    sc.plant.integration_substeps = static_cast<int>(rd.integer(n, p, 1));
+  });
+
+  // ---- testbed
+  const Section tb(rd, top.has("testbed") ? top.at("testbed") : YAML::Node(), "testbed");
+  {
+    TestbedOptions& t = sc.testbed;
+    tb.read("kind", [&](const YAML::Node& n, const std::string& p) {
+      t.kind = rd.choice(n, p, {"ideal", "mujoco"}) == 0 ? TestbedKind::Ideal : TestbedKind::Mujoco;
+    });
+    tb.read("physics_step_s",
+            [&](const YAML::Node& n, const std::string& p) { t.physics_step = rd.positive(n, p); });
+    tb.read("servo_stiffness",
+            [&](const YAML::Node& n, const std::string& p) { t.servo_stiffness = rd.positive(n, p); });
+    tb.read("servo_damping_ratio", [&](const YAML::Node& n, const std::string& p) {
+      t.servo_damping_ratio = rd.positive(n, p);
+    });
+    tb.read("torque_limits",
+            [&](const YAML::Node& n, const std::string& p) { t.torque_limits = rd.boolean(n, p); });
+    tb.read("velocity_limits",
+            [&](const YAML::Node& n, const std::string& p) { t.velocity_limits = rd.boolean(n, p); });
+    tb.read("friction",
+            [&](const YAML::Node& n, const std::string& p) { t.friction = rd.boolean(n, p); });
+    read_angle_nonneg(rd, tb, "encoder_noise_std", t.encoder_noise_std);
+    read_angle_nonneg(rd, tb, "encoder_resolution", t.encoder_resolution);
+    tb.read("torque_noise_std_Nm", [&](const YAML::Node& n, const std::string& p) {
+      t.torque_noise_std = rd.nonnegative(n, p);
+    });
+    tb.read("gravity_m_s2",
+            [&](const YAML::Node& n, const std::string& p) { t.gravity_world = rd.vec3(n, p); });
+    read_rotation(rd, tb, "base_rotation_deg", "base_rotation_rad", "base_rotation_matrix", "",
+                  t.R_world_base);
+  }
+
+  // ---- faults
+  const Section fl(rd, top.has("faults") ? top.at("faults") : YAML::Node(), "faults");
+  {
+    FaultOptions& f = sc.faults;
+    fl.read("profile", [&](const YAML::Node& n, const std::string& p) {
+      f.profile = rd.choice(n, p, {"none", "paper"}) == 0 ? FaultProfile::None : FaultProfile::Paper;
+    });
+    fl.read("command_delay_cycles", [&](const YAML::Node& n, const std::string& p) {
+      f.command_delay_cycles = static_cast<int>(rd.integer(n, p, 0));
+    });
+    fl.read("command_delay_jitter_cycles", [&](const YAML::Node& n, const std::string& p) {
+      f.command_delay_jitter_cycles = static_cast<int>(rd.integer(n, p, 0));
+    });
+    fl.read("drop_probability",
+            [&](const YAML::Node& n, const std::string& p) { f.drop_probability = rd.probability(n, p); });
+    fl.read("long_iteration_probability", [&](const YAML::Node& n, const std::string& p) {
+      f.long_iteration_probability = rd.probability(n, p);
+    });
+    fl.read("long_iteration_min_s", [&](const YAML::Node& n, const std::string& p) {
+      f.long_iteration_min = rd.positive(n, p);
+    });
+    fl.read("long_iteration_max_s", [&](const YAML::Node& n, const std::string& p) {
+      f.long_iteration_max = rd.positive(n, p);
+    });
+    if (f.long_iteration_max < f.long_iteration_min) {
+      const std::string k = fl.has("long_iteration_max_s") ? "long_iteration_max_s"
+                                                            : "long_iteration_min_s";
+      rd.fail(fl.has(k) ? fl.at(k) : YAML::Node(), "faults." + k,
+              "long_iteration_max_s (" + num(f.long_iteration_max) +
+                  " s) must not be shorter than long_iteration_min_s (" +
+                  num(f.long_iteration_min) + " s)");
+    }
+  }
+
+  // ---- output
+  {
+    const Section s(rd, top.has("output") ? top.at("output") : YAML::Node(), "output");
+    s.read("directory", [&](const YAML::Node& n, const std::string& p) {
+      sc.output.directory = rd.string(n, p);
+      if (sc.output.directory.empty()) rd.fail(n, p, "must not be empty");
+    });
+    s.read("log_every", [&](const YAML::Node& n, const std::string& p) {
+      sc.output.log_every = static_cast<int>(rd.integer(n, p, 1));
+    });
+  }
+
+  // ---- timing and seed
+  top.read("duration_s",
+           [&](const YAML::Node& n, const std::string& p) { sc.duration = rd.positive(n, p); });
+  top.read("control_period_s", [&](const YAML::Node& n, const std::string& p) {
+    sc.control_period = rd.positive(n, p);
+  });
+  top.read("seed", [&](const YAML::Node& n, const std::string& p) { sc.seed = rd.unsigned64(n, p); });
+
+  // ---- Cross-checks between sections.
+  if (sc.control_period > sc.duration) {
+    const std::string k = top.has("control_period_s") ? "control_period_s" : "duration_s";
+    rd.fail(top.has(k) ? top.at(k) : YAML::Node(), k,
+            "the control period (" + num(sc.control_period) +
+                " s) is longer than the duration (" + num(sc.duration) + " s)");
+  }
+  if (sc.testbed.kind == TestbedKind::Mujoco && sc.testbed.physics_step > sc.control_period) {
+    rd.fail(tb.has("physics_step_s") ? tb.at("physics_step_s") : YAML::Node(),
+            "testbed.physics_step_s",
+            "the MuJoCo step (" + num(sc.testbed.physics_step) +
+                " s) must not be longer than the control period (" + num(sc.control_period) +
+                " s)");
+  }
+  const double nyquist = 0.5 / sc.control_period;
+  if (sc.plant.derivative_cutoff_hz >= nyquist) {
+    rd.fail(plant.has("derivative_cutoff_hz") ? plant.at("derivative_cutoff_hz") : YAML::Node(),
+            "plant.derivative_cutoff_hz",
+            num(sc.plant.derivative_cutoff_hz) +
+                " Hz must be below the Nyquist frequency of the control loop, " + num(nyquist) +
+                " Hz (0 turns the filter off)");
+  }
+
+  try {
+    validate(sc.system);
+  } catch (const ModelError& e) {
+    const std::string m = e.what();
+    rd.fail(YAML::Node(), m.rfind("satellite", 0) == 0 ? "satellite" : "robot", m);
+  }
+  return sc;
+}
+
+// ---- Writing -----------------------------------------------------------------------------
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (c < 0x20 || c == 0x7f) {
+          static const char* hex = "0123456789abcdef";
+          out += "\\x";
+          out += hex[c >> 4];
+          out += hex[c & 15];
+        } else {
+          out += ch;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string v3(const Vector3d& v) { return num_list(v.data(), 3); }
+std::string m3(const Matrix3d& M) {
+  std::string s = "[";
+  for (int r = 0; r < 3; ++r) {
+    const Vector3d row = M.row(r).transpose();
+    s += (r ? ", " : "") + v3(row);
+  }
+  return s + "]";
+}
+const char* b(bool x) { return x ? "true" : "false"; }
+
+}  // namespace
+
+ScenarioError::ScenarioError(std::string source, int line, int column, std::string key,
+                             std::string reason)
+    : std::runtime_error(format_error(source, line, column, key, reason)),
+      source_(std::move(source)),
+      key_(std::move(key)),
+      reason_(std::move(reason)),
+      line_(line),
+      column_(column) {}
+
+Scenario load_scenario_string(const std::string& yaml, const std::string& source_name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    const int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
+    const int column = e.mark.column >= 0 ? e.mark.column + 1 : 0;
+    throw ScenarioError(source_name, line, column, "", "YAML syntax error: " + e.msg);
+  }
+  return parse(root, source_name);
+}
+
+Scenario load_scenario_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(path, 0, 0, "", "cannot open the scenario file");
+  std::ostringstream os;
+  os << in.rdbuf();
+  if (in.bad()) throw ScenarioError(path, 0, 0, "", "cannot read the scenario file");
+  return load_scenario_string(os.str(), path);
+}
+
+std::string scenario_to_yaml(const Scenario& s) {
+  std::ostringstream o;
+  const Satellite& sat = s.system.satellite;
+  const ControllerOptions& c = s.controller;
+  const TestbedOptions& t = s.testbed;
+  const FaultOptions& f = s.faults;
+  o << "# spacehil scenario (complete; SI units, radians, rotation matrices R_A_B)\n";
+  o << "# source: " << (s.source.empty() ? "<unknown>" : s.source) << "\n";
+  o << "name: " << quoted(s.name) << "\n";
+  o << "description: " << quoted(s.description) << "\n";
+  o << "robot: " << quoted(s.robot) << "\n";
+  o << "satellite:\n";
+  o << "  mass_kg: " << num(sat.mass) << "\n";
+  o << "  inertia_kgm2: " << m3(sat.I_com_sat) << "\n";
+  o << "  r_q_m: " << v3(sat.r_q_sat) << "\n";
+  o << "  mount_rotation_matrix: " << m3(sat.R_sat_base) << "\n";
+  o << "initial:\n";
+  o << "  theta_rad: " << num_list(s.theta_initial.data(), static_cast<int>(s.theta_initial.size()))
+    << "\n";
+  o << "  r_s_m: " << v3(s.satellite_initial.r_s_ine) << "\n";
+  o << "  R_s_matrix: " << m3(s.satellite_initial.R_ine_sat) << "\n";
+  o << "desired:\n";
+  o << "  r_ee_m: " << v3(s.r_ee_desired_ine) << "\n";
+  o << "  R_ee_matrix: " << m3(s.R_ine_ee_desired) << "\n";
+  o << "controller:\n";
+  o << "  K_v: " << v3(c.K_v) << "\n";
+  o << "  K_omega: " << v3(c.K_omega) << "\n";
+  o << "  K_i_v: " << v3(c.K_i_v) << "\n";
+  o << "  K_i_omega: " << v3(c.K_i_omega) << "\n";
+  o << "  K_d_v: " << v3(c.K_d_v) << "\n";
+  o << "  K_d_omega: " << v3(c.K_d_omega) << "\n";
+  o << "  orientation_error: "
+    << (c.orientation_error == OrientationError::EulerZyx ? "euler_zyx" : "rotation_matrix")
+    << "\n";
+  o << "  pseudo_inverse: " << (c.pseudo_inverse == PseudoInverse::Exact ? "exact" : "damped")
+    << "\n";
+  o << "  dls_epsilon: " << num(c.dls_epsilon) << "\n";
+  o << "  dls_lambda_max: " << num(c.dls_lambda_max) << "\n";
+  o << "  velocity_limit_fraction: " << num(c.velocity_limit_fraction) << "\n";
+  o << "  joint_limit_margin_rad: " << num(c.joint_limit_margin) << "\n";
+  o << "  integral_limit: " << num(c.integral_limit) << "\n";
+  o << "plant:\n";
+  o << "  derivative_cutoff_hz: " << num(s.plant.derivative_cutoff_hz) << "\n";
+  o << "  integration_substeps: " << s.plant.integration_substeps << "\n";
+  o << "testbed:\n";
+  o << "  kind: " << (t.kind == TestbedKind::Ideal ? "ideal" : "mujoco") << "\n";
+  o << "  physics_step_s: " << num(t.physics_step) << "\n";
+  o << "  servo_stiffness: " << num(t.servo_stiffness) << "\n";
+  o << "  servo_damping_ratio: " << num(t.servo_damping_ratio) << "\n";
+  o << "  torque_limits: " << b(t.torque_limits) << "\n";
+  o << "  velocity_limits: " << b(t.velocity_limits) << "\n";
+  o << "  encoder_noise_std_rad: " << num(t.encoder_noise_std) << "\n";
+  o << "  encoder_resolution_rad: " << num(t.encoder_resolution) << "\n";
+  o << "  torque_noise_std_Nm: " << num(t.torque_noise_std) << "\n";
+  o << "  friction: " << b(t.friction) << "\n";
+  o << "  gravity_m_s2: " << v3(t.gravity_world) << "\n";
+  o << "  base_rotation_matrix: " << m3(t.R_world_base) << "\n";
+  o << "faults:\n";
+  o << "  profile: " << (f.profile == FaultProfile::None ? "none" : "paper") << "\n";
+  o << "  command_delay_cycles: " << f.command_delay_cycles << "\n";
+  o << "  command_delay_jitter_cycles: " << f.command_delay_jitter_cycles << "\n";
+  o << "  drop_probability: " << num(f.drop_probability) << "\n";
+  o << "  long_iteration_probability: " << num(f.long_iteration_probability) << "\n";
+  o << "  long_iteration_min_s: " << num(f.long_iteration_min) << "\n";
+  o << "  long_iteration_max_s: " << num(f.long_iteration_max) << "\n";
+  o << "output:\n";
+  o << "  directory: " << quoted(s.output.directory) << "\n";
+  o << "  log_every: " << s.output.log_every << "\n";
+  o << "duration_s: " << num(s.duration) << "\n";
+  o << "control_period_s: " << num(s.control_period) << "\n";
+  o << "seed: " << s.seed << "\n";
+  return o.str();
+}
+
+}  // namespace spacehil::io

@@ -1,0 +1,83 @@
+#pragma once
+// Scenario files (YAML). Every key is optional; a missing key takes the value of the paper's
+// experiment (runtime/scenario.hpp, paper_scenario_default()). The whole file is validated before
+// anything moves; the first problem found throws ScenarioError naming the file, the line, the key
+// path (e.g. `controller.K_v[2]`) and what is wrong.
+//
+// Schema (SI units and radians, degrees only in keys ending in _deg / _deg_s):
+//
+//   name: string                       description: string
+//   robot: iiwa14 | iiwa14_urdf        (io::robot_names())
+//   satellite:
+//     mass_kg: > 0
+//     inertia_kgm2: [Ixx, Iyy, Izz] | 3x3   (about the CoM, satellite axes; physical)
+//     r_q_m: [3]                            (arm base origin in the satellite frame, eq. 12)
+//     mount_rotation_deg | mount_rotation_rad: [psi_z, theta_y, phi_x]  (ZYX, R_sat_base)
+//     | mount_axis_angle: {axis: [3], angle_deg | angle_rad}  | mount_rotation_matrix: 3x3
+//   initial:
+//     theta_deg | theta_rad: [n]           (model joint convention; inside the joint limits)
+//     r_s_m: [3]                           (satellite CoM in the inertial frame)
+//     Theta_s_deg | Theta_s_rad: [3] (ZYX) | R_s_matrix: 3x3    (satellite attitude)
+//   desired:
+//     r_ee_m: [3]                          (inertial; must lie within the arm's reach)
+//     Theta_ee_deg | Theta_ee_rad: [3] (ZYX) | R_ee_matrix: 3x3
+//   controller:
+//     K_v, K_omega, K_i_v, K_i_omega, K_d_v, K_d_omega: number | [3], >= 0
+//     orientation_error: euler_zyx | rotation_matrix
+//     pseudo_inverse: exact | damped
+//     dls_epsilon: > 0     dls_lambda_max: >= 0     velocity_limit_fraction: (0, 1]
+//     joint_limit_margin_deg | joint_limit_margin_rad: >= 0    integral_limit: > 0
+//   plant: {derivative_cutoff_hz: >= 0 (0 = off, < Nyquist), integration_substeps: int >= 1}
+//   testbed:
+//     kind: ideal | mujoco    physics_step_s: > 0 (<= control_period_s for mujoco)
+//     servo_stiffness: > 0    servo_damping_ratio: > 0
+//     torque_limits, velocity_limits, friction: bool
+//     encoder_noise_std_deg | _rad, encoder_resolution_deg | _rad: >= 0
+//     torque_noise_std_Nm: >= 0    gravity_m_s2: [3]
+//     base_rotation_deg | base_rotation_rad: [3] (ZYX, R_world_base) | base_rotation_matrix
+//   faults:
+//     profile: none | paper
+//     command_delay_cycles, command_delay_jitter_cycles: int >= 0
+//     drop_probability, long_iteration_probability: [0, 1]
+//     long_iteration_min_s: > 0   long_iteration_max_s: >= long_iteration_min_s
+//   output: {directory: non-empty string, log_every: int >= 1}
+//   duration_s: > 0    control_period_s: > 0, <= duration_s    seed: int >= 0
+//
+// Any key given in two forms (theta_deg and theta_rad, ...) is an error. Labels are not taken
+// from the paper: a missing `name` is the file's stem (of source_name for strings), a missing
+// `description` is empty. The paper's joint angles are in robot "iiwa14"'s convention, so for any
+// other robot initial.theta_* is required. The desired pose is checked against the arm's reach
+// from its shoulder at t = 0 (see arm_reach in scenario_yaml.cpp).
+#include <stdexcept>
+#include <string>
+
+#include "spacehil/runtime/scenario.hpp"
+
+namespace spacehil::io {
+
+// One problem in a scenario file. what() = "<source>:<line>:<column>: <key>: <reason>" (line
+// and column when known, 1-based).
+class ScenarioError : public std::runtime_error {
+ public:
+  ScenarioError(std::string source, int line, int column, std::string key, std::string reason);
+  const std::string& source() const { return source_; }
+  const std::string& key() const { return key_; }        // e.g. "controller.K_v[2]"
+  const std::string& reason() const { return reason_; }
+  int line() const { return line_; }                     // 0: unknown
+
+ private:
+  std::string source_, key_, reason_;
+  int line_ = 0, column_ = 0;
+};
+
+// Reads and validates a scenario file; Scenario::source = path.
+Scenario load_scenario_file(const std::string& path);
+// Same from text; source_name is used in messages and as Scenario::source.
+Scenario load_scenario_string(const std::string& yaml, const std::string& source_name);
+
+// The complete scenario as YAML (every key, radians and rotation matrices, shortest round-trip
+// numbers): load_scenario_string(scenario_to_yaml(s)) reproduces s exactly, except `source`
+// (written as a comment). The arm is written by name (Scenario::robot), not its parameters.
+std::string scenario_to_yaml(const Scenario& scenario);
+
+}  // namespace spacehil::io

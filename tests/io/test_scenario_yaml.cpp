@@ -1,0 +1,626 @@
+// Scenario files: the shipped paper.yaml is the embedded default, scenario_to_yaml round-trips
+// exactly, every shipped scenario loads, and every class of mistake gives a ScenarioError that
+// names the file, the key path and the reason.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "spacehil/io/scenario_yaml.hpp"
+#include "spacehil/kinematics/kinematics.hpp"
+#include "spacehil/model/rotations.hpp"
+#include "spacehil/runtime/scenario.hpp"
+
+namespace spacehil {
+namespace {
+
+namespace fs = std::filesystem;
+using io::ScenarioError;
+using io::load_scenario_file;
+using io::load_scenario_string;
+using io::scenario_to_yaml;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// Repository root from this file's path: <root>/tests/io/test_scenario_yaml.cpp.
+fs::path repo_root() {
+  fs::path p(__FILE__);
+  if (p.is_relative()) p = fs::current_path() / p;
+  return p.parent_path().parent_path().parent_path();
+}
+fs::path scenario_dir() { return repo_root() / "scenarios"; }
+std::string scenario_path(const std::string& name) { return (scenario_dir() / name).string(); }
+
+// ---- Field-by-field comparison; returns the names of the fields that differ. ----------------
+
+struct Diff {
+  double tol;
+  std::vector<std::string> fields;
+  template <class A, class B>
+  void mat(const std::string& name, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
+    if (a.rows() != b.rows() || a.cols() != b.cols()) {
+      fields.push_back(name + " (size)");
+      return;
+    }
+    for (Eigen::Index i = 0; i < a.size(); ++i) {
+      const double x = a.derived().data()[i], y = b.derived().data()[i];
+      if (!(std::fabs(x - y) <= tol)) {
+        std::ostringstream os;
+        os.precision(17);
+        os << name << " [" << i << "]: " << x << " vs " << y;
+        fields.push_back(os.str());
+        return;
+      }
+    }
+  }
+  void num(const std::string& name, double a, double b) {
+    if (!(std::fabs(a - b) <= tol)) {
+      std::ostringstream os;
+      os.precision(17);
+      os << name << ": " << a << " vs " << b;
+      fields.push_back(os.str());
+    }
+  }
+  template <class T>
+  void same(const std::string& name, const T& a, const T& b) {
+    if (!(a == b)) fields.push_back(name);
+  }
+};
+
+std::vector<std::string> differences(const Scenario& a, const Scenario& b, double tol,
+                                     bool labels) {
+  Diff d{tol, {}};
+  if (labels) {
+    d.same("name", a.name, b.name);
+    d.same("description", a.description, b.description);
+  }
+  d.same("robot", a.robot, b.robot);
+  const Satellite &sa = a.system.satellite, &sb = b.system.satellite;
+  d.num("satellite.mass", sa.mass, sb.mass);
+  d.mat("satellite.I_com_sat", sa.I_com_sat, sb.I_com_sat);
+  d.mat("satellite.r_q_sat", sa.r_q_sat, sb.r_q_sat);
+  d.mat("satellite.R_sat_base", sa.R_sat_base, sb.R_sat_base);
+  d.mat("system.gravity_ine", a.system.gravity_ine, b.system.gravity_ine);
+  const Arm &aa = a.system.arm, &ab = b.system.arm;
+  d.same("arm.name", aa.name, ab.name);
+  d.same("arm.n", aa.n, ab.n);
+  if (aa.n == ab.n) {
+    for (int i = 0; i < aa.n; ++i) {
+      const std::string li = "arm.links[" + std::to_string(i) + "].";
+      d.mat(li + "p_parent_link", aa.links[i].p_parent_link, ab.links[i].p_parent_link);
+      d.mat(li + "R_parent_link", aa.links[i].R_parent_link, ab.links[i].R_parent_link);
+      d.num(li + "mass", aa.links[i].inertia.mass, ab.links[i].inertia.mass);
+      d.mat(li + "I_com_F", aa.links[i].inertia.I_com_F, ab.links[i].inertia.I_com_F);
+      d.num(li + "position_max", aa.links[i].limits.position_max, ab.links[i].limits.position_max);
+      d.num(li + "velocity_max", aa.links[i].limits.velocity_max, ab.links[i].limits.velocity_max);
+    }
+    d.mat("arm.p_last_ee", aa.p_last_ee, ab.p_last_ee);
+  }
+  d.mat("theta_initial", a.theta_initial, b.theta_initial);
+  d.mat("satellite_initial.r_s_ine", a.satellite_initial.r_s_ine, b.satellite_initial.r_s_ine);
+  d.mat("satellite_initial.R_ine_sat", a.satellite_initial.R_ine_sat,
+        b.satellite_initial.R_ine_sat);
+  d.mat("r_ee_desired_ine", a.r_ee_desired_ine, b.r_ee_desired_ine);
+  d.mat("R_ine_ee_desired", a.R_ine_ee_desired, b.R_ine_ee_desired);
+
+  const ControllerOptions &ca = a.controller, &cb = b.controller;
+  d.mat("controller.K_v", ca.K_v, cb.K_v);
+  d.mat("controller.K_omega", ca.K_omega, cb.K_omega);
+  d.mat("controller.K_i_v", ca.K_i_v, cb.K_i_v);
+  d.mat("controller.K_i_omega", ca.K_i_omega, cb.K_i_omega);
+  d.mat("controller.K_d_v", ca.K_d_v, cb.K_d_v);
+  d.mat("controller.K_d_omega", ca.K_d_omega, cb.K_d_omega);
+  d.num("controller.integral_limit", ca.integral_limit, cb.integral_limit);
+  d.same("controller.orientation_error", ca.orientation_error, cb.orientation_error);
+  d.same("controller.pseudo_inverse", ca.pseudo_inverse, cb.pseudo_inverse);
+  d.num("controller.dls_epsilon", ca.dls_epsilon, cb.dls_epsilon);
+  d.num("controller.dls_lambda_max", ca.dls_lambda_max, cb.dls_lambda_max);
+  d.num("controller.velocity_limit_fraction", ca.velocity_limit_fraction,
+        cb.velocity_limit_fraction);
+  d.num("controller.joint_limit_margin", ca.joint_limit_margin, cb.joint_limit_margin);
+
+  d.num("plant.derivative_cutoff_hz", a.plant.derivative_cutoff_hz, b.plant.derivative_cutoff_hz);
+  d.same("plant.integration_substeps", a.plant.integration_substeps, b.plant.integration_substeps);
+
+  const TestbedOptions &ta = a.testbed, &tb = b.testbed;
+  d.same("testbed.kind", ta.kind, tb.kind);
+  d.mat("testbed.R_world_base", ta.R_world_base, tb.R_world_base);
+  d.mat("testbed.gravity_world", ta.gravity_world, tb.gravity_world);
+  d.num("testbed.physics_step", ta.physics_step, tb.physics_step);
+  d.num("testbed.servo_stiffness", ta.servo_stiffness, tb.servo_stiffness);
+  d.num("testbed.servo_damping_ratio", ta.servo_damping_ratio, tb.servo_damping_ratio);
+  d.same("testbed.torque_limits", ta.torque_limits, tb.torque_limits);
+  d.same("testbed.velocity_limits", ta.velocity_limits, tb.velocity_limits);
+  d.num("testbed.encoder_noise_std", ta.encoder_noise_std, tb.encoder_noise_std);
+  d.num("testbed.encoder_resolution", ta.encoder_resolution, tb.encoder_resolution);
+  d.num("testbed.torque_noise_std", ta.torque_noise_std, tb.torque_noise_std);
+  d.same("testbed.friction", ta.friction, tb.friction);
+
+  const FaultOptions &fa = a.faults, &fb = b.faults;
+  d.same("faults.profile", fa.profile, fb.profile);
+  d.same("faults.command_delay_cycles", fa.command_delay_cycles, fb.command_delay_cycles);
+  d.same("faults.command_delay_jitter_cycles", fa.command_delay_jitter_cycles,
+         fb.command_delay_jitter_cycles);
+  d.num("faults.drop_probability", fa.drop_probability, fb.drop_probability);
+  d.num("faults.long_iteration_probability", fa.long_iteration_probability,
+        fb.long_iteration_probability);
+  d.num("faults.long_iteration_min", fa.long_iteration_min, fb.long_iteration_min);
+  d.num("faults.long_iteration_max", fa.long_iteration_max, fb.long_iteration_max);
+
+  d.same("output.directory", a.output.directory, b.output.directory);
+  d.same("output.log_every", a.output.log_every, b.output.log_every);
+  d.num("duration", a.duration, b.duration);
+  d.num("control_period", a.control_period, b.control_period);
+  d.same("seed", a.seed, b.seed);
+  return d.fields;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += "\n  " + x;
+  return s;
+}
+
+// A scenario with every option away from its default (and a different robot).
+Scenario everything_changed() {
+  Scenario s = load_scenario_string(R"(
+name: "all: changed \"quoted\""
+description: "line one\nline two"
+robot: iiwa14_urdf
+satellite:
+  mass_kg: 250.5
+  inertia_kgm2: [[10, 0.1, -0.2], [0.1, 12, 0.3], [-0.2, 0.3, 15]]
+  r_q_m: [0.1, -0.2, 0.3]
+  mount_axis_angle: {axis: [1, 2, 3], angle_deg: 33.3}
+initial:
+  theta_rad: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]
+  r_s_m: [0.01, 0.02, -0.03]
+  Theta_s_deg: [10, 20, 30]
+desired:
+  r_ee_m: [0.6, 0.2, 0.3]
+  Theta_ee_rad: [0.3, -0.2, 0.1]
+controller:
+  K_v: [1.5, 2.5, 3.5]
+  K_omega: 0.7
+  K_i_v: [0.1, 0.2, 0.3]
+  K_i_omega: 0.05
+  K_d_v: 0.01
+  K_d_omega: [0.02, 0.03, 0.04]
+  orientation_error: rotation_matrix
+  pseudo_inverse: exact
+  dls_epsilon: 0.123
+  dls_lambda_max: 0.0456
+  velocity_limit_fraction: 0.8
+  joint_limit_margin_deg: 7.5
+  integral_limit: 0.25
+plant:
+  derivative_cutoff_hz: 45.5
+  integration_substeps: 4
+testbed:
+  kind: ideal
+  physics_step_s: 0.00025
+  servo_stiffness: 1234.5
+  servo_damping_ratio: 0.7
+  torque_limits: false
+  velocity_limits: false
+  encoder_noise_std_deg: 0.001
+  encoder_resolution_deg: 0.0001
+  torque_noise_std_Nm: 0.3
+  friction: true
+  gravity_m_s2: [0.1, 0, -9.81]
+  base_rotation_deg: [5, -10, 15]
+faults:
+  profile: paper
+  command_delay_cycles: 2
+  command_delay_jitter_cycles: 3
+  drop_probability: 0.01
+  long_iteration_probability: 0.02
+  long_iteration_min_s: 0.04
+  long_iteration_max_s: 0.5
+output:
+  directory: "some dir/with: colon"
+  log_every: 10
+duration_s: 12.5
+control_period_s: 0.002
+seed: 18446744073709551615
+)",
+                                    "everything.yaml");
+  return s;
+}
+
+// ---- Equality with the embedded default ---------------------------------------------------
+
+TEST(ScenarioYaml, PaperYamlEqualsEmbeddedDefault) {
+  const Scenario file = load_scenario_file(scenario_path("paper.yaml"));
+  const Scenario builtin = paper_scenario_default();
+  const auto diff = differences(file, builtin, 1e-14, /*labels=*/true);
+  EXPECT_TRUE(diff.empty()) << "paper.yaml differs from paper_scenario_default() in:"
+                            << joined(diff);
+  EXPECT_EQ(file.source, scenario_path("paper.yaml"));
+  EXPECT_EQ(builtin.source, "<builtin>");
+}
+
+TEST(ScenarioYaml, EmbeddedDefaultHasThePaperNumbers) {
+  // Section 4.2, independent of builtin.cpp's spelling of them.
+  const Scenario s = paper_scenario_default();
+  EXPECT_EQ(s.system.satellite.mass, 100.0);
+  EXPECT_EQ(s.system.satellite.I_com_sat.diagonal(), Vector3d(2.83, 6.08, 7.42));
+  EXPECT_TRUE((s.system.satellite.I_com_sat - Matrix3d(s.system.satellite.I_com_sat.diagonal().asDiagonal())).isZero(0.0));
+  EXPECT_TRUE(s.system.satellite.r_q_sat.isZero(0.0));
+  EXPECT_TRUE(s.system.satellite.R_sat_base.isApprox(rot_y(std::numbers::pi / 2), 1e-15));
+  ASSERT_EQ(s.theta_initial.size(), 7);
+  const double theta_deg[7] = {-26.25, 65.96, 0.72, 67.57, -63.15, -2.56, 140.79};
+  for (int i = 0; i < 7; ++i) EXPECT_NEAR(s.theta_initial[i], theta_deg[i] * kDeg, 1e-15);
+  EXPECT_TRUE(s.r_ee_desired_ine.isApprox(Vector3d(0.948, -0.225, 0.094), 1e-15));
+  EXPECT_TRUE(euler_zyx_from_matrix(s.R_ine_ee_desired)
+                  .isApprox(Vector3d(-88.38, -37.27, -56.99) * kDeg, 1e-12));
+  EXPECT_EQ(s.controller.K_v, Vector3d::Ones());
+  EXPECT_EQ(s.controller.K_omega, Vector3d::Ones());
+  EXPECT_EQ(s.duration, 20.0);
+  EXPECT_EQ(s.control_period, 0.001);
+  EXPECT_EQ(s.testbed.kind, TestbedKind::Mujoco);
+  EXPECT_EQ(s.seed, 1u);
+  EXPECT_EQ(s.output.directory, "out");
+  EXPECT_EQ(s.robot, "iiwa14");
+  EXPECT_EQ(s.system.arm.n, 7);
+  EXPECT_TRUE(s.system.gravity_ine.isZero(0.0));
+}
+
+TEST(ScenarioYaml, EmptyDocumentTakesEveryPaperDefault) {
+  for (const std::string text : {"", "{}", "# only a comment\n", "controller:\n", "testbed: {}\n"}) {
+    const Scenario s = load_scenario_string(text, "paper");
+    const auto diff = differences(s, paper_scenario_default(), 0.0, /*labels=*/false);
+    EXPECT_TRUE(diff.empty()) << "'" << text << "' differs in:" << joined(diff);
+    EXPECT_EQ(s.name, "paper");  // the stem of the source name
+    EXPECT_EQ(s.description, "");
+  }
+  EXPECT_EQ(load_scenario_string("", "dir/my_test.yaml").name, "my_test");
+}
+
+// ---- Round trip -----------------------------------------------------------------------------
+
+void expect_round_trip(const Scenario& s, const std::string& what) {
+  const std::string yaml = scenario_to_yaml(s);
+  Scenario back;
+  try {
+    back = load_scenario_string(yaml, "round_trip.yaml");
+  } catch (const std::exception& e) {
+    FAIL() << what << ": scenario_to_yaml output does not load: " << e.what() << "\n" << yaml;
+  }
+  const auto diff = differences(back, s, 0.0, /*labels=*/true);
+  EXPECT_TRUE(diff.empty()) << what << ": round trip changed:" << joined(diff) << "\n" << yaml;
+  // Same text again, except the second line (the source comment).
+  const auto body = [](const std::string& t) { return t.substr(t.find('\n', t.find('\n') + 1)); };
+  EXPECT_EQ(body(scenario_to_yaml(back)), body(yaml)) << what;
+  EXPECT_NE(yaml.find("# source: " + s.source), std::string::npos);
+}
+
+TEST(ScenarioYaml, RoundTripIsExact) {
+  expect_round_trip(paper_scenario_default(), "paper_scenario_default()");
+  expect_round_trip(everything_changed(), "everything_changed()");
+  for (const auto& entry : fs::directory_iterator(scenario_dir()))
+    if (entry.path().extension() == ".yaml")
+      expect_round_trip(load_scenario_file(entry.path().string()), entry.path().string());
+}
+
+TEST(ScenarioYaml, EveryOptionIsRead) {
+  const Scenario s = everything_changed();
+  const Scenario p = paper_scenario_default();
+  // Every field must differ from the default, otherwise its key was not read.
+  const auto diff = differences(s, p, 0.0, true);
+  for (const char* f :
+       {"name", "description", "robot", "satellite.mass", "satellite.I_com_sat",
+        "satellite.r_q_sat", "satellite.R_sat_base", "theta_initial", "satellite_initial.r_s_ine",
+        "satellite_initial.R_ine_sat", "r_ee_desired_ine", "R_ine_ee_desired", "controller.K_v",
+        "controller.K_omega", "controller.K_i_v", "controller.K_i_omega", "controller.K_d_v",
+        "controller.K_d_omega", "controller.integral_limit", "controller.orientation_error",
+        "controller.pseudo_inverse", "controller.dls_epsilon", "controller.dls_lambda_max",
+        "controller.velocity_limit_fraction", "controller.joint_limit_margin",
+        "plant.derivative_cutoff_hz", "plant.integration_substeps", "testbed.kind",
+        "testbed.R_world_base", "testbed.gravity_world", "testbed.physics_step",
+        "testbed.servo_stiffness", "testbed.servo_damping_ratio", "testbed.torque_limits",
+        "testbed.velocity_limits", "testbed.encoder_noise_std", "testbed.encoder_resolution",
+        "testbed.torque_noise_std", "testbed.friction", "faults.profile",
+        "faults.command_delay_cycles", "faults.command_delay_jitter_cycles",
+        "faults.drop_probability", "faults.long_iteration_probability",
+        "faults.long_iteration_min", "faults.long_iteration_max", "output.directory",
+        "output.log_every", "duration", "control_period", "seed"}) {
+    bool found = false;
+    for (const auto& d : diff) found = found || d.rfind(f, 0) == 0;
+    EXPECT_TRUE(found) << f << " was not changed by its key";
+  }
+  EXPECT_EQ(s.name, "all: changed \"quoted\"");
+  EXPECT_EQ(s.description, "line one\nline two");
+  EXPECT_EQ(s.seed, 18446744073709551615ull);
+  EXPECT_NEAR(s.controller.joint_limit_margin, 7.5 * kDeg, 1e-15);
+  EXPECT_NEAR(s.testbed.encoder_noise_std, 0.001 * kDeg, 1e-18);
+  EXPECT_TRUE(s.satellite_initial.R_ine_sat.isApprox(
+      matrix_from_euler_zyx(Vector3d(10, 20, 30) * kDeg), 1e-15));
+  const Eigen::AngleAxisd aa(s.system.satellite.R_sat_base);
+  EXPECT_NEAR(aa.angle(), 33.3 * kDeg, 1e-12);
+  EXPECT_TRUE(aa.axis().isApprox(Vector3d(1, 2, 3).normalized(), 1e-12));
+  EXPECT_EQ(s.controller.K_omega, Vector3d::Constant(0.7));
+}
+
+// ---- Shipped scenarios ----------------------------------------------------------------------
+
+TEST(ScenarioYaml, EveryShippedScenarioLoads) {
+  ASSERT_TRUE(fs::is_directory(scenario_dir())) << scenario_dir();
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(scenario_dir())) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++count;
+    try {
+      const Scenario s = load_scenario_file(entry.path().string());
+      EXPECT_EQ(s.name, entry.path().stem().string()) << "name should match the file name";
+      EXPECT_FALSE(s.description.empty()) << entry.path();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << entry.path() << ": " << e.what();
+    }
+  }
+  for (const char* f : {"paper.yaml", "paper_hard_target.yaml", "near_singular.yaml",
+                        "paper_latency.yaml", "ideal.yaml"})
+    EXPECT_TRUE(fs::exists(scenario_dir() / f)) << f;
+  EXPECT_GE(count, 5);
+}
+
+// End-effector pose at the scenario's start, and distance/rotation to its target.
+void start_to_target(const Scenario& s, double& distance, double& rotation, double& sigma_min) {
+  Data data(s.system);
+  forward_kinematics(s.system, data, s.satellite_initial, s.theta_initial);
+  compute_jacobians(data);
+  distance = (s.r_ee_desired_ine - data.r_ee_ine).norm();
+  rotation = Eigen::AngleAxisd(data.R_ine_ee.transpose() * s.R_ine_ee_desired).angle();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Eigen::MatrixXd(data.J_m));
+  sigma_min = svd.singularValues()(svd.singularValues().size() - 1);
+}
+
+TEST(ScenarioYaml, ShippedScenariosAreWhatTheySay) {
+  const Scenario paper = load_scenario_file(scenario_path("paper.yaml"));
+  double d_paper, r_paper, s_paper;
+  start_to_target(paper, d_paper, r_paper, s_paper);
+  EXPECT_NEAR(d_paper, 0.466, 0.002);  // |r_ee_des - r_ee(0)| of section 4.2
+
+  const Scenario hard = load_scenario_file(scenario_path("paper_hard_target.yaml"));
+  double d_hard, r_hard, s_hard;
+  start_to_target(hard, d_hard, r_hard, s_hard);
+  EXPECT_GT(d_hard, d_paper + 0.15);
+  EXPECT_GT(r_hard, r_paper + 30 * kDeg);
+
+  const Scenario sing = load_scenario_file(scenario_path("near_singular.yaml"));
+  double d_sing, r_sing, s_sing;
+  start_to_target(sing, d_sing, r_sing, s_sing);
+  EXPECT_LT(s_sing, 0.01);  // next to a singularity
+  EXPECT_LT(s_sing, sing.controller.dls_epsilon);  // so the damping is active at the start
+  EXPECT_EQ(sing.controller.pseudo_inverse, PseudoInverse::Damped);
+  EXPECT_LT(std::fabs(sing.theta_initial[3]), 5 * kDeg);
+
+  const Scenario lat = load_scenario_file(scenario_path("paper_latency.yaml"));
+  EXPECT_EQ(lat.faults.profile, FaultProfile::Paper);
+  EXPECT_EQ(lat.control_period, 0.025);
+  EXPECT_GT(lat.faults.long_iteration_probability, 0.0);
+  EXPECT_GT(lat.faults.long_iteration_min, lat.control_period);
+
+  const Scenario ideal = load_scenario_file(scenario_path("ideal.yaml"));
+  EXPECT_EQ(ideal.testbed.kind, TestbedKind::Ideal);
+  // The three variants of the paper keep its initial state and (but hard target) its target.
+  for (const Scenario* s : {&hard, &lat, &ideal}) {
+    EXPECT_EQ(s->theta_initial, paper.theta_initial) << s->name;
+    EXPECT_EQ(s->system.satellite.mass, 100.0) << s->name;
+  }
+  EXPECT_EQ(lat.r_ee_desired_ine, paper.r_ee_desired_ine);
+  EXPECT_EQ(ideal.R_ine_ee_desired, paper.R_ine_ee_desired);
+}
+
+// ---- Errors ---------------------------------------------------------------------------------
+
+// Loads `yaml` (named `source`) and expects a ScenarioError whose message contains the source,
+// `key` and every one of `reasons`.
+void expect_error(const std::string& yaml, const std::string& key,
+                  const std::vector<std::string>& reasons, const std::string& source = "bad.yaml") {
+  try {
+    (void)load_scenario_string(yaml, source);
+    ADD_FAILURE() << "no error for:\n" << yaml;
+  } catch (const ScenarioError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(source), std::string::npos) << "no source in: " << msg;
+    EXPECT_NE(msg.find(key + ": "), std::string::npos) << "no key '" << key << "' in: " << msg;
+    EXPECT_EQ(e.key(), key) << msg;
+    for (const auto& r : reasons)
+      EXPECT_NE(msg.find(r), std::string::npos) << "no '" << r << "' in: " << msg;
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "wrong exception type: " << e.what();
+  }
+}
+
+TEST(ScenarioYamlErrors, UnknownKeysSuggestTheClosestOne) {
+  expect_error("controller:\n  K_vv: 1\n", "controller.K_vv", {"unknown key", "'K_v'"});
+  expect_error("duraton_s: 5\n", "duraton_s", {"unknown key", "'duration_s'"});
+  expect_error("satellite:\n  mass: 5\n", "satellite.mass", {"unknown key", "'mass_kg'"});
+  expect_error("K_omega: 1\n", "K_omega", {"unknown key", "'controller.K_omega'"});
+  expect_error("testbed:\n  zzzzzzzzzz: 1\n", "testbed.zzzzzzzzzz",
+               {"unknown key", "known keys here", "physics_step_s"});
+  expect_error("satellite:\n  mount_axis_angle: {axis: [0, 0, 1], angel_deg: 5}\n",
+               "satellite.mount_axis_angle.angel_deg", {"unknown key", "'angle_deg'"});
+  expect_error("seed: 1\nseed: 2\n", "seed", {"duplicate key"});
+}
+
+TEST(ScenarioYamlErrors, WrongTypes) {
+  expect_error("duration_s: abc\n", "duration_s", {"must be a number", "'abc'"});
+  expect_error("duration_s: \"20\"\n", "duration_s", {"must be a number", "quoted"});
+  expect_error("controller: 5\n", "controller", {"must be a mapping"});
+  expect_error("controller:\n  K_v: {a: 1}\n", "controller.K_v", {"must be a number"});
+  expect_error("testbed:\n  friction: 3\n", "testbed.friction", {"true or false"});
+  expect_error("plant:\n  integration_substeps: 1.5\n", "plant.integration_substeps",
+               {"must be an integer"});
+  expect_error("seed: -1\n", "seed", {"negative"});
+  expect_error("duration_s:\n", "duration_s", {"has no value"});
+  expect_error("testbed:\n  kind: mujoko\n", "testbed.kind",
+               {"unknown value 'mujoko'", "ideal, mujoco", "did you mean 'mujoco'"});
+  expect_error("controller:\n  pseudo_inverse: pinv\n", "controller.pseudo_inverse",
+               {"unknown value 'pinv'", "exact, damped"});
+  expect_error("faults:\n  profile: 3\n", "faults.profile", {"unknown value '3'"});
+}
+
+TEST(ScenarioYamlErrors, WrongSizes) {
+  expect_error("controller:\n  K_v: [1, 2]\n", "controller.K_v", {"must have 3 entries", "got 2"});
+  expect_error("initial:\n  theta_deg: [1, 2, 3, 4, 5, 6]\n", "initial.theta_deg",
+               {"must have 7 entries", "got 6", "iiwa14"});
+  expect_error("satellite:\n  inertia_kgm2: [1, 2]\n", "satellite.inertia_kgm2",
+               {"[Ixx, Iyy, Izz] or a 3x3 matrix"});
+  expect_error("satellite:\n  inertia_kgm2: [[1, 0, 0], [0, 1, 0], [0, 0]]\n",
+               "satellite.inertia_kgm2[2]", {"must have 3 entries"});
+  expect_error("desired:\n  r_ee_m: 0.5\n", "desired.r_ee_m", {"must be a list"});
+}
+
+TEST(ScenarioYamlErrors, NonFiniteNumbers) {
+  expect_error("controller:\n  K_v: [1, 1, .nan]\n", "controller.K_v[2]", {"must be finite"});
+  expect_error("duration_s: .inf\n", "duration_s", {"must be finite"});
+  expect_error("desired:\n  r_ee_m: [0.9, -.inf, 0]\n", "desired.r_ee_m[1]", {"must be finite"});
+  expect_error("initial:\n  theta_rad: [0, 0, nan, 0, 0, 0, 0]\n", "initial.theta_rad[2]",
+               {"must be finite"});
+  expect_error("satellite:\n  mass_kg: 1e400\n", "satellite.mass_kg", {"out of the range"});
+}
+
+TEST(ScenarioYamlErrors, NegativeOrZeroWherePositiveIsRequired) {
+  expect_error("satellite:\n  mass_kg: 0\n", "satellite.mass_kg", {"must be positive", "got 0"});
+  expect_error("control_period_s: -0.001\n", "control_period_s", {"must be positive"});
+  expect_error("controller:\n  K_v: [1, -1, 1]\n", "controller.K_v[1]", {"must not be negative"});
+  expect_error("controller:\n  K_omega: -2\n", "controller.K_omega", {"must not be negative"});
+  expect_error("controller:\n  dls_epsilon: 0\n", "controller.dls_epsilon", {"must be positive"});
+  expect_error("controller:\n  velocity_limit_fraction: 1.5\n",
+               "controller.velocity_limit_fraction", {"(0, 1]"});
+  expect_error("controller:\n  joint_limit_margin_deg: -1\n", "controller.joint_limit_margin_deg",
+               {"must not be negative"});
+  expect_error("plant:\n  integration_substeps: 0\n", "plant.integration_substeps",
+               {"must be >= 1"});
+  expect_error("testbed:\n  encoder_noise_std_deg: -0.1\n", "testbed.encoder_noise_std_deg",
+               {"must not be negative"});
+  expect_error("output:\n  log_every: 0\n", "output.log_every", {"must be >= 1"});
+  expect_error("faults:\n  command_delay_cycles: -1\n", "faults.command_delay_cycles",
+               {"must be >= 0"});
+  expect_error("faults:\n  long_iteration_min_s: 0.5\n  long_iteration_max_s: 0.1\n",
+               "faults.long_iteration_max_s", {"must not be shorter"});
+  expect_error("satellite:\n  inertia_kgm2: [1, 1, 5]\n", "satellite.inertia_kgm2",
+               {"triangle inequality"});
+  expect_error("satellite:\n  inertia_kgm2: [1, -1, 1]\n", "satellite.inertia_kgm2",
+               {"positive definite"});
+}
+
+TEST(ScenarioYamlErrors, TwoFormsOfOneKey) {
+  expect_error("initial:\n  theta_deg: [0, 0, 0, 0, 0, 0, 0]\n  theta_rad: [0, 0, 0, 0, 0, 0, 0]\n",
+               "initial.theta_rad", {"conflicts with initial.theta_deg"});
+  expect_error("desired:\n  Theta_ee_deg: [0, 0, 0]\n  R_ee_matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n",
+               "desired.R_ee_matrix", {"conflicts with desired.Theta_ee_deg"});
+  expect_error(
+      "satellite:\n  mount_rotation_deg: [0, 90, 0]\n  mount_axis_angle: {axis: [0, 1, 0], "
+      "angle_deg: 90}\n",
+      "satellite.mount_axis_angle", {"conflicts with satellite.mount_rotation_deg"});
+}
+
+TEST(ScenarioYamlErrors, JointsOutsideTheirLimits) {
+  expect_error("initial:\n  theta_deg: [-26.25, 65.96, 0.72, 125, -63.15, -2.56, 140.79]\n",
+               "initial.theta_deg[3]", {"125 deg", "joint 4", "'A4'", "[-120, 120] deg"});
+  expect_error("initial:\n  theta_rad: [0, 0, 0, 0, 0, 0, -3.1]\n", "initial.theta_rad[6]",
+               {"-3.1 rad", "joint 7", "'A7'"});
+}
+
+TEST(ScenarioYamlErrors, DesiredPositionOutsideTheWorkspace) {
+  // Shoulder (joint 2) at [0.36, 0, 0] (base turned +90 deg about y); reach 0.42 + 0.40 + 0.126.
+  expect_error("desired:\n  r_ee_m: [1.4, 0, 0]\n", "desired.r_ee_m",
+               {"out of the workspace", "1.0400 m from the shoulder", "[0.3600, 0.0000, 0.0000]",
+                "reaches at most 0.9460 m"});
+  // Just inside the reach loads.
+  EXPECT_NO_THROW(load_scenario_string("desired:\n  r_ee_m: [1.30, 0, 0]\n", "ok.yaml"));
+  // The shoulder moves with the satellite's initial position.
+  expect_error("initial:\n  r_s_m: [-0.5, 0, 0]\ndesired:\n  r_ee_m: [1.30, 0, 0]\n",
+               "desired.r_ee_m", {"out of the workspace", "[-0.1400, 0.0000, 0.0000]"});
+}
+
+TEST(ScenarioYamlErrors, RobotsAndTiming) {
+  expect_error("robot: iiwa15\n", "robot", {"unknown value 'iiwa15'", "iiwa14_urdf",
+                                           "did you mean 'iiwa14'"});
+  expect_error("robot: iiwa14_urdf\n", "initial.theta_deg", {"is required for robot"});
+  EXPECT_NO_THROW(load_scenario_string(
+      "robot: iiwa14_urdf\ninitial:\n  theta_deg: [0, 30, 0, -60, 0, 30, 0]\n", "urdf.yaml"));
+  expect_error("duration_s: 0.5\ncontrol_period_s: 1\n", "control_period_s",
+               {"longer than the duration"});
+  expect_error("duration_s: 0.0005\n", "duration_s", {"longer than the duration"});
+  expect_error("control_period_s: 0.0002\n", "testbed.physics_step_s",
+               {"must not be longer than the control period"});
+  EXPECT_NO_THROW(
+      load_scenario_string("control_period_s: 0.0002\ntestbed:\n  kind: ideal\n", "ok.yaml"));
+  expect_error("control_period_s: 0.025\nplant:\n  derivative_cutoff_hz: 25\n",
+               "plant.derivative_cutoff_hz", {"Nyquist", "20 Hz"});
+}
+
+TEST(ScenarioYamlErrors, Probabilities) {
+  expect_error("faults:\n  drop_probability: 1.5\n", "faults.drop_probability",
+               {"[0, 1]", "1.5"});
+  expect_error("faults:\n  long_iteration_probability: -0.1\n",
+               "faults.long_iteration_probability", {"[0, 1]"});
+  EXPECT_NO_THROW(load_scenario_string("faults:\n  drop_probability: 1\n", "ok.yaml"));
+}
+
+TEST(ScenarioYamlErrors, RotationsAndSyntax) {
+  expect_error("desired:\n  R_ee_matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 2]]\n",
+               "desired.R_ee_matrix", {"not a proper rotation matrix"});
+  expect_error("testbed:\n  base_rotation_matrix: [[1, 0, 0], [0, 1, 0], [0, 0, -1]]\n",
+               "testbed.base_rotation_matrix", {"not a proper rotation matrix"});
+  expect_error("satellite:\n  mount_axis_angle: {axis: [0, 0, 0], angle_deg: 5}\n",
+               "satellite.mount_axis_angle.axis", {"must not be zero"});
+  // A rotation written to 7 digits is accepted (projected onto the nearest rotation).
+  const Scenario s = load_scenario_string(
+      "satellite:\n  mount_rotation_matrix: [[0.7071068, 0, 0.7071068], [0, 1, 0], "
+      "[-0.7071068, 0, 0.7071068]]\n",
+      "ok.yaml");
+  EXPECT_LT((s.system.satellite.R_sat_base.transpose() * s.system.satellite.R_sat_base -
+             Matrix3d::Identity())
+                .norm(),
+            1e-14);
+  try {
+    (void)load_scenario_string("controller:\n  K_v: [1, 2\n", "syntax.yaml");
+    ADD_FAILURE() << "no error for a YAML syntax error";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("syntax.yaml:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("YAML syntax error"), std::string::npos) << e.what();
+  }
+  expect_error("- 1\n- 2\n", "<document>", {"must be a mapping"});
+}
+
+TEST(ScenarioYamlErrors, FileErrorsNameTheFileAndLine) {
+  const fs::path dir = fs::temp_directory_path() / ("spacehil_scenario_test_" +
+                                                    std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "broken.yaml";
+  {
+    std::ofstream out(file);
+    out << "name: broken\ncontroller:\n  K_v: [1, 1, -3]\n";
+  }
+  try {
+    (void)load_scenario_file(file.string());
+    ADD_FAILURE() << "no error";
+  } catch (const ScenarioError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind(file.string() + ":3:", 0), 0u) << msg;  // path:line:column first
+    EXPECT_NE(msg.find("controller.K_v[2]: gain must not be negative"), std::string::npos) << msg;
+    EXPECT_EQ(e.line(), 3);
+    EXPECT_EQ(e.source(), file.string());
+  }
+  try {
+    (void)load_scenario_file((dir / "missing.yaml").string());
+    ADD_FAILURE() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.yaml"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace spacehil
