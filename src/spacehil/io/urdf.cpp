@@ -289,8 +289,11 @@ Arm build_arm(const std::string& xml, const std::string& base_link, const std::s
     const auto parent = body.T_body_link.find(j.parent_link_name);
     if (parent == body.T_body_link.end())
       fail("joint '" + j.name + "': parent link '" + j.parent_link_name + "' not in the chain");
-    const Frame T_prev_Li =
-        parent->second * frame_from_pose(j.parent_to_joint_origin_transform) * Frame{R_align, {}};
+    // Vector3d::Zero() explicitly: `{}` would value-initialise Eigen's p, which leaves it
+    // uninitialised (Eigen's default constructor does not zero), not use Frame's default.
+    const Frame T_prev_Li = parent->second *
+                            frame_from_pose(j.parent_to_joint_origin_transform) *
+                            Frame{R_align, Vector3d::Zero()};
 
     Link& L = arm.links[i];
     L.name = j.child_link_name;
