@@ -16,7 +16,7 @@ build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
 run: build
-	@$(BUILD_DIR)/apps/spacehil model --pretty --only robot,theta_m_deg,r_ee_ine,Theta_ee_ine_deg,J_d
+	@$(BUILD_DIR)/apps/spacehil run --out out
 
 test: build
 	@ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)

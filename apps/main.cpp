@@ -1,22 +1,32 @@
 // spacehil command line. Subcommands are added by their modules' issues.
-// Exit codes: 0 success, 2 bad command line or input, 1 unexpected failure.
+// Exit codes: 0 success, 2 bad command line or input, 3 failed run, 130 interrupted run,
+// 1 unexpected failure.
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
 
+#include "export_command.hpp"
 #include "model_command.hpp"
+#include "run_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"spacehil: hardware-in-the-loop validation of space-manipulator control"};
   app.require_subcommand(1);
   spacehil::app::ModelCommandOptions model_options;
   spacehil::app::add_model_command(app, model_options, std::cout);
+  spacehil::app::RunCommandOptions run_options;
+  spacehil::app::add_run_command(app, run_options, std::cout, std::cerr);
+  spacehil::app::ExportCommandOptions export_options;
+  spacehil::app::add_export_command(app, export_options, std::cout, std::cerr);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help
     std::cerr << "spacehil: error: " << e.what() << "\nRun 'spacehil --help' for the options.\n";
     return 2;
+  } catch (const spacehil::app::RunFailure& e) {
+    std::cerr << "spacehil: run failed: " << e.what() << '\n';
+    return e.code();
   } catch (const spacehil::app::UsageError& e) {
     std::cerr << "spacehil: error: " << e.what() << '\n';
     return 2;

@@ -13,6 +13,7 @@ file(GLOB_RECURSE SPACEHIL_IO_SOURCES CONFIGURE_DEPENDS spacehil/io/*.cpp)
 add_library(spacehil_io STATIC ${SPACEHIL_IO_SOURCES})
 target_include_directories(spacehil_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${urdfdom_INCLUDE_DIRS}
   ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(spacehil_io PRIVATE SPACEHIL_VERSION="${PROJECT_VERSION}")
 target_link_libraries(spacehil_io PUBLIC spacehil_core mujoco::mujoco nlohmann_json::nlohmann_json
   yaml-cpp Threads::Threads ${HDF5_C_LIBRARIES}
   PRIVATE ${urdfdom_LIBRARIES} spacehil_warnings)

@@ -1,5 +1,7 @@
 // `spacehil model` run as a user runs it: the built binary through popen, its JSON parsed back.
 #include <gtest/gtest.h>
+
+#include "support/cli.hpp"
 #include <sys/wait.h>
 
 #include <Eigen/Cholesky>
@@ -28,34 +30,8 @@ using Eigen::VectorXd;
 using nlohmann::json;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-// Runs `spacehil <args>`; args are passed through the shell as written.
-CliRun run_cli(const std::string& args) {
-  const std::string err_path =
-      testing::TempDir() + "spacehil_cli_stderr_" + std::to_string(::getpid()) + ".txt";
-  const std::string cmd = std::string("'") + SPACEHIL_CLI + "' " + args + " 2>'" + err_path + "'";
-  CliRun r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) {
-    ADD_FAILURE() << "popen failed for: " << cmd;
-    return r;
-  }
-  std::array<char, 4096> buf{};
-  std::size_t got = 0;
-  while ((got = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), got);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream f(err_path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  r.err = ss.str();
-  std::remove(err_path.c_str());
-  return r;
-}
+using spacehil::test::CliRun;
+using spacehil::test::run_cli;
 
 // Runs `spacehil model <args>`, expects success and one JSON object on stdout.
 json model(const std::string& args = "") {

@@ -1,0 +1,216 @@
+#pragma once
+// Run logs: one HDF5 file per HIL run, one dataset per LogRecord field.
+//
+// The control loop hands each LogRecord to RunLogWriter::push(): a copy into a preallocated
+// lock-free SPSC queue, nothing else (no allocation, lock, system call or exception). A writer
+// thread drains the queue into chunked, extendible HDF5 datasets and flushes the file at least
+// every `flush_interval` seconds, so a crash, Ctrl-C or SIGKILL leaves a readable file holding
+// everything up to the last flush.
+//
+// File layout (HDF5 1.10 format, written in SWMR mode; see docs in run_log.cpp):
+//   /<field>        one dataset per LogRecord field, named exactly like the field:
+//                   [N] for scalars, [N x n] for joint arrays, [N x 3|4|6] for vectors;
+//                   float64, except cycle (uint64), faults and deadline_misses (uint32).
+//                   Attributes: unit, columns (comma-separated labels), description.
+//   root attributes written at creation: format="spacehil-run-log", format_version, n_joints,
+//                   scenario_name, scenario_yaml, spacehil_version, mujoco_version,
+//                   eigen_version, hdf5_version, git_describe (when known at build time),
+//                   created_utc, plus the caller's extra strings and numbers.
+//   root attributes written by close(): record_count, dropped_count, complete=1, and
+//                   summary_<key> for each summary value.
+// A file without complete=1 is from a run that did not close its log (crash, kill, power
+// loss, write error); read_run_log() reads what it holds. Such a file still carries HDF5's
+// "open for SWMR write" flag: h5py needs h5py.File(path, "r", swmr=True), other tools
+// `h5clear -s FILE` first.
+//
+// HDF5 is used from the writer thread; other threads of the process may use HDF5 at the same
+// time only with a thread-safe HDF5 build (Debian's libhdf5 is one).
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <span>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "spacehil/io/spsc_queue.hpp"
+#include "spacehil/runtime/log_record.hpp"
+
+namespace spacehil::io {
+
+// ---- The dataset table (shared by the writer, the reader and the CSV export) ----
+
+enum class LogFieldType { Float64, UInt64, UInt32 };
+
+struct LogField {
+  const char* name;           // == the LogRecord member name == the dataset name
+  std::size_t offset;         // offsetof(LogRecord, member)
+  LogFieldType type;
+  int columns;                // 1: scalar (1-D dataset); 0: one per joint (n); else 3, 4, 6
+  const char* unit;           // "unit" attribute ("1": dimensionless)
+  const char* column_units;   // comma-separated, one per column, where they differ; else ""
+  const char* column_labels;  // comma-separated ("" for scalars; joints are 1..n)
+  const char* group;          // CSV file stem: timing, joints, satellite, end_effector, control
+  const char* description;
+};
+
+// Every LogRecord field, in declaration order.
+std::span<const LogField> log_fields();
+// nullptr when `name` is not a LogRecord field.
+const LogField* find_log_field(const std::string& name);
+// Columns of the field's dataset for an n-joint arm.
+int log_field_columns(const LogField& field, int n_joints);
+// Column labels (1..n for joint arrays; empty for scalars).
+std::vector<std::string> log_field_column_labels(const LogField& field, int n_joints);
+// Unit of one column (0-based) of the field.
+std::string log_field_column_unit(const LogField& field, int column);
+
+// Versions recorded in every log: spacehil_version, mujoco_version, eigen_version,
+// hdf5_version (the library in use), and git_describe when the build defined it.
+std::map<std::string, std::string> run_log_versions();
+
+namespace detail {
+// The calling thread's HDF5 error stack as one line (its distinct messages joined by "; "),
+// then clears the stack. "" when the stack is empty.
+std::string take_hdf5_error();
+// Turns HDF5's automatic error printing off on the calling thread while it lives (HDF5 keeps
+// this setting per thread in thread-safe builds); restores the previous setting.
+class Hdf5QuietScope {
+ public:
+  Hdf5QuietScope() noexcept;
+  ~Hdf5QuietScope();
+  Hdf5QuietScope(const Hdf5QuietScope&) = delete;
+  Hdf5QuietScope& operator=(const Hdf5QuietScope&) = delete;
+
+ private:
+  int (*func_)(std::int64_t, void*) = nullptr;  // H5E_auto2_t
+  void* data_ = nullptr;
+};
+}  // namespace detail
+
+// ---- Writer ----
+
+struct RunLogAttributes {
+  std::string scenario_name;
+  std::string scenario_yaml;                   // the scenario file's text, as loaded
+  std::map<std::string, std::string> strings;  // extra root attributes (e.g. robot)
+  std::map<std::string, double> numbers;       // extra root attributes (e.g. control_period)
+};
+
+struct RunLogOptions {
+  std::size_t queue_capacity = std::size_t{1} << 16;  // records; rounded up to a power of two
+  double flush_interval = 0.5;                       // s; at most this long between flushes
+  std::size_t chunk_records = 1024;                  // HDF5 chunk length (rows)
+  std::size_t batch_records = 8192;  // the writer writes (and flushes) at least this often
+  double poll_interval = 0.002;      // s; the writer's sleep when the queue is empty
+};
+
+class RunLogWriter {
+ public:
+  // Creates the file (truncating an existing one), its datasets and root attributes, and
+  // starts the writer thread. File errors do not throw: the writer is then !healthy(), error()
+  // says why and push() drops everything. Throws std::invalid_argument for n_joints outside
+  // [1, kMaxJoints] or invalid options, std::bad_alloc when the queue cannot be allocated.
+  RunLogWriter(std::string path, int n_joints, const RunLogAttributes& attributes,
+               const RunLogOptions& options = {});
+  ~RunLogWriter();  // close({}) unless closed
+  RunLogWriter(const RunLogWriter&) = delete;
+  RunLogWriter& operator=(const RunLogWriter&) = delete;
+
+  // Control loop (one producer thread). Copies the record into the queue; false (and the
+  // record counted in dropped()) when the queue is full, after close() or after an error.
+  // Lock-free, allocation-free, never waits, never throws.
+  bool push(const LogRecord& record) noexcept {
+    if (!accepting_.load(std::memory_order_relaxed) || !queue_.try_push(record)) {
+      producer_.dropped.store(producer_.dropped.load(std::memory_order_relaxed) + 1,
+                              std::memory_order_relaxed);
+      return false;
+    }
+    producer_.pushed.store(producer_.pushed.load(std::memory_order_relaxed) + 1,
+                           std::memory_order_relaxed);
+    return true;
+  }
+
+  // Any thread; lock-free.
+  bool healthy() const noexcept { return healthy_.load(std::memory_order_acquire); }
+  std::uint64_t pushed() const noexcept { return producer_.pushed.load(std::memory_order_relaxed); }
+  std::uint64_t dropped() const noexcept {
+    return producer_.dropped.load(std::memory_order_relaxed);
+  }
+  std::uint64_t written() const noexcept { return written_.load(std::memory_order_acquire); }
+  std::uint64_t flushes() const noexcept { return flushes_.load(std::memory_order_relaxed); }
+  // Longest batch write + flush so far [s] (the writer thread's worst stall).
+  double max_write_seconds() const noexcept {
+    return max_write_seconds_.load(std::memory_order_relaxed);
+  }
+  std::size_t queue_capacity() const noexcept { return queue_.capacity(); }
+  std::size_t queued_approx() const noexcept { return queue_.size_approx(); }
+  const std::string& path() const noexcept { return path_; }
+  int n_joints() const noexcept { return n_; }
+
+  // Any thread (takes a mutex: not for the control loop). Empty while healthy.
+  std::string error() const;
+
+  // After the loop: stops accepting, drains the queue, flushes, writes record_count,
+  // dropped_count, complete=1 and summary_<key> attributes, closes the file. Returns
+  // healthy(). Idempotent; never throws. Call from one thread, not concurrently with push().
+  bool close(const std::map<std::string, double>& summary = {}) noexcept;
+  bool closed() const noexcept { return closed_; }
+
+  // Tests and benchmarks: hold_writer() blocks until the writer thread is idle between
+  // batches and keeps it there (records stay queued, no flushes) until release_writer(). It
+  // lets the producer side be measured alone and a full queue be provoked.
+  void hold_writer();
+  void release_writer();
+
+ private:
+  struct alignas(kQueueCacheLine) ProducerCounters {
+    std::atomic<std::uint64_t> pushed{0};
+    std::atomic<std::uint64_t> dropped{0};
+  };
+
+  void create_file(const RunLogAttributes& attributes);
+  void writer_main() noexcept;
+  bool write_batch() noexcept;  // writes batch_[0, batch_size_) and flushes
+  void fail(const std::string& message) noexcept;
+  void close_handles() noexcept;
+  void write_final_attributes(const std::map<std::string, double>& summary) noexcept;
+
+  const std::string path_;
+  const int n_;
+  const RunLogOptions options_;
+  SpscQueue<LogRecord> queue_;
+  ProducerCounters producer_;
+
+  std::atomic<bool> accepting_{false};
+  std::atomic<bool> healthy_{true};
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> written_{0};
+  std::atomic<std::uint64_t> flushes_{0};
+  std::atomic<double> max_write_seconds_{0.0};
+  mutable std::mutex error_mutex_;
+  std::string error_;
+
+  // Writer thread state (HDF5 handles are used by one thread at a time: the constructor,
+  // then the writer thread, then close() after joining it).
+  std::int64_t file_ = -1;                 // hid_t
+  std::vector<std::int64_t> datasets_;     // hid_t per log_fields() entry
+  std::vector<LogRecord> batch_;           // preallocated, batch_records
+  std::size_t batch_size_ = 0;
+  std::vector<unsigned char> column_buffer_;  // preallocated, batch_records * 10 doubles
+  std::chrono::steady_clock::time_point last_flush_{};
+
+  std::mutex hold_mutex_;
+  std::condition_variable hold_cv_;
+  bool hold_requested_ = false;
+  bool holding_ = false;
+
+  std::thread thread_;
+  bool closed_ = false;
+};
+
+}  // namespace spacehil::io

@@ -1,0 +1,84 @@
+// `spacehil run` end to end through the built binary: exit codes, the log it writes (read
+// back with the run-log reader), determinism, bad input named.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "spacehil/io/run_log_reader.hpp"
+#include "support/cli.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+// `spacehil run <args>`, stdout and stderr together.
+Result sh(const std::string& args) {
+  const spacehil::test::CliRun r = spacehil::test::run_cli("run " + args);
+  return {r.exit_code, r.out + r.err};
+}
+
+fs::path repo_root() { return fs::path(__FILE__).parent_path().parent_path().parent_path(); }
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("spacehil_cli_run_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(CliRun, IdealScenarioCompletesAndWritesALog) {
+  const fs::path out = temp_dir("ideal");
+  const Result r = sh((repo_root() / "scenarios/ideal.yaml").string() + " --out " + out.string() +
+                      " --duration 2 --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("status            completed"), std::string::npos) << r.output;
+  const spacehil::io::RunLog log = spacehil::io::read_run_log((out / "ideal.h5").string());
+  EXPECT_TRUE(log.complete);
+  EXPECT_EQ(log.records, 2001u);
+  EXPECT_EQ(log.n_joints, 7);
+  // The end effector approached the target: error shrinks like exp(-t) over 2 s.
+  const Eigen::MatrixXd& e = log.array("error");
+  EXPECT_LT(e.row(2000).head(3).norm(), 0.2 * e.row(0).head(3).norm());
+  EXPECT_GT(log.summary.at("satellite_drift"), 1e-3);
+  EXPECT_FALSE(log.scenario_yaml.empty());
+}
+
+TEST(CliRun, SameSeedSameLog) {
+  const fs::path a = temp_dir("det_a"), b = temp_dir("det_b");
+  const std::string sc = (repo_root() / "scenarios/paper_latency.yaml").string();
+  ASSERT_EQ(sh(sc + " --out " + a.string() + " --duration 3 --quiet").code, 0);
+  ASSERT_EQ(sh(sc + " --out " + b.string() + " --duration 3 --quiet").code, 0);
+  const auto la = spacehil::io::read_run_log((a / "paper_latency.h5").string());
+  const auto lb = spacehil::io::read_run_log((b / "paper_latency.h5").string());
+  for (const char* name : {"theta_measured", "tau_measured", "r_s_ine", "r_ee_ine", "dtheta_desired"})
+    EXPECT_EQ(la.array(name), lb.array(name)) << name;
+  EXPECT_EQ(la.scalar("faults"), lb.scalar("faults"));
+}
+
+TEST(CliRun, BadInputExitsTwoAndNamesTheProblem) {
+  const fs::path out = temp_dir("bad");
+  const fs::path bad = out / "bad.yaml";
+  {
+    std::FILE* f = std::fopen(bad.c_str(), "w");
+    std::fputs("name: bad\ncontroller:\n  K_v: [1, 1]\n", f);
+    std::fclose(f);
+  }
+  Result r = sh(bad.string() + " --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("controller.K_v"), std::string::npos) << r.output;
+  r = sh((out / "missing.yaml").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("missing.yaml"), std::string::npos) << r.output;
+}
