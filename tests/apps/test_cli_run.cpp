@@ -82,3 +82,16 @@ TEST(CliRun, BadInputExitsTwoAndNamesTheProblem) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("missing.yaml"), std::string::npos) << r.output;
 }
+
+TEST(CliRun, CtrlCStopsSafelyAndLeavesAClosedLog) {
+  const fs::path out = temp_dir("sigint");
+  // 60 s of simulated MuJoCo test-bed paced in real time; SIGINT after 1.5 s.
+  const spacehil::test::CliRun r = spacehil::test::run_cli("run --realtime --duration 60 --quiet --out " +
+                                                           out.string() + " & pid=$!; sleep 1.5; kill -INT $pid; wait $pid");
+  EXPECT_EQ(r.exit_code, 130) << r.out << r.err;
+  EXPECT_NE(r.out.find("status            interrupted"), std::string::npos) << r.out;
+  const spacehil::io::RunLog log = spacehil::io::read_run_log((out / "paper.h5").string());
+  EXPECT_TRUE(log.complete);  // closed cleanly by the run, not only flushed
+  EXPECT_GT(log.records, 500u);
+  EXPECT_LT(log.records, 10000u);
+}
