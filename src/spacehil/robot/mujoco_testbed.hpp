@@ -173,6 +173,7 @@ class MujocoTestbed final : public SimulatedRobot {
 
   // ---- Diagnostics (tests, logging) ----
   const TestbedEvents& events() const { return events_; }
+  std::uint32_t flags() const override { return events_.log_flags(); }
   bool stopped() const { return stopped_; }
   double natural_frequency() const { return omega_n_; }  // rad/s
   const FixedBaseModel& model() const { return model_; }

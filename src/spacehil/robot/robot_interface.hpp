@@ -3,6 +3,7 @@
 // The virtual test-bed, the ideal robot and a real robot link are interchangeable behind it.
 // Joint quantities are in the MODEL's convention (the paper's DH signs); a driver applies
 // Arm::controller_joint_sign at its wire.
+#include <cstdint>
 #include <string>
 
 #include "spacehil/model/types.hpp"
@@ -36,6 +37,9 @@ class RobotInterface {
   virtual void stop() = 0;
   // Human-readable reason after a non-Ok status.
   virtual std::string error() const { return {}; }
+  // What the robot itself did to the latest command (LogRecord FaultFlags bits: velocity
+  // clipped, held at a joint limit); 0 when it executed it as sent.
+  virtual std::uint32_t flags() const { return 0; }
 };
 
 // A robot whose time is simulated: the runtime advances it by the simulated duration of each

@@ -187,6 +187,7 @@ RunSummary HilLoop::run() {
       iteration = period + extra;
     }
     apply_command(ctrl_.dtheta_desired, faults);  // step 6
+    faults |= robot_.flags();
 
     // Log.
     if (opt_.log && cycle_ % static_cast<std::uint64_t>(std::max(1, sc_.output.log_every)) == 0) {
