@@ -2,7 +2,10 @@
 
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <csignal>
+#include <thread>
 #include <filesystem>
 #include <iomanip>
 #include <memory>
@@ -82,21 +85,35 @@ std::string run_run_command(const RunCommandOptions& opts, std::ostream& out, st
   lo.realtime = opts.realtime;
   lo.interrupt = &g_interrupted;
   lo.log = [&log](const LogRecord& r) { return log.push(r); };
+  // Progress bar on a terminal, drawn by its own thread: the loop only stores a fraction.
   const bool tty = !opts.quiet && isatty(STDERR_FILENO);
+  std::atomic<double> progress{0.0};
+  std::atomic<bool> done{false};
+  std::thread bar;
   if (tty) {
-    lo.progress = [&err](double f) {
-      const int width = 40, filled = static_cast<int>(f * width);
-      err << "\r[" << std::string(static_cast<std::size_t>(filled), '#')
-          << std::string(static_cast<std::size_t>(width - filled), ' ') << "] " << std::setw(3)
-          << static_cast<int>(f * 100) << " %" << std::flush;
-    };
+    lo.progress = &progress;
+    bar = std::thread([&] {
+      auto draw = [&](double f) {
+        const int width = 40, filled = static_cast<int>(f * width);
+        err << "\r[" << std::string(static_cast<std::size_t>(filled), '#')
+            << std::string(static_cast<std::size_t>(width - filled), ' ') << "] " << std::setw(3)
+            << static_cast<int>(f * 100) << " %" << std::flush;
+      };
+      while (!done.load()) {
+        draw(progress.load(std::memory_order_relaxed));
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+      draw(progress.load());
+      err << "\n";
+    });
   }
   g_interrupted = false;
   auto* previous = std::signal(SIGINT, on_sigint);
   HilLoop loop(sc, *robot, lo);
   const RunSummary s = loop.run();
   std::signal(SIGINT, previous);
-  if (tty) err << "\n";
+  done.store(true);
+  if (bar.joinable()) bar.join();
 
   std::map<std::string, double> summary{
       {"final_position_error", s.final_position_error},

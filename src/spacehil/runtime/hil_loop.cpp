@@ -132,7 +132,6 @@ RunSummary HilLoop::run() {
   double t_prev_robot = state_.t;
   timespec next_wake{};
   clock_gettime(CLOCK_MONOTONIC, &next_wake);
-  double next_progress = 0.0;
   LogRecord rec;
   const Vector3d Theta_des = euler_zyx_from_matrix(sc_.R_ine_ee_desired);
 
@@ -241,16 +240,12 @@ RunSummary HilLoop::run() {
     } else if (sim_ != nullptr) {
       sim_->advance(period);
     }
-    if (opt_.progress) {
-      const double frac = static_cast<double>(cycle_) / static_cast<double>(cycles);
-      if (frac >= next_progress) {
-        opt_.progress(frac);
-        next_progress = frac + 0.01;
-      }
-    }
+    if (opt_.progress != nullptr)
+      opt_.progress->store(static_cast<double>(cycle_) / static_cast<double>(cycles),
+                           std::memory_order_relaxed);
   }
   robot_.stop();
-  if (opt_.progress) opt_.progress(1.0);
+  if (opt_.progress != nullptr) opt_.progress->store(1.0, std::memory_order_relaxed);
 
   const ModelPlantOutput& po = plant_.output();
   summary_.cycles = cycle_;

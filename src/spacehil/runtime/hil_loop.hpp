@@ -8,6 +8,7 @@
 //   6. send them to the robot.
 // Steps 2-5 run on preallocated state: no heap, no I/O, no locks. Logging goes through a sink
 // the caller provides (the HDF5 writer's lock-free queue).
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <random>
@@ -46,8 +47,9 @@ struct RunSummary {
 
 struct LoopOptions {
   bool realtime = false;
-  // Called at most ~10 times per second with the fraction done (outside the hot path).
-  std::function<void(double)> progress;
+  // Fraction done, stored each cycle (relaxed) for a display thread to read: the loop itself
+  // does no I/O.
+  std::atomic<double>* progress = nullptr;
   // Receives every logged record; returns false when it could not take it.
   std::function<bool(const LogRecord&)> log;
   // Polled each cycle (e.g. set by SIGINT): stop safely when it becomes true.
