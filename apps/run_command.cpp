@@ -124,6 +124,7 @@ std::string run_run_command(const RunCommandOptions& opts, std::ostream& out, st
       {"compute_p99", s.compute_p99},
       {"compute_max", s.compute_max},
       {"lateness_p99", s.lateness_p99},
+      {"bare_lateness_p99", s.bare_lateness_p99},
       {"deadline_misses", static_cast<double>(s.deadline_misses)},
       {"cycles", static_cast<double>(s.cycles)},
       {"status", static_cast<double>(static_cast<int>(s.status))},
@@ -144,7 +145,9 @@ std::string run_run_command(const RunCommandOptions& opts, std::ostream& out, st
   if (opts.realtime)
     out << "wake-up lateness  p50 " << us(s.lateness_p50) << ", p99 " << us(s.lateness_p99)
         << ", max " << us(s.lateness_max) << "; deadline misses " << s.deadline_misses
-        << (s.realtime_scheduling ? " (SCHED_FIFO)" : " (normal priority)") << "\n";
+        << (s.realtime_scheduling ? " (SCHED_FIFO)" : " (normal priority)") << "\n"
+        << "bare sleep loop   p50 " << us(s.bare_lateness_p50) << ", p99 " << us(s.bare_lateness_p99)
+        << ", max " << us(s.bare_lateness_max) << " (same period, just before the run)\n";
   if (s.long_iterations + s.dropped_commands + s.delayed_commands > 0)
     out << "injected faults   " << s.long_iterations << " long iterations, " << s.dropped_commands
         << " dropped and " << s.delayed_commands << " delayed commands\n";

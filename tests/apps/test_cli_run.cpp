@@ -90,6 +90,7 @@ TEST(CliRun, CtrlCStopsSafelyAndLeavesAClosedLog) {
                                                            out.string() + " & pid=$!; sleep 1.5; kill -INT $pid; wait $pid");
   EXPECT_EQ(r.exit_code, 130) << r.out << r.err;
   EXPECT_NE(r.out.find("status            interrupted"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bare sleep loop   p50"), std::string::npos) << r.out;  // the reference
   const spacehil::io::RunLog log = spacehil::io::read_run_log((out / "paper.h5").string());
   EXPECT_TRUE(log.complete);  // closed cleanly by the run, not only flushed
   EXPECT_GT(log.records, 500u);

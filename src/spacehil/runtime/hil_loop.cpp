@@ -119,6 +119,23 @@ RunSummary HilLoop::run() {
                          std::strerror(errno) + "); running with normal priority";
   }
 
+  if (opt_.realtime && opt_.bare_loop_cycles > 0) {
+    // The reference: the same absolute-deadline sleep with no work in between.
+    SampleStats bare(static_cast<std::size_t>(opt_.bare_loop_cycles));
+    timespec wake{};
+    clock_gettime(CLOCK_MONOTONIC, &wake);
+    for (int i = 0; i < opt_.bare_loop_cycles; ++i) {
+      wake = add_seconds(wake, period);
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake, nullptr) == EINTR) {
+      }
+      timespec now;
+      clock_gettime(CLOCK_MONOTONIC, &now);
+      bare.add(seconds_between(wake, now));
+    }
+    summary_.bare_lateness_p50 = bare.percentile(0.5);
+    summary_.bare_lateness_p99 = bare.percentile(0.99);
+    summary_.bare_lateness_max = bare.max();
+  }
   const double wall_start = monotonic_seconds();
   RobotStatus rs = robot_.read(state_);
   if (rs != RobotStatus::Ok) {

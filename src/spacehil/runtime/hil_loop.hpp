@@ -38,6 +38,9 @@ struct RunSummary {
   double satellite_rotation = 0.0;       // rad, angle of R_s(end) R_s(0)^T
   double compute_p50 = 0.0, compute_p99 = 0.0, compute_max = 0.0;  // s, steps 2-5
   double lateness_p50 = 0.0, lateness_p99 = 0.0, lateness_max = 0.0;  // s, real time only
+  // A bare clock_nanosleep loop at the same period, run just before the experiment (real time
+  // only): the machine's own wake-up jitter, to judge the loop's against.
+  double bare_lateness_p50 = 0.0, bare_lateness_p99 = 0.0, bare_lateness_max = 0.0;  // s
   std::uint64_t deadline_misses = 0;
   std::uint64_t long_iterations = 0, dropped_commands = 0, delayed_commands = 0;
   std::uint64_t velocity_limited_cycles = 0;
@@ -47,6 +50,7 @@ struct RunSummary {
 
 struct LoopOptions {
   bool realtime = false;
+  int bare_loop_cycles = 1000;  // real time: length of the bare reference loop (0: none)
   // Fraction done, stored each cycle (relaxed) for a display thread to read: the loop itself
   // does no I/O.
   std::atomic<double>* progress = nullptr;
