@@ -85,9 +85,10 @@ TEST(CliRun, BadInputExitsTwoAndNamesTheProblem) {
 
 TEST(CliRun, CtrlCStopsSafelyAndLeavesAClosedLog) {
   const fs::path out = temp_dir("sigint");
-  // 60 s of simulated MuJoCo test-bed paced in real time; SIGINT after 1.5 s.
+  // 60 s of simulated MuJoCo test-bed paced in real time (after the 1 s bare reference loop);
+  // SIGINT after 2.5 s.
   const spacehil::test::CliRun r = spacehil::test::run_cli("run --realtime --duration 60 --quiet --out " +
-                                                           out.string() + " & pid=$!; sleep 1.5; kill -INT $pid; wait $pid");
+                                                           out.string() + " & pid=$!; sleep 2.5; kill -INT $pid; wait $pid");
   EXPECT_EQ(r.exit_code, 130) << r.out << r.err;
   EXPECT_NE(r.out.find("status            interrupted"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bare sleep loop   p50"), std::string::npos) << r.out;  // the reference
