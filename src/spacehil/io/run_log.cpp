@@ -18,6 +18,8 @@
 // writers cannot create attributes), complete=1 last.
 #include "spacehil/io/run_log.hpp"
 
+#include "spacehil/io/hdf5_id.hpp"
+
 #include <hdf5.h>
 #include <mujoco/mujoco.h>
 #include <pthread.h>
@@ -43,6 +45,8 @@ static_assert(std::is_standard_layout_v<LogRecord>);
 // src/CMakeLists.txt does not pass PROJECT_VERSION yet; keep in step with CMakeLists.txt.
 #define SPACEHIL_VERSION "0.1.0"
 #endif
+
+using detail::Id;
 
 namespace {
 
@@ -152,39 +156,6 @@ hid_t memory_type(LogFieldType t) {
   return H5T_NATIVE_DOUBLE;
 }
 
-// Closes an HDF5 id of any kind when it goes out of scope.
-class Id {
- public:
-  explicit Id(hid_t id = -1) noexcept : id_(id) {}
-  ~Id() { reset(); }
-  Id(const Id&) = delete;
-  Id& operator=(const Id&) = delete;
-  hid_t get() const noexcept { return id_; }
-  bool ok() const noexcept { return id_ >= 0; }
-  hid_t release() noexcept {
-    const hid_t id = id_;
-    id_ = -1;
-    return id;
-  }
-  void reset() noexcept {
-    if (id_ >= 0) {
-      switch (H5Iget_type(id_)) {
-        case H5I_FILE: H5Fclose(id_); break;
-        case H5I_DATASET: H5Dclose(id_); break;
-        case H5I_DATASPACE: H5Sclose(id_); break;
-        case H5I_DATATYPE: H5Tclose(id_); break;
-        case H5I_ATTR: H5Aclose(id_); break;
-        case H5I_GENPROP_LST: H5Pclose(id_); break;
-        case H5I_GROUP: H5Gclose(id_); break;
-        default: break;
-      }
-    }
-    id_ = -1;
-  }
-
- private:
-  hid_t id_;
-};
 
 // Replaces an existing attribute of the same name.
 bool write_attribute(hid_t object, const std::string& name, hid_t file_t, hid_t mem_t,

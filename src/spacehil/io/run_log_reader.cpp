@@ -11,6 +11,8 @@
 //      and left out (HDF5 would return zeros for them).
 #include "spacehil/io/run_log_reader.hpp"
 
+#include "spacehil/io/hdf5_id.hpp"
+
 #include <hdf5.h>
 
 #include <algorithm>
@@ -31,30 +33,7 @@ namespace {
 namespace fs = std::filesystem;
 using detail::take_hdf5_error;
 
-class Id {
- public:
-  explicit Id(hid_t id = -1) noexcept : id_(id) {}
-  ~Id() {
-    if (id_ >= 0) {
-      switch (H5Iget_type(id_)) {
-        case H5I_FILE: H5Fclose(id_); break;
-        case H5I_DATASET: H5Dclose(id_); break;
-        case H5I_DATASPACE: H5Sclose(id_); break;
-        case H5I_DATATYPE: H5Tclose(id_); break;
-        case H5I_ATTR: H5Aclose(id_); break;
-        case H5I_GENPROP_LST: H5Pclose(id_); break;
-        default: break;
-      }
-    }
-  }
-  Id(const Id&) = delete;
-  Id& operator=(const Id&) = delete;
-  hid_t get() const noexcept { return id_; }
-  bool ok() const noexcept { return id_ >= 0; }
-
- private:
-  hid_t id_;
-};
+using detail::Id;
 
 // The HDF5 signature at offset 0, 512, 1024, 2048, ... (a user block may precede it).
 bool has_hdf5_signature(const std::string& path, std::uintmax_t size) {
