@@ -10,6 +10,7 @@ target_compile_options(spacehil_core PRIVATE -O3)
 
 # I/O: URDF import, MJCF export, the MuJoCo bridge, JSON, YAML scenarios, HDF5 logs.
 file(GLOB_RECURSE SPACEHIL_IO_SOURCES CONFIGURE_DEPENDS spacehil/io/*.cpp)
+list(FILTER SPACEHIL_IO_SOURCES EXCLUDE REGEX "/io/fri/")
 add_library(spacehil_io STATIC ${SPACEHIL_IO_SOURCES})
 target_include_directories(spacehil_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${urdfdom_INCLUDE_DIRS}
   ${HDF5_INCLUDE_DIRS})
@@ -17,6 +18,16 @@ target_compile_definitions(spacehil_io PRIVATE SPACEHIL_VERSION="${PROJECT_VERSI
 target_link_libraries(spacehil_io PUBLIC spacehil_core mujoco::mujoco nlohmann_json::nlohmann_json
   yaml-cpp Threads::Threads ${HDF5_C_LIBRARIES}
   PRIVATE ${urdfdom_LIBRARIES} spacehil_warnings)
+
+# KUKA FRI 1.15 wire codec: our schema compiled by Debian's protoc, plus the SDK's checks.
+# Apart from the rest of io so that the fuzz targets link only this and protobuf.
+find_package(Protobuf REQUIRED)
+add_library(spacehil_fri STATIC spacehil/io/fri/fri_1_15.proto spacehil/io/fri/fri_codec.cpp)
+protobuf_generate(TARGET spacehil_fri LANGUAGE cpp IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+target_include_directories(spacehil_fri PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(spacehil_fri PUBLIC protobuf::libprotobuf)
+target_compile_options(spacehil_fri PRIVATE -O3)
 
 # Robots: the interface, the ideal robot, the MuJoCo virtual test-bed.
 file(GLOB_RECURSE SPACEHIL_ROBOT_SOURCES CONFIGURE_DEPENDS spacehil/robot/*.cpp)
