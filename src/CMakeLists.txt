@@ -39,3 +39,12 @@ file(GLOB_RECURSE SPACEHIL_RUNTIME_SOURCES CONFIGURE_DEPENDS spacehil/runtime/*.
 add_library(spacehil_runtime STATIC ${SPACEHIL_RUNTIME_SOURCES})
 target_link_libraries(spacehil_runtime PUBLIC spacehil_robot spacehil_io spacehil_core
   PRIVATE spacehil_warnings)
+
+# Validation (post-test, issue 4): trajectory approximation, the free-floating inverse-dynamics
+# simulation in MuJoCo, the joint-torque analysis, the validation file.
+file(GLOB_RECURSE SPACEHIL_VALIDATION_SOURCES CONFIGURE_DEPENDS spacehil/validation/*.cpp)
+add_library(spacehil_validation STATIC ${SPACEHIL_VALIDATION_SOURCES})
+target_compile_definitions(spacehil_validation PRIVATE SPACEHIL_VERSION="${PROJECT_VERSION}")
+target_link_libraries(spacehil_validation PUBLIC spacehil_runtime spacehil_robot spacehil_io spacehil_core
+  PRIVATE spacehil_warnings)
+target_compile_options(spacehil_validation PRIVATE -O3)

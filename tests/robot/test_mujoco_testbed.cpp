@@ -462,7 +462,7 @@ TEST(MujocoTestbed, MeasurementNoiseAndQuantisationMatchTheOptions) {
       tb.advance(0.001);
       tb.read(s);
       const VectorJ dq = s.theta_measured - tb.theta_true();
-      const VectorJ dt = s.tau_measured - tb.tau_transmitted();
+      const VectorJ dt = s.tau_measured - tb.tau_sensed();
       for (int i = 0; i < 7; ++i) {
         e.push_back(dq[i]);
         et.push_back(dt[i]);
@@ -513,7 +513,7 @@ TEST(MujocoTestbed, NoNoiseMeansExactReadings) {
   RobotState s;
   tb.read(s);
   EXPECT_EQ(s.theta_measured, tb.theta_true());
-  EXPECT_EQ(s.tau_measured, tb.tau_transmitted());
+  EXPECT_EQ(s.tau_measured, tb.tau_sensed());
   EXPECT_EQ(s.theta_commanded, tb.theta_cmd());
 }
 
@@ -543,14 +543,14 @@ TEST(MujocoTestbed, FlangePoseIsOurKinematicsInTheBaseFrame) {
   EXPECT_LT(worst, 1e-12);
 }
 
-// Net joint torques during a smooth motion = our inverse dynamics of the fixed-base arm with the
-// true joint angles and MuJoCo's velocities and accelerations (qacc from mj_forward with the
-// servo torque of that instant), and, by a route independent of mj_forward, with accelerations
-// from the velocity change MuJoCo's integration produced over the following step (the torque of
-// the sample is held over that step, so (v_{k+1} - v_k) / h is its mean acceleration; a central
-// difference would mix in the previous step's torque, which the servo's fast modes make differ
-// by a few N m). Commands change every 5 ms (a 200 Hz loop); steps that start with a command
-// change are skipped (their torque is not the sampled one).
+// Net joint torques during a smooth motion = our inverse dynamics of the fixed-base arm. Two
+// routes: the torque applied from a sample on (tau_transmitted()) against RNEA with MuJoCo's
+// qacc from mj_forward at that instant; and the sensed torque of the next sample (the torque
+// that acted over the step in between) against RNEA with the mean acceleration of that step from
+// the velocity change MuJoCo's integration produced, independent of mj_forward (advance() by
+// one physics step, so the sensor's average is that step's torque). Commands change
+// every 5 ms (a 200 Hz loop); since the sensor reports the torque that actually moved the arm,
+// steps that start with a command change need no exception.
 void check_inverse_dynamics(bool friction) {
   TestbedOptions o;
   o.friction = friction;
@@ -575,7 +575,7 @@ void check_inverse_dynamics(bool friction) {
     tau[k] = s.tau_measured;
     const VectorJ a = Eigen::Map<const Eigen::VectorXd>(tb.mujoco().data()->qacc, 7);
     rnea(model, data, q[k], v[k], a);
-    worst_qacc = std::max(worst_qacc, max_abs(data.tau - tau[k]));
+    worst_qacc = std::max(worst_qacc, max_abs(data.tau - tb.tau_transmitted()));
     largest = std::max(largest, max_abs(tau[k]));
     gravity_torques(model, data, q[k]);
     largest_dyn = std::max(largest_dyn, max_abs(tau[k] - data.tau));
@@ -587,12 +587,14 @@ void check_inverse_dynamics(bool friction) {
     }
     if (k < steps) tb.advance(h);
   }
+  int changes = 0;
   for (int k = 0; k < steps; ++k) {
-    if (written[k]) continue;
+    changes += written[k] ? 1 : 0;
     const VectorJ a_fd = (v[k + 1] - v[k]) / h;
     rnea(model, data, q[k], v[k], a_fd);
-    worst_fd = std::max(worst_fd, max_abs(data.tau - tau[k]));
+    worst_fd = std::max(worst_fd, max_abs(data.tau - tau[k + 1]));
   }
+  EXPECT_GT(changes, 300);
   std::printf("[testbed] smooth motion, friction %s: |tau_measured - rnea(q, qvel, qacc)| max "
               "%.3e N m; with finite-difference accelerations %.3e N m (|tau| up to %.1f N m, "
               "|tau - G| up to %.1f N m)\n", friction ? "on " : "off", worst_qacc, worst_fd,

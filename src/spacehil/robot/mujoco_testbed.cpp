@@ -162,6 +162,7 @@ void MujocoTestbed::init(const VectorJ& theta0, const JointFriction* friction) {
   tau_motor_ = VectorJ::Zero(n_);
   tau_friction_ = VectorJ::Zero(n_);
   tau_transmitted_ = VectorJ::Zero(n_);
+  tau_sensed_ = VectorJ::Zero(n_);
   sample_.theta_measured = VectorJ::Zero(n_);
   sample_.theta_commanded = VectorJ::Zero(n_);
   sample_.tau_measured = VectorJ::Zero(n_);
@@ -171,6 +172,7 @@ void MujocoTestbed::init(const VectorJ& theta0, const JointFriction* friction) {
   mj_.set_state(theta0, VectorJ::Zero(n_));
   mj_.forward();
   evaluate_servo(h_);
+  tau_sensed_ = tau_transmitted_;  // nothing has moved yet: the hold torque
   sample_measurement();
 }
 
@@ -291,12 +293,19 @@ void MujocoTestbed::advance(double dt) {
   if (!(dt > 0.0) || !std::isfinite(dt)) return;
   const double k = std::floor(dt / h_ + 1e-9);
   const long steps = static_cast<long>(k);
-  for (long s = 0; s < steps; ++s) step(h_);
+  tau_sensed_.setZero();
+  for (long s = 0; s < steps; ++s) {
+    step(h_);
+    tau_sensed_ += (h_ / dt) * tau_transmitted_;  // each step's torque, held over the step
+  }
   const double rest = dt - k * h_;
-  if (rest > 1e-9 * h_) step(rest);
+  if (rest > 1e-9 * h_) {
+    step(rest);
+    tau_sensed_ += (rest / dt) * tau_transmitted_;
+  }
   t_ += dt;
   mj_kinematics(mj_.model(), mj_.data());  // site pose of the new state (mj_step leaves stages)
-  evaluate_servo(h_);  // torque of this instant: measured now, applied from now on
+  evaluate_servo(h_);  // the torque applied from now on (until the next command)
   sample_measurement();
 }
 
@@ -310,7 +319,7 @@ void MujocoTestbed::sample_measurement() {
     if (sn > 0.0) th += sn * normal_(rng_);
     if (res > 0.0) th = res * std::nearbyint(th / res);
     sample_.theta_measured[i] = th;
-    double tau = tau_transmitted_[i];
+    double tau = tau_sensed_[i];
     if (st > 0.0) tau += st * normal_(rng_);
     sample_.tau_measured[i] = tau;
   }

@@ -95,8 +95,12 @@
 //                    transmitted through the joint's axis to the outboard links,
 //                      tau_transmitted = tau_motor - tau_friction  (= M ddtheta + C dtheta + G
 //                      away from the end stops; an end stop's torque is not seen by the sensor),
-//                    evaluated with the servo torque of the sample's instant (the torque applied
-//                    from that instant on), + N(0, torque_noise_std);
+//                    averaged over the advance() that ended at the sample instant (the sensor
+//                    integrates over its sample period, as a filtered torque sensor read once per
+//                    cycle does; it reports the torque that moved the arm up to now, not the one
+//                    applied from now on, which still depends on the command the loop writes next
+//                    and differs by 2 zeta omega_n M dw when it changes: tau_transmitted() is
+//                    that one; at construction: the hold torque), + N(0, torque_noise_std);
 //   R_base_flange, r_flange_base  the flange (MuJoCo site "ee") in the base frame, true state
 //                    (no encoder noise).
 // The servo itself uses the true joint state (its motor encoders), not the noisy FRI values.
@@ -191,6 +195,9 @@ class MujocoTestbed final : public SimulatedRobot {
   const VectorJ& motor_torque() const { return tau_motor_; }
   const VectorJ& friction_torque() const { return tau_friction_; }
   const VectorJ& tau_transmitted() const { return tau_transmitted_; }
+  // The transmitted torque averaged over the advance() that ended at the newest sample (what
+  // tau_measured reports, before noise).
+  const VectorJ& tau_sensed() const { return tau_sensed_; }
   const VectorJ& gravity_compensation() const { return tau_gravity_; }
   // Per-joint gains: the diagonals of K_p and K_d [N m/rad, N m s/rad] (full matrices:
   // omega_n^2 M and 2 zeta omega_n M with M = mass_matrix(), ServoInertia::Matrix).
@@ -232,7 +239,7 @@ class MujocoTestbed final : public SimulatedRobot {
   MatrixJJ M_, A_;
   Eigen::LLT<MatrixJJ> llt_;
   VectorJ accel_ref_, nle_, f0_, dfdv_, dv_;
-  VectorJ tau_gravity_, tau_motor_, tau_friction_, tau_transmitted_;
+  VectorJ tau_gravity_, tau_motor_, tau_friction_, tau_transmitted_, tau_sensed_;
   std::uint32_t joint_limit_mask_step_ = 0;
 
   // Newest measurement sample.

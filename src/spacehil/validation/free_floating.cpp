@@ -1,0 +1,198 @@
+#include "spacehil/validation/free_floating.hpp"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <stdexcept>
+
+#include "spacehil/dynamics/integrators.hpp"
+#include "spacehil/dynamics/momentum.hpp"
+#include "spacehil/dynamics/rigid_body_dynamics.hpp"
+#include "spacehil/io/mujoco_model.hpp"
+#include "spacehil/kinematics/kinematics.hpp"
+#include "spacehil/model/rotations.hpp"
+
+namespace spacehil::validation {
+
+FreeFloatingInverseDynamics::FreeFloatingInverseDynamics(const SystemModel& model)
+    : model_(model), data_(model) {}
+
+const VectorJ& FreeFloatingInverseDynamics::torques(const VectorJ& theta, const VectorJ& dtheta,
+                                                    const VectorJ& ddtheta) {
+  const int n = model_.arm.n;
+  const SatellitePose identity;
+  forward_kinematics(model_, data_, identity, theta);
+  compute_momentum_matrices(model_, data_);
+  v_sat_ = spacehil::satellite_velocity(data_, dtheta);  // eq. 7, zero momentum
+  VectorV q_v(6 + n);
+  q_v << v_sat_, dtheta;
+  crba(model_, data_, identity, theta);
+  nonlinear_effects(model_, data_, identity, theta, q_v);
+  // Rows 1-6 of eq. 4 with no satellite force: M_s a_s + M_sm ddtheta + c_s = 0.
+  const Matrix6d M_s = data_.M.topLeftCorner<6, 6>();
+  const Vector6d rhs = -(data_.M.topRightCorner(6, n) * ddtheta + data_.nle.head<6>());
+  a_sat_ = M_s.ldlt().solve(rhs);
+  tau_ = data_.M.bottomLeftCorner(n, 6) * a_sat_ + data_.M.bottomRightCorner(n, n) * ddtheta +
+         data_.nle.tail(n);
+  return tau_;
+}
+
+void FreeFloatingSeries::resize(Eigen::Index k, int n) {
+  t.assign(static_cast<std::size_t>(k), 0.0);
+  theta.setZero(k, n);
+  r_s_ine.setZero(k, 3);
+  q_ine_sat.setZero(k, 4);
+  Theta_s_ine.setZero(k, 3);
+  r_ee_ine.setZero(k, 3);
+  q_ine_ee.setZero(k, 4);
+  Theta_ee_ine.setZero(k, 3);
+}
+
+namespace {
+
+void put_quaternion(Eigen::MatrixXd& m, Eigen::Index row, const Eigen::Quaterniond& q) {
+  m(row, 0) = q.w();
+  m(row, 1) = q.x();
+  m(row, 2) = q.y();
+  m(row, 3) = q.z();
+}
+
+}  // namespace
+
+FreeFloatingSimResult simulate_free_floating(const SystemModel& model,
+                                             const TrajectoryApproximation& trajectory,
+                                             const SatellitePose& initial, double t0, double t1,
+                                             const FreeFloatingSimOptions& options) {
+  const int n = model.arm.n;
+  if (trajectory.n() != n) throw std::invalid_argument("free-floating simulation: the trajectory has " +
+                                                       std::to_string(trajectory.n()) + " joints, the model " +
+                                                       std::to_string(n));
+  const double h = options.step;
+  if (!(h > 0.0) || !std::isfinite(h)) throw std::invalid_argument("free-floating simulation: step must be > 0");
+  if (!(t1 > t0)) throw std::invalid_argument("free-floating simulation: empty time span");
+  const auto steps = static_cast<Eigen::Index>(std::floor((t1 - t0) / h + 1e-9));
+
+  io::MjcfOptions mo;
+  mo.motors = false;
+  mo.joint_limits = false;  // the model plant has no end stops either
+  mo.visual_geoms = false;
+  mo.timestep = h;
+  mo.model_name = "spacehil_validation_free_floating";
+  io::MujocoModel mj(model, mo);
+  mjModel* m = mj.model();
+  mjData* d = mj.data();
+  const int nq = m->nq, nv = m->nv;
+  const int ee = mj.ee_site();
+  if (ee < 0) throw std::runtime_error("free-floating simulation: the MJCF has no end-effector site");
+
+  FreeFloatingInverseDynamics id(model);
+  VectorJ th, dth, ddth;
+  trajectory.evaluate(t0, th, dth, ddth);
+  id.torques(th, dth, ddth);
+  // Initial state: zero momentum; id's satellite velocity is in satellite axes = inertial
+  // axes turned by R_ine_sat.
+  VectorV q_v(6 + n);
+  q_v.head<3>() = initial.R_ine_sat * id.satellite_velocity().head<3>();
+  q_v.segment<3>(3) = initial.R_ine_sat * id.satellite_velocity().tail<3>();
+  q_v.tail(n) = dth;
+  mj.set_state(initial, th, q_v);
+
+  // Bogacki-Shampine 3 on MuJoCo's state: positions advance on the configuration manifold with
+  // mj_integratePos (the free joint's quaternion), as MuJoCo's own RK4 does.
+  using Tableau = BogackiShampine3Tableau;
+  constexpr int S = Tableau::kStages;
+  std::vector<double> qpos0(static_cast<std::size_t>(nq)), qvel0(static_cast<std::size_t>(nv));
+  std::vector<std::vector<double>> kv(S, std::vector<double>(static_cast<std::size_t>(nv)));
+  std::vector<std::vector<double>> ka(S, std::vector<double>(static_cast<std::size_t>(nv)));
+  std::vector<double> comb(static_cast<std::size_t>(nv));
+
+  FreeFloatingSimResult r;
+  r.sim.resize(steps + 1, n);
+  r.tau_drive.setZero(steps + 1, n);
+  r.momentum.setZero(steps + 1, 6);
+  Data core(model);
+
+  auto accelerate = [&](double t) {  // qacc at the state in d, torques of time t
+    trajectory.evaluate(t, th, dth, ddth);
+    const VectorJ& tau = id.torques(th, dth, ddth);
+    mju_zero(d->qfrc_applied, nv);
+    for (int j = 0; j < n; ++j) d->qfrc_applied[6 + j] = tau[j];
+    mj_forward(m, d);
+    return tau;
+  };
+  auto record = [&](Eigen::Index k, double t) {
+    const VectorJ tau = accelerate(t);  // also refreshes kinematics at this state
+    r.sim.t[static_cast<std::size_t>(k)] = t;
+    r.tau_drive.row(k) = tau.transpose();
+    const SatellitePose pose = mj.satellite_pose();
+    const VectorJ theta = mj.joint_positions();
+    r.sim.theta.row(k) = theta.transpose();
+    r.sim.r_s_ine.row(k) = pose.r_s_ine.transpose();
+    put_quaternion(r.sim.q_ine_sat, k, Eigen::Quaterniond(pose.R_ine_sat));
+    r.sim.Theta_s_ine.row(k) = euler_zyx_from_matrix(pose.R_ine_sat).transpose();
+    Matrix3d R_ee;
+    Vector3d r_ee;
+    mj.site_pose(ee, R_ee, r_ee);
+    r.sim.r_ee_ine.row(k) = r_ee.transpose();
+    put_quaternion(r.sim.q_ine_ee, k, Eigen::Quaterniond(R_ee));
+    r.sim.Theta_ee_ine.row(k) = euler_zyx_from_matrix(R_ee).transpose();
+    // Momentum of the simulated state by our core (conservation check: stays zero).
+    forward_kinematics(model, core, pose, theta);
+    compute_momentum_matrices(model, core);
+    r.momentum.row(k) = momentum(core, mj.velocity()).transpose();
+  };
+
+  record(0, t0);
+  int last_percent = -1;
+  for (Eigen::Index k = 0; k < steps; ++k) {
+    const double t = t0 + static_cast<double>(k) * h;
+    mju_copy(qpos0.data(), d->qpos, nq);
+    mju_copy(qvel0.data(), d->qvel, nv);
+    for (int s = 0; s < S; ++s) {
+      if (s > 0) {  // stage state x0 + h sum_j a_sj k_j
+        for (int i = 0; i < nv; ++i) {
+          double v = 0.0, a = 0.0;
+          for (int j = 0; j < s; ++j) {
+            v += Tableau::a[s][j] * kv[j][static_cast<std::size_t>(i)];
+            a += Tableau::a[s][j] * ka[j][static_cast<std::size_t>(i)];
+          }
+          comb[static_cast<std::size_t>(i)] = v;
+          d->qvel[i] = qvel0[static_cast<std::size_t>(i)] + h * a;
+        }
+        mju_copy(d->qpos, qpos0.data(), nq);
+        mj_integratePos(m, d->qpos, comb.data(), h);
+        accelerate(t + Tableau::c[s] * h);
+      } else if (k == 0) {
+        accelerate(t);
+      }  // stage 0 of later steps: d already holds f(t, x) from record()
+      mju_copy(kv[static_cast<std::size_t>(s)].data(), d->qvel, nv);
+      mju_copy(ka[static_cast<std::size_t>(s)].data(), d->qacc, nv);
+    }
+    for (int i = 0; i < nv; ++i) {
+      double v = 0.0, a = 0.0;
+      for (int j = 0; j < S; ++j) {
+        v += Tableau::b[j] * kv[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)];
+        a += Tableau::b[j] * ka[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)];
+      }
+      comb[static_cast<std::size_t>(i)] = v;
+      d->qvel[i] = qvel0[static_cast<std::size_t>(i)] + h * a;
+    }
+    mju_copy(d->qpos, qpos0.data(), nq);
+    mj_integratePos(m, d->qpos, comb.data(), h);
+    mju_normalize4(d->qpos + 3);
+    for (int i = 0; i < nq; ++i)
+      if (!std::isfinite(d->qpos[i]))
+        throw std::runtime_error("free-floating simulation: MuJoCo state not finite at t = " +
+                                 std::to_string(t + h) + " s");
+    record(k + 1, t + h);
+    if (options.progress) {
+      const int percent = static_cast<int>(100 * (k + 1) / steps);
+      if (percent != last_percent) {
+        last_percent = percent;
+        options.progress(static_cast<double>(k + 1) / static_cast<double>(steps));
+      }
+    }
+  }
+  return r;
+}
+
+}  // namespace spacehil::validation

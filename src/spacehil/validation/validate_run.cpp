@@ -1,0 +1,371 @@
+#include "spacehil/validation/validate_run.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "spacehil/io/scenario_yaml.hpp"
+#include "spacehil/model/rotations.hpp"
+#include "spacehil/robot/mujoco_testbed.hpp"
+
+namespace spacehil::validation {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::Quaterniond;
+
+double wrap_pi(double a) {
+  a = std::remainder(a, 2.0 * std::numbers::pi);
+  return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
+}
+
+Quaterniond quat_row(const MatrixXd& m, Eigen::Index k) {
+  return Quaterniond(m(k, 0), m(k, 1), m(k, 2), m(k, 3)).normalized();
+}
+
+void put_quat(MatrixXd& m, Eigen::Index k, const Quaterniond& q) {
+  m(k, 0) = q.w();
+  m(k, 1) = q.x();
+  m(k, 2) = q.y();
+  m(k, 3) = q.z();
+}
+
+// The log at time t: positions linearly interpolated, rotations by slerp.
+struct Resampler {
+  const std::vector<double>& t;
+  // index i and weight w with value = (1 - w) x_i + w x_{i+1}
+  std::pair<Eigen::Index, double> locate(double tq) const {
+    const auto it = std::upper_bound(t.begin(), t.end(), tq);
+    auto i = static_cast<Eigen::Index>(it - t.begin()) - 1;
+    i = std::clamp<Eigen::Index>(i, 0, static_cast<Eigen::Index>(t.size()) - 2);
+    const double t0 = t[static_cast<std::size_t>(i)], t1 = t[static_cast<std::size_t>(i + 1)];
+    return {i, std::clamp((tq - t0) / (t1 - t0), 0.0, 1.0)};
+  }
+};
+
+FreeFloatingSeries resample_log(const io::RunLog& log, const std::vector<double>& t_log,
+                                const std::vector<double>& grid, int n) {
+  FreeFloatingSeries s;
+  s.resize(static_cast<Eigen::Index>(grid.size()), n);
+  s.t = grid;
+  const Resampler rs{t_log};
+  const MatrixXd& theta = log.array("theta_measured");
+  const MatrixXd& r_s = log.array("r_s_ine");
+  const MatrixXd& q_s = log.array("q_ine_sat");
+  const MatrixXd& r_ee = log.array("r_ee_ine");
+  const MatrixXd& Th_ee = log.array("Theta_ee_ine");
+  for (std::size_t k = 0; k < grid.size(); ++k) {
+    const auto [i, w] = rs.locate(grid[k]);
+    const auto row = static_cast<Eigen::Index>(k);
+    auto lerp = [&](const MatrixXd& m) { return ((1.0 - w) * m.row(i) + w * m.row(i + 1)).eval(); };
+    s.theta.row(row) = lerp(theta);
+    s.r_s_ine.row(row) = lerp(r_s);
+    s.r_ee_ine.row(row) = lerp(r_ee);
+    const Quaterniond qs = quat_row(q_s, i).slerp(w, quat_row(q_s, i + 1));
+    put_quat(s.q_ine_sat, row, qs);
+    s.Theta_s_ine.row(row) = euler_zyx_from_matrix(qs.toRotationMatrix()).transpose();
+    const Quaterniond qe0(matrix_from_euler_zyx(Th_ee.row(i).transpose()));
+    const Quaterniond qe1(matrix_from_euler_zyx(Th_ee.row(i + 1).transpose()));
+    const Quaterniond qe = qe0.slerp(w, qe1);
+    put_quat(s.q_ine_ee, row, qe);
+    s.Theta_ee_ine.row(row) = euler_zyx_from_matrix(qe.toRotationMatrix()).transpose();
+  }
+  return s;
+}
+
+ComparisonSet compare(const io::RunLog& log, const std::vector<double>& t_log, const SystemModel& model,
+                      const TrajectoryApproximation& traj, const ValidationOptions& o,
+                      const std::string& stage) {
+  ComparisonSet c;
+  SatellitePose initial;
+  initial.r_s_ine = log.array("r_s_ine").row(0).transpose();
+  initial.R_ine_sat = quat_row(log.array("q_ine_sat"), 0).toRotationMatrix();
+  FreeFloatingSimOptions so;
+  so.step = o.step;
+  if (o.progress) so.progress = [&](double f) { o.progress(stage, f); };
+  c.sim = simulate_free_floating(model, traj, initial, t_log.front(), t_log.back(), so);
+  const int n = model.arm.n;
+  c.hil = resample_log(log, t_log, c.sim.sim.t, n);
+  const auto K = static_cast<Eigen::Index>(c.sim.sim.t.size());
+  c.diff.resize(K, n);
+  c.diff.t = c.sim.sim.t;
+  c.diff.theta = c.sim.sim.theta - c.hil.theta;
+  c.diff.r_s_ine = c.sim.sim.r_s_ine - c.hil.r_s_ine;
+  c.diff.r_ee_ine = c.sim.sim.r_ee_ine - c.hil.r_ee_ine;
+  c.ee_rotation_angle.resize(static_cast<std::size_t>(K));
+  c.s_rotation_angle.resize(static_cast<std::size_t>(K));
+  for (Eigen::Index k = 0; k < K; ++k) {
+    for (int j = 0; j < 3; ++j) {
+      c.diff.Theta_s_ine(k, j) = wrap_pi(c.sim.sim.Theta_s_ine(k, j) - c.hil.Theta_s_ine(k, j));
+      c.diff.Theta_ee_ine(k, j) = wrap_pi(c.sim.sim.Theta_ee_ine(k, j) - c.hil.Theta_ee_ine(k, j));
+    }
+    const Quaterniond ds = quat_row(c.sim.sim.q_ine_sat, k).conjugate() * quat_row(c.hil.q_ine_sat, k);
+    const Quaterniond de = quat_row(c.sim.sim.q_ine_ee, k).conjugate() * quat_row(c.hil.q_ine_ee, k);
+    c.s_rotation_angle[static_cast<std::size_t>(k)] = Eigen::AngleAxisd(ds).angle();
+    c.ee_rotation_angle[static_cast<std::size_t>(k)] = Eigen::AngleAxisd(de).angle();
+    put_quat(c.diff.q_ine_sat, k, ds);
+    put_quat(c.diff.q_ine_ee, k, de);
+  }
+  return c;
+}
+
+nlohmann::json stats_json(const MatrixXd& x, const char* unit) {
+  const ColumnStats s = column_stats(x);
+  return {{"max_abs", s.max_abs}, {"rms", s.rms}, {"unit", unit}};
+}
+
+double vmax(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
+
+nlohmann::json comparison_json(const ComparisonSet& c) {
+  nlohmann::json j;
+  j["r_ee_ine"] = stats_json(c.diff.r_ee_ine, "m");
+  j["Theta_ee_ine"] = stats_json(c.diff.Theta_ee_ine, "rad");
+  j["r_s_ine"] = stats_json(c.diff.r_s_ine, "m");
+  j["Theta_s_ine"] = stats_json(c.diff.Theta_s_ine, "rad");
+  j["theta"] = stats_json(c.diff.theta, "rad");
+  j["ee_rotation_angle_max_rad"] = vmax(c.ee_rotation_angle);
+  j["s_rotation_angle_max_rad"] = vmax(c.s_rotation_angle);
+  double pos = 0.0;
+  for (Eigen::Index k = 0; k < c.diff.r_ee_ine.rows(); ++k) pos = std::max(pos, c.diff.r_ee_ine.row(k).norm());
+  j["ee_position_max_m"] = pos;
+  j["momentum_max"] = c.sim.momentum.cwiseAbs().maxCoeff();
+  return j;
+}
+
+}  // namespace
+
+ColumnStats column_stats(const MatrixXd& x) {
+  ColumnStats s;
+  for (Eigen::Index j = 0; j < x.cols(); ++j) {
+    s.max_abs.push_back(x.rows() ? x.col(j).cwiseAbs().maxCoeff() : 0.0);
+    s.rms.push_back(x.rows() ? std::sqrt(x.col(j).squaredNorm() / static_cast<double>(x.rows())) : 0.0);
+  }
+  return s;
+}
+
+std::string validation_path_for(const std::string& log_path) {
+  std::filesystem::path p(log_path);
+  return (p.parent_path() / (p.stem().string() + ".validation.h5")).string();
+}
+
+ValidationResult validate_run(const io::RunLog& log, const ValidationOptions& o) {
+  ValidationResult r;
+  r.source_log = log.path;
+  if (log.scenario_yaml.empty())
+    throw std::invalid_argument(log.path + ": the log holds no scenario (attribute scenario_yaml)");
+  r.scenario = io::load_scenario_string(log.scenario_yaml, log.path + " (embedded scenario)");
+  r.scenario_name = r.scenario.name;
+  const int n = r.scenario.system.arm.n;
+  r.t_log = log.scalar("t");
+  r.theta_measured = log.array("theta_measured");
+  if (r.theta_measured.cols() != n)
+    throw std::invalid_argument(log.path + ": theta_measured has " + std::to_string(r.theta_measured.cols()) +
+                                " columns, the scenario's arm " + std::to_string(n) + " joints");
+  if (r.t_log.size() < 10)
+    throw std::invalid_argument(log.path + ": only " + std::to_string(r.t_log.size()) +
+                                " records, validation needs at least 10");
+  for (const char* name : {"r_s_ine", "q_ine_sat", "r_ee_ine", "Theta_ee_ine", "tau_measured"}) {
+    if (!log.has(name)) throw std::invalid_argument(log.path + ": dataset '" + name + "' missing");
+  }
+  if (!r.theta_measured.allFinite()) throw std::invalid_argument(log.path + ": theta_measured holds NaN or Inf");
+  r.period = log.scalar("period");
+  r.compute_time = log.scalar("compute_time");
+
+  if (o.progress) o.progress("approximating joint trajectories", 0.0);
+  const PolynomialTrajectory poly(r.t_log, r.theta_measured, 5);
+  SplineOptions so;
+  if (o.noise_sigma) so.sigma.assign(static_cast<std::size_t>(n), *o.noise_sigma);
+  so.pad = o.spline_pad;
+  so.pad_mode = o.spline_pad_mode;
+  // The approximation (figure 9, torque analysis): smoothing from the noise alone.
+  const SmoothingSplineTrajectory spline(r.t_log, r.theta_measured, so);
+  // The simulation's input: at least as smooth as its fixed step resolves.
+  so.cutoff_hz = o.spline_cutoff_hz ? *o.spline_cutoff_hz : 1.0 / (20.0 * o.step);
+  r.sim_cutoff_hz = so.cutoff_hz;
+  const SmoothingSplineTrajectory spline_sim(r.t_log, r.theta_measured, so);
+  r.pad_mode = spline_sim.pad_mode() == SplineOptions::Pad::Rest ? "rest" : "extrapolate";
+  r.noise_sigma = spline.sigma();
+  for (const auto& f : spline.fits()) r.spline_lambda.push_back(f.lambda);
+  for (const auto& f : spline_sim.fits()) r.sim_spline_lambda.push_back(f.lambda);
+  const auto N = static_cast<Eigen::Index>(r.t_log.size());
+  for (MatrixXd* m : {&r.poly_theta, &r.poly_dtheta, &r.poly_ddtheta, &r.spline_theta, &r.spline_dtheta,
+                      &r.spline_ddtheta, &r.sim_spline_theta})
+    m->setZero(N, n);
+  VectorJ a, b, c;
+  for (Eigen::Index k = 0; k < N; ++k) {
+    poly.evaluate(r.t_log[static_cast<std::size_t>(k)], a, b, c);
+    r.poly_theta.row(k) = a.transpose();
+    r.poly_dtheta.row(k) = b.transpose();
+    r.poly_ddtheta.row(k) = c.transpose();
+    spline.evaluate(r.t_log[static_cast<std::size_t>(k)], a, b, c);
+    r.spline_theta.row(k) = a.transpose();
+    r.spline_dtheta.row(k) = b.transpose();
+    r.spline_ddtheta.row(k) = c.transpose();
+    spline_sim.evaluate(r.t_log[static_cast<std::size_t>(k)], a, b, c);
+    r.sim_spline_theta.row(k) = a.transpose();
+  }
+  r.poly_error = r.poly_theta - r.theta_measured;
+  r.spline_error = r.spline_theta - r.theta_measured;
+  r.sim_spline_error = r.sim_spline_theta - r.theta_measured;
+  if (o.progress) o.progress("approximating joint trajectories", 1.0);
+
+  r.free_floating = compare(log, r.t_log, r.scenario.system, spline_sim, o, "free-floating simulation (spline)");
+  if (o.polynomial_simulation)
+    r.free_floating_polynomial =
+        compare(log, r.t_log, r.scenario.system, poly, o, "free-floating simulation (polynomial)");
+
+  // Fixed-base arm as the test-bed mounts it.
+  FixedBaseModel fixed;
+  fixed.arm = r.scenario.system.arm;
+  fixed.R_ine_base = r.scenario.testbed.R_world_base;
+  fixed.gravity_ine = r.scenario.testbed.gravity_world;
+  std::optional<FrictionModel> friction;
+  if (o.friction && n == 7) {
+    const JointFriction jf = iiwa14_friction();
+    friction = FrictionModel{jf.viscous, jf.coulomb, MujocoTestbed::kFrictionSmoothing};
+  }
+  if (o.progress) o.progress("joint-torque analysis", 0.0);
+  r.torque = analyse_torques(fixed, spline, r.t_log, log.array("tau_measured"), r.period,
+                             r.scenario.control_period, friction, o.peaks);
+  if (o.progress) o.progress("joint-torque analysis", 1.0);
+
+  // ---- summary ----
+  nlohmann::json s;
+  const ColumnStats ps = column_stats(r.poly_error), ss = column_stats(r.spline_error);
+  s["approximation"]["polynomial"] = {{"max_abs_rad", ps.max_abs}, {"rms_rad", ps.rms}};
+  s["approximation"]["spline"] = {{"max_abs_rad", ss.max_abs}, {"rms_rad", ss.rms},
+                                  {"lambda", r.spline_lambda}};
+  const ColumnStats sss = column_stats(r.sim_spline_error);
+  s["approximation"]["spline_simulation"] = {{"max_abs_rad", sss.max_abs}, {"rms_rad", sss.rms},
+                                             {"lambda", r.sim_spline_lambda}, {"cutoff_hz", r.sim_cutoff_hz},
+                                             {"pad_mode", r.pad_mode}};
+  s["approximation"]["noise_sigma_rad"] = r.noise_sigma;
+  s["free_floating"] = comparison_json(r.free_floating);
+  if (r.free_floating_polynomial) s["free_floating_polynomial"] = comparison_json(*r.free_floating_polynomial);
+  const ColumnStats td = column_stats(r.torque.diff);
+  s["torque"]["diff"] = {{"max_abs_Nm", td.max_abs}, {"rms_Nm", td.rms}};
+  if (r.torque.diff_friction) {
+    const ColumnStats tf = column_stats(*r.torque.diff_friction);
+    s["torque"]["diff_friction"] = {{"max_abs_Nm", tf.max_abs}, {"rms_Nm", tf.rms}};
+  }
+  s["torque"]["mujoco_vs_id_max_abs_Nm"] = column_stats(r.torque.tau_mujoco - r.torque.tau_id).max_abs;
+  int near = 0;
+  for (const auto& p : r.torque.peaks) near += p.near_long_iteration ? 1 : 0;
+  s["torque"]["peaks"] = {{"count", r.torque.peaks.size()}, {"near_long_iteration", near},
+                          {"long_iterations", r.torque.long_iterations}};
+
+  const auto& ff = s["free_floating"];
+  const double ee_pos = ff["ee_position_max_m"], ee_rot = ff["ee_rotation_angle_max_rad"],
+               s_rot = ff["s_rotation_angle_max_rad"];
+  const Scenario& sc = r.scenario;
+  const bool noise = sc.testbed.kind == TestbedKind::Mujoco &&
+                     (sc.testbed.encoder_noise_std > 0 || sc.testbed.encoder_resolution > 0 ||
+                      sc.testbed.torque_noise_std > 0);
+  const bool delay = sc.faults.profile != FaultProfile::None || sc.faults.command_delay_cycles > 0 ||
+                     sc.faults.command_delay_jitter_cycles > 0 || sc.faults.drop_probability > 0 ||
+                     sc.faults.long_iteration_probability > 0;
+  constexpr double deg = 180.0 / std::numbers::pi;
+  auto fmt = [](const char* f, double x) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f, x);
+    return std::string(buf);
+  };
+  r.notes.push_back("free-floating simulation vs HIL log: end effector within " + fmt("%.3g", ee_pos * 1e3) +
+                    " mm and " + fmt("%.3g", ee_rot * deg) + " deg, satellite attitude within " +
+                    fmt("%.3g", s_rot * deg) + " deg");
+  if (noise || delay) {
+    r.notes.push_back(std::string("this run had ") + (noise ? "measurement noise" : "") +
+                      (noise && delay ? " and " : "") + (delay ? "injected delay/loop faults" : "") +
+                      ": the approximation has to smooth over them and the simulation's joint motion "
+                      "departs from the measured one, so the differences are larger than on an ideal "
+                      "test-bed");
+  } else {
+    r.notes.push_back("no noise or delay was injected: the differences measure the approximation, "
+                      "the 5 ms integration and the two engines");
+  }
+  if (r.free_floating_polynomial) {
+    const double pp = s["free_floating_polynomial"]["ee_position_max_m"];
+    r.notes.push_back("with the paper's 5th-order polynomial (max approximation error " +
+                      fmt("%.3g", *std::max_element(ps.max_abs.begin(), ps.max_abs.end()) * deg) +
+                      " deg) the end effector departs by up to " + fmt("%.3g", pp * 1e3) +
+                      " mm; the smoothing spline (max error " +
+                      fmt("%.3g", *std::max_element(ss.max_abs.begin(), ss.max_abs.end()) * deg) +
+                      " deg; " + fmt("%.3g", *std::max_element(sss.max_abs.begin(), sss.max_abs.end()) * deg) +
+                      " deg with the simulation's " + fmt("%.3g", r.sim_cutoff_hz) +
+                      " Hz smoothing floor) follows the data");
+  }
+  const bool torques_measured = log.array("tau_measured").cwiseAbs().maxCoeff() > 0.0;
+  s["torque"]["measured"] = torques_measured;
+  if (!torques_measured) {
+    r.torque.peaks.clear();
+    s["torque"]["peaks"]["count"] = 0;
+    s["torque"]["peaks"]["near_long_iteration"] = 0;
+    r.notes.push_back("the robot reported no joint torques (an ideal test-bed has no dynamics): "
+                      "the torque comparison does not apply to this run");
+  } else {
+    r.notes.push_back(std::to_string(r.torque.peaks.size()) + " torque-difference peaks, " +
+                      std::to_string(near) + " of them within a long loop iteration (" +
+                      std::to_string(r.torque.long_iterations) + " long iterations)");
+  }
+  s["verdict"] = {{"ee_position_max_m", ee_pos}, {"ee_rotation_max_rad", ee_rot},
+                  {"sat_rotation_max_rad", s_rot}, {"noise_injected", noise},
+                  {"delay_injected", delay}, {"notes", r.notes}};
+  r.summary_json = s.dump(2);
+  return r;
+}
+
+std::string summary_table(const ValidationResult& r) {
+  constexpr double deg = 180.0 / std::numbers::pi;
+  std::ostringstream o;
+  char buf[256];
+  auto row = [&](const char* label, const std::vector<double>& v, double scale, const char* unit) {
+    std::snprintf(buf, sizeof buf, "  %-30s", label);
+    o << buf;
+    for (double x : v) {
+      std::snprintf(buf, sizeof buf, " %9.4g", x * scale);
+      o << buf;
+    }
+    o << "  " << unit << '\n';
+  };
+  o << "validation of '" << r.source_log << "' (scenario " << r.scenario_name << ")\n";
+  o << "joint-angle approximation error (max |.| per joint):\n";
+  row("polynomial (paper, 5th order)", column_stats(r.poly_error).max_abs, deg, "deg");
+  row("smoothing spline (default)", column_stats(r.spline_error).max_abs, deg, "deg");
+  row("spline, simulation input", column_stats(r.sim_spline_error).max_abs, deg, "deg");
+  row("estimated encoder noise", r.noise_sigma, deg, "deg");
+  auto ff = [&](const ComparisonSet& c, const char* what) {
+    o << "free-floating simulation - HIL log, " << what << " (max |.| / RMS per component):\n";
+    const ColumnStats a = column_stats(c.diff.r_ee_ine), b = column_stats(c.diff.Theta_ee_ine),
+                      d = column_stats(c.diff.r_s_ine), e = column_stats(c.diff.Theta_s_ine);
+    row("end-effector position x,y,z", a.max_abs, 1e3, "mm");
+    row("  RMS", a.rms, 1e3, "mm");
+    row("end-effector ZYX angles", b.max_abs, deg, "deg");
+    row("  RMS", b.rms, deg, "deg");
+    row("satellite position x,y,z", d.max_abs, 1e3, "mm");
+    row("  RMS", d.rms, 1e3, "mm");
+    row("satellite ZYX angles", e.max_abs, deg, "deg");
+    row("  RMS", e.rms, deg, "deg");
+  };
+  ff(r.free_floating, "spline");
+  if (r.free_floating_polynomial) ff(*r.free_floating_polynomial, "polynomial");
+  o << "joint torques, measured - inverse dynamics (fixed base, gravity):\n";
+  const ColumnStats t = column_stats(r.torque.diff);
+  row("max |.| per joint", t.max_abs, 1.0, "N m");
+  row("RMS per joint", t.rms, 1.0, "N m");
+  if (r.torque.diff_friction) {
+    const ColumnStats f = column_stats(*r.torque.diff_friction);
+    row("with friction model, max", f.max_abs, 1.0, "N m");
+    row("with friction model, RMS", f.rms, 1.0, "N m");
+  }
+  row("MuJoCo - ours (cross-check)", column_stats(r.torque.tau_mujoco - r.torque.tau_id).max_abs, 1.0, "N m");
+  for (const auto& n : r.notes) o << "- " << n << '\n';
+  return o.str();
+}
+
+}  // namespace spacehil::validation

@@ -1,0 +1,200 @@
+// `spacehil validate` end to end on real runs: the issue's acceptance numbers (ideal test-bed:
+// the simulation agrees with the HIL log; noise and delay make the differences grow and the
+// summary says so; the torque analysis reproduces the test-bed's sensed torques), the file
+// layout read back by an independent reader (h5py), and bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "spacehil/io/run_log_reader.hpp"
+#include "spacehil/validation/validate_run.hpp"
+#include "support/cli.hpp"
+
+namespace spacehil::validation {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+fs::path repo_root() { return fs::path(__FILE__).parent_path().parent_path().parent_path(); }
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("spacehil_validate_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Runs a scenario (file or text) and returns the log path.
+fs::path run_scenario(const fs::path& dir, const std::string& scenario, const std::string& name) {
+  fs::path file = scenario;
+  if (scenario.find('\n') != std::string::npos) {
+    file = dir / (name + ".yaml");
+    std::ofstream(file) << scenario;
+  }
+  const auto r = test::run_cli("run '" + file.string() + "' --out '" + dir.string() + "' --quiet");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return dir / (name + ".h5");
+}
+
+nlohmann::json summary(const ValidationResult& r) { return nlohmann::json::parse(r.summary_json); }
+
+struct Runs {
+  fs::path dir = temp_dir("runs");
+  fs::path ideal = run_scenario(dir, (repo_root() / "scenarios/ideal.yaml").string(), "ideal");
+  fs::path paper = run_scenario(dir, (repo_root() / "scenarios/paper.yaml").string(), "paper");
+};
+Runs& runs() {
+  static Runs r;
+  return r;
+}
+
+TEST(Validate, IdealTestbedRunAgreesWithTheSimulation) {
+  const ValidationResult r = validate_run(io::read_run_log(runs().ideal.string()));
+  const auto s = summary(r);
+  const double ee_pos = s["verdict"]["ee_position_max_m"], ee_rot = s["verdict"]["ee_rotation_max_rad"],
+               sat_rot = s["verdict"]["sat_rotation_max_rad"];
+  std::printf("[validate] ideal: ee %.4f mm %.4f deg, satellite %.4f deg, momentum %.2e\n", ee_pos * 1e3,
+              ee_rot / kDeg, sat_rot / kDeg, s["free_floating"]["momentum_max"].get<double>());
+  EXPECT_LT(ee_pos, 0.5e-3);
+  EXPECT_LT(ee_rot, 0.05 * kDeg);
+  EXPECT_LT(sat_rot, 0.05 * kDeg);
+  // Zero momentum, to the integrator's accuracy (BS3 conserves it only to O(h^3)).
+  EXPECT_LT(s["free_floating"]["momentum_max"].get<double>(), 1e-5);
+  // The simulation drove 20 s on the 5 ms grid, from the log's first to last sample.
+  EXPECT_EQ(r.free_floating.sim.sim.t.size(), 4001u);
+  EXPECT_NEAR(r.free_floating.sim.sim.t.back(), 20.0, 1e-9);
+  // The paper's polynomial cannot follow the run's fast start: errors of degrees, as in figure 9.
+  const auto poly = s["approximation"]["polynomial"]["max_abs_rad"].get<std::vector<double>>();
+  EXPECT_GT(*std::max_element(poly.begin(), poly.end()), 3.0 * kDeg);
+  EXPECT_GT(s["free_floating_polynomial"]["ee_position_max_m"].get<double>(), 10 * ee_pos);
+  // An ideal robot measures no torques, and the summary says so rather than comparing zeros.
+  EXPECT_FALSE(s["torque"]["measured"].get<bool>());
+}
+
+TEST(Validate, NoiseAndDelayMakeTheDifferencesGrowAndTheSummarySaysSo) {
+  std::ifstream in(repo_root() / "scenarios/paper.yaml");
+  std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto replace = [&](const std::string& a, const std::string& b) {
+    const auto p = yaml.find(a);
+    ASSERT_NE(p, std::string::npos) << a;
+    yaml.replace(p, a.size(), b);
+  };
+  replace("name: paper", "name: paper_noisy");
+  replace("encoder_noise_std_deg: 0", "encoder_noise_std_deg: 0.02");
+  replace("command_delay_cycles: 0", "command_delay_cycles: 5");
+  const fs::path noisy = run_scenario(runs().dir, yaml, "paper_noisy");
+  // Baseline: the ideal test-bed (no noise, no delay, no servo dynamics).
+  const auto clean = summary(validate_run(io::read_run_log(runs().ideal.string())));
+  const ValidationResult rn = validate_run(io::read_run_log(noisy.string()));
+  const auto dirty = summary(rn);
+  const double c_pos = clean["verdict"]["ee_position_max_m"], d_pos = dirty["verdict"]["ee_position_max_m"];
+  const double c_rot = clean["verdict"]["ee_rotation_max_rad"], d_rot = dirty["verdict"]["ee_rotation_max_rad"];
+  std::printf("[validate] ee %.3f mm %.3f deg on the ideal test-bed, %.3f mm %.3f deg on the MuJoCo test-bed "
+              "with 0.02 deg encoder noise and 5 ms command delay\n",
+              c_pos * 1e3, c_rot / kDeg, d_pos * 1e3, d_rot / kDeg);
+  EXPECT_GT(d_pos, c_pos);
+  EXPECT_GT(d_rot, c_rot);
+  EXPECT_TRUE(dirty["verdict"]["noise_injected"].get<bool>());
+  EXPECT_TRUE(dirty["verdict"]["delay_injected"].get<bool>());
+  EXPECT_FALSE(clean["verdict"]["noise_injected"].get<bool>());
+  bool said = false;
+  for (const auto& n : rn.notes) said |= n.find("measurement noise and injected delay") != std::string::npos;
+  EXPECT_TRUE(said) << rn.summary_json;
+  // The noise estimate recovers the injected encoder noise (0.02 deg).
+  for (double sigma : dirty["approximation"]["noise_sigma_rad"].get<std::vector<double>>())
+    EXPECT_NEAR(sigma, 0.02 * kDeg, 0.1 * 0.02 * kDeg);
+}
+
+// Without friction or noise the model torques are the test-bed's sensed torques, except within a
+// few samples of the commanded velocity's jumps (the start from rest and the end of velocity
+// limiting), which a C2 spline through 1 kHz samples cannot follow.
+TEST(Validate, TorqueAnalysisReproducesTheTestbedTorques) {
+  const io::RunLog log = io::read_run_log(runs().paper.string());
+  const ValidationResult r = validate_run(log);
+  const auto& d = r.torque.diff;
+  const std::vector<double>& faults = log.scalar("faults");
+  std::vector<double> jumps = {0.0};  // velocity limiting switching on or off
+  for (std::size_t k = 1; k < faults.size(); ++k)
+    if ((static_cast<unsigned>(faults[k]) & 16u) != (static_cast<unsigned>(faults[k - 1]) & 16u))
+      jumps.push_back(r.t_log[k]);
+  std::vector<double> all;
+  double worst_away = 0.0;
+  for (Eigen::Index k = 0; k < d.rows(); ++k) {
+    const double e = d.row(k).cwiseAbs().maxCoeff();
+    all.push_back(e);
+    bool near_jump = false;
+    for (double tj : jumps) near_jump |= std::abs(r.t_log[static_cast<std::size_t>(k)] - tj) < 0.02;
+    if (!near_jump) worst_away = std::max(worst_away, e);
+  }
+  std::sort(all.begin(), all.end());
+  const double p50 = all[all.size() / 2], p99 = all[all.size() * 99 / 100];
+  std::printf("[validate] torques: |measured - ID| p50 %.2e, p99 %.2e, max away from %zu command jumps %.3f N m\n",
+              p50, p99, jumps.size(), worst_away);
+  EXPECT_LT(p50, 1e-3);
+  EXPECT_LT(p99, 0.05);
+  EXPECT_LT(worst_away, 0.5);
+  EXPECT_LT((r.torque.tau_mujoco - r.torque.tau_id).cwiseAbs().maxCoeff(), 1e-9);
+  // The friction model adds what this sensor does not see (it sits between friction and link).
+  ASSERT_TRUE(r.torque.diff_friction.has_value());
+  EXPECT_GT(r.torque.diff_friction->cwiseAbs().maxCoeff(), 0.05);
+}
+
+TEST(Validate, FileLayoutReadsBackWithH5py) {
+  const fs::path out = runs().dir / "paper.validation.h5";
+  const auto r = test::run_cli("validate '" + runs().paper.string() + "' --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find(out.string()), std::string::npos) << r.out;
+  const fs::path script = runs().dir / "check.py";
+  std::ofstream(script) << R"(import sys, json, h5py
+f = h5py.File(sys.argv[1], 'r')
+s = json.loads(f.attrs['summary_json'])
+need = ['approximation/t', 'approximation/theta_measured', 'approximation/polynomial/error',
+        'approximation/spline/ddtheta', 'approximation/noise_sigma', 'free_floating/t',
+        'free_floating/tau_drive', 'free_floating/sim/r_ee_ine', 'free_floating/hil/Theta_s_ine',
+        'free_floating/diff/ee_rotation_angle', 'torque/tau_id', 'torque/tau_mujoco',
+        'torque/tau_measured', 'torque/diff', 'torque/peaks/t', 'torque/period']
+for n in need:
+    assert n in f, n
+    assert 'unit' in f[n].attrs and 'description' in f[n].attrs, n
+N = f['approximation/t'].shape[0]
+K = f['free_floating/t'].shape[0]
+assert f['approximation/polynomial/error'].shape == (N, 7)
+assert f['free_floating/diff/r_ee_ine'].shape == (K, 3)
+d = f['free_floating/sim/r_ee_ine'][:] - f['free_floating/hil/r_ee_ine'][:]
+assert abs(abs(d).max() - s['free_floating']['ee_position_max_m']) < 1e-3 or abs(d).max() <= s['free_floating']['ee_position_max_m'] + 1e-12
+assert abs(abs(f['torque/diff'][:]).max(axis=0) - s['torque']['diff']['max_abs_Nm']).max() < 1e-12
+print('ok', N, K)
+)";
+  EXPECT_EQ(std::system(("/usr/bin/python3 '" + script.string() + "' '" + out.string() + "'").c_str()), 0);
+}
+
+TEST(Validate, BadLogsGetAClearErrorAndExitCode2) {
+  const fs::path dir = temp_dir("bad");
+  const fs::path junk = dir / "junk.h5";
+  std::ofstream(junk) << "this is not an HDF5 file";
+  auto r = test::run_cli("validate '" + junk.string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("junk.h5"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("terminate"), std::string::npos);
+  // A truncated copy of a real log (a copy cut short) still names the file.
+  const fs::path cut = dir / "cut.h5";
+  {
+    std::ifstream src(runs().paper, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(src)), std::istreambuf_iterator<char>());
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, 4000);
+  }
+  r = test::run_cli("validate '" + cut.string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("cut.h5"), std::string::npos) << r.err;
+  r = test::run_cli("validate '" + (dir / "missing.h5").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("missing.h5"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace spacehil::validation
