@@ -1,0 +1,30 @@
+#pragma once
+// `spacehil report RUN.h5 [--out DIR]`: the paper's figures 7-17 and one HTML page for a run.
+// Validates the run first when RUN.validation.h5 is missing or older than the log, renders the
+// figure-7 frames of the test-bed offscreen (MuJoCo + OSMesa), then draws figures 8-17 and
+// writes DIR/index.html with python/spacehil_report (matplotlib, run by /usr/bin/python3).
+#include <CLI/CLI.hpp>
+#include <ostream>
+#include <string>
+
+namespace spacehil::app {
+
+struct ReportCommandOptions {
+  std::string log_path;
+  std::string out_dir;     // default: <log dir>/<stem>_report
+  bool revalidate = false;
+  bool no_frames = false;
+  std::string video_path;  // optional video of the whole run (ffmpeg)
+  bool quiet = false;
+};
+
+CLI::App* add_report_command(CLI::App& app, ReportCommandOptions& opts, std::ostream& out,
+                             std::ostream& err);
+// Returns the path of index.html.
+std::string run_report_command(const ReportCommandOptions& opts, std::ostream& out, std::ostream& err);
+
+// The directory holding the spacehil_report Python package: $SPACEHIL_PYTHON_DIR, else the
+// source tree's python/ (compiled in), else <executable dir>/../share/spacehil/python.
+std::string report_python_dir();
+
+}  // namespace spacehil::app
