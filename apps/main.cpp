@@ -7,6 +7,7 @@
 
 #include "export_command.hpp"
 #include "model_command.hpp"
+#include "render_command.hpp"
 #include "run_command.hpp"
 
 int main(int argc, char** argv) {
@@ -18,6 +19,8 @@ int main(int argc, char** argv) {
   spacehil::app::add_run_command(app, run_options, std::cout, std::cerr);
   spacehil::app::ExportCommandOptions export_options;
   spacehil::app::add_export_command(app, export_options, std::cout, std::cerr);
+  spacehil::app::RenderCommandOptions render_options;
+  spacehil::app::add_render_command(app, render_options, std::cout, std::cerr);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

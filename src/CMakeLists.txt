@@ -11,6 +11,7 @@ target_compile_options(spacehil_core PRIVATE -O3)
 # I/O: URDF import, MJCF export, the MuJoCo bridge, JSON, YAML scenarios, HDF5 logs.
 file(GLOB_RECURSE SPACEHIL_IO_SOURCES CONFIGURE_DEPENDS spacehil/io/*.cpp)
 list(FILTER SPACEHIL_IO_SOURCES EXCLUDE REGEX "/io/fri/")
+list(FILTER SPACEHIL_IO_SOURCES EXCLUDE REGEX "/io/render\\.cpp$")
 add_library(spacehil_io STATIC ${SPACEHIL_IO_SOURCES})
 target_include_directories(spacehil_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${urdfdom_INCLUDE_DIRS}
   ${HDF5_INCLUDE_DIRS})
@@ -28,6 +29,15 @@ protobuf_generate(TARGET spacehil_fri LANGUAGE cpp IMPORT_DIRS ${CMAKE_CURRENT_S
 target_include_directories(spacehil_fri PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(spacehil_fri PUBLIC protobuf::libprotobuf)
 target_compile_options(spacehil_fri PRIVATE -O3)
+
+# Offscreen rendering (figure 7, videos): MuJoCo's renderer in a Mesa OSMesa software context,
+# PNG by libpng. Apart from io so that only what renders links OpenGL.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(PNG REQUIRED)
+add_library(spacehil_render STATIC spacehil/io/render.cpp)
+target_link_libraries(spacehil_render PUBLIC spacehil_io spacehil_core
+  PRIVATE PkgConfig::OSMESA PNG::PNG spacehil_warnings)
 
 # Robots: the interface, the ideal robot, the MuJoCo virtual test-bed.
 file(GLOB_RECURSE SPACEHIL_ROBOT_SOURCES CONFIGURE_DEPENDS spacehil/robot/*.cpp)
