@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test executable per module; files are picked up from tests/<module>/.
-foreach(module model kinematics dynamics control plant robot runtime io apps)
+foreach(module model kinematics dynamics control plant robot runtime io render apps)
   file(GLOB _sources CONFIGURE_DEPENDS ${module}/*.cpp)
   if(_sources)
     add_executable(test_${module} ${_sources} support/test_support.cpp support/allocation_counter.cpp
@@ -17,3 +17,7 @@ foreach(module model kinematics dynamics control plant robot runtime io apps)
     gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
+# Only the rendering tests link OpenGL (OSMesa), through spacehil_render.
+if(TARGET test_render)
+  target_link_libraries(test_render PRIVATE spacehil_render)
+endif()

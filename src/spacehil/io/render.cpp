@@ -299,6 +299,11 @@ struct SceneRenderer::Impl {
     cam.type = mjCAMERA_FREE;
     set_camera(default_view(kind));  // replaced by the caller's framing
     pixels.resize(3 * static_cast<std::size_t>(options.width) * options.height);
+    // The first frame of a fresh Mesa context differs from every later one in a pixel or so
+    // (state Mesa sets up lazily on first use; seen with and without shadows and multisampling),
+    // so draw and discard one here: from now on equal input gives equal pixels.
+    kinematics();
+    draw("t", "", true);
   }
 
   void set_camera(const CameraView& v) {
@@ -307,6 +312,32 @@ struct SceneRenderer::Impl {
     cam.distance = v.distance;
     cam.azimuth = v.azimuth_deg;
     cam.elevation = v.elevation_deg;
+  }
+
+  // Renders into `pixels` (bottom-up rows).
+  void draw(const std::string& label, const std::string& caption, bool robot) {
+    const int W = options.width, H = options.height;
+    make_current();
+    mjr_setBuffer(mjFB_OFFSCREEN, &con);
+    opt.geomgroup[kRobotGroup] = robot ? 1 : 0;
+    mjv_updateScene(mj.model(), mj.data(), &opt, nullptr, &cam, mjCAT_ALL, &scn);
+    if (robot) {
+      for (const mjvGeom& g : ghost) {
+        if (scn.ngeom >= scn.maxgeom) break;
+        scn.geoms[scn.ngeom++] = g;
+      }
+    }
+    scn.flags[mjRND_SHADOW] = options.shadows ? 1 : 0;
+    scn.flags[mjRND_REFLECTION] = options.reflections ? 1 : 0;
+    const mjrRect viewport{0, 0, W, H};
+    mjr_render(viewport, &scn, &con);
+    if (!label.empty()) {
+      mjr_overlay(mjFONT_BIG, mjGRID_TOPLEFT, viewport, label.c_str(), nullptr, &con);
+    }
+    if (!caption.empty()) {
+      mjr_overlay(mjFONT_NORMAL, mjGRID_BOTTOMLEFT, viewport, caption.c_str(), nullptr, &con);
+    }
+    mjr_readPixels(pixels.data(), nullptr, viewport, &con);
   }
 
   // Positions of everything mjv_updateScene draws (geoms, lights) for the current qpos.
@@ -448,27 +479,9 @@ const CameraView& SceneRenderer::camera() const { return impl_->view; }
 
 Image SceneRenderer::render(const std::string& label, const std::string& caption, bool robot) {
   Impl& s = *impl_;
-  const int W = s.options.width, H = s.options.height;
-  s.make_current();
-  mjr_setBuffer(mjFB_OFFSCREEN, &s.con);
-  s.opt.geomgroup[kRobotGroup] = robot ? 1 : 0;
-  mjv_updateScene(s.mj.model(), s.mj.data(), &s.opt, nullptr, &s.cam, mjCAT_ALL, &s.scn);
-  if (robot) {
-    for (const mjvGeom& g : s.ghost) {
-      if (s.scn.ngeom >= s.scn.maxgeom) break;
-      s.scn.geoms[s.scn.ngeom++] = g;
-    }
-  }
-  s.scn.flags[mjRND_SHADOW] = s.options.shadows ? 1 : 0;
-  s.scn.flags[mjRND_REFLECTION] = s.options.reflections ? 1 : 0;
-  const mjrRect viewport{0, 0, W, H};
-  mjr_render(viewport, &s.scn, &s.con);
-  if (!label.empty()) mjr_overlay(mjFONT_BIG, mjGRID_TOPLEFT, viewport, label.c_str(), nullptr, &s.con);
-  if (!caption.empty()) {
-    mjr_overlay(mjFONT_NORMAL, mjGRID_BOTTOMLEFT, viewport, caption.c_str(), nullptr, &s.con);
-  }
-  mjr_readPixels(s.pixels.data(), nullptr, viewport, &s.con);
+  s.draw(label, caption, robot);
   // OpenGL's rows run bottom-up; images top-down.
+  const int W = s.options.width, H = s.options.height;
   Image img(W, H);
   const std::size_t row = 3 * static_cast<std::size_t>(W);
   for (int y = 0; y < H; ++y) {
