@@ -134,24 +134,31 @@ std::string time_tag(double t, int decimals) {
 
 bool multiple_of_tenth(double t) { return std::abs(t * 10.0 - std::round(t * 10.0)) < 1e-6; }
 
-// ffmpeg's absolute path from PATH (SPACEHIL_FFMPEG overrides), or empty.
+// ffmpeg's absolute path: $SPACEHIL_FFMPEG if set (tests, a non-Debian build), else the first
+// executable `ffmpeg` on PATH. Throws UsageError when there is none.
 std::string find_ffmpeg() {
   if (const char* e = std::getenv("SPACEHIL_FFMPEG"); e != nullptr && *e != '\0') {
-    return ::access(e, X_OK) == 0 ? std::string(e) : std::string();
+    if (::access(e, X_OK) != 0) {
+      throw UsageError(std::string("--video: SPACEHIL_FFMPEG='") + e +
+                       "' is not an executable file");
+    }
+    return e;
   }
   const char* path = std::getenv("PATH");
   std::stringstream ss(path != nullptr ? path : "");
   std::string dir;
   while (std::getline(ss, dir, ':')) {
-    if (dir.empty()) dir = ".";
-    const std::string candidate = dir + "/ffmpeg";
+    // An empty PATH entry means the current directory.
+    const std::string candidate = (dir.empty() ? std::string(".") : dir) + "/ffmpeg";
     struct stat st {};
     if (::stat(candidate.c_str(), &st) == 0 && S_ISREG(st.st_mode) &&
         ::access(candidate.c_str(), X_OK) == 0) {
       return candidate;
     }
   }
-  return {};
+  throw UsageError(
+      "--video: ffmpeg not found on PATH; install it (Debian: apt-get install ffmpeg, or "
+      "scripts/install-deps) or leave out --video");
 }
 
 // Raw RGB frames into ffmpeg's stdin; ffmpeg encodes them to H.264 (yuv420p, which needs even
@@ -306,6 +313,17 @@ void run_render_command(const RenderCommandOptions& o, std::ostream& out, std::o
   for (double t : o.times) {
     if (!std::isfinite(t)) throw UsageError("--times: not a finite number");
   }
+  // Name tags of the frames, checked before anything is rendered.
+  const int decimals = std::all_of(o.times.begin(), o.times.end(), multiple_of_tenth) ? 1 : 3;
+  std::vector<std::string> tags;
+  for (double t : o.times) {
+    const std::string tag = time_tag(t, decimals);
+    if (std::find(tags.begin(), tags.end(), tag) != tags.end()) {
+      throw UsageError("--times: " + seconds_text(t, decimals) +
+                       " s is given twice (or two times round to the same file name)");
+    }
+    tags.push_back(tag);
+  }
 
   io::RunLog log;
   try {
@@ -342,12 +360,10 @@ void run_render_command(const RenderCommandOptions& o, std::ostream& out, std::o
   std::string ffmpeg;
   if (!o.video_path.empty()) {
     ffmpeg = find_ffmpeg();
-    if (ffmpeg.empty()) {
-      throw UsageError(
-          "--video: ffmpeg not found on PATH (or SPACEHIL_FFMPEG); install it (Debian: "
-          "apt-get install ffmpeg, or scripts/install-deps), or leave out --video");
-    }
     if (!(o.fps > 0.0 && o.fps <= 240.0)) throw UsageError("--fps must be in (0, 240]");
+    if (fs::is_directory(o.video_path)) {
+      throw UsageError("--video: '" + o.video_path + "' is a directory, not a file name");
+    }
     const fs::path parent = fs::path(o.video_path).parent_path();
     if (!parent.empty()) make_directory(parent.string(), "--video");
   }
@@ -387,19 +403,16 @@ void run_render_command(const RenderCommandOptions& o, std::ostream& out, std::o
   }();
 
   // ---- Figure 7: one PNG per scene and time, and the composite ----
-  const int decimals =
-      std::all_of(o.times.begin(), o.times.end(), multiple_of_tenth) ? 1 : 3;
   std::vector<std::string> written;
   std::vector<std::vector<io::Image>> columns;
-  for (double t : o.times) {
-    const std::string tag = time_tag(t, decimals);
+  for (std::size_t k = 0; k < o.times.size(); ++k) {
+    const double t = o.times[k];
+    const std::string& tag = tags[k];
     const std::string label = "t = " + seconds_text(t, decimals) + " s";
     std::vector<io::Image> frames = scenes.render(std::clamp(t, track->start(), track->end()), label);
     for (std::size_t s = 0; s < frames.size(); ++s) {
-      const std::string file = (fs::path(o.out_dir) / ("fig07_" + scene_names[s] + "_t" + tag + ".png")).string();
-      if (std::find(written.begin(), written.end(), file) != written.end()) {
-        throw UsageError("--times: two times give the same file name '" + file + "'");
-      }
+      const std::string file =
+          (fs::path(o.out_dir) / ("fig07_" + scene_names[s] + "_t" + tag + ".png")).string();
       io::write_png(file, frames[s]);
       written.push_back(file);
     }

@@ -1,0 +1,214 @@
+// `spacehil render RUN.h5 --out DIR ...` run as a user runs it: figure 7 frames and the composite
+// decoded by an independent reader (Pillow under /usr/bin/python3), determinism of the files,
+// times outside the log, bad logs, the video checked by ffprobe, a missing or failing ffmpeg.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "support/cli.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using spacehil::test::CliRun;
+using spacehil::test::run_cli;
+
+fs::path temp_dir() {
+  return fs::temp_directory_path() / ("spacehil_cli_render_" + std::to_string(::getpid()));
+}
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+std::string shell(const std::string& cmd) {
+  std::string out;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[4096];
+  std::size_t got = 0;
+  while ((got = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, got);
+  ::pclose(p);
+  return out;
+}
+
+std::string bytes(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// One line per file: "<name> <width> <height> <mode> <distinct colours> <stddev of green>".
+std::string decode(const std::vector<fs::path>& files) {
+  std::string cmd =
+      "/usr/bin/python3 -c \"import sys, os\nfrom PIL import Image, ImageStat\nfor p in "
+      "sys.argv[1:]:\n  im = Image.open(p); im.load()\n  c = im.getcolors(im.size[0] * im.size[1])\n  "
+      "print(os.path.basename(p), im.size[0], im.size[1], im.mode, len(c) if c else 0, "
+      "int(ImageStat.Stat(im).stddev[1]))\"";
+  for (const fs::path& f : files) cmd += " " + q(f);
+  return shell(cmd + " 2>&1");
+}
+
+// The paper run (20 s) and a 2 s run, once for the suite.
+class CliRender : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fs::create_directories(temp_dir());
+    const CliRun a = run_cli("run --quiet --out " + q(temp_dir() / "paper"));
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    const CliRun b = run_cli("run --quiet --duration 2 --out " + q(temp_dir() / "short"));
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(temp_dir(), ec);
+  }
+  static fs::path paper_log() { return temp_dir() / "paper" / "paper.h5"; }
+  static fs::path short_log() { return temp_dir() / "short" / "paper.h5"; }
+};
+
+TEST_F(CliRender, PaperTimesGiveFigureSevenFramesAndComposite) {
+  const fs::path out = temp_dir() / "fig";
+  const CliRun r = run_cli("render " + q(paper_log()) + " --out " + q(out) +
+                           " --width 320 --height 240");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<fs::path> files;
+  std::string want;
+  for (const char* t : {"00.0", "06.6", "13.3", "20.0"}) {
+    for (const char* scene : {"testbed", "satellite"}) {
+      const std::string name = std::string("fig07_") + scene + "_t" + t + ".png";
+      files.push_back(out / name);
+      EXPECT_NE(r.out.find(name), std::string::npos) << r.out;
+    }
+  }
+  files.push_back(out / "fig07.png");
+  const std::string got = decode(files);
+  std::istringstream lines(got);
+  std::string name, mode;
+  int w = 0, h = 0, colours = 0, stddev = 0, count = 0;
+  while (lines >> name >> w >> h >> mode >> colours >> stddev) {
+    ++count;
+    SCOPED_TRACE(name);
+    EXPECT_EQ(mode, "RGB");
+    if (name == "fig07.png") {
+      // 4 columns and 2 rows of 320x240 with 6-pixel gaps.
+      EXPECT_EQ(w, 4 * 320 + 5 * 6);
+      EXPECT_EQ(h, 2 * 240 + 3 * 6);
+    } else {
+      EXPECT_EQ(w, 320);
+      EXPECT_EQ(h, 240);
+    }
+    EXPECT_GT(colours, 300) << "too few colours: blank or flat frame";
+    EXPECT_GT(stddev, 5) << "no contrast";
+  }
+  EXPECT_EQ(count, 9) << got;
+}
+
+TEST_F(CliRender, FilesAreDeterministicAndFollowTheMotion) {
+  const std::string common = "render " + q(paper_log()) + " --scene testbed --width 160 --height 120";
+  ASSERT_EQ(run_cli(common + " --times 0,20 --out " + q(temp_dir() / "d1")).exit_code, 0);
+  ASSERT_EQ(run_cli(common + " --times 20 --out " + q(temp_dir() / "d2")).exit_code, 0);
+  const std::string a = bytes(temp_dir() / "d1" / "fig07_testbed_t20.0.png");
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, bytes(temp_dir() / "d2" / "fig07_testbed_t20.0.png"));
+  EXPECT_NE(a, bytes(temp_dir() / "d1" / "fig07_testbed_t00.0.png"));
+  EXPECT_FALSE(fs::exists(temp_dir() / "d1" / "fig07_satellite_t20.0.png"));
+  // Times that need more than one decimal keep them in the names.
+  const CliRun r = run_cli(common + " --times 0.25 --out " + q(temp_dir() / "d3"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(temp_dir() / "d3" / "fig07_testbed_t00.250.png")) << r.out;
+}
+
+TEST_F(CliRender, TimeOutsideTheLogIsAClearError) {
+  const CliRun r = run_cli("render " + q(paper_log()) + " --out " + q(temp_dir() / "bad_t") +
+                           " --times 0,25");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("t = 25.000 s"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("from 0.000 to 20.000 s"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(temp_dir() / "bad_t" / "fig07.png"));
+  const CliRun neg = run_cli("render " + q(short_log()) + " --out " + q(temp_dir() / "bad_t") +
+                             " --times=-0.5");
+  EXPECT_EQ(neg.exit_code, 2);
+  EXPECT_NE(neg.err.find("t = -0.500 s"), std::string::npos) << neg.err;
+  EXPECT_NE(neg.err.find("to 2.000 s"), std::string::npos) << neg.err;
+  const CliRun twice = run_cli("render " + q(short_log()) + " --out " + q(temp_dir() / "bad_t") +
+                               " --times 1,1.0");
+  EXPECT_EQ(twice.exit_code, 2);
+  EXPECT_NE(twice.err.find("1.0 s is given twice"), std::string::npos) << twice.err;
+  EXPECT_FALSE(fs::exists(temp_dir() / "bad_t"));  // checked before anything is written
+}
+
+TEST_F(CliRender, BadOrTruncatedLogIsAClearError) {
+  const fs::path text = temp_dir() / "not_a_log.h5";
+  std::ofstream(text) << "hello\n";
+  const CliRun r = run_cli("render " + q(text) + " --out " + q(temp_dir() / "bad"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("not_a_log.h5"), std::string::npos) << r.err;
+  const CliRun missing = run_cli("render " + q(temp_dir() / "missing.h5") + " --out " + q(temp_dir() / "bad"));
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("missing.h5"), std::string::npos) << missing.err;
+  // The first 4 kB of a real log: an HDF5 superblock, but no readable run log.
+  const fs::path cut = temp_dir() / "truncated.h5";
+  {
+    const std::string all = bytes(short_log());
+    std::ofstream(cut, std::ios::binary) << all.substr(0, 4096);
+  }
+  const CliRun t = run_cli("render " + q(cut) + " --out " + q(temp_dir() / "bad"));
+  EXPECT_EQ(t.exit_code, 2) << t.err;
+  EXPECT_NE(t.err.find("truncated.h5"), std::string::npos) << t.err;
+  EXPECT_EQ(t.err.find("unexpected"), std::string::npos) << t.err;
+  const CliRun scene = run_cli("render " + q(short_log()) + " --out " + q(temp_dir() / "bad") + " --scene moon");
+  EXPECT_EQ(scene.exit_code, 2);
+}
+
+TEST_F(CliRender, VideoHasOneFramePerStepOfTheWholeRun) {
+  const fs::path video = temp_dir() / "vid" / "run.mp4";
+  const CliRun r = run_cli("render " + q(short_log()) + " --out " + q(temp_dir() / "vid") +
+                           " --times 1 --width 96 --height 64 --video " + q(video) + " --fps 5");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // 2 s at 5 fps, both ends included: 11 frames, the two scenes side by side.
+  const std::string probe = shell(
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=codec_name,width,height,nb_read_frames -of default=nw=1 " + q(video) + " 2>&1");
+  EXPECT_NE(probe.find("codec_name=h264"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("width=192"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("height=64"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("nb_read_frames=11"), std::string::npos) << probe;
+  EXPECT_NE(r.out.find("11 frames"), std::string::npos) << r.out;
+  // An odd size is padded to the even one H.264 (yuv420p) needs.
+  const fs::path odd = temp_dir() / "vid" / "odd.mp4";
+  ASSERT_EQ(run_cli("render " + q(short_log()) + " --out " + q(temp_dir() / "vid") +
+                    " --times 1 --scene testbed --width 95 --height 63 --fps 2 --video " + q(odd))
+                .exit_code,
+            0);
+  const std::string p2 = shell("ffprobe -v error -count_frames -show_entries "
+                               "stream=width,height,nb_read_frames -of default=nw=1 " + q(odd));
+  EXPECT_NE(p2.find("width=96"), std::string::npos) << p2;
+  EXPECT_NE(p2.find("height=64"), std::string::npos) << p2;
+  EXPECT_NE(p2.find("nb_read_frames=5"), std::string::npos) << p2;
+}
+
+TEST_F(CliRender, MissingOrFailingFfmpegIsReported) {
+  const std::string args = "render " + q(short_log()) + " --out " + q(temp_dir() / "noff") +
+                           " --times 1 --width 64 --height 48 --fps 2 --video " +
+                           q(temp_dir() / "noff" / "x.mp4");
+  const std::string saved_path = std::getenv("PATH") != nullptr ? std::getenv("PATH") : "";
+  ::setenv("PATH", "/nonexistent", 1);
+  const CliRun missing = run_cli(args);
+  ::setenv("PATH", saved_path.c_str(), 1);
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("ffmpeg not found"), std::string::npos) << missing.err;
+  // An "ffmpeg" that exits at once with status 1: the broken pipe must not kill us.
+  ::setenv("SPACEHIL_FFMPEG", "/bin/false", 1);
+  const CliRun failing = run_cli(args);
+  ::unsetenv("SPACEHIL_FFMPEG");
+  EXPECT_EQ(failing.exit_code, 1);
+  EXPECT_NE(failing.err.find("ffmpeg failed"), std::string::npos) << failing.err;
+  EXPECT_NE(failing.err.find("exit status 1"), std::string::npos) << failing.err;
+}
+
+}  // namespace
