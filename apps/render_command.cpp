@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -445,6 +446,7 @@ void run_render_command(const RenderCommandOptions& o, std::ostream& out, std::o
     FfmpegPipe pipe(ffmpeg, o.video_path, W, o.height, o.fps);
     const bool tty = !o.quiet && ::isatty(STDERR_FILENO);
     io::Image frame(W, o.height);
+    const auto started = std::chrono::steady_clock::now();
     for (std::size_t k = 0; k < frames; ++k) {
       const double t = std::min(track->start() + static_cast<double>(k) / o.fps, track->end());
       const std::vector<io::Image> parts = scenes.render(t, "t = " + seconds_text(t, 2) + " s");
@@ -462,8 +464,10 @@ void run_render_command(const RenderCommandOptions& o, std::ostream& out, std::o
     }
     if (tty) err << '\n';
     pipe.finish();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     out << "video: " << frames << " frames at " << o.fps << " fps, " << W << "x" << o.height
-        << " -> " << o.video_path << '\n';
+        << " -> " << o.video_path << " (" << std::fixed << std::setprecision(1) << wall << " s, "
+        << std::setprecision(0) << 1e3 * wall / static_cast<double>(frames) << " ms per frame)\n";
   }
 }
 

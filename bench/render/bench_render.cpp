@@ -1,0 +1,101 @@
+// Per-frame cost of the offscreen renderer (Mesa's software OpenGL through OSMesa): the test-bed
+// and satellite scenes at 640x480 with the settings `spacehil render` uses, and what shadows,
+// multisampling and size cost. Wall-clock time (UseRealTime): Mesa's llvmpipe rasterises on
+// worker threads, so the calling thread's CPU time would under-count.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <string>
+#include <unistd.h>
+
+#include "spacehil/io/render.hpp"
+#include "spacehil/model/builtin.hpp"
+
+namespace {
+
+using namespace spacehil;
+
+VectorJ config(int k) {
+  VectorJ th = builtin::paper_scenario().theta_initial;
+  th[1] -= 0.01 * (k % 50);  // a moving arm: each frame differs, as in a video
+  th[3] += 0.01 * (k % 50);
+  return th;
+}
+
+io::RenderOptions options(int width, int height, bool shadows, bool reflections, int samples) {
+  io::RenderOptions o;
+  o.width = width;
+  o.height = height;
+  o.shadows = shadows;
+  o.reflections = reflections;
+  o.samples = samples;
+  return o;
+}
+
+// args: width, height, shadows (0/1), floor reflection (0/1), multisamples
+void BM_RenderTestbed(benchmark::State& state) {
+  FixedBaseModel m;
+  m.arm = builtin::iiwa14_paper();
+  io::SceneRenderer r(m, options(int(state.range(0)), int(state.range(1)), state.range(2) != 0,
+                                 state.range(3) != 0, int(state.range(4))));
+  std::vector<Vector3d> pts;
+  r.set_configuration(config(0));
+  r.append_bounds(pts);
+  r.set_camera(io::fit_camera(pts, io::default_view(io::SceneKind::Testbed), 45.0,
+                              double(state.range(0)) / double(state.range(1))));
+  int k = 0;
+  for (auto _ : state) {
+    r.set_configuration(config(k++));
+    io::Image img = r.render("t = 1.00 s", "virtual test-bed: measured joints");
+    benchmark::DoNotOptimize(img.rgb.data());
+  }
+}
+BENCHMARK(BM_RenderTestbed)
+    ->ArgNames({"w", "h", "shadows", "reflect", "msaa"})
+    ->Args({640, 480, 1, 1, 4})  // spacehil render's settings
+    ->Args({640, 480, 0, 1, 4})
+    ->Args({640, 480, 1, 0, 4})
+    ->Args({640, 480, 0, 0, 4})
+    ->Args({640, 480, 1, 1, 0})
+    ->Args({640, 480, 0, 0, 0})
+    ->Args({320, 240, 1, 1, 4})
+    ->Args({1280, 960, 1, 1, 4})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_RenderSatellite(benchmark::State& state) {
+  io::SceneRenderer r(builtin::paper_system(), options(640, 480, true, true, 4));
+  std::vector<Vector3d> pts;
+  r.set_configuration(SatellitePose{}, config(0));
+  r.append_bounds(pts);
+  r.set_camera(io::fit_camera(pts, io::default_view(io::SceneKind::Satellite), 45.0, 640.0 / 480.0));
+  r.set_ghost(SatellitePose{});
+  int k = 0;
+  for (auto _ : state) {
+    SatellitePose p;
+    p.r_s_ine.x() = 0.001 * (k % 50);
+    r.set_configuration(p, config(k++));
+    io::Image img = r.render("t = 1.00 s");
+    benchmark::DoNotOptimize(img.rgb.data());
+  }
+}
+BENCHMARK(BM_RenderSatellite)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_WritePng640x480(benchmark::State& state) {
+  FixedBaseModel m;
+  m.arm = builtin::iiwa14_paper();
+  io::SceneRenderer r(m, options(640, 480, true, true, 4));
+  std::vector<Vector3d> pts;
+  r.set_configuration(config(0));
+  r.append_bounds(pts);
+  r.set_camera(io::fit_camera(pts, io::default_view(io::SceneKind::Testbed), 45.0, 640.0 / 480.0));
+  const io::Image img = r.render("t = 1.00 s");
+  const std::string path = "/tmp/spacehil_bench_render_" + std::to_string(::getpid()) + ".png";
+  for (auto _ : state) io::write_png(path, img);
+  std::remove(path.c_str());
+}
+BENCHMARK(BM_WritePng640x480)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
