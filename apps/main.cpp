@@ -7,6 +7,8 @@
 
 #include "export_command.hpp"
 #include "model_command.hpp"
+#include "render_command.hpp"
+#include "report_command.hpp"
 #include "run_command.hpp"
 #include "validate_command.hpp"
 
@@ -21,6 +23,10 @@ int main(int argc, char** argv) {
   spacehil::app::add_export_command(app, export_options, std::cout, std::cerr);
   spacehil::app::ValidateCommandOptions validate_options;
   spacehil::app::add_validate_command(app, validate_options, std::cout, std::cerr);
+  spacehil::app::RenderCommandOptions render_options;
+  spacehil::app::add_render_command(app, render_options, std::cout, std::cerr);
+  spacehil::app::ReportCommandOptions report_options;
+  spacehil::app::add_report_command(app, report_options, std::cout, std::cerr);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
