@@ -17,3 +17,12 @@ foreach(module model kinematics dynamics control plant robot runtime io apps)
     gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
+
+# The report (python/spacehil_report) runs on Debian's interpreter, which has numpy, scipy,
+# matplotlib and h5py from apt (scripts/install-deps); the test makes a short real run with the
+# spacehil binary built here.
+set(SPACEHIL_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy, scipy, matplotlib, h5py")
+add_test(NAME report.python COMMAND ${SPACEHIL_PYTHON} -m unittest -v test_report
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/report)
+set_tests_properties(report.python PROPERTIES TIMEOUT 300
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;SPACEHIL_CLI=$<TARGET_FILE:spacehil>;SPACEHIL_PYTHON=${SPACEHIL_PYTHON};MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")

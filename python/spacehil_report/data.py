@@ -1,0 +1,160 @@
+"""The two inputs of the report, read completely and checked before anything is drawn.
+
+The run log is written by `spacehil run` (src/spacehil/io/log_writer), the validation file by
+`spacehil validate` (layout: docs/validation_h5.md). Both are read into memory at once: they
+are at most a few tens of MB, and a file that fails halfway must fail before any figure is
+written, not leave half a report behind.
+"""
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ReportError
+from .hdf5 import H5Input
+
+# Log datasets the report uses: name -> shape (J = joints, N = logged cycles).
+LOG_DATASETS = {
+    "t": ("N",),
+    "theta_measured": ("N", "J"),
+    "tau_measured": ("N", "J"),
+    "r_ee_ine": ("N", 3),
+    "Theta_ee_ine": ("N", 3),
+    "r_ee_desired_ine": ("N", 3),
+    "Theta_ee_desired_ine": ("N", 3),
+    "r_s_ine": ("N", 3),
+    "Theta_s_ine": ("N", 3),
+    "period": ("N",),
+    "compute_time": ("N",),
+}
+
+# Quantities compared by the open-loop free-floating simulation, with their column count and
+# SI unit (docs/validation_h5.md, "<q> in /free_floating/{sim,hil,diff}").
+FREE_FLOATING_QUANTITIES = {
+    "r_ee_ine": (3, "m"),
+    "Theta_ee_ine": (3, "rad"),
+    "r_s_ine": (3, "m"),
+    "Theta_s_ine": (3, "rad"),
+    "theta": ("J", "rad"),
+}
+
+APPROXIMATIONS = ("polynomial", "spline")
+
+# Log fault bits (log attribute of `faults`): the ones the report names.
+FAULT_LONG_ITERATION = 4
+FAULT_DEADLINE_MISS = 8
+
+
+@dataclass
+class Log:
+    path: str
+    attrs: dict           # root attributes (scenario_yaml, summary_*, versions, ...)
+    data: dict            # LOG_DATASETS plus "faults" (uint32 bits) and "columns" per dataset
+
+    @property
+    def n_joints(self):
+        return self.data["theta_measured"].shape[1]
+
+
+@dataclass
+class Validation:
+    path: str
+    attrs: dict
+    summary: dict         # parsed summary_json
+    data: dict            # "/group/.../name" -> array, as in docs/validation_h5.md
+
+    def has(self, name):
+        return name in self.data
+
+    def summary_value(self, *keys):
+        """summary_json[keys[0]][keys[1]]...; a missing key is an error in the file."""
+        node = self.summary
+        for i, key in enumerate(keys):
+            if not isinstance(node, dict) or key not in node:
+                raise ReportError(self.path, "summary_json lacks " + ".".join(keys[: i + 1]))
+            node = node[key]
+        return node
+
+
+def load_log(path):
+    with H5Input(path, "log") as h5:
+        if h5.attr("format", default="spacehil-run-log") != "spacehil-run-log":
+            h5.fail(f"not a spacehil run log (format {h5.attr('format')!r})")
+        data = {name: h5.array(name, shape) for name, shape in LOG_DATASETS.items()}
+        data["faults"] = h5.array("faults", ("N",), dtype=np.uint32)
+        data["columns"] = {name: _columns(h5, name) for name in LOG_DATASETS}
+        attrs = h5.attrs()
+        if "scenario_yaml" not in attrs:
+            h5.fail("root attribute scenario_yaml is missing")
+        if data["t"].size < 2 or np.any(np.diff(data["t"]) < 0):
+            h5.fail("dataset t must hold at least two non-decreasing times")
+        return Log(path=str(path), attrs=attrs, data=data)
+
+
+def _columns(h5, name):
+    cols = h5.attr("columns", default="", obj=name)
+    return [c.strip() for c in cols.split(",")] if cols else []
+
+
+def _validation_datasets(has_friction):
+    """The contract as name -> shape; N, J are the log's, K the free-floating grid, P peaks."""
+    spec = {
+        "/approximation/t": ("N",),
+        "/approximation/theta_measured": ("N", "J"),
+        "/approximation/noise_sigma": ("J",),
+        "/approximation/spline/lambda": ("J",),
+        "/free_floating/t": ("K",),
+        "/free_floating/tau_drive": ("K", "J"),
+        "/free_floating/diff/ee_rotation_angle": ("K",),
+        "/free_floating/diff/s_rotation_angle": ("K",),
+        "/torque/t": ("N",),
+        "/torque/period": ("N",),
+        "/torque/compute_time": ("N",),
+    }
+    for approx in APPROXIMATIONS:
+        for q in ("theta", "dtheta", "ddtheta", "error"):
+            spec[f"/approximation/{approx}/{q}"] = ("N", "J")
+    for q, (cols, _unit) in FREE_FLOATING_QUANTITIES.items():
+        for kind in ("sim", "hil", "diff"):
+            spec[f"/free_floating/{kind}/{q}"] = ("K", cols)
+    torques = ["tau_id", "tau_mujoco", "tau_measured", "diff"]
+    if has_friction:
+        torques += ["tau_id_friction", "diff_friction"]
+    for q in torques:
+        spec[f"/torque/{q}"] = ("N", "J")
+    return spec
+
+
+PEAK_DATASETS = ("t", "joint", "value", "near_long_iteration")
+
+
+def load_validation(path, log):
+    """The validation file, checked against the contract and against the log it came from."""
+    dims = {"N": log.data["t"].size, "J": log.n_joints}
+    with H5Input(path, "validation file", dims=dims) as h5:
+        attrs = h5.attrs()
+        if attrs.get("format") == "spacehil-run-log":
+            h5.fail("is a run log, not a validation file (spacehil validate writes that)")
+        summary = _summary(h5, attrs)
+        has_friction = h5.has("/torque/tau_id_friction") or h5.has("/torque/diff_friction")
+        data = {name: h5.array(name, shape)
+                for name, shape in _validation_datasets(has_friction).items()}
+        for name in PEAK_DATASETS:
+            data[f"/torque/peaks/{name}"] = h5.array(f"/torque/peaks/{name}", ("P",),
+                                                     allow_empty=True)
+        if not np.allclose(data["/approximation/t"], log.data["t"], rtol=0, atol=1e-9):
+            h5.fail(f"/approximation/t differs from the log's t: made from another log "
+                    f"than {log.path}?")
+        return Validation(path=str(path), attrs=attrs, summary=summary, data=data)
+
+
+def _summary(h5, attrs):
+    if "summary_json" not in attrs:
+        h5.fail("root attribute summary_json is missing")
+    try:
+        summary = json.loads(attrs["summary_json"])
+    except (TypeError, ValueError) as e:
+        h5.fail(f"root attribute summary_json is not valid JSON ({e})")
+    if not isinstance(summary, dict):
+        h5.fail("root attribute summary_json is not a JSON object")
+    return summary

@@ -1,0 +1,1 @@
+"""Development tools, never used by the report: fake_validation writes fixture validation files."""

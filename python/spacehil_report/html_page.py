@@ -1,0 +1,380 @@
+"""The single self-contained HTML page: scenario, summaries, paper vs ours, all figures.
+
+PNG figures are embedded as data URIs so index.html alone can be mailed; the PNG/SVG files
+beside it are linked for zooming. Every link points to a file this report wrote.
+"""
+import base64
+import html
+import os
+
+import numpy as np
+
+from .units import display, fmt
+
+STATUS = {0: "completed", 1: "robot lost", 2: "robot fault", 3: "controller fault",
+          4: "interrupted"}
+
+# Acceptance bounds of issue 4 for an ideal test-bed (no noise, no delay): what "the
+# differences grew" is measured against.
+IDEAL_EE_POSITION = 0.5e-3      # m
+IDEAL_EE_ROTATION = np.radians(0.05)
+IDEAL_SAT_ROTATION = np.radians(0.05)
+IDEAL_TORQUE = 0.5              # N m
+
+# Noise below this is numerical, not measurement noise (a simulated log without noise).
+NOISE_FLOOR = 1e-6              # rad
+
+CSS = """
+body{font-family:sans-serif;max-width:1100px;margin:1em auto;padding:0 1em;color:#222}
+table{border-collapse:collapse;margin:.5em 0 1em}
+th,td{border:1px solid #bbb;padding:2px 8px;text-align:right;font-size:90%}
+th{background:#eee}td.l,th.l{text-align:left}
+pre{background:#f6f6f6;padding:.5em;overflow-x:auto;font-size:85%}
+figure{margin:1.5em 0}figure img{max-width:100%;border:1px solid #ddd}
+figcaption{font-size:90%;color:#333}.warn{background:#fdd;border:1px solid #c00;padding:.5em}
+.frames{display:flex;gap:.5em;flex-wrap:wrap}.frames figure{margin:0;flex:1 1 200px}
+.note{background:#ffd;border:1px solid #cc0;padding:.5em}
+"""
+
+
+def esc(text):
+    return html.escape(str(text), quote=True)
+
+
+def table(headers, rows, left_columns=1):
+    """An HTML table; the first `left_columns` columns are text (left-aligned)."""
+    def cell(tag, i, value):
+        cls = ' class="l"' if i < left_columns else ""
+        return f"<{tag}{cls}>{esc(value)}</{tag}>"
+
+    head = "".join(cell("th", i, h) for i, h in enumerate(headers))
+    body = "".join("<tr>" + "".join(cell("td", i, v) for i, v in enumerate(r)) + "</tr>"
+                   for r in rows)
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def kv_table(rows):
+    """A two-column name/value table without a header row."""
+    body = "".join(f"<tr><th class='l'>{esc(k)}</th><td class='l'>{esc(v)}</td></tr>"
+                   for k, v in rows)
+    return f"<table><tbody>{body}</tbody></table>"
+
+
+def data_uri(path):
+    with open(path, "rb") as f:
+        return "data:image/png;base64," + base64.b64encode(f.read()).decode("ascii")
+
+
+def _deg(x):
+    return fmt(np.degrees(x))
+
+
+def _mm(x):
+    return fmt(float(x) * 1e3)
+
+
+# ---------------------------------------------------------------- sections
+
+def header_section(log, val, created):
+    warn = ""
+    if "fixture" in val.attrs:
+        warn = (f'<p class="warn"><b>Development fixture:</b> {esc(val.attrs["fixture"])}. '
+                "The validation numbers below are placeholders, not results.</p>")
+    incomplete = ""
+    if not int(log.attrs.get("complete", 1)):
+        incomplete = ('<p class="warn">The log is marked incomplete: its writer did not close '
+                      "it, so the run may have ended early.</p>")
+    rows = [("log", log.path), ("validation file", val.path),
+            ("scenario", log.attrs.get("scenario_name", "")),
+            ("log created (UTC)", log.attrs.get("created_utc", "")),
+            ("validation created (UTC)", val.attrs.get("created_utc", "")),
+            ("report created (UTC)", created),
+            ("versions", f"spacehil {log.attrs.get('spacehil_version', '?')}, MuJoCo "
+                         f"{log.attrs.get('mujoco_version', '?')}, validate "
+                         f"{val.attrs.get('spacehil_version', '?')}")]
+    return (f"<h1>spacehil report: {esc(log.attrs.get('scenario_name', ''))}</h1>{warn}"
+            f"{incomplete}{kv_table(rows)}")
+
+
+def scenario_section(log, settings):
+    s = settings
+    testbed = s.get("testbed", {})
+    faults = s.get("faults", {})
+    rows = [("description", s.get("description", "")),
+            ("robot / test-bed", f"{s.get('robot', '?')} on the {testbed.get('kind', '?')} "
+                                 "test-bed"),
+            ("duration", f"{s.get('duration_s', '?')} s"),
+            ("control period", f"{fmt(float(log.attrs.get('control_period', 0)) * 1e3)} ms"),
+            ("fault profile", faults.get("profile", "?")),
+            ("seed", s.get("seed", "?"))]
+    yaml = esc(log.attrs.get("scenario_yaml", ""))
+    return ("<h2 id='scenario'>Scenario</h2>" + kv_table(rows) +
+            f"<details><summary>complete scenario (YAML from the log)</summary><pre>{yaml}"
+            "</pre></details>")
+
+
+def run_summary_section(log, long_iter, dist):
+    a = log.attrs
+    period = log.data["period"][1:]
+    status = int(a.get("summary_status", 0))
+    rows = [("status", STATUS.get(status, str(status))),
+            ("cycles", str(int(a.get("summary_cycles", len(period))))),
+            ("final position error", f"{_mm(a.get('summary_final_position_error', 0))} mm"),
+            ("final orientation error",
+             f"{_deg(a.get('summary_final_orientation_error', 0))} deg"),
+            ("satellite drift", f"{_mm(a.get('summary_satellite_drift', 0))} mm"),
+            ("satellite rotation", f"{_deg(a.get('summary_satellite_rotation', 0))} deg"),
+            ("loop period median / max",
+             f"{fmt(np.median(period) * 1e3)} / {fmt(period.max() * 1e3)} ms"),
+            ("long iterations (> 1.5 x period)", str(long_iter.index.size)),
+            ("compute time p50 / p99 / max",
+             " / ".join(fmt(a.get(f"summary_compute_{k}", 0) * 1e6) for k in ("p50", "p99", "max"))
+             + " us"),
+            ("deadline misses", str(int(a.get("summary_deadline_misses", 0)))),
+            ("delayed / dropped commands", f"{dist.delayed} / {dist.dropped}")]
+    return "<h2 id='run'>Run summary</h2>" + kv_table(rows)
+
+
+def _max_over(values, joints):
+    picked = [values[j] for j in joints if j < len(values)]
+    return max(picked) if picked else float("nan")
+
+
+def paper_vs_ours_section(val, log, long_iter):
+    sv = val.summary_value
+    n = log.n_joints
+    poly = sv("approximation", "polynomial", "max_abs_rad")
+    spline = sv("approximation", "spline", "max_abs_rad")
+    tmax, trms = sv("torque", "diff", "max_abs_Nm"), sv("torque", "diff", "rms_Nm")
+    peaks = sv("torque", "peaks")
+    period = log.data["period"][1:]
+    ee_euler = sv("free_floating", "Theta_ee_ine", "max_abs")
+    r_s = sv("free_floating", "r_s_ine", "max_abs")
+    step = np.median(np.diff(val.data["/free_floating/t"]))
+
+    def torque_row(label, joints, paper):
+        return (label, paper, f"max {fmt(_max_over(tmax, joints))} N m, RMS up to "
+                f"{fmt(_max_over(trms, joints))} N m", "17")
+
+    rows = [
+        ("end-effector position difference", "several mm",
+         f"max |diff| {_mm(sv('verdict', 'ee_position_max_m'))} mm", "11"),
+        ("end-effector orientation difference", "about 1-2 deg",
+         f"rotation angle max {_deg(sv('verdict', 'ee_rotation_max_rad'))} deg "
+         f"(Euler components up to {_deg(max(ee_euler))} deg)", "11"),
+        ("satellite position / attitude difference", "shown, no number given",
+         f"{_mm(max(r_s))} mm / {_deg(sv('verdict', 'sat_rotation_max_rad'))} deg", "13"),
+        ("polynomial approximation error", "up to 3 deg",
+         f"up to {_deg(max(poly))} deg (smoothing spline: {_deg(max(spline))} deg)", "9"),
+        torque_row("torque difference, joints 1-4", range(0, min(4, n)), "several N m"),
+        torque_row("torque difference, joints 5-7", range(4, n), "tenths of N m"),
+        ("loop period", "about 0.025 s (40 Hz), with spikes",
+         f"median {fmt(np.median(period))} s ({fmt(1.0 / np.mean(period))} Hz mean rate), "
+         f"max {fmt(period.max())} s", "14"),
+        ("long iterations", "several, 'significantly higher'",
+         f"{long_iter.index.size} above {fmt(long_iter.threshold * 1e3)} ms", "14"),
+        ("torque peaks at long iterations", "yes, at the same time stamps",
+         f"{peaks.get('near_long_iteration', 0)} of {peaks.get('count', 0)} detected peaks "
+         "follow a long iteration", "15"),
+        ("validation simulation", "SimMechanics, Bogacki-Shampine, 0.005 s",
+         f"MuJoCo, Bogacki-Shampine, {fmt(step)} s", "10-13"),
+    ]
+    return ("<h2 id='paper'>Paper reported vs ours</h2>" +
+            table(["quantity", "paper (section 5)", "ours (this run)", "figure"], rows,
+                  left_columns=3))
+
+
+def verdict_section(val):
+    sv = val.summary_value
+    rows = [("end-effector position, max |diff|", f"{_mm(sv('verdict', 'ee_position_max_m'))} mm"),
+            ("end-effector rotation, max angle",
+             f"{_deg(sv('verdict', 'ee_rotation_max_rad'))} deg"),
+            ("satellite rotation, max angle", f"{_deg(sv('verdict', 'sat_rotation_max_rad'))} deg")]
+    notes = sv("verdict", "notes")
+    items = "".join(f"<li>{esc(n)}</li>" for n in notes) if isinstance(notes, list) else ""
+    return ("<h2 id='validation'>Validation summary</h2>" + kv_table(rows) +
+            (f"<ul>{items}</ul>" if items else ""))
+
+
+def approximation_section(val, n):
+    sv = val.summary_value
+    cols = [sv("approximation", a, k) for a in ("polynomial", "spline")
+            for k in ("max_abs_rad", "rms_rad")]
+    sigma = sv("approximation", "noise_sigma_rad")
+    lam = val.data["/approximation/spline/lambda"]
+    rows = [[f"joint {j + 1}"] + [_deg(c[j]) for c in cols] + [_deg(sigma[j]), fmt(lam[j])]
+            for j in range(n)]
+    headers = ["", "polynomial max [deg]", "polynomial RMS [deg]", "spline max [deg]",
+               "spline RMS [deg]", "noise sigma [deg]", "spline lambda"]
+    return ("<h3>Approximation of the measured joint angles (figures 8-9)</h3>" +
+            table(headers, rows) + spline_explanation(val))
+
+
+def spline_explanation(val):
+    """Why the smoothing spline is the default, with this run's numbers."""
+    sv = val.summary_value
+    p_max, p_rms = sv("approximation", "polynomial", "max_abs_rad"), sv(
+        "approximation", "polynomial", "rms_rad")
+    s_max, s_rms = sv("approximation", "spline", "max_abs_rad"), sv(
+        "approximation", "spline", "rms_rad")
+    sigma = float(np.max(sv("approximation", "noise_sigma_rad")))
+    jp = int(np.argmax(p_max))
+    p_rms_worst, s_rms_worst = max(p_rms), max(s_rms)
+    if sigma < NOISE_FLOOR:
+        noise = ("The log carries no measurable noise (estimated sigma below "
+                 f"{_deg(NOISE_FLOOR)} deg), so the spline follows the samples almost exactly.")
+    else:
+        noise = (f"The spline's RMS error is {fmt(s_rms_worst / sigma)} times the estimated "
+                 f"noise sigma of {_deg(sigma)} deg (the polynomial's: "
+                 f"{fmt(p_rms_worst / sigma)} times): the spline removes the noise, the "
+                 "polynomial also removes part of the motion.")
+    if s_rms_worst < p_rms_worst and max(s_max) < max(p_max):
+        verdict = (f"<p><b>Why the smoothing spline is the default.</b> The paper's single "
+                   f"5th-order polynomial per joint has six coefficients for the whole run. "
+                   f"The joints move fast in the first seconds and hardly afterwards, a shape "
+                   f"such a polynomial cannot follow: its error reaches {_deg(p_max[jp])} deg "
+                   f"(joint {jp + 1}) with an RMS of up to {_deg(p_rms_worst)} deg, against "
+                   f"{_deg(max(s_max))} deg and {_deg(s_rms_worst)} deg for the spline "
+                   f"({fmt(p_rms_worst / max(s_rms_worst, 1e-300))} times smaller RMS). "
+                   f"{noise} The spline's smoothing is chosen from the noise, so its first and "
+                   "second derivatives stay smooth enough for the inverse dynamics (eq. 4), "
+                   "while the polynomial's systematic error reappears in the open-loop "
+                   "simulation as pose differences (the paper's several mm and 1-2 deg).</p>")
+    else:
+        verdict = (f"<p><b>Spline vs polynomial.</b> In this run the smoothing spline is not "
+                   f"better than the 5th-order polynomial (max {_deg(max(s_max))} vs "
+                   f"{_deg(max(p_max))} deg, RMS {_deg(s_rms_worst)} vs {_deg(p_rms_worst)} "
+                   f"deg). {noise}</p>")
+    return verdict
+
+
+def free_floating_section(val):
+    labels = {"r_ee_ine": ("end-effector position", "xyz"),
+              "Theta_ee_ine": ("end-effector orientation (ZYX)", ("psi_z", "theta_y", "phi_x")),
+              "r_s_ine": ("satellite position", "xyz"),
+              "Theta_s_ine": ("satellite attitude (ZYX)", ("psi_z", "theta_y", "phi_x")),
+              "theta": ("joint angles", [str(j + 1) for j in range(7)])}
+    rows = []
+    for q, (name, comps) in labels.items():
+        entry = val.summary_value("free_floating", q)
+        unit = entry.get("unit", "m" if q.startswith("r_") else "rad")
+        mx, _ = display(entry["max_abs"], unit)
+        rms, shown = display(entry["rms"], unit)
+        for c in range(len(mx)):
+            comp = comps[c] if c < len(comps) else str(c + 1)
+            rows.append((f"{name} {comp}", shown, fmt(mx[c]), fmt(rms[c])))
+    return ("<h3>Open-loop free-floating simulation vs HIL (figures 10-13)</h3>" +
+            table(["quantity", "unit", "max |sim - HIL|", "RMS"], rows, left_columns=2))
+
+
+def torque_section(val, n):
+    sv = val.summary_value
+    diff = sv("torque", "diff")
+    fric = val.summary.get("torque", {}).get("diff_friction")
+    mj = sv("torque", "mujoco_vs_id_max_abs_Nm")
+    headers = ["", "max |diff| [N m]", "RMS [N m]"]
+    if fric:
+        headers += ["with friction: max [N m]", "with friction: RMS [N m]"]
+    headers.append("MuJoCo vs ours, max [N m]")
+    rows = []
+    for j in range(n):
+        row = [f"joint {j + 1}", fmt(diff["max_abs_Nm"][j]), fmt(diff["rms_Nm"][j])]
+        if fric:
+            row += [fmt(fric["max_abs_Nm"][j]), fmt(fric["rms_Nm"][j])]
+        rows.append(row + [fmt(mj[j])])
+    peaks = sv("torque", "peaks")
+    text = (f"<p>Torque peaks detected: {peaks.get('count', 0)}, of which "
+            f"{peaks.get('near_long_iteration', 0)} follow a long loop iteration "
+            f"({peaks.get('long_iterations', 0)} long iterations counted by the validation).</p>")
+    return ("<h3>Fixed-base joint torques, measured - inverse dynamics (figures 15-17)</h3>" +
+            table(headers, rows) + text)
+
+
+def disturbance_section(val, dist):
+    """When delay or noise were present: say that the differences grew, by how much, and why."""
+    sv = val.summary_value
+    ee_pos, ee_rot = sv("verdict", "ee_position_max_m"), sv("verdict", "ee_rotation_max_rad")
+    sat_rot = sv("verdict", "sat_rotation_max_rad")
+    torque = max(sv("torque", "diff", "rms_Nm"))
+    if not dist.any:
+        return ("<h2 id='disturbances'>Injected delay and noise</h2><p>None: no command was "
+                "delayed or dropped, no loop iteration was long and the test-bed added no "
+                "noise, so the differences above come from the model plant, the test-bed's "
+                "servo dynamics and the validation itself.</p>")
+    ratios = [(ee_pos / IDEAL_EE_POSITION, f"end-effector position {_mm(ee_pos)} mm", "0.5 mm"),
+              (ee_rot / IDEAL_EE_ROTATION, f"end-effector rotation {_deg(ee_rot)} deg",
+               "0.05 deg"),
+              (sat_rot / IDEAL_SAT_ROTATION, f"satellite rotation {_deg(sat_rot)} deg",
+               "0.05 deg")]
+    grew = [f"{what} ({fmt(r, 2)} times the ideal test-bed's {bound})"
+            for r, what, bound in ratios if r > 1.0]
+    reasons = []
+    if dist.delayed or dist.dropped or dist.long_iterations:
+        reasons.append("Late, lost or stale commands make the robot run on an old velocity and "
+                       "then catch up quickly: the measured joint path the loop integrated "
+                       "(eq. 7, one step per sample) has corners and fast segments that the "
+                       "smooth approximation driving the open-loop simulation rounds off; "
+                       "because the satellite's attitude depends on the path (the system is "
+                       "nonholonomic), the two integrations part and the difference persists. The "
+                       "same catch-up gives large joint accelerations, hence the torque peaks "
+                       "after long iterations (figure 15).")
+    if dist.encoder_noise > 0:
+        reasons.append("Encoder noise enters the loop's numerical joint velocities (step 2) "
+                       "and therefore the integrated satellite motion, while the validation "
+                       "works from an approximation that removes the noise; the approximation "
+                       "error (figure 9) can no longer be zero.")
+    if dist.torque_noise > 0:
+        reasons.append(f"Torque-sensor noise adds directly to the measured-minus-model "
+                       f"torques (its sigma of {fmt(dist.torque_noise)} N m against an RMS "
+                       f"difference of up to {fmt(torque)} N m here).")
+    if grew:
+        head = (f"<p><b>The differences grew.</b> With these disturbances the open-loop "
+                f"simulation differs from the HIL log by up to {'; '.join(grew)}. The bounds "
+                f"are those an ideal test-bed (no noise, no delay) meets in issue 4's "
+                f"acceptance test.</p>")
+    else:
+        head = ("<p><b>The differences did not grow measurably:</b> they stay within the "
+                "ideal-test-bed bounds (0.5 mm, 0.05 deg end-effector, 0.05 deg satellite "
+                "attitude) despite the disturbances, which were too small to show.</p>")
+    items = "".join(f"<li>{esc(i)}</li>" for i in dist.items)
+    why = "".join(f"<p>{esc(r)}</p>" for r in reasons)
+    return (f"<h2 id='disturbances'>Injected delay and noise</h2><p>This run had:</p>"
+            f"<ul>{items}</ul>{head}{why}")
+
+
+def figure_block(spec, out_dir):
+    png, svg = f"{spec.stem}.png", f"{spec.stem}.svg"
+    uri = data_uri(os.path.join(out_dir, png))
+    return (f"<figure id='fig{spec.number:02d}'><img src='{uri}' alt='{esc(spec.title)}'>"
+            f"<figcaption><b>Figure {spec.number}: {esc(spec.title)}.</b> {esc(spec.caption)} "
+            f"<a href='{esc(svg)}'>SVG</a> | <a href='{esc(png)}'>PNG</a></figcaption></figure>")
+
+
+def frames_block(frames, out_dir):
+    """Figure 7: the rendered frames (copied next to the page), in name order."""
+    if frames is None:
+        return ""
+    if not frames:
+        return ("<h3 id='fig07'>Figure 7: frames of the run</h3><p class='note'>No "
+                "fig07_*.png frames were found in the frames directory.</p>")
+    items = "".join(
+        f"<figure><img src='{data_uri(os.path.join(out_dir, name))}' alt='{esc(name)}'>"
+        f"<figcaption><a href='{esc(name)}'>{esc(name)}</a></figcaption></figure>"
+        for name in frames)
+    return ("<h3 id='fig07'>Figure 7: frames of the virtual test-bed</h3>"
+            "<p>Rendered offscreen, as the paper's camera frames at t = 0, 6.6, 13.3 and 20 s."
+            f"</p><div class='frames'>{items}</div>")
+
+
+def contents(specs, frames):
+    links = [("scenario", "Scenario"), ("run", "Run summary"), ("paper", "Paper vs ours"),
+             ("validation", "Validation summary"), ("disturbances", "Delay and noise")]
+    if frames is not None:
+        links.append(("fig07", "Figure 7"))
+    links += [(f"fig{s.number:02d}", f"Figure {s.number}") for s in specs]
+    return "<p>" + " | ".join(f"<a href='#{a}'>{esc(t)}</a>" for a, t in links) + "</p>"
+
+
+def page(title, body):
+    return (f"<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'>"
+            f"<title>{esc(title)}</title><style>{CSS}</style></head><body>{body}</body></html>\n")

@@ -1,0 +1,153 @@
+"""`python3 -m spacehil_report`: figures 8-17 and index.html from a run log and its validation.
+
+    PYTHONPATH=python /usr/bin/python3 -m spacehil_report --log RUN.h5 \
+        --validation RUN.validation.h5 [--frames DIR] --out DIR
+
+Exit codes: 0 report written (its index.html path on stdout), 2 bad input (one line on
+stderr naming the file and the problem), 1 internal error, 130 interrupted. Progress lines go
+to stderr when it is a terminal.
+"""
+import argparse
+import datetime
+import glob
+import os
+import shutil
+import sys
+import traceback
+
+from . import html_page as hp
+from .data import load_log, load_validation
+from .errors import ReportError
+from .figures import FIGURES, Context
+from .plotting import save_figure
+from .scenario import disturbances, parse_scenario_yaml
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+class Progress:
+    """Numbered steps on stderr, only for a person watching a terminal."""
+
+    def __init__(self, total, enabled):
+        self.total, self.done, self.enabled = total, 0, enabled
+
+    def step(self, message):
+        self.done += 1
+        if self.enabled:
+            print(f"[{self.done}/{self.total}] {message}", file=sys.stderr, flush=True)
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="spacehil report",
+                                description="figures 8-17 and index.html of a spacehil run")
+    p.add_argument("--log", required=True, help="run log RUN.h5 (spacehil run)")
+    p.add_argument("--validation", required=True,
+                   help="RUN.validation.h5 (spacehil validate, docs/validation_h5.md)")
+    p.add_argument("--frames", help="directory with figure-7 frames fig07_*.png (optional)")
+    p.add_argument("--out", required=True, help="output directory (created if missing)")
+    p.add_argument("--debug", action="store_true", help="print tracebacks of errors")
+    return p.parse_args(argv)
+
+
+def find_frames(frames_dir):
+    """Sorted fig07_*.png names in frames_dir; None when no directory was given."""
+    if frames_dir is None:
+        return None
+    if not os.path.isdir(frames_dir):
+        raise ReportError(frames_dir, "frames directory does not exist")
+    paths = sorted(glob.glob(os.path.join(frames_dir, "fig07_*.png")))
+    for path in paths:
+        with open(path, "rb") as f:
+            if f.read(8) != PNG_SIGNATURE:
+                raise ReportError(path, "frame is not a PNG file")
+    return paths
+
+
+def copy_frames(paths, out_dir):
+    """Frames are copied beside index.html so its links work wherever the directory goes."""
+    names = []
+    for path in paths:
+        name = os.path.basename(path)
+        target = os.path.join(out_dir, name)
+        if os.path.abspath(path) != os.path.abspath(target):
+            shutil.copyfile(path, target)
+        names.append(name)
+    return names
+
+
+def make_output_dir(out_dir):
+    try:
+        os.makedirs(out_dir, exist_ok=True)
+    except OSError as e:
+        raise ReportError(out_dir, f"cannot create the output directory ({e.strerror})")
+    if not os.access(out_dir, os.W_OK):
+        raise ReportError(out_dir, "output directory is not writable")
+
+
+def summary_html(ctx, settings, dist):
+    """Every table of the page; built before any figure so a bad summary_json fails early."""
+    log, val, n = ctx.log, ctx.val, ctx.log.n_joints
+    return [hp.scenario_section(log, settings),
+            hp.run_summary_section(log, ctx.long, dist),
+            hp.paper_vs_ours_section(val, log, ctx.long),
+            hp.verdict_section(val),
+            hp.approximation_section(val, n),
+            hp.free_floating_section(val),
+            hp.torque_section(val, n),
+            hp.disturbance_section(val, dist)]
+
+
+def build(args, progress):
+    progress.step(f"reading {args.log}")
+    log = load_log(args.log)
+    progress.step(f"reading {args.validation}")
+    val = load_validation(args.validation, log)
+    frame_paths = find_frames(args.frames)
+    make_output_dir(args.out)
+    ctx = Context.make(log, val)
+    settings = parse_scenario_yaml(log.attrs.get("scenario_yaml", ""))
+    dist = disturbances(settings, log.data["faults"], ctx.long.index.size, ctx.long.nominal)
+    tables = summary_html(ctx, settings, dist)
+    for spec in FIGURES:
+        progress.step(f"figure {spec.number}: {spec.stem}")
+        try:
+            save_figure(spec.build(ctx), args.out, spec.stem)
+        except OSError as e:
+            raise ReportError(os.path.join(args.out, spec.stem), f"cannot write ({e.strerror})")
+    progress.step("index.html")
+    frames = copy_frames(frame_paths, args.out) if frame_paths is not None else None
+    created = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    body = [hp.header_section(log, val, created), hp.contents(FIGURES, frames), *tables,
+            "<h2 id='figures'>Figures</h2>", hp.frames_block(frames, args.out),
+            *(hp.figure_block(spec, args.out) for spec in FIGURES)]
+    index = os.path.join(args.out, "index.html")
+    try:
+        with open(index, "w", encoding="utf-8") as f:
+            f.write(hp.page(f"spacehil report: {log.attrs.get('scenario_name', '')}",
+                            "".join(body)))
+    except OSError as e:
+        raise ReportError(index, f"cannot write ({e.strerror})")
+    return index
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    progress = Progress(total=4 + len(FIGURES), enabled=sys.stderr.isatty())
+    try:
+        index = build(args, progress)
+    except ReportError as e:
+        print(f"spacehil report: {e}", file=sys.stderr)
+        if args.debug:
+            traceback.print_exc()
+        return 2
+    except KeyboardInterrupt:
+        print("spacehil report: interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:  # a bug in the report, not in the user's files
+        print(f"spacehil report: internal error: {type(e).__name__}: {e}"
+              + ("" if args.debug else " (--debug prints the traceback)"), file=sys.stderr)
+        if args.debug:
+            traceback.print_exc()
+        return 1
+    print(index)
+    return 0

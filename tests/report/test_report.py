@@ -1,0 +1,333 @@
+"""Tests of the report (python/spacehil_report), run by CTest with Debian's /usr/bin/python3.
+
+One short real run (spacehil run, 3 s at the paper's 25 ms loop with long iterations and
+encoder noise) is made once; its validation file comes from the development fixture
+generator until `spacehil validate` exists. Environment: SPACEHIL_CLI = the spacehil binary,
+PYTHONPATH = python/ (both set by tests/CMakeLists.txt).
+"""
+import html.parser
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+import xml.etree.ElementTree as ET
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.image as mpimg  # noqa: E402
+import numpy as np  # noqa: E402
+
+from spacehil_report.devtools.fake_validation import generate  # noqa: E402
+from spacehil_report.figures import FIGURES  # noqa: E402
+from spacehil_report.timing import long_iterations, ylim_excluding  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(os.path.dirname(HERE))
+PYTHON = os.environ.get("SPACEHIL_PYTHON", "/usr/bin/python3")
+
+# The paper's loop (25 ms) with long iterations and a little encoder noise: disturbances the
+# report must name, in a run short enough for a unit test.
+SCENARIO = """\
+name: report_test
+description: short paper-like run for the report tests
+robot: iiwa14
+initial:
+  theta_deg: [-26.25, 65.96, 0.72, 67.57, -63.15, -2.56, 140.79]
+desired:
+  r_ee_m: [0.948, -0.225, 0.094]
+  Theta_ee_deg: [-88.38, -37.27, -56.99]
+plant:
+  derivative_cutoff_hz: 0
+testbed:
+  kind: mujoco
+  physics_step_s: 0.0005
+  encoder_noise_std_deg: 0.001
+faults:
+  profile: paper
+  long_iteration_probability: 0.05
+duration_s: 3
+control_period_s: 0.025
+seed: 3
+"""
+
+# Units each figure must show on its axes (degrees and mm at the edge, labelled).
+FIGURE_UNITS = {8: ["[deg]"], 9: ["[deg]"], 10: ["[mm]", "[deg]"], 11: ["[mm]", "[deg]"],
+                12: ["[mm]", "[deg]"], 13: ["[mm]", "[deg]"], 14: ["[ms]"], 15: ["[N m]"],
+                16: ["[N m]"], 17: ["[N m]"]}
+
+
+def spacehil_cli():
+    path = os.environ.get("SPACEHIL_CLI") or os.path.join(REPO, "build", "apps", "spacehil")
+    if not os.access(path, os.X_OK):
+        raise RuntimeError(f"spacehil binary not found at {path}: set SPACEHIL_CLI")
+    return path
+
+
+def run_report(*args):
+    env = dict(os.environ, PYTHONPATH=os.path.join(REPO, "python"), PYTHONDONTWRITEBYTECODE="1")
+    return subprocess.run([PYTHON, "-m", "spacehil_report", *args], capture_output=True,
+                          text=True, env=env, timeout=120)
+
+
+def assert_png_has_data(testcase, path, min_size=(300, 500)):
+    """A decodable PNG, big enough, not blank: varied pixels and some ink on the page."""
+    img = mpimg.imread(path)
+    testcase.assertGreaterEqual(img.shape[0], min_size[0], path)
+    testcase.assertGreaterEqual(img.shape[1], min_size[1], path)
+    rgb = img[..., :3].astype(float)
+    testcase.assertGreater(rgb.var(), 1e-3, f"{path}: blank image (no pixel variance)")
+    ink = np.mean(rgb.min(axis=2) < 0.9)
+    testcase.assertGreater(ink, 0.01, f"{path}: almost nothing drawn ({ink:.3%} non-white)")
+    testcase.assertLess(ink, 0.9, f"{path}: almost all dark ({ink:.3%} non-white)")
+
+
+class Links(html.parser.HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.refs, self.ids, self.tags = [], set(), []
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append(tag)
+        for name, value in attrs:
+            if name in ("href", "src"):
+                self.refs.append(value)
+            if name == "id":
+                self.ids.add(value)
+
+
+class Fixture:
+    """The shared run: log, fixture validation, frames directory and one good report."""
+    tmp = log = val = frames = out = result = None
+
+
+def setUpModule():
+    Fixture.tmp = tempfile.mkdtemp(prefix="spacehil_report_test_")
+    scenario = os.path.join(Fixture.tmp, "report_test.yaml")
+    with open(scenario, "w") as f:
+        f.write(SCENARIO)
+    run = subprocess.run([spacehil_cli(), "run", scenario, "--out", Fixture.tmp, "--quiet"],
+                         capture_output=True, text=True, timeout=120)
+    if run.returncode != 0:
+        raise RuntimeError(f"spacehil run failed ({run.returncode}): {run.stderr}")
+    Fixture.log = os.path.join(Fixture.tmp, "report_test.h5")
+    Fixture.val = os.path.join(Fixture.tmp, "report_test.validation.h5")
+    generate(Fixture.log, Fixture.val, friction=True)
+    Fixture.frames = os.path.join(Fixture.tmp, "frames")
+    os.makedirs(Fixture.frames)
+    for name in ("fig07_t00.0.png", "fig07_t20.0.png", "other.png"):
+        img = np.random.default_rng(1).random((60, 80, 3))
+        mpimg.imsave(os.path.join(Fixture.frames, name), img)
+    Fixture.out = os.path.join(Fixture.tmp, "report")
+    Fixture.result = run_report("--log", Fixture.log, "--validation", Fixture.val,
+                                "--frames", Fixture.frames, "--out", Fixture.out)
+
+
+def tearDownModule():
+    if Fixture.tmp:
+        shutil.rmtree(Fixture.tmp, ignore_errors=True)
+
+
+class GoodReport(unittest.TestCase):
+    def setUp(self):
+        r = Fixture.result
+        self.assertEqual(r.returncode, 0, f"report failed: {r.stderr}")
+        self.index = os.path.join(Fixture.out, "index.html")
+        with open(self.index, encoding="utf-8") as f:
+            self.html = f.read()
+
+    def test_prints_the_page_and_is_quiet_off_a_terminal(self):
+        self.assertEqual(Fixture.result.stdout.strip(), self.index)
+        self.assertEqual(Fixture.result.stderr, "")
+
+    def test_one_png_and_svg_per_paper_figure_8_to_17(self):
+        self.assertEqual([s.number for s in FIGURES], list(range(8, 18)))
+        for spec in FIGURES:
+            self.assertTrue(spec.stem.startswith(f"fig{spec.number:02d}_"), spec.stem)
+            for ext in ("png", "svg"):
+                self.assertTrue(os.path.isfile(os.path.join(Fixture.out, f"{spec.stem}.{ext}")))
+
+    def test_every_png_decodes_and_has_data(self):
+        for spec in FIGURES:
+            assert_png_has_data(self, os.path.join(Fixture.out, f"{spec.stem}.png"))
+
+    def test_every_svg_parses_and_labels_time_and_units(self):
+        for spec in FIGURES:
+            path = os.path.join(Fixture.out, f"{spec.stem}.svg")
+            root = ET.parse(path).getroot()
+            self.assertTrue(root.tag.endswith("svg"), path)
+            text = " ".join(t for t in root.itertext())
+            self.assertIn("time [s]", text, path)
+            for unit in FIGURE_UNITS[spec.number]:
+                self.assertIn(unit, text, f"{path}: no axis in {unit}")
+            self.assertGreaterEqual(len(root.findall(".//{http://www.w3.org/2000/svg}path")), 20,
+                                    f"{path}: hardly anything drawn")
+
+    def test_html_parses_and_every_reference_exists(self):
+        parser = Links()
+        parser.feed(self.html)
+        parser.close()
+        self.assertIn("html", parser.tags)
+        self.assertTrue(parser.refs)
+        for ref in parser.refs:
+            if ref.startswith("data:image/png;base64,"):
+                continue
+            if ref.startswith("#"):
+                self.assertIn(ref[1:], parser.ids, f"dangling anchor {ref}")
+                continue
+            self.assertNotIn("://", ref, f"external link {ref}")
+            self.assertTrue(os.path.isfile(os.path.join(Fixture.out, ref)), f"missing {ref}")
+
+    def test_html_is_self_contained(self):
+        # 10 figures and 2 frames embedded; no file needed to see them.
+        self.assertEqual(self.html.count("src='data:image/png;base64,"), 12)
+        self.assertNotIn("<script", self.html)
+        self.assertNotIn("<link", self.html)
+
+    def test_html_has_scenario_summaries_and_paper_table(self):
+        for text in ("report_test", "short paper-like run", "Run summary", "Paper reported vs ours",
+                     "several mm", "about 1-2 deg", "up to 3 deg", "tenths of N m",
+                     "about 0.025 s (40 Hz)", "Validation summary", "noise sigma [deg]",
+                     "max |sim - HIL|", "MuJoCo vs ours", "with friction", "spline lambda"):
+            self.assertIn(text, self.html)
+
+    def test_html_explains_the_spline_with_numbers(self):
+        start = self.html.index("smoothing spline is the default")
+        paragraph = self.html[start:self.html.index("</p>", start)]
+        self.assertRegex(paragraph, r"reaches [0-9.]+ deg \(joint \d\)")
+
+    def test_html_says_disturbances_were_injected_and_differences_grew(self):
+        section = self.html[self.html.index("id='disturbances'"):]
+        self.assertIn("long loop iterations", section)
+        self.assertIn("encoder noise sigma 0.001 deg", section)
+        self.assertRegex(section, r"The differences (grew|did not grow measurably)")
+
+    def test_html_marks_the_fixture(self):
+        self.assertIn("Development fixture", self.html)
+
+    def test_frames_are_copied_and_included_in_name_order(self):
+        self.assertTrue(os.path.isfile(os.path.join(Fixture.out, "fig07_t00.0.png")))
+        self.assertLess(self.html.index("fig07_t00.0.png"), self.html.index("fig07_t20.0.png"))
+        self.assertNotIn("other.png", self.html)
+
+
+class CheckersCanFail(unittest.TestCase):
+    """The image checks above must reject a blank image, or they prove nothing."""
+
+    def test_blank_png_is_rejected(self):
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "blank.png")
+            mpimg.imsave(path, np.ones((400, 600, 3)))
+            with self.assertRaises(AssertionError):
+                assert_png_has_data(self, path)
+
+
+class Timing(unittest.TestCase):
+    def test_long_iteration_from_period_and_from_flag(self):
+        t = np.arange(6) * 0.025
+        period = np.array([0, 0.025, 0.025, 0.1, 0.025, 0.025])
+        faults = np.array([0, 4, 0, 0, 0, 0], dtype=np.uint32)  # flag on row 1, stall in row 2
+        li = long_iterations(t, period, faults, 0.025)
+        self.assertEqual(li.index.tolist(), [2, 3])
+        self.assertAlmostEqual(li.intervals[1][0], t[3] - 0.1)
+
+    def test_ylim_leaves_out_masked_peaks(self):
+        y = np.array([0.0, 1.0, 100.0, 1.0, 0.0])
+        lo, hi = ylim_excluding([y], np.array([False, False, True, False, False]))
+        self.assertLess(hi, 2.0)
+        self.assertIsNone(ylim_excluding([y], np.zeros(5, dtype=bool)))
+
+
+class BadInputs(unittest.TestCase):
+    """Bad files: exit 2, one line naming the file and the problem, never a traceback."""
+
+    def report(self, log=None, val=None, frames=None):
+        args = ["--log", log or Fixture.log, "--validation", val or Fixture.val,
+                "--out", os.path.join(Fixture.tmp, "bad_out")]
+        if frames:
+            args += ["--frames", frames]
+        return run_report(*args)
+
+    def assert_clean_failure(self, result, path, *words):
+        self.assertEqual(result.returncode, 2, result.stderr)
+        self.assertNotIn("Traceback", result.stderr)
+        lines = result.stderr.strip().splitlines()
+        self.assertEqual(len(lines), 1, result.stderr)
+        self.assertIn(path, lines[0])
+        for w in words:
+            self.assertIn(w, lines[0])
+
+    def copy(self, src, name):
+        path = os.path.join(Fixture.tmp, name)
+        shutil.copyfile(src, path)
+        return path
+
+    def test_missing_log(self):
+        path = os.path.join(Fixture.tmp, "nope.h5")
+        self.assert_clean_failure(self.report(log=path), path, "does not exist")
+
+    def test_random_bytes_log(self):
+        path = os.path.join(Fixture.tmp, "random.h5")
+        with open(path, "wb") as f:
+            f.write(np.random.default_rng(2).bytes(4096))
+        self.assert_clean_failure(self.report(log=path), path, "not an HDF5 file")
+
+    def test_truncated_log(self):
+        path = os.path.join(Fixture.tmp, "truncated.h5")
+        with open(Fixture.log, "rb") as f:
+            data = f.read()
+        with open(path, "wb") as f:
+            f.write(data[: len(data) // 2])
+        self.assert_clean_failure(self.report(log=path), path, "truncated")
+
+    def test_truncated_validation(self):
+        path = os.path.join(Fixture.tmp, "truncated.validation.h5")
+        with open(Fixture.val, "rb") as f:
+            data = f.read()
+        with open(path, "wb") as f:
+            f.write(data[: len(data) // 3])
+        self.assert_clean_failure(self.report(val=path), path, "truncated")
+
+    def test_missing_dataset_in_validation(self):
+        path = self.copy(Fixture.val, "missing.validation.h5")
+        with h5py.File(path, "a") as f:
+            del f["/torque/diff"]
+        self.assert_clean_failure(self.report(val=path), path, "/torque/diff", "missing")
+
+    def test_missing_dataset_in_log(self):
+        path = self.copy(Fixture.log, "missing.h5")
+        with h5py.File(path, "a") as f:
+            del f["tau_measured"]
+        self.assert_clean_failure(self.report(log=path), path, "tau_measured", "missing")
+
+    def test_wrong_shape(self):
+        path = self.copy(Fixture.val, "shape.validation.h5")
+        with h5py.File(path, "a") as f:
+            theta = f["/approximation/spline/theta"][()]
+            del f["/approximation/spline/theta"]
+            f["/approximation/spline/theta"] = theta[:, :6]
+        self.assert_clean_failure(self.report(val=path), path, "/approximation/spline/theta",
+                                  "shape")
+
+    def test_bad_summary_json(self):
+        path = self.copy(Fixture.val, "summary.validation.h5")
+        with h5py.File(path, "a") as f:
+            f.attrs["summary_json"] = "{not json"
+        self.assert_clean_failure(self.report(val=path), path, "summary_json")
+
+    def test_validation_of_another_log(self):
+        path = self.copy(Fixture.val, "other.validation.h5")
+        with h5py.File(path, "a") as f:
+            f["/approximation/t"][...] = f["/approximation/t"][()] + 1.0
+        self.assert_clean_failure(self.report(val=path), path, "another log")
+
+    def test_frames_directory_missing(self):
+        path = os.path.join(Fixture.tmp, "no_frames")
+        self.assert_clean_failure(self.report(frames=path), path, "does not exist")
+
+
+if __name__ == "__main__":
+    unittest.main(argv=[sys.argv[0], "-v"])
