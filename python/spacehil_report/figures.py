@@ -30,9 +30,10 @@ class Context:
         return v["/torque/peaks/t"][sel], v["/torque/peaks/value"][sel]
 
     def peak_mask(self, joint):
-        # Two loop periods either side: the stall and the catch-up motion after it.
+        # The stall and the catch-up motion after it: two loop periods, and at fast loops
+        # no less than the servo's settling of some tens of ms.
         t = self.val.data["/torque/t"]
-        return peak_window_mask(t, self.peaks(joint)[0], 2.0 * self.long.nominal)
+        return peak_window_mask(t, self.peaks(joint)[0], max(2.0 * self.long.nominal, 0.05))
 
 
 @dataclass
@@ -160,6 +161,8 @@ def fig14_loop_timing(ctx):
     d, lg = ctx.log.data, ctx.long
     t = d["t"]
     period, _ = display(d["period"], "s")
+    # The first row has no previous iteration (period 0): not a loop period.
+    period[0] = np.nan
     compute, compute_unit = display_duration(d["compute_time"])
     threshold = display(lg.threshold, "s")[0]
     period_series = [Series(t, period, "loop period", "measured"),

@@ -149,7 +149,7 @@ def _draw_panel(ax, panel):
         ax.set_ylim(*panel.ylim)
     if panel.note:
         ax.text(0.99, 0.96, panel.note, transform=ax.transAxes, ha="right", va="top",
-                fontsize=7, color="tab:red")
+                fontsize=7, color="tab:red", bbox=dict(fc="white", ec="none", alpha=0.8, pad=1))
 
 
 def _shared_legend(fig, axes, ncol, top):
