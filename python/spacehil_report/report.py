@@ -18,11 +18,10 @@ import traceback
 from . import html_page as hp
 from .data import load_log, load_validation
 from .errors import ReportError
-from .figures import FIGURES, Context
-from .plotting import save_figure
 from .scenario import disturbances, parse_scenario_yaml
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+FIGURE_COUNT = 10  # paper figures 8-17 (figures.FIGURES; checked by the tests)
 
 
 class Progress:
@@ -104,6 +103,9 @@ def build(args, progress):
     val = load_validation(args.validation, log)
     frame_paths = find_frames(args.frames)
     make_output_dir(args.out)
+    # matplotlib only now: a bad input is reported without paying for its import.
+    from .figures import FIGURES, Context
+    from .plotting import save_figure
     ctx = Context.make(log, val)
     settings = parse_scenario_yaml(log.attrs.get("scenario_yaml", ""))
     dist = disturbances(settings, log.data["faults"], ctx.long.index.size, ctx.long.nominal)
@@ -132,7 +134,7 @@ def build(args, progress):
 
 def main(argv=None):
     args = parse_args(argv)
-    progress = Progress(total=4 + len(FIGURES), enabled=sys.stderr.isatty())
+    progress = Progress(total=3 + FIGURE_COUNT, enabled=sys.stderr.isatty())
     try:
         index = build(args, progress)
     except ReportError as e:

@@ -7,6 +7,7 @@ PYTHONPATH = python/ (both set by tests/CMakeLists.txt).
 """
 import html.parser
 import os
+import pty
 import shutil
 import subprocess
 import sys
@@ -23,6 +24,7 @@ import numpy as np  # noqa: E402
 
 from spacehil_report.devtools.fake_validation import generate  # noqa: E402
 from spacehil_report.figures import FIGURES  # noqa: E402
+from spacehil_report.report import FIGURE_COUNT  # noqa: E402
 from spacehil_report.timing import long_iterations, ylim_excluding  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -145,6 +147,7 @@ class GoodReport(unittest.TestCase):
 
     def test_one_png_and_svg_per_paper_figure_8_to_17(self):
         self.assertEqual([s.number for s in FIGURES], list(range(8, 18)))
+        self.assertEqual(FIGURE_COUNT, len(FIGURES))
         for spec in FIGURES:
             self.assertTrue(spec.stem.startswith(f"fig{spec.number:02d}_"), spec.stem)
             for ext in ("png", "svg"):
@@ -212,6 +215,24 @@ class GoodReport(unittest.TestCase):
         self.assertTrue(os.path.isfile(os.path.join(Fixture.out, "fig07_t00.0.png")))
         self.assertLess(self.html.index("fig07_t00.0.png"), self.html.index("fig07_t20.0.png"))
         self.assertNotIn("other.png", self.html)
+
+
+class Progress(unittest.TestCase):
+    def test_progress_lines_on_a_terminal(self):
+        master, slave = pty.openpty()
+        env = dict(os.environ, PYTHONPATH=os.path.join(REPO, "python"),
+                   PYTHONDONTWRITEBYTECODE="1")
+        missing = os.path.join(Fixture.tmp, "absent.validation.h5")
+        r = subprocess.run([PYTHON, "-m", "spacehil_report", "--log", Fixture.log,
+                            "--validation", missing, "--out", os.path.join(Fixture.tmp, "p")],
+                           stderr=slave, stdout=subprocess.PIPE, env=env, timeout=60)
+        os.close(slave)
+        text = os.read(master, 65536).decode()
+        os.close(master)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("[1/13] reading", text)
+        self.assertIn("[2/13] reading", text)
+        self.assertIn("does not exist", text)
 
 
 class CheckersCanFail(unittest.TestCase):
