@@ -83,7 +83,7 @@ def fig09_approximation_error(ctx):
 
 def _component_panels(q, unit, series_by_label, labels):
     """One panel per component of a vector quantity; series = [(t, K x c array, label, role)]."""
-    name = "position" if unit == "m" else "orientation"
+    name = "position" if unit == "m" else ("attitude" if q == "satellite" else "orientation")
     panels = []
     for c, comp in enumerate(labels):
         series = []

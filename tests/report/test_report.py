@@ -296,20 +296,20 @@ class BadInputs(unittest.TestCase):
             f.write(np.random.default_rng(2).bytes(4096))
         self.assert_clean_failure(self.report(log=path), path, "not an HDF5 file")
 
-    def test_truncated_log(self):
-        path = os.path.join(Fixture.tmp, "truncated.h5")
-        with open(Fixture.log, "rb") as f:
+    def truncated(self, src, name, fraction):
+        path = os.path.join(Fixture.tmp, name)
+        with open(src, "rb") as f:
             data = f.read()
         with open(path, "wb") as f:
-            f.write(data[: len(data) // 2])
+            f.write(data[: int(len(data) * fraction)])
+        return path
+
+    def test_truncated_log(self):
+        path = self.truncated(Fixture.log, "truncated.h5", 0.5)
         self.assert_clean_failure(self.report(log=path), path, "truncated")
 
     def test_truncated_validation(self):
-        path = os.path.join(Fixture.tmp, "truncated.validation.h5")
-        with open(Fixture.val, "rb") as f:
-            data = f.read()
-        with open(path, "wb") as f:
-            f.write(data[: len(data) // 3])
+        path = self.truncated(Fixture.val, "truncated.validation.h5", 0.33)
         self.assert_clean_failure(self.report(val=path), path, "truncated")
 
     def test_missing_dataset_in_validation(self):
