@@ -296,11 +296,6 @@ def disturbance_section(val, dist):
     ee_pos, ee_rot = sv("verdict", "ee_position_max_m"), sv("verdict", "ee_rotation_max_rad")
     sat_rot = sv("verdict", "sat_rotation_max_rad")
     torque = max(sv("torque", "diff", "rms_Nm"))
-    if not dist.any:
-        return ("<h2 id='disturbances'>Injected delay and noise</h2><p>None: no command was "
-                "delayed or dropped, no loop iteration was long and the test-bed added no "
-                "noise, so the differences above come from the model plant, the test-bed's "
-                "servo dynamics and the validation itself.</p>")
     ratios = [(ee_pos / IDEAL_EE_POSITION, f"end-effector position {_mm(ee_pos)} mm", "0.5 mm"),
               (ee_rot / IDEAL_EE_ROTATION, f"end-effector rotation {_deg(ee_rot)} deg",
                "0.05 deg"),
@@ -308,6 +303,14 @@ def disturbance_section(val, dist):
                "0.05 deg")]
     grew = [f"{what} ({fmt(r, 2)} times the ideal test-bed's {bound})"
             for r, what, bound in ratios if r > 1.0]
+    if not dist.any:
+        source = ("the model plant and the validation itself" if dist.testbed_kind == "ideal"
+                  else "the model plant, the test-bed's servo dynamics and the validation")
+        bounds = ("They are within the bounds an ideal test-bed meets (0.5 mm, 0.05 deg)."
+                  if not grew else f"Beyond the ideal test-bed's bounds: {'; '.join(grew)}.")
+        return ("<h2 id='disturbances'>Injected delay and noise</h2><p>None: no command was "
+                "delayed or dropped, no loop iteration was long and the test-bed added no "
+                f"noise, so the differences above come from {source}. {esc(bounds)}</p>")
     reasons = []
     if dist.delayed or dist.dropped or dist.long_iterations:
         reasons.append("Late, lost or stale commands make the robot run on an old velocity and "

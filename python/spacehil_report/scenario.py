@@ -50,6 +50,7 @@ class Disturbances:
     long_iterations: int
     encoder_noise: float  # rad (std)
     torque_noise: float   # N m (std)
+    testbed_kind: str     # "ideal", "mujoco", ...
 
     @property
     def any(self):
@@ -86,4 +87,5 @@ def disturbances(settings, faults, long_count, period):
         items.append(f"encoder resolution {np.degrees(res):.3g} deg")
     if tau > 0:
         items.append(f"torque-sensor noise sigma {tau:.3g} N m")
-    return Disturbances(items, delayed, dropped, long_count, enc, tau)
+    return Disturbances(items, delayed, dropped, long_count, enc, tau,
+                        str(testbed.get("kind", "")))

@@ -1,8 +1,8 @@
 """Tests of the report (python/spacehil_report), run by CTest with Debian's /usr/bin/python3.
 
 One short real run (spacehil run, 3 s at the paper's 25 ms loop with long iterations and
-encoder noise) is made once; its validation file comes from the development fixture
-generator until `spacehil validate` exists. Environment: SPACEHIL_CLI = the spacehil binary,
+encoder noise) is made once; its validation file is made by `spacehil validate` when the
+binary has that command, by the development fixture generator otherwise. Environment: SPACEHIL_CLI = the spacehil binary,
 PYTHONPATH = python/ (both set by tests/CMakeLists.txt).
 """
 import html.parser
@@ -69,6 +69,12 @@ def spacehil_cli():
     return path
 
 
+def has_validate_command():
+    """Until `spacehil validate` exists, the validation file comes from the fixture generator."""
+    r = subprocess.run([spacehil_cli(), "--help"], capture_output=True, text=True, timeout=30)
+    return any(line.split()[:1] == ["validate"] for line in r.stdout.splitlines())
+
+
 def run_report(*args):
     env = dict(os.environ, PYTHONPATH=os.path.join(REPO, "python"), PYTHONDONTWRITEBYTECODE="1")
     return subprocess.run([PYTHON, "-m", "spacehil_report", *args], capture_output=True,
@@ -104,6 +110,7 @@ class Links(html.parser.HTMLParser):
 class Fixture:
     """The shared run: log, fixture validation, frames directory and one good report."""
     tmp = log = val = frames = out = result = None
+    real_validation = False
 
 
 def setUpModule():
@@ -117,7 +124,14 @@ def setUpModule():
         raise RuntimeError(f"spacehil run failed ({run.returncode}): {run.stderr}")
     Fixture.log = os.path.join(Fixture.tmp, "report_test.h5")
     Fixture.val = os.path.join(Fixture.tmp, "report_test.validation.h5")
-    generate(Fixture.log, Fixture.val, friction=True)
+    Fixture.real_validation = has_validate_command()
+    if Fixture.real_validation:
+        v = subprocess.run([spacehil_cli(), "validate", Fixture.log], capture_output=True,
+                           text=True, timeout=120)
+        if v.returncode != 0 or not os.path.isfile(Fixture.val):
+            raise RuntimeError(f"spacehil validate failed ({v.returncode}): {v.stderr}")
+    else:
+        generate(Fixture.log, Fixture.val, friction=True)
     Fixture.frames = os.path.join(Fixture.tmp, "frames")
     os.makedirs(Fixture.frames)
     for name in ("fig07_t00.0.png", "fig07_t20.0.png", "other.png"):
@@ -194,8 +208,10 @@ class GoodReport(unittest.TestCase):
         for text in ("report_test", "short paper-like run", "Run summary", "Paper reported vs ours",
                      "several mm", "about 1-2 deg", "up to 3 deg", "tenths of N m",
                      "about 0.025 s (40 Hz)", "Validation summary", "noise sigma [deg]",
-                     "max |sim - HIL|", "MuJoCo vs ours", "with friction", "spline lambda"):
+                     "max |sim - HIL|", "MuJoCo vs ours", "spline lambda"):
             self.assertIn(text, self.html)
+        if not Fixture.real_validation:  # the fixture adds the friction model
+            self.assertIn("with friction", self.html)
 
     def test_html_explains_the_spline_with_numbers(self):
         start = self.html.index("smoothing spline is the default")
@@ -208,8 +224,11 @@ class GoodReport(unittest.TestCase):
         self.assertIn("encoder noise sigma 0.001 deg", section)
         self.assertRegex(section, r"The differences (grew|did not grow measurably)")
 
-    def test_html_marks_the_fixture(self):
-        self.assertIn("Development fixture", self.html)
+    def test_html_marks_a_fixture_and_only_a_fixture(self):
+        if Fixture.real_validation:
+            self.assertNotIn("Development fixture", self.html)
+        else:
+            self.assertIn("Development fixture", self.html)
 
     def test_frames_are_copied_and_included_in_name_order(self):
         self.assertTrue(os.path.isfile(os.path.join(Fixture.out, "fig07_t00.0.png")))
