@@ -32,7 +32,7 @@ th{background:#eee}td.l,th.l{text-align:left}
 pre{background:#f6f6f6;padding:.5em;overflow-x:auto;font-size:85%}
 figure{margin:1.5em 0}figure img{max-width:100%;border:1px solid #ddd}
 figcaption{font-size:90%;color:#333}.warn{background:#fdd;border:1px solid #c00;padding:.5em}
-.frames{display:flex;gap:.5em;flex-wrap:wrap}.frames figure{margin:0;flex:1 1 200px}
+.frames{display:flex;gap:.5em;margin-bottom:.5em}.frames figure{margin:0;flex:1 1 200px}
 .note{background:#ffd;border:1px solid #cc0;padding:.5em}
 """
 
@@ -353,20 +353,23 @@ def figure_block(spec, out_dir):
             f"<a href='{esc(svg)}'>SVG</a> | <a href='{esc(png)}'>PNG</a></figcaption></figure>")
 
 
-def frames_block(frames, out_dir):
-    """Figure 7: the rendered frames (copied next to the page), in name order."""
-    if frames is None:
+def frames_block(rows, out_dir):
+    """Figure 7: the rendered frames (copied next to the page), one row per scene."""
+    if rows is None:
         return ""
-    if not frames:
+    if not rows:
         return ("<h3 id='fig07'>Figure 7: frames of the run</h3><p class='note'>No "
                 "fig07_*.png frames were found in the frames directory.</p>")
-    items = "".join(
-        f"<figure><img src='{data_uri(os.path.join(out_dir, name))}' alt='{esc(name)}'>"
-        f"<figcaption><a href='{esc(name)}'>{esc(name)}</a></figcaption></figure>"
-        for name in frames)
+
+    def frame(name):
+        return (f"<figure><img src='{data_uri(os.path.join(out_dir, name))}' alt='{esc(name)}'>"
+                f"<figcaption><a href='{esc(name)}'>{esc(name)}</a></figcaption></figure>")
+
+    items = "".join("<div class='frames'>" + "".join(frame(n) for n in row) + "</div>"
+                    for row in rows)
     return ("<h3 id='fig07'>Figure 7: frames of the virtual test-bed</h3>"
             "<p>Rendered offscreen, as the paper's camera frames at t = 0, 6.6, 13.3 and 20 s."
-            f"</p><div class='frames'>{items}</div>")
+            f"</p>{items}")
 
 
 def contents(specs, frames):

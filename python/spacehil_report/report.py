@@ -11,6 +11,7 @@ import argparse
 import datetime
 import glob
 import os
+import re
 import shutil
 import sys
 import traceback
@@ -48,13 +49,30 @@ def parse_args(argv):
     return p.parse_args(argv)
 
 
+FRAME_NAME = re.compile(r"^fig07_(?P<scene>.*)_t(?P<time>\d+(?:\.\d+)?)\.png$")
+
+
+def frame_order(path):
+    """By scene, then by time as a number (spacehil render: fig07_<scene>_t<time>.png), so
+    t = 100 s follows t = 20 s; other names by name."""
+    name = os.path.basename(path)
+    m = FRAME_NAME.match(name)
+    return (m["scene"], float(m["time"]), name) if m else (name, float("inf"), name)
+
+
+def frame_scene(name):
+    """The row a frame goes in: its scene, or "" for names not in render's pattern."""
+    m = FRAME_NAME.match(name)
+    return m["scene"] if m else ""
+
+
 def find_frames(frames_dir):
     """Sorted fig07_*.png names in frames_dir; None when no directory was given."""
     if frames_dir is None:
         return None
     if not os.path.isdir(frames_dir):
         raise ReportError(frames_dir, "frames directory does not exist")
-    paths = sorted(glob.glob(os.path.join(frames_dir, "fig07_*.png")))
+    paths = sorted(glob.glob(os.path.join(frames_dir, "fig07_*.png")), key=frame_order)
     for path in paths:
         with open(path, "rb") as f:
             if f.read(8) != PNG_SIGNATURE:
@@ -72,6 +90,14 @@ def copy_frames(paths, out_dir):
             shutil.copyfile(path, target)
         names.append(name)
     return names
+
+
+def group_rows(names):
+    """Frames in rows of one scene each (the paper's figure 7 is one row of four times)."""
+    rows = {}
+    for name in names:
+        rows.setdefault(frame_scene(name), []).append(name)
+    return list(rows.values())
 
 
 def make_output_dir(out_dir):
@@ -119,8 +145,9 @@ def build(args, progress):
     progress.step("index.html")
     frames = copy_frames(frame_paths, args.out) if frame_paths is not None else None
     created = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    rows = None if frames is None else group_rows(frames)
     body = [hp.header_section(log, val, created), hp.contents(FIGURES, frames), *tables,
-            "<h2 id='figures'>Figures</h2>", hp.frames_block(frames, args.out),
+            "<h2 id='figures'>Figures</h2>", hp.frames_block(rows, args.out),
             *(hp.figure_block(spec, args.out) for spec in FIGURES)]
     index = os.path.join(args.out, "index.html")
     try:

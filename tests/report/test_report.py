@@ -56,6 +56,9 @@ control_period_s: 0.025
 seed: 3
 """
 
+FRAMES = ["fig07_testbed_t00.0.png", "fig07_testbed_t20.0.png", "fig07_testbed_t100.0.png",
+          "fig07_satellite_t06.6.png"]
+
 # Units each figure must show on its axes (degrees and mm at the edge, labelled).
 FIGURE_UNITS = {8: ["[deg]"], 9: ["[deg]"], 10: ["[mm]", "[deg]"], 11: ["[mm]", "[deg]"],
                 12: ["[mm]", "[deg]"], 13: ["[mm]", "[deg]"], 14: ["[ms]"], 15: ["[N m]"],
@@ -134,7 +137,8 @@ def setUpModule():
         generate(Fixture.log, Fixture.val, friction=True)
     Fixture.frames = os.path.join(Fixture.tmp, "frames")
     os.makedirs(Fixture.frames)
-    for name in ("fig07_t00.0.png", "fig07_t20.0.png", "other.png"):
+    # spacehil render's names: fig07_<scene>_t<time>.png, plus its composite fig07.png.
+    for name in FRAMES + ["fig07.png", "other.png"]:
         img = np.random.default_rng(1).random((60, 80, 3))
         mpimg.imsave(os.path.join(Fixture.frames, name), img)
     Fixture.out = os.path.join(Fixture.tmp, "report")
@@ -199,8 +203,8 @@ class GoodReport(unittest.TestCase):
             self.assertTrue(os.path.isfile(os.path.join(Fixture.out, ref)), f"missing {ref}")
 
     def test_html_is_self_contained(self):
-        # 10 figures and 2 frames embedded; no file needed to see them.
-        self.assertEqual(self.html.count("src='data:image/png;base64,"), 12)
+        # 10 figures and 4 frames embedded; no file needed to see them.
+        self.assertEqual(self.html.count("src='data:image/png;base64,"), 10 + len(FRAMES))
         self.assertNotIn("<script", self.html)
         self.assertNotIn("<link", self.html)
 
@@ -230,10 +234,16 @@ class GoodReport(unittest.TestCase):
         else:
             self.assertIn("Development fixture", self.html)
 
-    def test_frames_are_copied_and_included_in_name_order(self):
-        self.assertTrue(os.path.isfile(os.path.join(Fixture.out, "fig07_t00.0.png")))
-        self.assertLess(self.html.index("fig07_t00.0.png"), self.html.index("fig07_t20.0.png"))
+    def test_frames_are_copied_and_ordered_by_scene_then_time(self):
+        for name in FRAMES:
+            self.assertTrue(os.path.isfile(os.path.join(Fixture.out, name)), name)
+        order = [self.html.index(f"href='{n}'") for n in
+                 ("fig07_satellite_t06.6.png", "fig07_testbed_t00.0.png",
+                  "fig07_testbed_t20.0.png", "fig07_testbed_t100.0.png")]
+        self.assertEqual(order, sorted(order))
+        self.assertEqual(self.html.count("<div class='frames'>"), 2)  # one row per scene
         self.assertNotIn("other.png", self.html)
+        self.assertNotIn("'fig07.png'", self.html)
 
 
 class Progress(unittest.TestCase):
