@@ -213,7 +213,7 @@ def fig15_joint2_torque(ctx, joint=2):
     common = dict(spans=ctx.long.intervals, span_label="long iteration (figure 14)")
     panels = [Panel(f"tau_{joint} [N m]", torque, title=f"net torque, joint {joint}",
                     events=pt, event_label="detected peaks", **common),
-              Panel(f"difference [N m]", diff, title=verdict, **common)]
+              Panel("difference [N m]", diff, title=verdict, **common)]
     return panel_figure(f"Net torque of joint {joint}: peaks vs long loop iterations",
                         panels, panel_height=2.2)
 

@@ -2,8 +2,8 @@
 
 One short real run (spacehil run, 3 s at the paper's 25 ms loop with long iterations and
 encoder noise) is made once; its validation file is made by `spacehil validate` when the
-binary has that command, by the development fixture generator otherwise. Environment: SPACEHIL_CLI = the spacehil binary,
-PYTHONPATH = python/ (both set by tests/CMakeLists.txt).
+binary has that command, by the development fixture generator otherwise. Environment:
+SPACEHIL_CLI = the spacehil binary, PYTHONPATH = python/ (both set by tests/CMakeLists.txt).
 """
 import html.parser
 import os
