@@ -17,6 +17,7 @@ build: configure
 
 run: build
 	@$(BUILD_DIR)/apps/spacehil run --out out
+	@$(BUILD_DIR)/apps/spacehil report out/paper.h5 --out out/report
 
 test: build
 	@ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
