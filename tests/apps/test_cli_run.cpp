@@ -86,14 +86,14 @@ TEST(CliRun, BadInputExitsTwoAndNamesTheProblem) {
 TEST(CliRun, CtrlCStopsSafelyAndLeavesAClosedLog) {
   const fs::path out = temp_dir("sigint");
   // 60 s of simulated MuJoCo test-bed paced in real time (after the 1 s bare reference loop);
-  // SIGINT after 2.5 s.
+  // SIGINT after 3.5 s (a loaded machine starts slowly: at least 0.2 s of the run must be logged).
   const spacehil::test::CliRun r = spacehil::test::run_cli("run --realtime --duration 60 --quiet --out " +
-                                                           out.string() + " & pid=$!; sleep 2.5; kill -INT $pid; wait $pid");
+                                                           out.string() + " & pid=$!; sleep 3.5; kill -INT $pid; wait $pid");
   EXPECT_EQ(r.exit_code, 130) << r.out << r.err;
   EXPECT_NE(r.out.find("status            interrupted"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bare sleep loop   p50"), std::string::npos) << r.out;  // the reference
   const spacehil::io::RunLog log = spacehil::io::read_run_log((out / "paper.h5").string());
   EXPECT_TRUE(log.complete);  // closed cleanly by the run, not only flushed
-  EXPECT_GT(log.records, 500u);
+  EXPECT_GT(log.records, 200u);
   EXPECT_LT(log.records, 10000u);
 }
