@@ -24,17 +24,6 @@ fs::path temp_dir() {
 
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
-std::string shell(const std::string& cmd) {
-  std::string out;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return out;
-  char buf[4096];
-  std::size_t got = 0;
-  while ((got = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, got);
-  ::pclose(p);
-  return out;
-}
-
 std::string bytes(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
   std::stringstream ss;
@@ -50,7 +39,7 @@ std::string decode(const std::vector<fs::path>& files) {
       "print(os.path.basename(p), im.size[0], im.size[1], im.mode, len(c) if c else 0, "
       "int(ImageStat.Stat(im).stddev[1]))\"";
   for (const fs::path& f : files) cmd += " " + q(f);
-  return shell(cmd + " 2>&1");
+  return spacehil::test::shell_output(cmd + " 2>&1");
 }
 
 // The paper run (20 s) and a 2 s run, once for the suite.
@@ -171,7 +160,7 @@ TEST_F(CliRender, VideoHasOneFramePerStepOfTheWholeRun) {
                            " --times 1 --width 96 --height 64 --video " + q(video) + " --fps 5");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // 2 s at 5 fps, both ends included: 11 frames, the two scenes side by side.
-  const std::string probe = shell(
+  const std::string probe = spacehil::test::shell_output(
       "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
       "stream=codec_name,width,height,nb_read_frames -of default=nw=1 " + q(video) + " 2>&1");
   EXPECT_NE(probe.find("codec_name=h264"), std::string::npos) << probe;
@@ -185,7 +174,7 @@ TEST_F(CliRender, VideoHasOneFramePerStepOfTheWholeRun) {
                     " --times 1 --scene testbed --width 95 --height 63 --fps 2 --video " + q(odd))
                 .exit_code,
             0);
-  const std::string p2 = shell("ffprobe -v error -count_frames -show_entries "
+  const std::string p2 = spacehil::test::shell_output("ffprobe -v error -count_frames -show_entries "
                                "stream=width,height,nb_read_frames -of default=nw=1 " + q(odd));
   EXPECT_NE(p2.find("width=96"), std::string::npos) << p2;
   EXPECT_NE(p2.find("height=64"), std::string::npos) << p2;

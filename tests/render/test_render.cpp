@@ -18,6 +18,7 @@
 
 #include "spacehil/io/render.hpp"
 #include "spacehil/model/builtin.hpp"
+#include "support/cli.hpp"
 
 namespace spacehil {
 namespace {
@@ -96,17 +97,6 @@ class RemoveTempFiles : public testing::Environment {
 };
 [[maybe_unused]] testing::Environment* const kRemoveTempFiles =
     testing::AddGlobalTestEnvironment(new RemoveTempFiles);
-
-std::string run(const std::string& cmd) {
-  std::string out;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return out;
-  char buf[4096];
-  std::size_t got = 0;
-  while ((got = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, got);
-  ::pclose(p);
-  return out;
-}
 
 TEST(Render, TestbedFrameHasTheRequestedSizeAndShowsTheRobot) {
   io::RenderOptions o;  // the paper's 640x480
@@ -249,7 +239,7 @@ TEST(Render, PngIsReadBackExactlyByAnIndependentDecoder) {
   f.read(magic, 8);
   EXPECT_EQ(std::string(magic, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   // Pillow's own PNG decoder: size, mode, and a checksum of every byte.
-  const std::string got = run(
+  const std::string got = spacehil::test::shell_output(
       "/usr/bin/python3 -c \"import sys; from PIL import Image; im = Image.open(sys.argv[1]); "
       "im.load(); b = im.tobytes(); print(im.size[0], im.size[1], im.mode, sum(b), "
       "sum(i * v for i, v in enumerate(b[:30000])))\" '" + path + "' 2>&1");

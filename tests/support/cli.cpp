@@ -36,4 +36,15 @@ CliRun run_cli(const std::string& args) {
   return r;
 }
 
+std::string shell_output(const std::string& command) {
+  std::string out;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return out;
+  std::array<char, 4096> buf{};
+  std::size_t got = 0;
+  while ((got = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), got);
+  ::pclose(pipe);
+  return out;
+}
+
 }  // namespace spacehil::test

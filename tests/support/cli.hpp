@@ -12,4 +12,7 @@ struct CliRun {
 // `spacehil <args>`; args pass through the shell as written. stdout and stderr separately.
 CliRun run_cli(const std::string& args);
 
+// Standard output of a shell command (other tools: python3, ffprobe); empty if it cannot start.
+std::string shell_output(const std::string& command);
+
 }  // namespace spacehil::test

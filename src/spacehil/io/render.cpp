@@ -7,10 +7,8 @@
 #include <png.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstring>
-#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -252,6 +250,9 @@ struct SceneRenderer::Impl {
   }
 
   void init() {
+    // Defaults first, so that the destructor may free them whatever throws below.
+    mjv_defaultScene(&scn);
+    mjr_defaultContext(&con);
     mjModel* m = mj.model();
     // Rendering settings live in the model (mjVisual); set them here rather than in the MJCF.
     m->vis.global.offwidth = options.width;
@@ -283,9 +284,9 @@ struct SceneRenderer::Impl {
     make_current();
     mjv_defaultOption(&opt);
     for (int g = 0; g < mjNGROUP; ++g) opt.sitegroup[g] = 0;  // the ee site is not part of the robot
-    mjv_defaultScene(&scn);
     mjv_makeScene(m, &scn, 2000);
-    mjr_defaultContext(&con);
+    // MuJoCo reports a failure here (no framebuffer objects, ...) through mju_error, which
+    // prints its message and exits; Mesa's llvmpipe supports all it needs.
     mjr_makeContext(m, &con, font_scale(options.height));
     mjr_setBuffer(mjFB_OFFSCREEN, &con);
     if (con.currentBuffer != mjFB_OFFSCREEN) {
