@@ -354,6 +354,11 @@ std::string summary_table(const ValidationResult& r) {
   };
   ff(r.free_floating, "spline");
   if (r.free_floating_polynomial) ff(*r.free_floating_polynomial, "polynomial");
+  if (r.torque.tau_measured.size() == 0 || r.torque.tau_measured.cwiseAbs().maxCoeff() == 0.0) {
+    o << "joint torques: the robot reported none (ideal test-bed), no comparison\n";
+    for (const auto& n : r.notes) o << "- " << n << '\n';
+    return o.str();
+  }
   o << "joint torques, measured - inverse dynamics (fixed base, gravity):\n";
   const ColumnStats t = column_stats(r.torque.diff);
   row("max |.| per joint", t.max_abs, 1.0, "N m");
