@@ -42,22 +42,29 @@ std::string decode(const std::vector<fs::path>& files) {
   return spacehil::test::shell_output(cmd + " 2>&1");
 }
 
-// The paper run (20 s) and a 2 s run, once for the suite.
+// Logs of the paper's scenario on the ideal test-bed at 100 Hz: the same 20 s motion as the
+// paper run in a tenth of the records, so each test process (ctest runs every test in its own)
+// makes the logs it needs in well under a second.
+fs::path make_log(const std::string& name, const std::string& extra) {
+  const fs::path dir = temp_dir() / name;
+  const fs::path log = dir / "render_test.h5";
+  if (fs::exists(log)) return log;
+  fs::create_directories(dir);
+  std::ofstream(dir / "scenario.yaml") << "name: render_test\ntestbed:\n  kind: ideal\n"
+                                          "control_period_s: 0.01\n";
+  const CliRun r = run_cli("run " + q(dir / "scenario.yaml") + " --quiet --out " + q(dir) + extra);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return log;
+}
+
 class CliRender : public testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    fs::create_directories(temp_dir());
-    const CliRun a = run_cli("run --quiet --out " + q(temp_dir() / "paper"));
-    ASSERT_EQ(a.exit_code, 0) << a.err;
-    const CliRun b = run_cli("run --quiet --duration 2 --out " + q(temp_dir() / "short"));
-    ASSERT_EQ(b.exit_code, 0) << b.err;
-  }
   static void TearDownTestSuite() {
     std::error_code ec;
     fs::remove_all(temp_dir(), ec);
   }
-  static fs::path paper_log() { return temp_dir() / "paper" / "paper.h5"; }
-  static fs::path short_log() { return temp_dir() / "short" / "paper.h5"; }
+  static fs::path paper_log() { return make_log("paper", ""); }                 // 0 .. 20 s
+  static fs::path short_log() { return make_log("short", " --duration 2"); }  // 0 .. 2 s
 };
 
 TEST_F(CliRender, PaperTimesGiveFigureSevenFramesAndComposite) {
@@ -103,8 +110,10 @@ TEST_F(CliRender, FilesAreDeterministicAndFollowTheMotion) {
   ASSERT_EQ(run_cli(common + " --times 20 --out " + q(temp_dir() / "d2")).exit_code, 0);
   const std::string a = bytes(temp_dir() / "d1" / "fig07_testbed_t20.0.png");
   ASSERT_FALSE(a.empty());
-  EXPECT_EQ(a, bytes(temp_dir() / "d2" / "fig07_testbed_t20.0.png"));
-  EXPECT_NE(a, bytes(temp_dir() / "d1" / "fig07_testbed_t00.0.png"));
+  // (Compared as booleans: gtest would print both PNGs byte by byte.)
+  EXPECT_TRUE(a == bytes(temp_dir() / "d2" / "fig07_testbed_t20.0.png"))
+      << "the same time rendered first and second gives different files";
+  EXPECT_FALSE(a == bytes(temp_dir() / "d1" / "fig07_testbed_t00.0.png"));
   EXPECT_FALSE(fs::exists(temp_dir() / "d1" / "fig07_satellite_t20.0.png"));
   // Times that need more than one decimal keep them in the names.
   const CliRun r = run_cli(common + " --times 0.25 --out " + q(temp_dir() / "d3"));

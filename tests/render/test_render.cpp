@@ -144,6 +144,15 @@ TEST(Render, SameConfigurationRendersIdenticallyDifferentOnesDiffer) {
   b.set_camera(a.camera());
   b.set_configuration(theta0());
   EXPECT_TRUE(b.render("t = 1 s").rgb == first.rgb);
+  // A frame depends on its own camera only: the first frame after a camera change equals a
+  // later one (MuJoCo places the headlight from the previous frame's camera unless told).
+  io::CameraView moved = a.camera();
+  moved.azimuth_deg += 40.0;
+  a.set_camera(moved);
+  const io::Image after_change = a.render("t = 1 s");
+  EXPECT_TRUE(after_change.rgb == a.render("t = 1 s").rgb);
+  a.set_camera(b.camera());
+  EXPECT_TRUE(a.render("t = 1 s").rgb == first.rgb);
   // Moving the shoulder and elbow moves a good part of the arm.
   EXPECT_GT(differing_pixels(first, other), first.rgb.size() / 3 / 100);
   // The label is drawn at the top left, the caption at the bottom left: rows run top-down.

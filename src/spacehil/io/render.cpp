@@ -300,11 +300,6 @@ struct SceneRenderer::Impl {
     cam.type = mjCAMERA_FREE;
     set_camera(default_view(kind));  // replaced by the caller's framing
     pixels.resize(3 * static_cast<std::size_t>(options.width) * options.height);
-    // The first frame of a fresh Mesa context differs from every later one in a pixel or so
-    // (state Mesa sets up lazily on first use; seen with and without shadows and multisampling),
-    // so draw and discard one here: from now on equal input gives equal pixels.
-    kinematics();
-    draw("t", "", true);
   }
 
   void set_camera(const CameraView& v) {
@@ -321,6 +316,11 @@ struct SceneRenderer::Impl {
     make_current();
     mjr_setBuffer(mjFB_OFFSCREEN, &con);
     opt.geomgroup[kRobotGroup] = robot ? 1 : 0;
+    // mjv_updateScene places the headlight from scn.camera before it updates scn.camera from
+    // cam, i.e. from the previous frame's camera: after a camera change the first frame would
+    // be lit from the old viewpoint (a few pixels differ by 1-2 levels). Update the camera
+    // first, so that a frame depends only on its own configuration and camera.
+    mjv_updateCamera(mj.model(), mj.data(), &cam, &scn);
     mjv_updateScene(mj.model(), mj.data(), &opt, nullptr, &cam, mjCAT_ALL, &scn);
     if (robot) {
       for (const mjvGeom& g : ghost) {
