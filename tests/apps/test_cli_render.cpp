@@ -42,9 +42,9 @@ std::string decode(const std::vector<fs::path>& files) {
   return spacehil::test::shell_output(cmd + " 2>&1");
 }
 
-// Logs of the paper's scenario on the ideal test-bed at 100 Hz: the same 20 s motion as the
-// paper run in a tenth of the records, so each test process (ctest runs every test in its own)
-// makes the logs it needs in well under a second.
+// Logs of the paper's scenario (satellite, arm, start, target, 20 s) on the ideal test-bed at
+// 100 Hz: a twentieth of the paper run's records, so each test process (ctest runs every test
+// in its own) makes the logs it needs in well under a second.
 fs::path make_log(const std::string& name, const std::string& extra) {
   const fs::path dir = temp_dir() / name;
   const fs::path log = dir / "render_test.h5";
