@@ -47,7 +47,8 @@ class Track {
                          " columns, expected 3 / 4");
       }
     }
-    const std::size_t rows = std::min<std::size_t>(t_->size(), static_cast<std::size_t>(theta_->rows()));
+    const std::size_t rows =
+        std::min<std::size_t>(t_->size(), static_cast<std::size_t>(theta_->rows()));
     records_ = rows;
     if (records_ == 0) throw UsageError("'" + log.path + "' holds no records: nothing to render");
     if (theta_->cols() != n_) {
@@ -80,7 +81,8 @@ class Track {
     Eigen::Vector4d q0 = q_->row(i).transpose(), q1 = q_->row(next(i)).transpose();
     if (q0.dot(q1) < 0) q1 = -q1;  // the same rotation: take the short way
     Eigen::Vector4d q = (1 - a) * q0 + a * q1;
-    if (!(q.norm() > 0.0)) throw UsageError("satellite quaternion is zero at t = " + std::to_string(t));
+    if (!(q.norm() > 0.0))
+      throw UsageError("satellite quaternion is zero at t = " + std::to_string(t));
     q.normalize();
     p.R_ine_sat = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
     return p;
@@ -175,12 +177,34 @@ class FfmpegPipe {
     const std::string size = std::to_string(width) + "x" + std::to_string(height);
     std::ostringstream rate;
     rate << std::setprecision(17) << fps;
-    std::vector<std::string> args{ffmpeg, "-hide_banner", "-loglevel", "error", "-y",
-                                  "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", size,
-                                  "-framerate", rate.str(), "-i", "pipe:0",
-                                  "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
-                                  "-c:v", "libx264", "-preset", "veryfast", "-crf", "20",
-                                  "-pix_fmt", "yuv420p", "-movflags", "+faststart", file};
+    std::vector<std::string> args{ffmpeg,
+                                  "-hide_banner",
+                                  "-loglevel",
+                                  "error",
+                                  "-y",
+                                  "-f",
+                                  "rawvideo",
+                                  "-pix_fmt",
+                                  "rgb24",
+                                  "-s",
+                                  size,
+                                  "-framerate",
+                                  rate.str(),
+                                  "-i",
+                                  "pipe:0",
+                                  "-vf",
+                                  "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                                  "-c:v",
+                                  "libx264",
+                                  "-preset",
+                                  "veryfast",
+                                  "-crf",
+                                  "20",
+                                  "-pix_fmt",
+                                  "yuv420p",
+                                  "-movflags",
+                                  "+faststart",
+                                  file};
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -241,8 +265,9 @@ class FfmpegPipe {
     pid_ = -1;
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
       throw std::runtime_error("--video: ffmpeg failed writing '" + file_ + "' (" +
-                               (WIFEXITED(status) ? "exit status " + std::to_string(WEXITSTATUS(status))
-                                                  : std::string("killed by a signal")) +
+                               (WIFEXITED(status)
+                                    ? "exit status " + std::to_string(WEXITSTATUS(status))
+                                    : std::string("killed by a signal")) +
                                "; its message is above)");
     }
   }
@@ -299,7 +324,8 @@ void frame_scene(io::SceneRenderer& r, const std::vector<double>& times, double 
     if (d.norm() > 1e-6) reach += d.normalized();
   }
   if (r.kind() == io::SceneKind::Testbed) pts.push_back(r.arm_base());  // the pedestal's foot
-  r.set_camera(io::fit_camera(pts, io::default_view(r.kind(), reach), r.options().fovy_deg, aspect));
+  r.set_camera(
+      io::fit_camera(pts, io::default_view(r.kind(), reach), r.options().fovy_deg, aspect));
 }
 
 }  // namespace
@@ -410,7 +436,8 @@ void run_render_command(const RenderCommandOptions& o, std::ostream& out, std::o
     const double t = o.times[k];
     const std::string& tag = tags[k];
     const std::string label = "t = " + seconds_text(t, decimals) + " s";
-    std::vector<io::Image> frames = scenes.render(std::clamp(t, track->start(), track->end()), label);
+    std::vector<io::Image> frames =
+        scenes.render(std::clamp(t, track->start(), track->end()), label);
     for (std::size_t s = 0; s < frames.size(); ++s) {
       const std::string file =
           (fs::path(o.out_dir) / ("fig07_" + scene_names[s] + "_t" + tag + ".png")).string();
@@ -458,13 +485,14 @@ void run_render_command(const RenderCommandOptions& o, std::ostream& out, std::o
         const double f = static_cast<double>(k + 1) / static_cast<double>(frames);
         const int width = 40, filled = static_cast<int>(f * width);
         err << "\rvideo [" << std::string(static_cast<std::size_t>(filled), '#')
-            << std::string(static_cast<std::size_t>(width - filled), ' ') << "] " << (k + 1)
-            << "/" << frames << " frames" << std::flush;
+            << std::string(static_cast<std::size_t>(width - filled), ' ') << "] " << (k + 1) << "/"
+            << frames << " frames" << std::flush;
       }
     }
     if (tty) err << '\n';
     pipe.finish();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     out << "video: " << frames << " frames at " << o.fps << " fps, " << W << "x" << o.height
         << " -> " << o.video_path << " (" << std::fixed << std::setprecision(1) << wall << " s, "
         << std::setprecision(0) << 1e3 * wall / static_cast<double>(frames) << " ms per frame)\n";

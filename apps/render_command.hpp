@@ -37,7 +37,7 @@ struct RenderCommandOptions {
   std::string scene = "both";  // both | testbed | satellite
   std::string video_path;      // empty: no video
   double fps = 25.0;
-  bool quiet = false;          // no progress bar
+  bool quiet = false;  // no progress bar
 };
 
 CLI::App* add_render_command(CLI::App& app, RenderCommandOptions& opts, std::ostream& out,

@@ -3,10 +3,10 @@
 // multisampling and size cost. Wall-clock time (UseRealTime): Mesa's llvmpipe rasterises on
 // worker threads, so the calling thread's CPU time would under-count.
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <string>
-#include <unistd.h>
 
 #include "spacehil/io/render.hpp"
 #include "spacehil/model/builtin.hpp"
@@ -72,7 +72,8 @@ void BM_RenderSatellite(benchmark::State& state) {
   std::vector<Vector3d> pts;
   r.set_configuration(SatellitePose{}, config(0));
   r.append_bounds(pts);
-  r.set_camera(io::fit_camera(pts, io::default_view(io::SceneKind::Satellite), 45.0, 640.0 / 480.0));
+  r.set_camera(
+      io::fit_camera(pts, io::default_view(io::SceneKind::Satellite), 45.0, 640.0 / 480.0));
   r.set_ghost(SatellitePose{});
   int k = 0;
   for (auto _ : state) {

@@ -35,7 +35,8 @@ std::string bytes(const fs::path& p) {
 std::string decode(const std::vector<fs::path>& files) {
   std::string cmd =
       "/usr/bin/python3 -c \"import sys, os\nfrom PIL import Image, ImageStat\nfor p in "
-      "sys.argv[1:]:\n  im = Image.open(p); im.load()\n  c = im.getcolors(im.size[0] * im.size[1])\n  "
+      "sys.argv[1:]:\n  im = Image.open(p); im.load()\n  c = im.getcolors(im.size[0] * "
+      "im.size[1])\n  "
       "print(os.path.basename(p), im.size[0], im.size[1], im.mode, len(c) if c else 0, "
       "int(ImageStat.Stat(im).stddev[1]))\"";
   for (const fs::path& f : files) cmd += " " + q(f);
@@ -63,14 +64,14 @@ class CliRender : public testing::Test {
     std::error_code ec;
     fs::remove_all(temp_dir(), ec);
   }
-  static fs::path paper_log() { return make_log("paper", ""); }                 // 0 .. 20 s
+  static fs::path paper_log() { return make_log("paper", ""); }               // 0 .. 20 s
   static fs::path short_log() { return make_log("short", " --duration 2"); }  // 0 .. 2 s
 };
 
 TEST_F(CliRender, PaperTimesGiveFigureSevenFramesAndComposite) {
   const fs::path out = temp_dir() / "fig";
-  const CliRun r = run_cli("render " + q(paper_log()) + " --out " + q(out) +
-                           " --width 320 --height 240");
+  const CliRun r =
+      run_cli("render " + q(paper_log()) + " --out " + q(out) + " --width 320 --height 240");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::vector<fs::path> files;
   std::string want;
@@ -105,7 +106,8 @@ TEST_F(CliRender, PaperTimesGiveFigureSevenFramesAndComposite) {
 }
 
 TEST_F(CliRender, FilesAreDeterministicAndFollowTheMotion) {
-  const std::string common = "render " + q(paper_log()) + " --scene testbed --width 160 --height 120";
+  const std::string common =
+      "render " + q(paper_log()) + " --scene testbed --width 160 --height 120";
   ASSERT_EQ(run_cli(common + " --times 0,20 --out " + q(temp_dir() / "d1")).exit_code, 0);
   ASSERT_EQ(run_cli(common + " --times 20 --out " + q(temp_dir() / "d2")).exit_code, 0);
   const std::string a = bytes(temp_dir() / "d1" / "fig07_testbed_t20.0.png");
@@ -122,19 +124,19 @@ TEST_F(CliRender, FilesAreDeterministicAndFollowTheMotion) {
 }
 
 TEST_F(CliRender, TimeOutsideTheLogIsAClearError) {
-  const CliRun r = run_cli("render " + q(paper_log()) + " --out " + q(temp_dir() / "bad_t") +
-                           " --times 0,25");
+  const CliRun r =
+      run_cli("render " + q(paper_log()) + " --out " + q(temp_dir() / "bad_t") + " --times 0,25");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("t = 25.000 s"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("from 0.000 to 20.000 s"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(temp_dir() / "bad_t" / "fig07.png"));
-  const CliRun neg = run_cli("render " + q(short_log()) + " --out " + q(temp_dir() / "bad_t") +
-                             " --times=-0.5");
+  const CliRun neg =
+      run_cli("render " + q(short_log()) + " --out " + q(temp_dir() / "bad_t") + " --times=-0.5");
   EXPECT_EQ(neg.exit_code, 2);
   EXPECT_NE(neg.err.find("t = -0.500 s"), std::string::npos) << neg.err;
   EXPECT_NE(neg.err.find("to 2.000 s"), std::string::npos) << neg.err;
-  const CliRun twice = run_cli("render " + q(short_log()) + " --out " + q(temp_dir() / "bad_t") +
-                               " --times 1,1.0");
+  const CliRun twice =
+      run_cli("render " + q(short_log()) + " --out " + q(temp_dir() / "bad_t") + " --times 1,1.0");
   EXPECT_EQ(twice.exit_code, 2);
   EXPECT_NE(twice.err.find("1.0 s is given twice"), std::string::npos) << twice.err;
   EXPECT_FALSE(fs::exists(temp_dir() / "bad_t"));  // checked before anything is written
@@ -146,7 +148,8 @@ TEST_F(CliRender, BadOrTruncatedLogIsAClearError) {
   const CliRun r = run_cli("render " + q(text) + " --out " + q(temp_dir() / "bad"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("not_a_log.h5"), std::string::npos) << r.err;
-  const CliRun missing = run_cli("render " + q(temp_dir() / "missing.h5") + " --out " + q(temp_dir() / "bad"));
+  const CliRun missing =
+      run_cli("render " + q(temp_dir() / "missing.h5") + " --out " + q(temp_dir() / "bad"));
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("missing.h5"), std::string::npos) << missing.err;
   // The first 4 kB of a real log: an HDF5 superblock, but no readable run log.
@@ -159,7 +162,8 @@ TEST_F(CliRender, BadOrTruncatedLogIsAClearError) {
   EXPECT_EQ(t.exit_code, 2) << t.err;
   EXPECT_NE(t.err.find("truncated.h5"), std::string::npos) << t.err;
   EXPECT_EQ(t.err.find("unexpected"), std::string::npos) << t.err;
-  const CliRun scene = run_cli("render " + q(short_log()) + " --out " + q(temp_dir() / "bad") + " --scene moon");
+  const CliRun scene =
+      run_cli("render " + q(short_log()) + " --out " + q(temp_dir() / "bad") + " --scene moon");
   EXPECT_EQ(scene.exit_code, 2);
 }
 
@@ -171,7 +175,8 @@ TEST_F(CliRender, VideoHasOneFramePerStepOfTheWholeRun) {
   // 2 s at 5 fps, both ends included: 11 frames, the two scenes side by side.
   const std::string probe = spacehil::test::shell_output(
       "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-      "stream=codec_name,width,height,nb_read_frames -of default=nw=1 " + q(video) + " 2>&1");
+      "stream=codec_name,width,height,nb_read_frames -of default=nw=1 " +
+      q(video) + " 2>&1");
   EXPECT_NE(probe.find("codec_name=h264"), std::string::npos) << probe;
   EXPECT_NE(probe.find("width=192"), std::string::npos) << probe;
   EXPECT_NE(probe.find("height=64"), std::string::npos) << probe;
@@ -183,8 +188,10 @@ TEST_F(CliRender, VideoHasOneFramePerStepOfTheWholeRun) {
                     " --times 1 --scene testbed --width 95 --height 63 --fps 2 --video " + q(odd))
                 .exit_code,
             0);
-  const std::string p2 = spacehil::test::shell_output("ffprobe -v error -count_frames -show_entries "
-                               "stream=width,height,nb_read_frames -of default=nw=1 " + q(odd));
+  const std::string p2 = spacehil::test::shell_output(
+      "ffprobe -v error -count_frames -show_entries "
+      "stream=width,height,nb_read_frames -of default=nw=1 " +
+      q(odd));
   EXPECT_NE(p2.find("width=96"), std::string::npos) << p2;
   EXPECT_NE(p2.find("height=64"), std::string::npos) << p2;
   EXPECT_NE(p2.find("nb_read_frames=5"), std::string::npos) << p2;

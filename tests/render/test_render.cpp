@@ -83,7 +83,8 @@ std::size_t distinct_colours(const io::Image& img) {
 }
 
 std::string temp_file(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("spacehil_render_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("spacehil_render_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   return (dir / name).string();
 }
@@ -92,7 +93,8 @@ class RemoveTempFiles : public testing::Environment {
  public:
   void TearDown() override {
     std::error_code ec;
-    fs::remove_all(fs::temp_directory_path() / ("spacehil_render_" + std::to_string(::getpid())), ec);
+    fs::remove_all(fs::temp_directory_path() / ("spacehil_render_" + std::to_string(::getpid())),
+                   ec);
   }
 };
 [[maybe_unused]] testing::Environment* const kRemoveTempFiles =
@@ -161,8 +163,10 @@ TEST(Render, SameConfigurationRendersIdenticallyDifferentOnesDiffer) {
   for (int y = 0; y < bare.height; ++y) {
     for (int x = 0; x < bare.width; ++x) {
       const bool top = y < bare.height / 2;
-      if (std::abs(int(first.pixel(x, y)[1]) - int(bare.pixel(x, y)[1])) > 8) ++(top ? label_top : label_bottom);
-      if (std::abs(int(captioned.pixel(x, y)[1]) - int(bare.pixel(x, y)[1])) > 8) ++(top ? caption_top : caption_bottom);
+      if (std::abs(int(first.pixel(x, y)[1]) - int(bare.pixel(x, y)[1])) > 8)
+        ++(top ? label_top : label_bottom);
+      if (std::abs(int(captioned.pixel(x, y)[1]) - int(bare.pixel(x, y)[1])) > 8)
+        ++(top ? caption_top : caption_bottom);
     }
   }
   EXPECT_GT(label_top, 20u);
@@ -182,7 +186,8 @@ TEST(Render, FramingKeepsTheRobotInsideTheImage) {
     for (int y = 0; y < with.height; ++y) {
       for (int x = 0; x < with.width; ++x) {
         int d = 0;
-        for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(int(with.pixel(x, y)[c]) - int(without.pixel(x, y)[c])));
+        for (int c = 0; c < 3; ++c)
+          d = std::max(d, std::abs(int(with.pixel(x, y)[c]) - int(without.pixel(x, y)[c])));
         if (d > 8) {
           xmin = std::min(xmin, x);
           xmax = std::max(xmax, x);
@@ -216,13 +221,15 @@ TEST(Render, SatelliteSceneFollowsThePoseAndDrawsTheGhost) {
   io::SceneRenderer r(builtin::paper_system(), small());
   SatellitePose p0, p1;
   p1.r_s_ine = Vector3d(0.05, -0.03, 0.02);
-  p1.R_ine_sat = Eigen::AngleAxisd(25 * kDeg, Vector3d(0.2, 0.3, 1).normalized()).toRotationMatrix();
+  p1.R_ine_sat =
+      Eigen::AngleAxisd(25 * kDeg, Vector3d(0.2, 0.3, 1).normalized()).toRotationMatrix();
   std::vector<Vector3d> pts;
   for (const SatellitePose& p : {p0, p1}) {
     r.set_configuration(p, theta0());
     r.append_bounds(pts);
   }
-  r.set_camera(io::fit_camera(pts, io::default_view(io::SceneKind::Satellite), 45.0, 160.0 / 120.0));
+  r.set_camera(
+      io::fit_camera(pts, io::default_view(io::SceneKind::Satellite), 45.0, 160.0 / 120.0));
   r.set_configuration(p0, theta0());
   const io::Image at0 = r.render();
   r.set_configuration(p1, theta0());
@@ -251,10 +258,12 @@ TEST(Render, PngIsReadBackExactlyByAnIndependentDecoder) {
   const std::string got = spacehil::test::shell_output(
       "/usr/bin/python3 -c \"import sys; from PIL import Image; im = Image.open(sys.argv[1]); "
       "im.load(); b = im.tobytes(); print(im.size[0], im.size[1], im.mode, sum(b), "
-      "sum(i * v for i, v in enumerate(b[:30000])))\" '" + path + "' 2>&1");
+      "sum(i * v for i, v in enumerate(b[:30000])))\" '" +
+      path + "' 2>&1");
   const std::uint64_t sum = std::accumulate(img.rgb.begin(), img.rgb.end(), std::uint64_t{0});
   std::uint64_t weighted = 0;
-  for (std::size_t i = 0; i < std::min<std::size_t>(30000, img.rgb.size()); ++i) weighted += i * img.rgb[i];
+  for (std::size_t i = 0; i < std::min<std::size_t>(30000, img.rgb.size()); ++i)
+    weighted += i * img.rgb[i];
   std::ostringstream want;
   want << "160 120 RGB " << sum << ' ' << weighted << '\n';
   EXPECT_EQ(got, want.str());

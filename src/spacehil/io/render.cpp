@@ -28,8 +28,10 @@ constexpr int kMaxSize = 4096;
 std::string scene_assets(SceneKind kind) {
   if (kind == SceneKind::Testbed) {
     return R"(  <asset>
-    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.78 0.82 0.88" rgb2="0.42 0.46 0.52" width="256" height="256"/>
-    <texture name="floor" type="2d" builtin="checker" rgb1="0.46 0.47 0.50" rgb2="0.38 0.39 0.42" width="512" height="512"/>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.78 0.82 0.88"
+             rgb2="0.42 0.46 0.52" width="256" height="256"/>
+    <texture name="floor" type="2d" builtin="checker" rgb1="0.46 0.47 0.50"
+             rgb2="0.38 0.39 0.42" width="512" height="512"/>
     <material name="floor" texture="floor" texrepeat="6 6" reflectance="0.08" specular="0.1"/>
     <material name="pedestal" rgba="0.25 0.26 0.28 1" specular="0.3"/>
   </asset>
@@ -38,7 +40,8 @@ std::string scene_assets(SceneKind kind) {
   // Space: a dark gradient with a sprinkling of stars (fixed in the world, so they also show the
   // camera does not move).
   return R"(  <asset>
-    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.06 0.08 0.14" rgb2="0 0 0" mark="random" random="0.0015" markrgb="0.9 0.9 0.9" width="512" height="512"/>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.06 0.08 0.14" rgb2="0 0 0"
+             mark="random" random="0.0015" markrgb="0.9 0.9 0.9" width="512" height="512"/>
   </asset>
 )";
 }
@@ -47,11 +50,13 @@ std::string scene_worldbody(SceneKind kind, const FixedBaseModel* testbed) {
   std::string s;
   // Key light from the camera's side (front-left, above); it alone casts the shadow. The MJCF's
   // own "sun" (straight down) is kept as fill light with its shadow switched off after compiling.
-  s += R"(    <light name="key" directional="true" castshadow="true" pos="-1 -3 4" dir="0.25 0.6 -0.76" diffuse="0.6 0.6 0.6" specular="0.2 0.2 0.2"/>
+  s += R"(    <light name="key" directional="true" castshadow="true" pos="-1 -3 4"
+           dir="0.25 0.6 -0.76" diffuse="0.6 0.6 0.6" specular="0.2 0.2 0.2"/>
 )";
   if (kind == SceneKind::Testbed) {
     // Infinite floor (size 0 0) at the base's mounting plane z = 0 of the world.
-    s += R"(    <geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="0" conaffinity="0" group="0"/>
+    s += R"(    <geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="0"
+          conaffinity="0" group="0"/>
 )";
     if (testbed != nullptr) {
       const Eigen::Quaterniond q(testbed->R_ine_base);
@@ -123,13 +128,16 @@ int font_scale(int height) {
 // Images
 
 Image::Image(int w, int h, std::uint8_t fill)
-    : width(w), height(h), rgb(3 * static_cast<std::size_t>(std::max(w, 0)) * std::max(h, 0), fill) {}
+    : width(w),
+      height(h),
+      rgb(3 * static_cast<std::size_t>(std::max(w, 0)) * std::max(h, 0), fill) {}
 
 void blit(const Image& src, Image& dst, int x, int y) {
   const int x0 = std::max(x, 0), x1 = std::min(x + src.width, dst.width);
   if (x1 <= x0) return;
   for (int row = std::max(y, 0); row < std::min(y + src.height, dst.height); ++row) {
-    std::memcpy(dst.pixel(x0, row), src.pixel(x0 - x, row - y), 3 * static_cast<std::size_t>(x1 - x0));
+    std::memcpy(dst.pixel(x0, row), src.pixel(x0 - x, row - y),
+                3 * static_cast<std::size_t>(x1 - x0));
   }
 }
 
@@ -147,8 +155,8 @@ void write_png(const std::string& path, const Image& image) {
   png.width = static_cast<png_uint_32>(image.width);
   png.height = static_cast<png_uint_32>(image.height);
   png.format = PNG_FORMAT_RGB;
-  const int ok = png_image_write_to_file(&png, path.c_str(), 0, image.rgb.data(),
-                                         3 * image.width, nullptr);
+  const int ok =
+      png_image_write_to_file(&png, path.c_str(), 0, image.rgb.data(), 3 * image.width, nullptr);
   const std::string message = png.message;
   png_image_free(&png);
   if (ok == 0) throw RenderError("cannot write '" + path + "': " + message);
@@ -162,7 +170,8 @@ CameraView default_view(SceneKind kind, const Vector3d& reach) {
   // Azimuth a looks along (cos a, sin a); the image's right is then (sin a, -cos a), which is
   // the reach direction phi for a = phi + 90 deg (a pure side view). 30 deg more turns the
   // camera towards the end effector's side.
-  const double phi = std::hypot(reach.x(), reach.y()) > 1e-9 ? std::atan2(reach.y(), reach.x()) / kDeg : 0.0;
+  const double phi =
+      std::hypot(reach.x(), reach.y()) > 1e-9 ? std::atan2(reach.y(), reach.x()) / kDeg : 0.0;
   v.azimuth_deg = phi + 120.0;
   // The satellite a little more from above, so that its top face and the ghost show.
   v.elevation_deg = kind == SceneKind::Testbed ? -14.0 : -24.0;
@@ -243,8 +252,8 @@ struct SceneRenderer::Impl {
   }
 
   void make_current() {
-    if (OSMesaMakeCurrent(gl, gl_buffer.data(), GL_UNSIGNED_BYTE, options.width,
-                          options.height) == 0) {
+    if (OSMesaMakeCurrent(gl, gl_buffer.data(), GL_UNSIGNED_BYTE, options.width, options.height) ==
+        0) {
       throw RenderError("render: OSMesaMakeCurrent failed");
     }
   }
@@ -283,7 +292,8 @@ struct SceneRenderer::Impl {
     gl_buffer.assign(4 * static_cast<std::size_t>(options.width) * options.height, 0);
     make_current();
     mjv_defaultOption(&opt);
-    for (int g = 0; g < mjNGROUP; ++g) opt.sitegroup[g] = 0;  // the ee site is not part of the robot
+    for (int g = 0; g < mjNGROUP; ++g)
+      opt.sitegroup[g] = 0;  // the ee site is not part of the robot
     mjv_makeScene(m, &scn, 2000);
     // MuJoCo reports a failure here (no framebuffer objects, ...) through mju_error, which
     // prints its message and exits; Mesa's llvmpipe supports all it needs.
@@ -462,8 +472,8 @@ void SceneRenderer::append_bounds(std::vector<Vector3d>& points) const {
     const Vector3d c(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
     const double rb = m->geom_rbound[g];
     for (int corner = 0; corner < 8; ++corner) {
-      points.push_back(c + rb * Vector3d((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1,
-                                         (corner & 4) ? 1 : -1));
+      points.push_back(
+          c + rb * Vector3d((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1, (corner & 4) ? 1 : -1));
     }
   }
 }

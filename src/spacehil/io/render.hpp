@@ -46,7 +46,9 @@ struct Image {
 
   Image() = default;
   Image(int w, int h, std::uint8_t fill = 0);
-  std::uint8_t* pixel(int x, int y) { return rgb.data() + 3 * (static_cast<std::size_t>(y) * width + x); }
+  std::uint8_t* pixel(int x, int y) {
+    return rgb.data() + 3 * (static_cast<std::size_t>(y) * width + x);
+  }
   const std::uint8_t* pixel(int x, int y) const {
     return rgb.data() + 3 * (static_cast<std::size_t>(y) * width + x);
   }
@@ -70,12 +72,12 @@ struct CameraView {
 enum class SceneKind { Testbed, Satellite };
 
 struct RenderOptions {
-  int width = 640;         // pixels, 1..4096
+  int width = 640;  // pixels, 1..4096
   int height = 480;
-  double fovy_deg = 45.0;  // vertical field of view of the free camera
-  int samples = 4;         // multisample anti-aliasing of MuJoCo's offscreen buffer (0: off)
-  bool shadows = true;     // shadow of the key light (the most expensive part in software)
-  bool reflections = true; // faint floor reflection (test-bed scene)
+  double fovy_deg = 45.0;   // vertical field of view of the free camera
+  int samples = 4;          // multisample anti-aliasing of MuJoCo's offscreen buffer (0: off)
+  bool shadows = true;      // shadow of the key light (the most expensive part in software)
+  bool reflections = true;  // faint floor reflection (test-bed scene)
 };
 
 // Default viewpoints for an arm whose end effector lies, seen from above, in the direction of
