@@ -3,10 +3,10 @@
 // multisampling and size cost. Wall-clock time (UseRealTime): Mesa's llvmpipe rasterises on
 // worker threads, so the calling thread's CPU time would under-count.
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <string>
-#include <unistd.h>
 
 #include "spacehil/io/render.hpp"
 #include "spacehil/model/builtin.hpp"
@@ -59,6 +59,10 @@ BENCHMARK(BM_RenderTestbed)
     ->Args({640, 480, 1, 1, 0})
     ->Args({640, 480, 0, 0, 0})
     ->Args({320, 240, 1, 1, 4})
+    ->Args({160, 120, 1, 1, 4})
+    ->Args({160, 120, 0, 0, 4})
+    ->Args({160, 120, 1, 1, 0})
+    ->Args({160, 120, 0, 0, 0})
     ->Args({1280, 960, 1, 1, 4})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
@@ -68,7 +72,8 @@ void BM_RenderSatellite(benchmark::State& state) {
   std::vector<Vector3d> pts;
   r.set_configuration(SatellitePose{}, config(0));
   r.append_bounds(pts);
-  r.set_camera(io::fit_camera(pts, io::default_view(io::SceneKind::Satellite), 45.0, 640.0 / 480.0));
+  r.set_camera(
+      io::fit_camera(pts, io::default_view(io::SceneKind::Satellite), 45.0, 640.0 / 480.0));
   r.set_ghost(SatellitePose{});
   int k = 0;
   for (auto _ : state) {
