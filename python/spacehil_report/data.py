@@ -127,6 +127,28 @@ def _validation_datasets(has_friction):
 
 PEAK_DATASETS = ("t", "joint", "value", "near_long_iteration")
 
+# Optional parts (docs/validation_h5.md): read and checked when present, else left out of the
+# figures and tables.
+OPTIONAL_DATASETS = {
+    "/approximation/spline_simulation/theta": ("N", "J"),
+    "/approximation/spline_simulation/error": ("N", "J"),
+    "/approximation/spline_simulation/lambda": ("J",),
+    "/free_floating/momentum": ("K", 6),
+    "/torque/long_iteration_t": ("L",),
+}
+POLYNOMIAL_SIMULATION = "/free_floating_polynomial"
+
+
+def _polynomial_simulation_datasets():
+    """The simulation driven by the paper's polynomial: /free_floating's layout, own grid KP."""
+    spec = {f"{POLYNOMIAL_SIMULATION}/t": ("KP",),
+            f"{POLYNOMIAL_SIMULATION}/diff/ee_rotation_angle": ("KP",),
+            f"{POLYNOMIAL_SIMULATION}/diff/s_rotation_angle": ("KP",)}
+    for q, (cols, _unit) in FREE_FLOATING_QUANTITIES.items():
+        for kind in ("sim", "hil", "diff"):
+            spec[f"{POLYNOMIAL_SIMULATION}/{kind}/{q}"] = ("KP", cols)
+    return spec
+
 
 def load_validation(path, log):
     """The validation file, checked against the contract and against the log it came from."""
@@ -142,6 +164,13 @@ def load_validation(path, log):
         for name in PEAK_DATASETS:
             data[f"/torque/peaks/{name}"] = h5.array(f"/torque/peaks/{name}", ("P",),
                                                      allow_empty=True)
+        for name, shape in OPTIONAL_DATASETS.items():
+            if h5.has(name):
+                data[name] = h5.array(name, shape, allow_empty=shape == ("L",))
+        if h5.has(f"{POLYNOMIAL_SIMULATION}/t"):
+            # Optional as a whole, complete when present.
+            for name, shape in _polynomial_simulation_datasets().items():
+                data[name] = h5.array(name, shape)
         if not np.allclose(data["/approximation/t"], log.data["t"], rtol=0, atol=1e-9):
             h5.fail(f"/approximation/t differs from the log's t: made from another log "
                     f"than {log.path}?")

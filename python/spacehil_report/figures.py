@@ -4,36 +4,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .plotting import Panel, Series, panel_figure
-from .timing import long_iterations, peak_window_mask, ylim_excluding
+from .timing import ylim_excluding
 from .units import display, display_duration
 
 EULER_LABELS = ("psi_z (about z)", "theta_y (about y)", "phi_x (about x)")
 XYZ = ("x", "y", "z")
-
-
-@dataclass
-class Context:
-    log: object
-    val: object
-    long: object          # timing.LongIterations
-
-    @classmethod
-    def make(cls, log, val):
-        d = log.data
-        nominal = float(log.attrs.get("control_period", np.median(d["period"][1:])))
-        return cls(log, val, long_iterations(d["t"], d["period"], d["faults"], nominal))
-
-    def peaks(self, joint):
-        """(times, values) of the detected torque-difference peaks of joint 1..n."""
-        v = self.val.data
-        sel = v["/torque/peaks/joint"].astype(int) == joint
-        return v["/torque/peaks/t"][sel], v["/torque/peaks/value"][sel]
-
-    def peak_mask(self, joint):
-        # The stall and the catch-up motion after it: two loop periods, and at fast loops
-        # no less than the servo's settling of some tens of ms.
-        t = self.val.data["/torque/t"]
-        return peak_window_mask(t, self.peaks(joint)[0], max(2.0 * self.long.nominal, 0.05))
 
 
 @dataclass
@@ -54,15 +29,26 @@ def _joint_panels(t, ylabel, curves, n_joints, ylims=None, notes=None):
             for j in range(n_joints)]
 
 
+def _approximations(ctx):
+    """(group, label, role) of each approximation in the file; the default spline last."""
+    out = [("polynomial", "5th-order polynomial (paper)", "polynomial")]
+    if ctx.val.has("/approximation/spline_simulation/theta"):
+        cutoff = ctx.val.attrs.get("simulation_cutoff_hz", "")
+        floor = f" {float(cutoff):g} Hz" if cutoff not in ("", None) else ""
+        out.append(("spline_simulation",
+                    f"spline with the simulation's{floor} floor (input of figures 10-13)",
+                    "spline_sim"))
+    out.append(("spline", "smoothing spline (default; torques, figures 15-17)", "spline"))
+    return out
+
+
 def fig08_joint_angles(ctx):
     v = ctx.val.data
     t = v["/approximation/t"]
     curves = [(display(v["/approximation/theta_measured"], "rad")[0], "measured (HIL log)",
-               "measured"),
-              (display(v["/approximation/polynomial/theta"], "rad")[0],
-               "5th-order polynomial (paper)", "polynomial"),
-              (display(v["/approximation/spline/theta"], "rad")[0],
-               "smoothing spline (default)", "spline")]
+               "measured")]
+    curves += [(display(v[f"/approximation/{g}/theta"], "rad")[0], label, role)
+               for g, label, role in _approximations(ctx)]
     return panel_figure("Joint angles measured on the test-bed and their approximations",
                         _joint_panels(t, "theta_{j} [deg]", curves, ctx.log.n_joints), ncols=2)
 
@@ -70,12 +56,14 @@ def fig08_joint_angles(ctx):
 def fig09_approximation_error(ctx):
     v = ctx.val.data
     t = v["/approximation/t"]
-    poly = display(v["/approximation/polynomial/error"], "rad")[0]
-    spline = display(v["/approximation/spline/error"], "rad")[0]
-    notes = [f"max |poly| {np.abs(poly[:, j]).max():.3g} deg, "
-             f"|spline| {np.abs(spline[:, j]).max():.3g} deg" for j in range(poly.shape[1])]
-    curves = [(poly, "5th-order polynomial - measured", "polynomial"),
-              (spline, "smoothing spline - measured", "spline")]
+    short = {"polynomial": "poly", "spline_simulation": "sim spline", "spline": "spline"}
+    curves, maxima = [], []
+    for g, label, role in _approximations(ctx):
+        err = display(v[f"/approximation/{g}/error"], "rad")[0]
+        curves.append((err, f"{label} - measured", role))
+        maxima.append((short[g], np.abs(err).max(axis=0)))
+    notes = [", ".join(f"|{name}| {m[j]:.3g}" for name, m in maxima) + " deg max"
+             for j in range(ctx.log.n_joints)]
     return panel_figure("Approximation error of the joint angles (approximation - measured)",
                         _joint_panels(t, "error {j} [deg]", curves, ctx.log.n_joints,
                                       notes=notes), ncols=2)
@@ -117,25 +105,39 @@ def _pose_figure(ctx, who, r_name, theta_name, desired):
         att.append((d["t"], _unwrapped(d["Theta_ee_desired_ine"]), "desired", "desired"))
     panels = _interleave(_component_panels(who, "m", pos, XYZ),
                          _component_panels(who, "rad", att, EULER_LABELS))
-    return panel_figure(f"{who.capitalize()} position and orientation in the inertial frame "
-                        "Pi_ine: HIL vs simulation", panels, ncols=2)
+    turn = "attitude" if who == "satellite" else "orientation"
+    return panel_figure(f"{who.capitalize()} position and {turn} in the inertial frame Pi_ine: "
+                        "HIL vs simulation", panels, ncols=2)
+
+
+def _simulations(ctx):
+    """(group, label, role) of each open-loop simulation in the file; the default first."""
+    out = [("/free_floating", "simulation - HIL", "sim")]
+    if ctx.val.has("/free_floating_polynomial/t"):
+        out.append(("/free_floating_polynomial",
+                    "simulation driven by the paper's polynomial - HIL", "polynomial"))
+    return out
 
 
 def _difference_figure(ctx, who, r_name, theta_name, angle_name):
+    """Differences of the default simulation per component, with norm and rotation angle; the
+    simulation driven by the paper's polynomial (when present) gets its own bottom row, since
+    its differences are often orders of magnitude larger and would flatten the default's."""
     v = ctx.val.data
-    t = v["/free_floating/t"]
-    label = "simulation - HIL"
-    pos = _component_panels(who, "m", [(t, v[f"/free_floating/diff/{r_name}"], label, "sim")],
-                            XYZ)
-    att = _component_panels(who, "rad",
-                            [(t, v[f"/free_floating/diff/{theta_name}"], label, "sim")],
+    (g, label, role), *others = _simulations(ctx)
+    t = v[f"{g}/t"]
+    pos = _component_panels(who, "m", [(t, v[f"{g}/diff/{r_name}"], label, role)], XYZ)
+    att = _component_panels(who, "rad", [(t, v[f"{g}/diff/{theta_name}"], label, role)],
                             EULER_LABELS)
-    norm, mm = display(np.linalg.norm(v[f"/free_floating/diff/{r_name}"], axis=1), "m")
-    angle, deg = display(v[f"/free_floating/diff/{angle_name}"], "rad")
-    pos.append(Panel(f"|diff| [{mm}]", [Series(t, norm, "norm / rotation angle", "norm")],
-                     title=f"{who} position difference, norm"))
-    att.append(Panel(f"angle [{deg}]", [Series(t, angle, "norm / rotation angle", "norm")],
-                     title=f"{who} rotation angle of R_sim^T R_hil"))
+    for g, label, role in [(g, label, role), *others]:
+        t = v[f"{g}/t"]
+        source = "" if g == "/free_floating" else " (polynomial input)"
+        norm = display(np.linalg.norm(v[f"{g}/diff/{r_name}"], axis=1), "m")[0]
+        angle = display(v[f"{g}/diff/{angle_name}"], "rad")[0]
+        pos.append(Panel("|diff| [mm]", [Series(t, norm, label, role)],
+                         title=f"{who} position difference, norm{source}"))
+        att.append(Panel("angle [deg]", [Series(t, angle, label, role)],
+                         title=f"{who} rotation angle of R_sim^T R_hil{source}"))
     return panel_figure(f"{who.capitalize()} pose difference, simulation - HIL (inertial frame)",
                         _interleave(pos, att), ncols=2)
 
@@ -186,10 +188,20 @@ def fig14_loop_timing(ctx):
     return panel_figure("Control loop timing (paper figure 14)", panels, panel_height=2.2)
 
 
+NOT_MEASURED = "the test-bed reported no torques"
+
+
+def _torques_measured(ctx):
+    # An ideal test-bed reports zeros; drawing them as "measured" would invent a difference.
+    return bool(ctx.val.summary.get("torque", {}).get("measured", True))
+
+
 def _torque_curves(ctx):
     v = ctx.val.data
-    curves = [(v["/torque/tau_measured"], "measured (test-bed)", "measured"),
-              (v["/torque/tau_id"], "inverse dynamics (fixed base, gravity)", "model")]
+    curves = [(v["/torque/tau_measured"], "measured (test-bed)", "measured")]
+    if not _torques_measured(ctx):
+        curves = []
+    curves.append((v["/torque/tau_id"], "inverse dynamics (fixed base, gravity)", "model"))
     if ctx.val.has("/torque/tau_id_friction"):
         curves.append((v["/torque/tau_id_friction"], "inverse dynamics + friction model",
                        "friction"))
@@ -206,14 +218,18 @@ def fig15_joint2_torque(ctx, joint=2):
     torque.append(Series(t, v["/torque/tau_mujoco"][:, j], "MuJoCo mj_inverse (cross-check)",
                          "mujoco"))
     diff = [Series(t, v["/torque/diff"][:, j], "measured - inverse dynamics", "model")]
-    if pt.size:
+    if not _torques_measured(ctx):
+        diff, verdict = [], NOT_MEASURED
+    elif pt.size:
         diff.append(Series(pt, pv, "detected peaks", "peak", True))
-    verdict = (f"{int(near.sum())} of {pt.size} peaks follow a long iteration" if pt.size
-               else "no peaks detected")
+        verdict = f"{int(near.sum())} of {pt.size} peaks follow a long iteration"
+    else:
+        verdict = "no peaks detected"
     common = dict(spans=ctx.long.intervals, span_label="long iteration (figure 14)")
     panels = [Panel(f"tau_{joint} [N m]", torque, title=f"net torque, joint {joint}",
                     events=pt, event_label="detected peaks", **common),
-              Panel("difference [N m]", diff, title=verdict, **common)]
+              Panel("difference [N m]", diff, title=verdict, **common,
+                    note="" if diff else NOT_MEASURED)]
     return panel_figure(f"Net torque of joint {joint}: peaks vs long loop iterations",
                         panels, panel_height=2.2)
 
@@ -224,10 +240,15 @@ def _clipped_joint_figure(ctx, title, curves):
     n = ctx.log.n_joints
     ylims, notes = [], []
     for j in range(n):
-        mask = ctx.peak_mask(j + 1)
-        ylims.append(ylim_excluding([y[:, j] for y, _, _ in curves], mask))
         count = ctx.peaks(j + 1)[0].size
-        notes.append(f"y-limits exclude {count} peak{'s' if count != 1 else ''}" if count else "")
+        if not curves:
+            ylims.append(None)
+            notes.append(NOT_MEASURED)
+            continue
+        ylims.append(ylim_excluding([y[:, j] for y, _, _ in curves], ctx.peak_mask(j + 1)))
+        excluded = [f"{count} peak{'s' if count != 1 else ''}"] if count else []
+        excluded += ["the long iterations"] if ctx.long.intervals else []
+        notes.append("y-limits exclude " + " and ".join(excluded) if excluded else "")
     return panel_figure(title, _joint_panels(t, "tau_{j} [N m]", curves, n, ylims, notes),
                         ncols=2)
 
@@ -240,7 +261,9 @@ def fig16_joint_torques(ctx):
 def fig17_torque_differences(ctx):
     v = ctx.val.data
     curves = [(v["/torque/diff"], "measured - inverse dynamics", "model")]
-    if ctx.val.has("/torque/diff_friction"):
+    if not _torques_measured(ctx):
+        curves = []
+    elif ctx.val.has("/torque/diff_friction"):
         curves.append((v["/torque/diff_friction"], "measured - (inverse dynamics + friction)",
                        "friction"))
     return _clipped_joint_figure(ctx, "Net joint torque differences, measured - model", curves)

@@ -140,28 +140,43 @@ def _max_over(values, joints):
     return max(picked) if picked else float("nan")
 
 
-def paper_vs_ours_section(val, log, long_iter):
+def paper_vs_ours_section(ctx):
+    val, log, long_iter = ctx.val, ctx.log, ctx.long
     sv = val.summary_value
     n = log.n_joints
     poly = sv("approximation", "polynomial", "max_abs_rad")
     spline = sv("approximation", "spline", "max_abs_rad")
     tmax, trms = sv("torque", "diff", "max_abs_Nm"), sv("torque", "diff", "rms_Nm")
+    tclip = ctx.max_outside_peaks("/torque/diff")
     peaks = sv("torque", "peaks")
     period = log.data["period"][1:]
     ee_euler = sv("free_floating", "Theta_ee_ine", "max_abs")
     r_s = sv("free_floating", "r_s_ine", "max_abs")
     step = np.median(np.diff(val.data["/free_floating/t"]))
 
+    measured = torques_measured(val)
+    poly_sim = _polynomial_simulation(val)
+
     def torque_row(label, joints, paper):
-        return (label, paper, f"max {fmt(_max_over(tmax, joints))} N m, RMS up to "
+        if not measured:
+            return (label, paper, "no torques measured (ideal test-bed)", "17")
+        return (label, paper, f"max {fmt(_max_over(tclip, joints))} N m outside the peaks "
+                f"(with them {fmt(_max_over(tmax, joints))} N m), RMS up to "
                 f"{fmt(_max_over(trms, joints))} N m", "17")
+
+    def with_polynomial(text, index, show):
+        # The paper drove its simulation with the polynomial: that is the like-for-like number.
+        return text if poly_sim is None else f"{text}; driven by the polynomial: " \
+            f"{show(poly_sim[index])}"
 
     rows = [
         ("end-effector position difference", "several mm",
-         f"max |diff| {_mm(sv('verdict', 'ee_position_max_m'))} mm", "11"),
+         with_polynomial(f"max |diff| {_mm(sv('verdict', 'ee_position_max_m'))} mm", 0,
+                         lambda x: f"{_mm(x)} mm"), "11"),
         ("end-effector orientation difference", "about 1-2 deg",
-         f"rotation angle max {_deg(sv('verdict', 'ee_rotation_max_rad'))} deg "
-         f"(Euler components up to {_deg(max(ee_euler))} deg)", "11"),
+         with_polynomial(f"rotation angle max {_deg(sv('verdict', 'ee_rotation_max_rad'))} deg "
+                         f"(Euler components up to {_deg(max(ee_euler))} deg)", 1,
+                         lambda x: f"{_deg(x)} deg"), "11"),
         ("satellite position / attitude difference", "shown, no number given",
          f"{_mm(max(r_s))} mm / {_deg(sv('verdict', 'sat_rotation_max_rad'))} deg", "13"),
         ("polynomial approximation error", "up to 3 deg",
@@ -169,19 +184,25 @@ def paper_vs_ours_section(val, log, long_iter):
         torque_row("torque difference, joints 1-4", range(0, min(4, n)), "several N m"),
         torque_row("torque difference, joints 5-7", range(4, n), "tenths of N m"),
         ("loop period", "about 0.025 s (40 Hz), with spikes",
-         f"median {fmt(np.median(period))} s ({fmt(1.0 / np.mean(period))} Hz mean rate), "
-         f"max {fmt(period.max())} s", "14"),
+         f"median {fmt(np.median(period) * 1e3)} ms ({fmt(1.0 / np.mean(period))} Hz mean "
+         f"rate), max {fmt(period.max() * 1e3)} ms", "14"),
         ("long iterations", "several, 'significantly higher'",
          f"{long_iter.index.size} above {fmt(long_iter.threshold * 1e3)} ms", "14"),
         ("torque peaks at long iterations", "yes, at the same time stamps",
          f"{peaks.get('near_long_iteration', 0)} of {peaks.get('count', 0)} detected peaks "
-         "follow a long iteration", "15"),
+         "follow a long iteration" if measured else "no torques measured (ideal test-bed)",
+         "15"),
         ("validation simulation", "SimMechanics, Bogacki-Shampine, 0.005 s",
          f"MuJoCo, Bogacki-Shampine, {fmt(step)} s", "10-13"),
     ]
     return ("<h2 id='paper'>Paper reported vs ours</h2>" +
             table(["quantity", "paper (section 5)", "ours (this run)", "figure"], rows,
                   left_columns=3))
+
+
+def torques_measured(val):
+    """False when the robot reported only zeros (ideal test-bed): no torque comparison."""
+    return bool(val.summary.get("torque", {}).get("measured", True))
 
 
 def verdict_section(val):
@@ -196,18 +217,49 @@ def verdict_section(val):
             (f"<ul>{items}</ul>" if items else ""))
 
 
+APPROXIMATION_NAMES = {"polynomial": "polynomial", "spline": "spline",
+                       "spline_simulation": "simulation spline"}
+
+
 def approximation_section(val, n):
     sv = val.summary_value
-    cols = [sv("approximation", a, k) for a in ("polynomial", "spline")
-            for k in ("max_abs_rad", "rms_rad")]
+    groups = ["polynomial", "spline"]
+    if "spline_simulation" in val.summary.get("approximation", {}):
+        groups.append("spline_simulation")
+    cols, headers = [], [""]
+    for g in groups:
+        for k, what in (("max_abs_rad", "max"), ("rms_rad", "RMS")):
+            cols.append(sv("approximation", g, k))
+            headers.append(f"{APPROXIMATION_NAMES[g]} {what} [deg]")
     sigma = sv("approximation", "noise_sigma_rad")
     lam = val.data["/approximation/spline/lambda"]
     rows = [[f"joint {j + 1}"] + [_deg(c[j]) for c in cols] + [_deg(sigma[j]), fmt(lam[j])]
             for j in range(n)]
-    headers = ["", "polynomial max [deg]", "polynomial RMS [deg]", "spline max [deg]",
-               "spline RMS [deg]", "noise sigma [deg]", "spline lambda"]
+    headers += ["noise sigma [deg]", "spline lambda [s^3]"]
+    settings = ""
+    if "spline_simulation" in groups:
+        settings = (f"<p>The free-floating simulation (figures 10-13) is driven by the spline "
+                    f"with a smoothing floor of {_cutoff(val)} Hz tied to its 5 ms step "
+                    f"(end padding: "
+                    f"{esc(val.attrs.get('spline_pad_mode', '?'))}); the torque analysis "
+                    "(figures 15-17) uses the default spline.</p>")
     return ("<h3>Approximation of the measured joint angles (figures 8-9)</h3>" +
-            table(headers, rows) + spline_explanation(val))
+            table(headers, rows) + settings + spline_explanation(val))
+
+
+def _cutoff(val):
+    try:
+        return f"{float(val.attrs.get('simulation_cutoff_hz')):g}"
+    except (TypeError, ValueError):
+        return esc(val.attrs.get("simulation_cutoff_hz", "?"))
+
+
+def _polynomial_simulation(val):
+    """(position max m, rotation max rad) of the simulation driven by the polynomial, or None."""
+    p = val.summary.get("free_floating_polynomial")
+    if not isinstance(p, dict) or "ee_position_max_m" not in p:
+        return None
+    return p["ee_position_max_m"], p.get("ee_rotation_angle_max_rad", float("nan"))
 
 
 def spline_explanation(val):
@@ -235,17 +287,47 @@ def spline_explanation(val):
                    f"such a polynomial cannot follow: its error reaches {_deg(p_max[jp])} deg "
                    f"(joint {jp + 1}) with an RMS of up to {_deg(p_rms_worst)} deg, against "
                    f"{_deg(max(s_max))} deg and {_deg(s_rms_worst)} deg for the spline "
-                   f"({fmt(p_rms_worst / max(s_rms_worst, 1e-300))} times smaller RMS). "
+                   f"({_how_much_smaller(p_rms_worst, s_rms_worst)} RMS). "
                    f"{noise} The spline's smoothing is chosen from the noise, so its first and "
                    "second derivatives stay smooth enough for the inverse dynamics (eq. 4), "
                    "while the polynomial's systematic error reappears in the open-loop "
-                   "simulation as pose differences (the paper's several mm and 1-2 deg).</p>")
+                   "simulation as pose differences (the paper's several mm and 1-2 deg)."
+                   f"{_simulation_comparison(val)}{_kink_caveat(val)}</p>")
     else:
         verdict = (f"<p><b>Spline vs polynomial.</b> In this run the smoothing spline is not "
                    f"better than the 5th-order polynomial (max {_deg(max(s_max))} vs "
                    f"{_deg(max(p_max))} deg, RMS {_deg(s_rms_worst)} vs {_deg(p_rms_worst)} "
                    f"deg). {noise}</p>")
     return verdict
+
+
+def _how_much_smaller(big, small):
+    ratio = big / max(small, 1e-300)
+    if ratio >= 1e3:
+        return f"about {int(np.log10(ratio))} orders of magnitude smaller"
+    return f"{fmt(ratio, 2)} times smaller"
+
+
+def _kink_caveat(val):
+    """A spline that follows the data also follows its kinks: say so when they showed."""
+    near = val.summary.get("torque", {}).get("peaks", {}).get("near_long_iteration", 0)
+    if not near or not torques_measured(val):
+        return ""
+    return (" Following the data has a price where the data has a kink: after a long loop "
+            "iteration the joints change speed abruptly, the spline's second derivative peaks "
+            f"there, and so do the inverse-dynamics torques ({near} of the torque peaks follow "
+            "a long iteration, figure 15), the effect the paper saw with numerical derivatives.")
+
+
+def _simulation_comparison(val):
+    poly = _polynomial_simulation(val)
+    if poly is None:
+        return ""
+    sv = val.summary_value
+    return (f" Driven by the polynomial, the open-loop simulation leaves the HIL end-effector "
+            f"by up to {_mm(poly[0])} mm and {_deg(poly[1])} deg; driven by the spline by "
+            f"{_mm(sv('verdict', 'ee_position_max_m'))} mm and "
+            f"{_deg(sv('verdict', 'ee_rotation_max_rad'))} deg (figure 11).")
 
 
 def free_floating_section(val):
@@ -267,25 +349,36 @@ def free_floating_section(val):
             table(["quantity", "unit", "max |sim - HIL|", "RMS"], rows, left_columns=2))
 
 
-def torque_section(val, n):
+def torque_section(ctx):
+    val, n = ctx.val, ctx.log.n_joints
     sv = val.summary_value
     diff = sv("torque", "diff")
     fric = val.summary.get("torque", {}).get("diff_friction")
     mj = sv("torque", "mujoco_vs_id_max_abs_Nm")
-    headers = ["", "max |diff| [N m]", "RMS [N m]"]
+    clipped = ctx.max_outside_peaks("/torque/diff")
+    headers = ["", "max |diff| [N m]", "max outside peaks [N m]", "RMS [N m]"]
     if fric:
-        headers += ["with friction: max [N m]", "with friction: RMS [N m]"]
+        headers += ["with friction: max outside peaks [N m]", "with friction: RMS [N m]"]
+        fric_clipped = ctx.max_outside_peaks("/torque/diff_friction")
     headers.append("MuJoCo vs ours, max [N m]")
     rows = []
     for j in range(n):
-        row = [f"joint {j + 1}", fmt(diff["max_abs_Nm"][j]), fmt(diff["rms_Nm"][j])]
+        row = [f"joint {j + 1}", fmt(diff["max_abs_Nm"][j]), fmt(clipped[j]),
+               fmt(diff["rms_Nm"][j])]
         if fric:
-            row += [fmt(fric["max_abs_Nm"][j]), fmt(fric["rms_Nm"][j])]
+            row += [fmt(fric_clipped[j]), fmt(fric["rms_Nm"][j])]
         rows.append(row + [fmt(mj[j])])
     peaks = sv("torque", "peaks")
+    if not torques_measured(val):
+        return ("<h3>Fixed-base joint torques (figures 15-17)</h3><p class='note'>The robot "
+                "reported no joint torques (an ideal test-bed has no dynamics): the torque "
+                "comparison does not apply to this run; figures 15-17 show the model torques "
+                "only.</p>")
     text = (f"<p>Torque peaks detected: {peaks.get('count', 0)}, of which "
             f"{peaks.get('near_long_iteration', 0)} follow a long loop iteration "
-            f"({peaks.get('long_iterations', 0)} long iterations counted by the validation).</p>")
+            f"({peaks.get('long_iterations', 0)} long iterations counted by the validation). "
+            "'Outside peaks' leaves out the same windows as the y-limits of figures 16-17: "
+            "around each peak of the joint and around each long iteration.</p>")
     return ("<h3>Fixed-base joint torques, measured - inverse dynamics (figures 15-17)</h3>" +
             table(headers, rows) + text)
 

@@ -30,10 +30,10 @@ STYLE = {
     "hil": dict(color="0.15", lw=1.1),
     "polynomial": dict(color="tab:orange", lw=1.0, ls="--"),
     "spline": dict(color="tab:blue", lw=1.0),
+    "spline_sim": dict(color="tab:brown", lw=1.0, ls="-."),
     "sim": dict(color="tab:red", lw=1.0, ls="--"),
     "desired": dict(color="tab:green", lw=1.0, ls=":"),
     "model": dict(color="tab:blue", lw=1.0),
-    "norm": dict(color="tab:purple", lw=1.0),
     "mujoco": dict(color="tab:cyan", lw=0.8, ls=":"),
     "friction": dict(color="tab:purple", lw=1.0, ls="--"),
     "limit": dict(color="tab:red", lw=0.8, ls="--"),
@@ -89,17 +89,27 @@ def panel_figure(title, panels, ncols=1, xlabel="time [s]", panel_height=1.55, w
             ax.xaxis.set_tick_params(labelbottom=True)
             ax.set_xlabel(xlabel)
     legend = _shared_legend(fig, flat[: len(panels)], legend_cols, top=1.0 - 0.32 / height)
-    suptitle = fig.suptitle(title, fontsize=10, y=1.0 - 0.06 / height, va="top")
+    fig.suptitle(title, fontsize=10, y=1.0 - 0.06 / height, va="top")
     top = 1.0 - header / height
     if legend is not None:
-        # The panels start right under the legend as actually drawn; tight_layout must not
-        # make room for title and legend a second time.
+        # The panels start right under the legend as actually drawn.
         box = legend.get_window_extent(fig.canvas.get_renderer())
-        top = box.y0 / fig.bbox.height - 0.02 / height
-        legend.set_in_layout(False)
-    suptitle.set_in_layout(False)
-    fig.tight_layout(rect=(0, 0, 1, top))
+        top = box.y0 / fig.bbox.height
+    _fixed_margins(fig, width, height, top, panel_height, ncols)
     return fig
+
+
+def _fixed_margins(fig, width, height, top, panel_height, ncols):
+    """Margins in inches (tick labels, axis labels, panel titles) instead of tight_layout,
+    which measures every tick of every shared axis and took most of the report's time."""
+    left, right, bottom = 0.8, 0.15, 0.5     # in
+    title = 0.3                              # in, a panel title above its axes
+    col_gap = 0.85                           # in, the next column's tick and axis labels
+    axes_h = panel_height - title - 0.12
+    axes_w = (width - left - right - col_gap * (ncols - 1)) / ncols
+    fig.subplots_adjust(left=left / width, right=1.0 - right / width, bottom=bottom / height,
+                        top=top - title / height, hspace=(title + 0.12) / axes_h,
+                        wspace=col_gap / axes_w)
 
 
 def _legend_labels(panels):

@@ -17,6 +17,7 @@ import sys
 import traceback
 
 from . import html_page as hp
+from .context import Context
 from .data import load_log, load_validation
 from .errors import ReportError
 from .scenario import disturbances, parse_scenario_yaml
@@ -114,11 +115,11 @@ def summary_html(ctx, settings, dist):
     log, val, n = ctx.log, ctx.val, ctx.log.n_joints
     return [hp.scenario_section(log, settings),
             hp.run_summary_section(log, ctx.long, dist),
-            hp.paper_vs_ours_section(val, log, ctx.long),
+            hp.paper_vs_ours_section(ctx),
             hp.verdict_section(val),
             hp.approximation_section(val, n),
             hp.free_floating_section(val),
-            hp.torque_section(val, n),
+            hp.torque_section(ctx),
             hp.disturbance_section(val, dist)]
 
 
@@ -130,11 +131,12 @@ def build(args, progress):
     frame_paths = find_frames(args.frames)
     make_output_dir(args.out)
     # matplotlib only now: a bad input is reported without paying for its import.
-    from .figures import FIGURES, Context
+    from .figures import FIGURES
     from .plotting import save_figure
     ctx = Context.make(log, val)
     settings = parse_scenario_yaml(log.attrs.get("scenario_yaml", ""))
-    dist = disturbances(settings, log.data["faults"], ctx.long.index.size, ctx.long.nominal)
+    dist = disturbances(settings, log.data["faults"], ctx.long.index.size, ctx.long.nominal,
+                        val.summary.get("verdict"))
     tables = summary_html(ctx, settings, dist)
     for spec in FIGURES:
         progress.step(f"figure {spec.number}: {spec.stem}")

@@ -62,9 +62,9 @@ def _number(section, key):
     return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else 0.0
 
 
-def disturbances(settings, faults, long_count, period):
-    """Delay and noise the run injected: from the log's fault bits (what happened) and the
-    test-bed settings (noise leaves no bit)."""
+def disturbances(settings, faults, long_count, period, verdict=None):
+    """Delay and noise the run injected: from the log's fault bits (what happened), the
+    test-bed settings (noise leaves no bit) and the validation's verdict flags."""
     testbed = settings.get("testbed", {}) if isinstance(settings.get("testbed"), dict) else {}
     delayed = int(np.count_nonzero(faults & FAULT_DELAYED))
     dropped = int(np.count_nonzero(faults & FAULT_DROPPED))
@@ -87,5 +87,15 @@ def disturbances(settings, faults, long_count, period):
         items.append(f"encoder resolution {np.degrees(res):.3g} deg")
     if tau > 0:
         items.append(f"torque-sensor noise sigma {tau:.3g} N m")
+    faults_section = settings.get("faults", {}) if isinstance(settings.get("faults"), dict) else {}
+    if faults_section.get("profile") == "paper":
+        items.append(f"the paper's fault profile (a {period * 1e3:g} ms loop with random long "
+                     "iterations)")
+    verdict = verdict if isinstance(verdict, dict) else {}
+    if verdict.get("noise_injected") and not (enc > 0 or res > 0 or tau > 0):
+        items.append("measurement noise (reported by spacehil validate)")
+    if verdict.get("delay_injected") and not (delayed or dropped or long_count or
+                                              faults_section.get("profile") == "paper"):
+        items.append("delay or loop faults configured (reported by spacehil validate)")
     return Disturbances(items, delayed, dropped, long_count, enc, tau,
                         str(testbed.get("kind", "")))

@@ -22,9 +22,13 @@ matplotlib.use("Agg")
 import matplotlib.image as mpimg  # noqa: E402
 import numpy as np  # noqa: E402
 
+from spacehil_report import html_page as hp  # noqa: E402
+from spacehil_report.context import Context  # noqa: E402
+from spacehil_report.data import load_log, load_validation  # noqa: E402
 from spacehil_report.devtools.fake_validation import generate  # noqa: E402
 from spacehil_report.figures import FIGURES  # noqa: E402
-from spacehil_report.report import FIGURE_COUNT  # noqa: E402
+from spacehil_report.report import FIGURE_COUNT, summary_html  # noqa: E402
+from spacehil_report.scenario import disturbances, parse_scenario_yaml  # noqa: E402
 from spacehil_report.timing import long_iterations, ylim_excluding  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -187,6 +191,20 @@ class GoodReport(unittest.TestCase):
             self.assertGreaterEqual(len(root.findall(".//{http://www.w3.org/2000/svg}path")), 20,
                                     f"{path}: hardly anything drawn")
 
+    def test_optional_parts_are_drawn(self):
+        # The validation file has the simulation spline and the polynomial-driven simulation.
+        def svg_text(stem):
+            return " ".join(ET.parse(os.path.join(Fixture.out, f"{stem}.svg")).getroot().itertext())
+        self.assertIn("the simulation's", svg_text("fig08_joint_angles"))
+        self.assertIn("polynomial input", svg_text("fig11_ee_pose_differences"))
+        self.assertIn("polynomial input", svg_text("fig13_satellite_pose_differences"))
+        self.assertIn("driven by the polynomial:", self.html)
+        self.assertIn("simulation spline max [deg]", self.html)
+
+    def test_torque_tables_leave_peaks_out_like_figure_17(self):
+        self.assertIn("max outside peaks [N m]", self.html)
+        self.assertRegex(self.html, r"max [0-9.e+-]+ N m outside the peaks")
+
     def test_html_parses_and_every_reference_exists(self):
         parser = Links()
         parser.feed(self.html)
@@ -212,10 +230,8 @@ class GoodReport(unittest.TestCase):
         for text in ("report_test", "short paper-like run", "Run summary", "Paper reported vs ours",
                      "several mm", "about 1-2 deg", "up to 3 deg", "tenths of N m",
                      "about 0.025 s (40 Hz)", "Validation summary", "noise sigma [deg]",
-                     "max |sim - HIL|", "MuJoCo vs ours", "spline lambda"):
+                     "max |sim - HIL|", "MuJoCo vs ours", "spline lambda", "with friction"):
             self.assertIn(text, self.html)
-        if not Fixture.real_validation:  # the fixture adds the friction model
-            self.assertIn("with friction", self.html)
 
     def test_html_explains_the_spline_with_numbers(self):
         start = self.html.index("smoothing spline is the default")
@@ -229,10 +245,7 @@ class GoodReport(unittest.TestCase):
         self.assertRegex(section, r"The differences (grew|did not grow measurably)")
 
     def test_html_marks_a_fixture_and_only_a_fixture(self):
-        if Fixture.real_validation:
-            self.assertNotIn("Development fixture", self.html)
-        else:
-            self.assertIn("Development fixture", self.html)
+        self.assertEqual("Development fixture" in self.html, not Fixture.real_validation)
 
     def test_frames_are_copied_and_ordered_by_scene_then_time(self):
         for name in FRAMES:
@@ -244,6 +257,62 @@ class GoodReport(unittest.TestCase):
         self.assertEqual(self.html.count("<div class='frames'>"), 2)  # one row per scene
         self.assertNotIn("other.png", self.html)
         self.assertNotIn("'fig07.png'", self.html)
+
+
+class FixtureGenerator(unittest.TestCase):
+    """The development fixture keeps the validation layout the report reads, and is flagged.
+    In-process and without figures: those are the same code as for a real file."""
+
+    def test_fixture_is_accepted_and_flagged(self):
+        val_path = os.path.join(Fixture.tmp, "fixture.validation.h5")
+        generate(Fixture.log, val_path, friction=True)
+        log = load_log(Fixture.log)
+        val = load_validation(val_path, log)
+        ctx = Context.make(log, val)
+        settings = parse_scenario_yaml(log.attrs["scenario_yaml"])
+        dist = disturbances(settings, log.data["faults"], ctx.long.index.size,
+                            ctx.long.nominal, val.summary.get("verdict"))
+        tables = "".join(summary_html(ctx, settings, dist))
+        self.assertIn("with friction", tables)
+        self.assertIn("Development fixture", hp.header_section(log, val, "now"))
+
+
+class IdealRun(unittest.TestCase):
+    """An ideal test-bed (1 s): no disturbances and no measured torques, said as such."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = os.path.join(Fixture.tmp, "ideal")
+        run = subprocess.run([spacehil_cli(), "run", os.path.join(REPO, "scenarios", "ideal.yaml"),
+                              "--duration", "1", "--out", cls.dir, "--quiet"],
+                             capture_output=True, text=True, timeout=120)
+        if run.returncode != 0:
+            raise RuntimeError(f"spacehil run failed ({run.returncode}): {run.stderr}")
+        log = os.path.join(cls.dir, "ideal.h5")
+        val = os.path.join(cls.dir, "ideal.validation.h5")
+        if Fixture.real_validation:
+            subprocess.run([spacehil_cli(), "validate", log, "--quiet"], check=True,
+                           capture_output=True, timeout=120)
+        else:
+            generate(log, val)
+        cls.out = os.path.join(cls.dir, "report")
+        cls.result = run_report("--log", log, "--validation", val, "--out", cls.out)
+
+    def test_report_is_written_with_valid_figures(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stderr)
+        for spec in FIGURES:
+            assert_png_has_data(self, os.path.join(self.out, f"{spec.stem}.png"))
+
+    def test_says_no_disturbances(self):
+        with open(os.path.join(self.out, "index.html"), encoding="utf-8") as f:
+            page = f.read()
+        section = page[page.index("id='disturbances'"):]
+        self.assertIn("None: no command was delayed or dropped", section)
+        self.assertNotIn("The differences grew", section)
+
+    def test_says_torques_were_not_measured(self):
+        with open(os.path.join(self.out, "index.html"), encoding="utf-8") as f:
+            self.assertIn("The robot reported no joint torques", f.read())
 
 
 class Progress(unittest.TestCase):
