@@ -447,22 +447,22 @@ def figure_block(spec, out_dir):
 
 
 def frames_block(rows, out_dir):
-    """Figure 7: the rendered frames (copied next to the page), one row per scene."""
+    """Figure 7: the rendered frames (copied next to the page); rows = [[(file, label)]]."""
     if rows is None:
         return ""
     if not rows:
         return ("<h3 id='fig07'>Figure 7: frames of the run</h3><p class='note'>No "
                 "fig07_*.png frames were found in the frames directory.</p>")
 
-    def frame(name):
-        return (f"<figure><img src='{data_uri(os.path.join(out_dir, name))}' alt='{esc(name)}'>"
-                f"<figcaption><a href='{esc(name)}'>{esc(name)}</a></figcaption></figure>")
+    def frame(name, label):
+        return (f"<figure><img src='{data_uri(os.path.join(out_dir, name))}' alt='{esc(label)}'>"
+                f"<figcaption><a href='{esc(name)}'>{esc(label)}</a></figcaption></figure>")
 
-    items = "".join("<div class='frames'>" + "".join(frame(n) for n in row) + "</div>"
+    items = "".join("<div class='frames'>" + "".join(frame(*f) for f in row) + "</div>"
                     for row in rows)
     return ("<h3 id='fig07'>Figure 7: frames of the virtual test-bed</h3>"
-            "<p>Rendered offscreen, as the paper's camera frames at t = 0, 6.6, 13.3 and 20 s."
-            f"</p>{items}")
+            "<p>Rendered offscreen from the log, one row per scene, in the spirit of the "
+            "paper's camera frames at t = 0, 6.6, 13.3 and 20 s.</p>" + items)
 
 
 def contents(specs, frames):

@@ -3,9 +3,10 @@
     PYTHONPATH=python /usr/bin/python3 -m spacehil_report --log RUN.h5 \
         --validation RUN.validation.h5 [--frames DIR] --out DIR
 
-Exit codes: 0 report written (its index.html path on stdout), 2 bad input (one line on
-stderr naming the file and the problem), 1 internal error, 130 interrupted. Progress lines go
-to stderr when it is a terminal.
+Writes DIR/index.html and the figure files; nothing on stdout (`spacehil report`, which runs
+this, prints the page's path). Exit codes: 0 report written, 2 bad input (one line on stderr
+naming the file and the problem), 1 internal error, 130 interrupted. Progress lines go to
+stderr when it is a terminal.
 """
 import argparse
 import datetime
@@ -67,6 +68,12 @@ def frame_scene(name):
     return m["scene"] if m else ""
 
 
+def frame_label(name):
+    """"testbed, t = 6.6 s" for render's names, the name itself otherwise."""
+    m = FRAME_NAME.match(name)
+    return f"{m['scene']}, t = {float(m['time']):g} s" if m else name
+
+
 def find_frames(frames_dir):
     """Sorted fig07_*.png names in frames_dir; None when no directory was given."""
     if frames_dir is None:
@@ -97,7 +104,7 @@ def group_rows(names):
     """Frames in rows of one scene each (the paper's figure 7 is one row of four times)."""
     rows = {}
     for name in names:
-        rows.setdefault(frame_scene(name), []).append(name)
+        rows.setdefault(frame_scene(name), []).append((name, frame_label(name)))
     return list(rows.values())
 
 
@@ -144,7 +151,7 @@ def build(args, progress):
             save_figure(spec.build(ctx), args.out, spec.stem)
         except OSError as e:
             raise ReportError(os.path.join(args.out, spec.stem), f"cannot write ({e.strerror})")
-    progress.step("index.html")
+    progress.step(f"writing {os.path.join(args.out, 'index.html')}")
     frames = copy_frames(frame_paths, args.out) if frame_paths is not None else None
     created = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     rows = None if frames is None else group_rows(frames)
@@ -180,5 +187,4 @@ def main(argv=None):
         if args.debug:
             traceback.print_exc()
         return 1
-    print(index)
     return 0

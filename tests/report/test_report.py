@@ -163,8 +163,8 @@ class GoodReport(unittest.TestCase):
         with open(self.index, encoding="utf-8") as f:
             self.html = f.read()
 
-    def test_prints_the_page_and_is_quiet_off_a_terminal(self):
-        self.assertEqual(Fixture.result.stdout.strip(), self.index)
+    def test_quiet_off_a_terminal(self):
+        self.assertEqual(Fixture.result.stdout, "")
         self.assertEqual(Fixture.result.stderr, "")
 
     def test_one_png_and_svg_per_paper_figure_8_to_17(self):
@@ -255,6 +255,7 @@ class GoodReport(unittest.TestCase):
                   "fig07_testbed_t20.0.png", "fig07_testbed_t100.0.png")]
         self.assertEqual(order, sorted(order))
         self.assertEqual(self.html.count("<div class='frames'>"), 2)  # one row per scene
+        self.assertIn(">testbed, t = 100 s</a>", self.html)
         self.assertNotIn("other.png", self.html)
         self.assertNotIn("'fig07.png'", self.html)
 
