@@ -3,9 +3,10 @@
     PYTHONPATH=python /usr/bin/python3 -m spacehil_report --log RUN.h5 \
         --validation RUN.validation.h5 [--frames DIR] --out DIR
 
-Exit codes: 0 report written (its index.html path on stdout), 2 bad input (one line on
-stderr naming the file and the problem), 1 internal error, 130 interrupted. Progress lines go
-to stderr when it is a terminal.
+Writes DIR/index.html and the figure files; nothing on stdout (`spacehil report`, which runs
+this, prints the page's path). Exit codes: 0 report written, 2 bad input (one line on stderr
+naming the file and the problem), 1 internal error, 130 interrupted. Progress lines go to
+stderr when it is a terminal.
 """
 import argparse
 import datetime
@@ -17,6 +18,7 @@ import sys
 import traceback
 
 from . import html_page as hp
+from .context import Context
 from .data import load_log, load_validation
 from .errors import ReportError
 from .scenario import disturbances, parse_scenario_yaml
@@ -66,6 +68,12 @@ def frame_scene(name):
     return m["scene"] if m else ""
 
 
+def frame_label(name):
+    """"testbed, t = 6.6 s" for render's names, the name itself otherwise."""
+    m = FRAME_NAME.match(name)
+    return f"{m['scene']}, t = {float(m['time']):g} s" if m else name
+
+
 def find_frames(frames_dir):
     """Sorted fig07_*.png names in frames_dir; None when no directory was given."""
     if frames_dir is None:
@@ -96,7 +104,7 @@ def group_rows(names):
     """Frames in rows of one scene each (the paper's figure 7 is one row of four times)."""
     rows = {}
     for name in names:
-        rows.setdefault(frame_scene(name), []).append(name)
+        rows.setdefault(frame_scene(name), []).append((name, frame_label(name)))
     return list(rows.values())
 
 
@@ -114,11 +122,11 @@ def summary_html(ctx, settings, dist):
     log, val, n = ctx.log, ctx.val, ctx.log.n_joints
     return [hp.scenario_section(log, settings),
             hp.run_summary_section(log, ctx.long, dist),
-            hp.paper_vs_ours_section(val, log, ctx.long),
+            hp.paper_vs_ours_section(ctx),
             hp.verdict_section(val),
             hp.approximation_section(val, n),
             hp.free_floating_section(val),
-            hp.torque_section(val, n),
+            hp.torque_section(ctx),
             hp.disturbance_section(val, dist)]
 
 
@@ -130,11 +138,12 @@ def build(args, progress):
     frame_paths = find_frames(args.frames)
     make_output_dir(args.out)
     # matplotlib only now: a bad input is reported without paying for its import.
-    from .figures import FIGURES, Context
+    from .figures import FIGURES
     from .plotting import save_figure
     ctx = Context.make(log, val)
     settings = parse_scenario_yaml(log.attrs.get("scenario_yaml", ""))
-    dist = disturbances(settings, log.data["faults"], ctx.long.index.size, ctx.long.nominal)
+    dist = disturbances(settings, log.data["faults"], ctx.long.index.size, ctx.long.nominal,
+                        val.summary.get("verdict"))
     tables = summary_html(ctx, settings, dist)
     for spec in FIGURES:
         progress.step(f"figure {spec.number}: {spec.stem}")
@@ -142,7 +151,7 @@ def build(args, progress):
             save_figure(spec.build(ctx), args.out, spec.stem)
         except OSError as e:
             raise ReportError(os.path.join(args.out, spec.stem), f"cannot write ({e.strerror})")
-    progress.step("index.html")
+    progress.step(f"writing {os.path.join(args.out, 'index.html')}")
     frames = copy_frames(frame_paths, args.out) if frame_paths is not None else None
     created = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     rows = None if frames is None else group_rows(frames)
@@ -178,5 +187,4 @@ def main(argv=None):
         if args.debug:
             traceback.print_exc()
         return 1
-    print(index)
     return 0
