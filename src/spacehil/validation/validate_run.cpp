@@ -162,7 +162,15 @@ ValidationResult validate_run(const io::RunLog& log, const ValidationOptions& o)
   r.scenario = io::load_scenario_string(log.scenario_yaml, log.path + " (embedded scenario)");
   r.scenario_name = r.scenario.name;
   const int n = r.scenario.system.arm.n;
+  // The robot's time stamps: `t` counts nominal cycles (cycle x period), so an overrunning
+  // iteration would put the measurements after it at the wrong time.
   r.t_log = log.scalar("t");
+  if (log.has("t_robot")) {
+    const std::vector<double>& tr = log.scalar("t_robot");
+    bool increasing = tr.size() == r.t_log.size();
+    for (std::size_t k = 1; increasing && k < tr.size(); ++k) increasing = tr[k] > tr[k - 1];
+    if (increasing) r.t_log = tr;
+  }
   r.theta_measured = log.array("theta_measured");
   if (r.theta_measured.cols() != n)
     throw std::invalid_argument(log.path + ": theta_measured has " + std::to_string(r.theta_measured.cols()) +
