@@ -25,14 +25,18 @@ find_package(Protobuf REQUIRED)
 add_library(spacehil_fri STATIC spacehil/io/fri/fri_1_15.proto spacehil/io/fri/fri_codec.cpp)
 protobuf_generate(TARGET spacehil_fri LANGUAGE cpp IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
-target_include_directories(spacehil_fri PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+target_include_directories(spacehil_fri PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# SYSTEM: the generated header is not ours to keep warning-free; our code including it is.
+target_include_directories(spacehil_fri SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(spacehil_fri PUBLIC protobuf::libprotobuf)
+set_source_files_properties(spacehil/io/fri/fri_codec.cpp PROPERTIES
+  COMPILE_OPTIONS "$<TARGET_PROPERTY:spacehil_warnings,INTERFACE_COMPILE_OPTIONS>")
 target_compile_options(spacehil_fri PRIVATE -O3)
 
 # Robots: the interface, the ideal robot, the MuJoCo virtual test-bed.
 file(GLOB_RECURSE SPACEHIL_ROBOT_SOURCES CONFIGURE_DEPENDS spacehil/robot/*.cpp)
 add_library(spacehil_robot STATIC ${SPACEHIL_ROBOT_SOURCES})
-target_link_libraries(spacehil_robot PUBLIC spacehil_io spacehil_core PRIVATE spacehil_warnings)
+target_link_libraries(spacehil_robot PUBLIC spacehil_io spacehil_fri spacehil_core PRIVATE spacehil_warnings)
 
 # Runtime: scenario defaults, the HIL loop, clocks.
 file(GLOB_RECURSE SPACEHIL_RUNTIME_SOURCES CONFIGURE_DEPENDS spacehil/runtime/*.cpp)
