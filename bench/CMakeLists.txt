@@ -1,7 +1,9 @@
 find_package(benchmark REQUIRED)
 file(GLOB SPACEHIL_BENCH_SOURCES CONFIGURE_DEPENDS *.cpp)
 if(SPACEHIL_BENCH_SOURCES)
-  add_executable(spacehil_bench ${SPACEHIL_BENCH_SOURCES})
-  target_link_libraries(spacehil_bench PRIVATE spacehil_io spacehil_core benchmark::benchmark)
+  # fri_samples: the test messages of the FRI codec (bench_fri.cpp).
+  add_executable(spacehil_bench ${SPACEHIL_BENCH_SOURCES} ${PROJECT_SOURCE_DIR}/tests/support/fri_samples.cpp)
+  target_include_directories(spacehil_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(spacehil_bench PRIVATE spacehil_io spacehil_fri spacehil_core benchmark::benchmark)
   target_compile_options(spacehil_bench PRIVATE -O3)
 endif()
