@@ -1,6 +1,7 @@
 // spacehil command line. Subcommands are added by their modules' issues.
-// Exit codes: 0 success, 2 bad command line or input, 3 failed run, 130 interrupted run,
-// 1 unexpected failure.
+// Exit codes: 0 success, 2 bad command line or input, 3 failed run (robot or controller
+// fault), 4 robot link lost (run_command.hpp: FRI receive timeout, session closed, quality
+// below GOOD, safety stop), 130 interrupted run, 1 unexpected failure.
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <csignal>
 #include <thread>
@@ -15,6 +16,7 @@
 #include "model_command.hpp"
 #include "spacehil/io/run_log.hpp"
 #include "spacehil/io/scenario_yaml.hpp"
+#include "spacehil/robot/fri_robot.hpp"
 #include "spacehil/robot/make_robot.hpp"
 #include "spacehil/runtime/hil_loop.hpp"
 
@@ -32,6 +34,25 @@ std::string us(double seconds) {
   return os.str();
 }
 
+// One line on an FRI session for the summary.
+std::string fri_session_text(const FriStats& st) {
+  static const char* names[] = {"IDLE", "MONITORING_WAIT", "MONITORING_READY", "COMMANDING_WAIT",
+                                "COMMANDING_ACTIVE"};
+  static const char* qualities[] = {"POOR", "FAIR", "GOOD", "EXCELLENT"};
+  std::ostringstream os;
+  os << "states";
+  if (st.transition_count == 0) os << " none";
+  for (int i = 0; i < st.transition_count; ++i)
+    os << (i == 0 ? " " : " -> ") << names[st.transitions[static_cast<std::size_t>(i)][1] % 5];
+  os << "; " << st.monitoring_received << " monitoring messages, " << st.commands_sent
+     << " commands sent; dropped " << st.foreign_dropped << " foreign, " << st.invalid_dropped
+     << " invalid, " << st.stale_skipped << " stale; " << st.answers_without_write
+     << " answers without a command, " << st.send_errors << " send errors; last quality "
+     << qualities[st.quality % 4] << "; clamped: velocity " << st.velocity_clamped
+     << ", position " << st.position_clamped;
+  return os.str();
+}
+
 }  // namespace
 
 CLI::App* add_run_command(CLI::App& app, RunCommandOptions& opts, std::ostream& out,
@@ -45,6 +66,9 @@ CLI::App* add_run_command(CLI::App& app, RunCommandOptions& opts, std::ostream& 
   cmd->add_option("--duration", opts.duration, "experiment duration [s] (default: the scenario's)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--quiet", opts.quiet, "no progress bar");
+  cmd->add_option("--robot", opts.robot,
+                  "the robot: 'testbed' (default: the scenario's simulated test-bed) or "
+                  "fri[:HOST[:PORT]] (a KUKA controller over FRI; scenario keys fri.*)");
   cmd->callback([&opts, &out, &err] { run_run_command(opts, out, err); });
   return cmd;
 }
@@ -65,8 +89,35 @@ std::string run_run_command(const RunCommandOptions& opts, std::ostream& out, st
   if (ec) throw UsageError("cannot create output directory '" + sc.output.directory + "': " + ec.message());
   const std::string log_path = (std::filesystem::path(sc.output.directory) / (sc.name + ".h5")).string();
 
-  std::unique_ptr<SimulatedRobot> robot =
-      make_simulated_robot(sc.system.arm, sc.theta_initial, sc.testbed, sc.seed);
+  // The robot: the simulated test-bed, or a controller over FRI whose messages pace the loop.
+  const bool over_fri = !opts.robot.empty() && opts.robot != "testbed";
+  std::unique_ptr<RobotInterface> robot;
+  FriRobot* fri = nullptr;
+  if (over_fri) {
+    FriEndpoint endpoint;
+    try {
+      endpoint = parse_fri_robot_spec(opts.robot);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--robot: ") + e.what());
+    }
+    if (std::abs(sc.control_period - sc.fri.answer_period()) > 1e-12) {
+      std::ostringstream os;
+      os << sc.source << ": control_period_s (" << sc.control_period
+         << " s) must equal fri.send_period_ms x fri.receive_multiplier (" << sc.fri.send_period_ms
+         << " ms x " << sc.fri.receive_multiplier << ") with --robot fri: the robot's messages pace the loop";
+      throw UsageError(os.str());
+    }
+    try {
+      auto r = std::make_unique<FriRobot>(sc.system.arm, sc.fri, endpoint);
+      fri = r.get();
+      fri->set_interrupt(&g_interrupted);
+      robot = std::move(r);
+    } catch (const std::runtime_error& e) {
+      throw UsageError(e.what());
+    }
+  } else {
+    robot = make_simulated_robot(sc.system.arm, sc.theta_initial, sc.testbed, sc.seed);
+  }
 
   io::RunLogAttributes attrs;
   attrs.scenario_name = sc.name;
@@ -78,6 +129,12 @@ std::string run_run_command(const RunCommandOptions& opts, std::ostream& out, st
   attrs.numbers["duration"] = sc.duration;
   attrs.numbers["seed"] = static_cast<double>(sc.seed);
   attrs.numbers["realtime"] = opts.realtime ? 1.0 : 0.0;
+  attrs.strings["robot_link"] = over_fri ? opts.robot : "simulated";
+  if (over_fri) {
+    attrs.numbers["fri_send_period_ms"] = sc.fri.send_period_ms;
+    attrs.numbers["fri_receive_multiplier"] = sc.fri.receive_multiplier;
+    attrs.numbers["fri_client_port"] = fri->local_port();
+  }
   io::RunLogWriter log(log_path, sc.system.arm.n, attrs);
   if (!log.healthy()) throw UsageError("cannot write the log '" + log_path + "': " + log.error());
 
@@ -129,20 +186,38 @@ std::string run_run_command(const RunCommandOptions& opts, std::ostream& out, st
       {"cycles", static_cast<double>(s.cycles)},
       {"status", static_cast<double>(static_cast<int>(s.status))},
   };
+  if (fri != nullptr) {
+    const FriStats& st = fri->stats();
+    summary["fri_monitoring_received"] = static_cast<double>(st.monitoring_received);
+    summary["fri_commands_sent"] = static_cast<double>(st.commands_sent);
+    summary["fri_foreign_dropped"] = static_cast<double>(st.foreign_dropped);
+    summary["fri_invalid_dropped"] = static_cast<double>(st.invalid_dropped);
+    summary["fri_stale_skipped"] = static_cast<double>(st.stale_skipped);
+    summary["fri_answers_without_write"] = static_cast<double>(st.answers_without_write);
+    summary["fri_send_errors"] = static_cast<double>(st.send_errors);
+    summary["fri_states_visited"] = static_cast<double>(st.states_visited);
+    summary["fri_velocity_clamped"] = static_cast<double>(st.velocity_clamped);
+    summary["fri_position_clamped"] = static_cast<double>(st.position_clamped);
+  }
   const bool log_ok = log.close(summary);
 
-  out << "scenario          " << sc.name << " (" << sc.source << "), test-bed " << robot->name()
+  out << "scenario          " << sc.name << " (" << sc.source << ")" << (over_fri ? ", robot " : ", test-bed ")
+      << robot->name()
       << ", seed " << sc.seed << "\n"
       << "status            " << to_string(s.status) << (s.message.empty() ? "" : ": " + s.message) << "\n"
       << std::fixed << std::setprecision(2)
-      << "simulated         " << s.simulated_time << " s in " << s.wall_time << " s wall, "
-      << s.cycles << " cycles\n"
+      << (over_fri ? "experiment        " : "simulated         ") << s.simulated_time << " s in "
+      << s.wall_time << " s wall, " << s.cycles << " cycles\n"
       << "final error       " << s.final_position_error * 1e3 << " mm, "
       << s.final_orientation_error * kDeg << " deg\n"
       << "satellite drift   " << s.satellite_drift * 1e3 << " mm, " << s.satellite_rotation * kDeg << " deg\n"
       << "loop compute      p50 " << us(s.compute_p50) << ", p99 " << us(s.compute_p99) << ", max "
       << us(s.compute_max) << "\n";
-  if (opts.realtime)
+  if (fri != nullptr) out << "FRI session       " << fri_session_text(fri->stats()) << "\n";
+  if (opts.realtime && fri != nullptr)
+    out << "scheduling        " << (s.realtime_scheduling ? "SCHED_FIFO" : "normal priority")
+        << "; the robot's messages pace the loop\n";
+  if (opts.realtime && fri == nullptr)
     out << "wake-up lateness  p50 " << us(s.lateness_p50) << ", p99 " << us(s.lateness_p99)
         << ", max " << us(s.lateness_max) << "; deadline misses " << s.deadline_misses
         << (s.realtime_scheduling ? " (SCHED_FIFO)" : " (normal priority)") << "\n"
@@ -157,6 +232,9 @@ std::string run_run_command(const RunCommandOptions& opts, std::ostream& out, st
   if (!log_ok) err << "spacehil: warning: the log had an error: " << log.error() << "\n";
 
   if (s.status == RunStatus::Interrupted) throw RunFailure("interrupted; log closed: " + log_path, 130);
+  if (s.status == RunStatus::RobotLost)
+    throw RunFailure(std::string(to_string(s.status)) + ": " + s.message + "; log closed: " + log_path,
+                     kExitRobotLost);
   if (s.status != RunStatus::Completed)
     throw RunFailure(std::string(to_string(s.status)) + ": " + s.message + "; log closed: " + log_path, 3);
   return log_path;

@@ -141,6 +141,15 @@ std::vector<std::string> differences(const Scenario& a, const Scenario& b, doubl
   d.num("testbed.torque_noise_std", ta.torque_noise_std, tb.torque_noise_std);
   d.same("testbed.friction", ta.friction, tb.friction);
 
+  const FriOptions &ra = a.fri, &rb = b.fri;
+  d.same("fri.send_period_ms", ra.send_period_ms, rb.send_period_ms);
+  d.same("fri.receive_multiplier", ra.receive_multiplier, rb.receive_multiplier);
+  d.same("fri.client_port", ra.client_port, rb.client_port);
+  d.num("fri.receive_timeout", ra.receive_timeout, rb.receive_timeout);
+  d.num("fri.connect_timeout", ra.connect_timeout, rb.connect_timeout);
+  d.num("fri.max_step", ra.max_step, rb.max_step);
+  d.num("fri.joint_limit_margin", ra.joint_limit_margin, rb.joint_limit_margin);
+
   const FaultOptions &fa = a.faults, &fb = b.faults;
   d.same("faults.profile", fa.profile, fb.profile);
   d.same("faults.command_delay_cycles", fa.command_delay_cycles, fb.command_delay_cycles);
@@ -214,6 +223,14 @@ testbed:
   friction: true
   gravity_m_s2: [0.1, 0, -9.81]
   base_rotation_deg: [5, -10, 15]
+fri:
+  send_period_ms: 2
+  receive_multiplier: 3
+  client_port: 30201
+  receive_timeout_ms: 25
+  connect_timeout_s: 12
+  max_step_deg: 0.25
+  joint_limit_margin_rad: 0.03
 faults:
   profile: paper
   command_delay_cycles: 2
@@ -325,7 +342,9 @@ TEST(ScenarioYaml, EveryOptionIsRead) {
         "testbed.R_world_base", "testbed.gravity_world", "testbed.physics_step",
         "testbed.servo_stiffness", "testbed.servo_damping_ratio", "testbed.torque_limits",
         "testbed.velocity_limits", "testbed.encoder_noise_std", "testbed.encoder_resolution",
-        "testbed.torque_noise_std", "testbed.friction", "faults.profile",
+        "testbed.torque_noise_std", "testbed.friction", "fri.send_period_ms",
+        "fri.receive_multiplier", "fri.client_port", "fri.receive_timeout", "fri.connect_timeout",
+        "fri.max_step", "fri.joint_limit_margin", "faults.profile",
         "faults.command_delay_cycles", "faults.command_delay_jitter_cycles",
         "faults.drop_probability", "faults.long_iteration_probability",
         "faults.long_iteration_min", "faults.long_iteration_max", "output.directory",
@@ -345,6 +364,15 @@ TEST(ScenarioYaml, EveryOptionIsRead) {
   EXPECT_NEAR(aa.angle(), 33.3 * kDeg, 1e-12);
   EXPECT_TRUE(aa.axis().isApprox(Vector3d(1, 2, 3).normalized(), 1e-12));
   EXPECT_EQ(s.controller.K_omega, Vector3d::Constant(0.7));
+  EXPECT_NEAR(s.fri.receive_timeout, 0.025, 1e-18);
+  EXPECT_NEAR(s.fri.max_step, 0.25 * kDeg, 1e-18);
+  EXPECT_DOUBLE_EQ(s.fri.answer_period(), 0.006);
+}
+
+TEST(ScenarioYaml, FriReceiveTimeoutDefaultsToFiveSendPeriods) {
+  EXPECT_EQ(paper_scenario_default().fri.receive_timeout, 0.005);
+  EXPECT_EQ(load_scenario_string("fri:\n  send_period_ms: 4\n", "x.yaml").fri.receive_timeout, 0.02);
+  EXPECT_EQ(load_scenario_string("fri:\n  send_period_ms: 4\n  receive_timeout_s: 0.3\n", "x.yaml").fri.receive_timeout, 0.3);
 }
 
 // ---- Shipped scenarios ----------------------------------------------------------------------
@@ -557,6 +585,22 @@ TEST(ScenarioYamlErrors, RobotsAndTiming) {
       load_scenario_string("control_period_s: 0.0002\ntestbed:\n  kind: ideal\n", "ok.yaml"));
   expect_error("control_period_s: 0.025\nplant:\n  derivative_cutoff_hz: 25\n",
                "plant.derivative_cutoff_hz", {"Nyquist", "20 Hz"});
+}
+
+TEST(ScenarioYamlErrors, FriKeys) {
+  expect_error("fri:\n  send_period_ms: 0\n", "fri.send_period_ms", {"must be >= 1"});
+  expect_error("fri:\n  send_period_ms: 1.5\n", "fri.send_period_ms", {"must be an integer"});
+  expect_error("fri:\n  send_period_ms: 5000\n", "fri.send_period_ms", {"<= 1000 ms"});
+  expect_error("fri:\n  receive_multiplier: 0\n", "fri.receive_multiplier", {"must be >= 1"});
+  expect_error("fri:\n  client_port: 70000\n", "fri.client_port", {"UDP port", "65535"});
+  expect_error("fri:\n  send_period_ms: 10\n  receive_timeout_ms: 10\n", "fri.receive_timeout_ms",
+               {"longer than the send period"});
+  expect_error("fri:\n  receive_timeout_ms: 5\n  receive_timeout_s: 0.005\n", "fri.receive_timeout_s",
+               {"conflicts with fri.receive_timeout_ms"});
+  expect_error("fri:\n  connect_timeout_s: 0\n", "fri.connect_timeout_s", {"must be positive"});
+  expect_error("fri:\n  max_step_deg: -1\n", "fri.max_step_deg", {"must be positive"});
+  expect_error("fri:\n  joint_limit_margin_deg: -1\n", "fri.joint_limit_margin_deg", {"must not be negative"});
+  expect_error("fri:\n  send_period: 1\n", "fri.send_period", {"unknown key", "'send_period_ms'"});
 }
 
 TEST(ScenarioYamlErrors, Probabilities) {

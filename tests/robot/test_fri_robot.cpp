@@ -3,12 +3,6 @@
 // answer. Expectations come from the facts sheet (shared/reference/kuka_fri_protocol.md): what
 // the client sends in each state (§7), the counters and the receive multiplier (§8), the
 // source filter (§1), and the reference file iiwa14_r820.md for the sign map and the limits.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 
 #include <array>
@@ -26,6 +20,7 @@
 #include "spacehil/robot/fri_robot.hpp"
 #include "spacehil/runtime/log_record.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/fri_fake.hpp"
 #include "support/test_support.hpp"
 
 namespace spacehil {
@@ -38,80 +33,10 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 // ---- The fake controller.
 
-class UdpSocket {
- public:
-  UdpSocket() {
-    fd_ = socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = 0;
-    bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    socklen_t len = sizeof a;
-    getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    port_ = ntohs(a.sin_port);
-  }
-  ~UdpSocket() { close(fd_); }
-  int port() const { return port_; }
-  void send_to(const Bytes& b, int port) const {
-    sockaddr_in to{};
-    to.sin_family = AF_INET;
-    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    to.sin_port = htons(static_cast<std::uint16_t>(port));
-    sendto(fd_, b.data(), b.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
-  }
-  // One datagram within `timeout` seconds; its size, or -1.
-  long receive(std::uint8_t* buf, std::size_t cap, double timeout) const {
-    pollfd p{fd_, POLLIN, 0};
-    if (poll(&p, 1, static_cast<int>(timeout * 1000)) <= 0) return -1;
-    return static_cast<long>(recv(fd_, buf, cap, 0));
-  }
-
- private:
-  int fd_ = -1;
-  int port_ = 0;
-};
-
-struct Mon {
-  std::uint32_t seq = 0;
-  FRISessionState state = MONITORING_WAIT;
-  FRIConnectionQuality quality = EXCELLENT;
-  SafetyState safety = NORMAL_OPERATION;
-  ClientCommandMode mode = POSITION;
-  Q measured{}, commanded{}, ipo{}, torque{};
-  bool with_ipo = true;
-  std::uint32_t send_period_ms = 1;
-  std::uint32_t multiplier = 1;
-  double stamp = -1.0;  // s, monitorData.timestamp when >= 0
-};
-
-Bytes monitoring(const Mon& x) {
-  FRIMonitoringMessage m;
-  m.mutable_header()->set_messageidentifier(kMonitoringMessageId);
-  m.mutable_header()->set_sequencecounter(x.seq);
-  m.mutable_header()->set_reflectedsequencecounter(0);
-  m.mutable_robotinfo()->set_safetystate(x.safety);
-  auto* d = m.mutable_monitordata();
-  set_joint_values(*d->mutable_measuredjointposition(), x.measured.data());
-  set_joint_values(*d->mutable_commandedjointposition(), x.commanded.data());
-  set_joint_values(*d->mutable_measuredtorque(), x.torque.data());
-  if (x.stamp >= 0.0) {
-    const double sec = std::floor(x.stamp);
-    d->mutable_timestamp()->set_sec(static_cast<std::uint32_t>(sec));
-    d->mutable_timestamp()->set_nanosec(static_cast<std::uint32_t>(std::llround((x.stamp - sec) * 1e9)));
-  }
-  auto* c = m.mutable_connectioninfo();
-  c->set_sessionstate(x.state);
-  c->set_quality(x.quality);
-  c->set_sendperiod(x.send_period_ms);
-  c->set_receivemultiplier(x.multiplier);
-  if (x.with_ipo) set_joint_values(*m.mutable_ipodata()->mutable_jointposition(), x.ipo.data());
-  m.mutable_ipodata()->set_clientcommandmode(x.mode);
-  Bytes out(kMaxDatagramBytes);
-  CodecError e = CodecError::None;
-  out.resize(encode(m, out, e));
-  return out;
-}
+using test::Mon;
+using test::UdpSocket;
+using test::joint_positions;
+using test::monitoring;
 
 struct Step {
   Bytes datagram;
@@ -212,12 +137,6 @@ RunResult run_client(FriRobot& robot, const std::function<Q(int)>& v, int max_cy
     r.last = robot.read(s);
   }
   return r;
-}
-
-Q joint_positions(const JointValues& v) {
-  Q q{};
-  get_joint_values(v, q.data());
-  return q;
 }
 
 const Q kCommanded{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7};

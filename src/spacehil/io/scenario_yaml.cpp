@@ -69,7 +69,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
   static const std::vector<std::pair<std::string, std::vector<std::string>>> s = {
       {"",
        {"name", "description", "robot", "satellite", "initial", "desired", "controller", "plant",
-        "testbed", "faults", "output", "duration_s", "control_period_s", "seed"}},
+        "testbed", "fri", "faults", "output", "duration_s", "control_period_s", "seed"}},
       {"satellite",
        {"mass_kg", "inertia_kgm2", "r_q_m", "mount_rotation_deg", "mount_rotation_rad",
         "mount_rotation_matrix", "mount_axis_angle"}},
@@ -86,6 +86,10 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
         "velocity_limits", "encoder_noise_std_deg", "encoder_noise_std_rad",
         "encoder_resolution_deg", "encoder_resolution_rad", "torque_noise_std_Nm", "friction",
         "gravity_m_s2", "base_rotation_deg", "base_rotation_rad", "base_rotation_matrix"}},
+      {"fri",
+       {"send_period_ms", "receive_multiplier", "client_port", "receive_timeout_ms",
+        "receive_timeout_s", "connect_timeout_s", "max_step_deg", "max_step_rad", "joint_limit_margin_deg",
+        "joint_limit_margin_rad"}},
       {"faults",
        {"profile", "command_delay_cycles", "command_delay_jitter_cycles", "drop_probability",
         "long_iteration_probability", "long_iteration_min_s", "long_iteration_max_s"}},
@@ -724,6 +728,44 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
                   t.R_world_base);
   }
 
+  // ---- fri: the KUKA FRI client (robot/fri_options.hpp)
+  const Section fr(rd, top.has("fri") ? top.at("fri") : YAML::Node(), "fri");
+  {
+    FriOptions& f = sc.fri;
+    fr.read("send_period_ms", [&](const YAML::Node& n, const std::string& p) {
+      f.send_period_ms = static_cast<int>(rd.integer(n, p, 1));
+      // Sunrise's FRIConfiguration takes 1-100 ms in practice (facts sheet §9); allow up to 1 s.
+      if (f.send_period_ms > 1000) rd.fail(n, p, "must be <= 1000 ms, got " + std::to_string(f.send_period_ms));
+    });
+    fr.read("receive_multiplier", [&](const YAML::Node& n, const std::string& p) {
+      f.receive_multiplier = static_cast<int>(rd.integer(n, p, 1));
+    });
+    fr.read("client_port", [&](const YAML::Node& n, const std::string& p) {
+      f.client_port = static_cast<int>(rd.integer(n, p, 1));
+      if (f.client_port > 65535) rd.fail(n, p, "is a UDP port and must be <= 65535, got " + std::to_string(f.client_port));
+    });
+    // Default: five send periods ("a few", facts sheet §10).
+    f.receive_timeout = 5e-3 * f.send_period_ms;
+    const std::string timeout_key = fr.one_of({"receive_timeout_ms", "receive_timeout_s"});
+    if (!timeout_key.empty()) {
+      const YAML::Node& n = fr.at(timeout_key);
+      const std::string p = fr.key_path(timeout_key);
+      const double x = rd.positive(n, p);
+      f.receive_timeout = timeout_key == "receive_timeout_ms" ? 1e-3 * x : x;
+      if (f.receive_timeout <= 1e-3 * f.send_period_ms)
+        rd.fail(n, p,
+                "must be longer than the send period (" + std::to_string(f.send_period_ms) +
+                    " ms), or every gap between two messages is a timeout; got " +
+                    num(1e3 * f.receive_timeout) + " ms");
+    }
+    fr.read("connect_timeout_s",
+            [&](const YAML::Node& n, const std::string& p) { f.connect_timeout = rd.positive(n, p); });
+    const std::string step_key = fr.one_of({"max_step_deg", "max_step_rad"});
+    if (!step_key.empty())
+      f.max_step = rd.positive(fr.at(step_key), fr.key_path(step_key)) * (step_key == "max_step_deg" ? kDeg : 1.0);
+    read_angle_nonneg(rd, fr, "joint_limit_margin", f.joint_limit_margin);
+  }
+
   // ---- faults
   const Section fl(rd, top.has("faults") ? top.at("faults") : YAML::Node(), "faults");
   {
@@ -936,6 +978,15 @@ std::string scenario_to_yaml(const Scenario& s) {
   o << "  friction: " << b(t.friction) << "\n";
   o << "  gravity_m_s2: " << v3(t.gravity_world) << "\n";
   o << "  base_rotation_matrix: " << m3(t.R_world_base) << "\n";
+  const FriOptions& fr = s.fri;
+  o << "fri:\n";
+  o << "  send_period_ms: " << fr.send_period_ms << "\n";
+  o << "  receive_multiplier: " << fr.receive_multiplier << "\n";
+  o << "  client_port: " << fr.client_port << "\n";
+  o << "  receive_timeout_s: " << num(fr.receive_timeout) << "\n";
+  o << "  connect_timeout_s: " << num(fr.connect_timeout) << "\n";
+  o << "  max_step_rad: " << num(fr.max_step) << "\n";
+  o << "  joint_limit_margin_rad: " << num(fr.joint_limit_margin) << "\n";
   o << "faults:\n";
   o << "  profile: " << (f.profile == FaultProfile::None ? "none" : "paper") << "\n";
   o << "  command_delay_cycles: " << f.command_delay_cycles << "\n";

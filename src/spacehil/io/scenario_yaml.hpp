@@ -35,6 +35,13 @@
 //     encoder_noise_std_deg | _rad, encoder_resolution_deg | _rad: >= 0
 //     torque_noise_std_Nm: >= 0    gravity_m_s2: [3]
 //     base_rotation_deg | base_rotation_rad: [3] (ZYX, R_world_base) | base_rotation_matrix
+//   fri:                               (the KUKA FRI client: `spacehil run --robot fri[:HOST[:PORT]]`)
+//     send_period_ms: int 1..1000      receive_multiplier: int >= 1   (the robot application's;
+//                                       the loop then runs at send_period_ms * receive_multiplier)
+//     client_port: int 1..65535 (30200)
+//     receive_timeout_ms | receive_timeout_s: > the send period (default: 5 send periods)
+//     connect_timeout_s: > 0    max_step_deg | max_step_rad: > 0 (per answer)
+//     joint_limit_margin_deg | joint_limit_margin_rad: >= 0
 //   faults:
 //     profile: none | paper
 //     command_delay_cycles, command_delay_jitter_cycles: int >= 0

@@ -502,8 +502,10 @@ void FriRobot::answer_commanding(const double* velocity) {
     double step = (holding_ || velocity == nullptr || !std::isfinite(velocity[k])) ? 0.0 : velocity[k] * dt;
     const double max_step = std::min(vmax_[k] * dt, opt_.max_step);
     if (step > max_step || step < -max_step) {
+      // Reported only beyond rounding: the HIL controller scales its velocities to exactly
+      // the data-sheet limit, which lands an ulp either side.
+      velocity_clamped = velocity_clamped || std::abs(step) > max_step * (1.0 + 1e-9);
       step = std::clamp(step, -max_step, max_step);
-      velocity_clamped = true;
     }
     // A target already outside the band (the IPO setpoint at entry, say) may not move further
     // out, but is not pulled in by a jump either.

@@ -119,7 +119,10 @@ RunSummary HilLoop::run() {
                          std::strerror(errno) + "); running with normal priority";
   }
 
-  if (opt_.realtime && opt_.bare_loop_cycles > 0) {
+  // A robot that is not simulated paces the loop itself (read() blocks until its next
+  // message, e.g. FRI): no sleeping here, and no bare sleep loop to compare with.
+  const bool paced_by_clock = opt_.realtime && sim_ != nullptr;
+  if (paced_by_clock && opt_.bare_loop_cycles > 0) {
     // The reference: the same absolute-deadline sleep with no work in between.
     SampleStats bare(static_cast<std::size_t>(opt_.bare_loop_cycles));
     timespec wake{};
@@ -137,10 +140,14 @@ RunSummary HilLoop::run() {
     summary_.bare_lateness_max = bare.max();
   }
   const double wall_start = monotonic_seconds();
+  const auto interrupted = [&] { return opt_.interrupt != nullptr && *opt_.interrupt; };
   RobotStatus rs = robot_.read(state_);
   if (rs != RobotStatus::Ok) {
-    summary_.status = RunStatus::RobotLost;
-    summary_.message = "robot did not answer the first read: " + robot_.error();
+    summary_.status = interrupted() ? RunStatus::Interrupted
+                      : rs == RobotStatus::ConnectionLost ? RunStatus::RobotLost
+                                                          : RunStatus::RobotFault;
+    summary_.message = interrupted() ? "interrupted by the user" : "robot did not answer the first read: " + robot_.error();
+    robot_.stop();
     return summary_;
   }
   plant_.reset(sc_.satellite_initial, state_.theta_measured);
@@ -162,6 +169,12 @@ RunSummary HilLoop::run() {
     if (cycle_ > 0) {
       rs = robot_.read(state_);  // step 1
       if (rs != RobotStatus::Ok) {
+        // A signal ends a blocking read() early (the FRI client polls the same flag).
+        if (interrupted()) {
+          summary_.status = RunStatus::Interrupted;
+          summary_.message = "interrupted by the user";
+          break;
+        }
         summary_.status = rs == RobotStatus::ConnectionLost ? RunStatus::RobotLost : RunStatus::RobotFault;
         summary_.message = robot_.error();
         break;
@@ -240,7 +253,7 @@ RunSummary HilLoop::run() {
     if (last) break;
 
     // Time passes: simulated, or paced by the wall clock.
-    if (opt_.realtime) {
+    if (paced_by_clock) {
       next_wake = add_seconds(next_wake, iteration);
       if (sim_ != nullptr) sim_->advance(iteration);
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next_wake, nullptr) == EINTR) {

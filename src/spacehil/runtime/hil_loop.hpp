@@ -64,7 +64,9 @@ class HilLoop {
  public:
   HilLoop(const Scenario& scenario, RobotInterface& robot, LoopOptions options);
   // Runs the whole experiment. For a SimulatedRobot the loop advances it (as fast as possible,
-  // or paced by the wall clock with --realtime); a real robot paces itself.
+  // or paced by the wall clock with --realtime); a real robot paces itself: its read() blocks
+  // until the next measurement, and the loop never sleeps (realtime then only asks for
+  // SCHED_FIFO and locked memory).
   RunSummary run();
 
  private:

@@ -8,6 +8,7 @@
 #include "spacehil/model/data.hpp"
 #include "spacehil/model/model.hpp"
 #include "spacehil/plant/model_plant.hpp"
+#include "spacehil/robot/fri_options.hpp"
 #include "spacehil/robot/testbed_options.hpp"
 
 namespace spacehil {
@@ -48,6 +49,7 @@ struct Scenario {
   ControllerOptions controller;
   PlantOptions plant;
   TestbedOptions testbed;
+  FriOptions fri;  // the KUKA FRI client (`spacehil run --robot fri`)
   FaultOptions faults;
   OutputOptions output;
 
