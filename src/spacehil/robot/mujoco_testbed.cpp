@@ -148,6 +148,7 @@ void MujocoTestbed::init(const VectorJ& theta0, const JointFriction* friction) {
 
   theta_cmd_ = theta0;
   dtheta_cmd_ = VectorJ::Zero(n_);
+  theta_target_ = theta0;
   K_p_ = VectorJ::Zero(n_);
   K_d_ = VectorJ::Zero(n_);
   M_ = MatrixJJ::Identity(n_, n_);
@@ -280,7 +281,13 @@ void MujocoTestbed::step(double h) {
   }
   ++steps_;
   for (int i = 0; i < n_; ++i) {
+    const double before = theta_cmd_[i];
     theta_cmd_[i] += dtheta_cmd_[i] * h;
+    // Position input: stop exactly at the target (it lies inside the soft limits).
+    if (position_mode_ && (theta_target_[i] - before) * (theta_target_[i] - theta_cmd_[i]) <= 0.0) {
+      theta_cmd_[i] = theta_target_[i];
+      dtheta_cmd_[i] = 0.0;
+    }
     if (theta_cmd_[i] > soft_max_[i]) theta_cmd_[i] = soft_max_[i];
     if (theta_cmd_[i] < soft_min_[i]) theta_cmd_[i] = soft_min_[i];
   }
@@ -352,6 +359,7 @@ RobotStatus MujocoTestbed::write(const RobotCommand& command) {
     set_error("non-finite joint velocity command: holding position");
     return RobotStatus::Fault;
   }
+  position_mode_ = false;
   std::uint32_t clipped = 0;
   for (int i = 0; i < n_; ++i) {
     double v = w[i];
@@ -370,12 +378,61 @@ RobotStatus MujocoTestbed::write(const RobotCommand& command) {
   return RobotStatus::Ok;
 }
 
+RobotStatus MujocoTestbed::write_position(const VectorJ& target, double interpolation_time) {
+  if (stopped_) {
+    ++events_.rejected_writes;
+    set_error("stopped: commands are ignored after stop()");
+    return RobotStatus::Fault;
+  }
+  if (target.size() != n_) {
+    ++events_.rejected_writes;
+    set_error("position setpoint has %d joints, the robot %d", static_cast<int>(target.size()), n_);
+    return RobotStatus::Fault;
+  }
+  if (!target.allFinite() || !std::isfinite(interpolation_time) || !(interpolation_time > 0.0)) {
+    ++events_.rejected_writes;
+    set_error("non-finite position setpoint or interpolation time <= 0: ignored");
+    return RobotStatus::Fault;
+  }
+  std::uint32_t clipped = 0, held = 0;
+  for (int i = 0; i < n_; ++i) {
+    double q = target[i];
+    if (q > soft_max_[i]) {
+      q = soft_max_[i];
+      held |= 1u << i;
+    } else if (q < soft_min_[i]) {
+      q = soft_min_[i];
+      held |= 1u << i;
+    }
+    theta_target_[i] = q;
+    double v = (q - theta_cmd_[i]) / interpolation_time;
+    if (v > velocity_max_[i]) {
+      v = velocity_max_[i];
+      clipped |= 1u << i;
+    } else if (v < -velocity_max_[i]) {
+      v = -velocity_max_[i];
+      clipped |= 1u << i;
+    }
+    dtheta_cmd_[i] = v;
+  }
+  position_mode_ = true;
+  events_.velocity_clipped_mask = clipped;
+  if (clipped != 0) ++events_.velocity_clipped_writes;
+  if (held != 0) {
+    events_.joint_limit_mask = held;
+    events_.joint_limit_ever_mask |= held;
+  }
+  servo_valid_ = false;
+  return RobotStatus::Ok;
+}
+
 void MujocoTestbed::stop() {
   const mjData* d = mj_.data();
   for (int i = 0; i < n_; ++i) {
     theta_cmd_[i] = std::min(std::max(d->qpos[i], soft_min_[i]), soft_max_[i]);
   }
   dtheta_cmd_.setZero();
+  position_mode_ = false;
   stopped_ = true;
   servo_valid_ = false;
 }

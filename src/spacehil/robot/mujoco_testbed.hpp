@@ -75,6 +75,17 @@
 // Velocity limits: write() clips each joint's commanded velocity to +-velocity_max if
 // TestbedOptions::velocity_limits (per joint, not a common scale) and reports it.
 //
+// Position setpoints (write_position(), what an FRI overlay sends: absolute joint positions, in
+// the MODEL's convention here; the FRI controller maps KUKA's signs at its wire): the servo's
+// setpoint moves to the target along a straight line over the given interpolation time (the
+// time until the next setpoint is due, i.e. one FRI command period), with the line's slope as
+// the velocity feed-forward, and stops exactly at the target (theta_cmd := target, dtheta_cmd
+// := 0 in the step that reaches it) if no new setpoint comes: a KUKA-like interpolation of
+// the commanded positions instead of a step that the servo would chase without feed-forward.
+// The slope is clipped to the velocity limits (reported as for write(): the setpoint then arrives
+// late) and the target to the soft limits (reported as joint_limit). A later write() switches
+// back to velocity input.
+//
 // Friction (TestbedOptions::friction): tau_friction = b .* dtheta + s .* tanh(dtheta / eps)
 // (viscous b, static s: JointFriction, default the Stuerz 2017 identification of the iiwa 14;
 // eps = kFrictionSmoothing), applied to MuJoCo as qfrc_applied = -tau_friction, held over each
@@ -165,6 +176,10 @@ class MujocoTestbed final : public SimulatedRobot {
   std::string name() const override { return "mujoco"; }
   RobotStatus read(RobotState& state) override;
   RobotStatus write(const RobotCommand& command) override;
+  // Absolute joint position setpoint [rad, model convention], reached by linear interpolation
+  // over `interpolation_time` s (> 0; see above). Fault (ignored, reason in error()) for a wrong
+  // size, non-finite values or time, or after stop().
+  RobotStatus write_position(const VectorJ& theta_target, double interpolation_time);
   void stop() override;
   // Simulates dt seconds: floor(dt / h) physics steps of h plus, if dt is not a multiple of h,
   // one shorter step of the exact remainder (dt <= 0: nothing). Then takes a measurement sample.
@@ -187,6 +202,9 @@ class MujocoTestbed final : public SimulatedRobot {
   VectorJ dtheta_true() const;
   const VectorJ& theta_cmd() const { return theta_cmd_; }
   const VectorJ& dtheta_cmd() const { return dtheta_cmd_; }  // after clipping
+  // Position input: the target of the latest write_position() (after the soft-limit clamp).
+  bool position_input() const { return position_mode_; }
+  const VectorJ& theta_target() const { return theta_target_; }
   // Servo quantities of the current instant (the newest sample), noise-free.
   const VectorJ& motor_torque() const { return tau_motor_; }
   const VectorJ& friction_torque() const { return tau_friction_; }
@@ -219,13 +237,14 @@ class MujocoTestbed final : public SimulatedRobot {
   double zeta_ = 1.0;
   bool friction_on_ = false;
   bool stopped_ = false;
+  bool position_mode_ = false;  // theta_cmd_ interpolates towards theta_target_
   ServoInertia servo_inertia_ = ServoInertia::Matrix;
   bool servo_valid_ = false;  // evaluate_servo() matches the current state and command
   double servo_h_ = 0.0;      // step length the friction was linearised for
   double t_ = 0.0;
   std::uint64_t steps_ = 0;
 
-  VectorJ theta_cmd_, dtheta_cmd_;
+  VectorJ theta_cmd_, dtheta_cmd_, theta_target_;
   VectorJ soft_min_, soft_max_, velocity_max_, torque_max_;
   VectorJ friction_b_, friction_s_;
   VectorJ K_p_, K_d_;
