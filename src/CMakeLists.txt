@@ -29,10 +29,12 @@ target_include_directories(spacehil_fri PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMA
 target_link_libraries(spacehil_fri PUBLIC protobuf::libprotobuf)
 target_compile_options(spacehil_fri PRIVATE -O3)
 
-# Robots: the interface, the ideal robot, the MuJoCo virtual test-bed.
+# Robots: the interface, the ideal robot, the MuJoCo virtual test-bed, the test-bed as an FRI
+# robot controller.
 file(GLOB_RECURSE SPACEHIL_ROBOT_SOURCES CONFIGURE_DEPENDS spacehil/robot/*.cpp)
 add_library(spacehil_robot STATIC ${SPACEHIL_ROBOT_SOURCES})
-target_link_libraries(spacehil_robot PUBLIC spacehil_io spacehil_core PRIVATE spacehil_warnings)
+target_link_libraries(spacehil_robot PUBLIC spacehil_io spacehil_core spacehil_fri
+  PRIVATE spacehil_warnings)
 
 # Runtime: scenario defaults, the HIL loop, clocks.
 file(GLOB_RECURSE SPACEHIL_RUNTIME_SOURCES CONFIGURE_DEPENDS spacehil/runtime/*.cpp)
