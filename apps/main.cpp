@@ -8,6 +8,7 @@
 #include "export_command.hpp"
 #include "model_command.hpp"
 #include "run_command.hpp"
+#include "testbed_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"spacehil: hardware-in-the-loop validation of space-manipulator control"};
@@ -18,6 +19,8 @@ int main(int argc, char** argv) {
   spacehil::app::add_run_command(app, run_options, std::cout, std::cerr);
   spacehil::app::ExportCommandOptions export_options;
   spacehil::app::add_export_command(app, export_options, std::cout, std::cerr);
+  spacehil::app::TestbedCommandOptions testbed_options;
+  spacehil::app::add_testbed_command(app, testbed_options, std::cout, std::cerr);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

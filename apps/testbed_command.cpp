@@ -1,0 +1,377 @@
+#include "testbed_command.hpp"
+
+#include <arpa/inet.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <iomanip>
+#include <memory>
+#include <numbers>
+#include <sstream>
+#include <thread>
+
+#include "model_command.hpp"
+#include "spacehil/io/scenario_yaml.hpp"
+#include "spacehil/robot/fri_controller.hpp"
+#include "spacehil/robot/mujoco_testbed.hpp"
+
+namespace spacehil::app {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop_signal(int) { g_stop.store(true); }
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+const char* state_name(int s) {
+  static const char* names[] = {"IDLE", "MONITORING_WAIT", "MONITORING_READY", "COMMANDING_WAIT",
+                                "COMMANDING_ACTIVE"};
+  return s >= 0 && s <= 4 ? names[s] : "?";
+}
+const char* quality_name(int q) {
+  static const char* names[] = {"POOR", "FAIR", "GOOD", "EXCELLENT"};
+  return q >= 0 && q <= 3 ? names[q] : "?";
+}
+
+std::string ms(double seconds, int precision = 3) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(precision) << seconds * 1e3 << " ms";
+  return os.str();
+}
+
+// Scenario period [s] -> FRI sendPeriod [ms] (an integer, 1..100: section 4.3 / 9).
+int send_period_from(double period, const std::string& source) {
+  const double msec = period * 1e3;
+  const long rounded = std::lround(msec);
+  if (std::abs(msec - static_cast<double>(rounded)) > 1e-6 || rounded < 1 || rounded > 100) {
+    std::ostringstream os;
+    os << "the scenario's control_period_s (" << period << " s, " << source
+       << ") is not a whole number of milliseconds in 1..100, which FRI's sendPeriod must be; "
+          "pass --send-period-ms";
+    throw UsageError(os.str());
+  }
+  return static_cast<int>(rounded);
+}
+
+fri::OperationMode operation_mode(const std::string& s) {
+  if (s == "T1") return fri::TEST_MODE_1;
+  if (s == "T2") return fri::TEST_MODE_2;
+  if (s == "AUT") return fri::AUTOMATIC_MODE;
+  throw UsageError("--operation-mode must be T1, T2 or AUT, not '" + s + "'");
+}
+
+// One command line of the robot application (stdin or the control socket). Returns the reply.
+std::string apply_command(const std::string& line, fri::FriController& c, std::atomic<bool>& quit) {
+  std::istringstream is(line);
+  std::string word, arg;
+  is >> word >> arg;
+  if (word.empty()) return "";
+  if (word == "start") {
+    c.request_overlay_start();
+    return "ok: overlay start requested";
+  }
+  if (word == "stop") {
+    c.request_overlay_stop();
+    return "ok: overlay stop requested";
+  }
+  if (word == "safety-stop") {
+    int level = 0;
+    if (!arg.empty() && !(arg == "0" || arg == "1" || arg == "2"))
+      return "error: safety-stop takes 0, 1 or 2 (SAFETY_STOP_LEVEL_0..2), not '" + arg + "'";
+    if (!arg.empty()) level = arg[0] - '0';
+    c.request_safety_stop(static_cast<fri::SafetyState>(fri::SAFETY_STOP_LEVEL_0 + level));
+    return "ok: safety stop level " + std::to_string(level);
+  }
+  if (word == "release") {
+    c.request_safety_release();
+    return "ok: safety stop release requested";
+  }
+  if (word == "quit") {
+    quit.store(true);
+    return "ok: closing the session";
+  }
+  if (word == "status") {
+    const fri::FriCounters& k = c.counters();
+    std::ostringstream os;
+    os << "state " << state_name(k.state.load()) << " quality " << quality_name(k.quality.load())
+       << " safety " << k.safety.load() << " seq " << k.sequence.load() << " answers "
+       << k.answers.load() << " on_time " << k.on_time.load();
+    return os.str();
+  }
+  return "error: unknown command '" + word + "' (start, stop, safety-stop [0|1|2], release, quit, status)";
+}
+
+int open_control_socket(int port) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) < 0) {
+    const std::string why = std::strerror(errno);
+    if (fd >= 0) ::close(fd);
+    throw UsageError("cannot bind the control port 127.0.0.1:" + std::to_string(port) + ": " + why);
+  }
+  return fd;
+}
+
+}  // namespace
+
+CLI::App* add_testbed_command(CLI::App& app, TestbedCommandOptions& o, std::ostream& out,
+                              std::ostream& err) {
+  CLI::App* cmd = app.add_subcommand(
+      "testbed", "run the MuJoCo virtual test-bed as a KUKA FRI 1.15 robot controller (UDP)");
+  cmd->add_option("scenario", o.scenario_path,
+                  "scenario YAML (robot, initial joints, test-bed options, period, seed; default: "
+                  "embedded paper scenario)");
+  cmd->add_option("--port", o.port, "the FRI client's UDP port (default 30200)")->check(CLI::Range(1, 65535));
+  cmd->add_option("--client-host", o.client_host, "the FRI client's IPv4 address or name (default 127.0.0.1)");
+  cmd->add_option("--local-port", o.local_port,
+                  "the controller's own UDP port (default: the client's port; port + 1 for a "
+                  "loopback client; 0: any)")
+      ->check(CLI::Range(0, 65535));
+  cmd->add_option("--send-period-ms", o.send_period_ms,
+                  "monitoring message period [ms], 1..100 (default: the scenario's period)")
+      ->check(CLI::Range(1, 100));
+  cmd->add_option("--receive-multiplier", o.receive_multiplier,
+                  "the client answers every N-th message (default 1)")
+      ->check(CLI::Range(1, 100));
+  cmd->add_option("--duration", o.duration, "run time [s], then IDLE and exit (default: until quit or a signal)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--overlay-after", o.overlay_after,
+                  "start a joint-position overlay this many s after the session opened")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--overlay-duration", o.overlay_duration,
+                  "the overlay runs this many s in COMMANDING_ACTIVE (default: until stopped)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--control-port", o.control_port,
+                  "UDP port on 127.0.0.1 for commands: start, stop, safety-stop [0|1|2], release, "
+                  "quit, status")
+      ->check(CLI::Range(1, 65535));
+  cmd->add_flag("--stdin", o.stdin_commands, "read the same commands from stdin, one a line");
+  cmd->add_option("--seed", o.seed, "seed of the test-bed's noise and the link faults (default: the scenario's)");
+  cmd->add_option("--delay-ms", o.delay_ms, "injected link delay, both directions [ms]")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--jitter-ms", o.jitter_ms, "plus uniform 0..jitter, both directions [ms]")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--loss", o.loss, "datagram loss probability, both directions")->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--to-client-delay-ms", o.to_client_delay_ms, "delay of monitoring messages [ms]")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--to-client-jitter-ms", o.to_client_jitter_ms, "jitter of monitoring messages [ms]")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--to-client-loss", o.to_client_loss, "loss of monitoring messages")->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--from-client-delay-ms", o.from_client_delay_ms, "delay of command messages [ms]")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--from-client-jitter-ms", o.from_client_jitter_ms, "jitter of command messages [ms]")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--from-client-loss", o.from_client_loss, "loss of command messages")->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("--faults-from-scenario", o.faults_from_scenario,
+                "inject the scenario's command delay, jitter and drops on the link (from the "
+                "client); run the client without them");
+  cmd->add_option("--answer-deadline-ms", o.answer_deadline_ms,
+                  "an answer later than this counts against quality (default: one send period)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--operation-mode", o.operation_mode, "T1, T2 or AUT (default AUT)");
+  cmd->add_option("--max-step-deg", o.max_step_deg,
+                  "largest joint step per command [deg] besides the joint speed limits")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--bare-loop-cycles", o.bare_loop_cycles,
+                  "cycles of a bare sleep loop measured first, for reference (default 1000, at "
+                  "most 1 s)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--quiet", o.quiet, "no status line and no event lines");
+  cmd->callback([&o, &out, &err] { run_testbed_command(o, out, err); });
+  return cmd;
+}
+
+void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std::ostream& err) {
+  Scenario sc;
+  try {
+    sc = o.scenario_path.empty() ? paper_scenario_default() : io::load_scenario_file(o.scenario_path);
+  } catch (const io::ScenarioError& e) {
+    throw UsageError(e.what());
+  }
+  if (sc.testbed.kind != TestbedKind::Mujoco)
+    throw UsageError("scenario '" + sc.name + "' asks for the " +
+                     std::string(sc.testbed.kind == TestbedKind::Ideal ? "ideal" : "?") +
+                     " test-bed; spacehil testbed runs the MuJoCo test-bed only (testbed.kind: mujoco)");
+  if (o.seed) sc.seed = *o.seed;
+  const int period_ms = o.send_period_ms ? *o.send_period_ms : send_period_from(sc.control_period, sc.source);
+  if (sc.testbed.physics_step > 1e-3 * period_ms + 1e-12)
+    throw UsageError("the MuJoCo step (" + std::to_string(sc.testbed.physics_step) +
+                     " s) is longer than the send period (" + std::to_string(period_ms) + " ms)");
+
+  fri::FriControllerOptions fo;
+  fo.client_port = o.port;
+  fo.client_host = o.client_host;
+  fo.local_port = o.local_port ? *o.local_port : -1;
+  fo.send_period_ms = period_ms;
+  fo.receive_multiplier = o.receive_multiplier;
+  fo.operation_mode = operation_mode(o.operation_mode);
+  if (o.answer_deadline_ms) fo.quality.answer_deadline = 1e-3 * *o.answer_deadline_ms;
+  if (o.max_step_deg) fo.max_step = *o.max_step_deg * kDeg;
+  fri::LinkFault both{1e-3 * o.delay_ms, 1e-3 * o.jitter_ms, o.loss};
+  fo.faults.to_client = both;
+  fo.faults.from_client = both;
+  if (o.faults_from_scenario) {
+    // The HIL loop's command faults (scenario faults:) as link faults on the command direction.
+    fo.faults.from_client.delay = sc.faults.command_delay_cycles * sc.control_period;
+    fo.faults.from_client.jitter = sc.faults.command_delay_jitter_cycles * sc.control_period;
+    fo.faults.from_client.loss = sc.faults.drop_probability;
+  }
+  if (o.to_client_delay_ms) fo.faults.to_client.delay = 1e-3 * *o.to_client_delay_ms;
+  if (o.to_client_jitter_ms) fo.faults.to_client.jitter = 1e-3 * *o.to_client_jitter_ms;
+  if (o.to_client_loss) fo.faults.to_client.loss = *o.to_client_loss;
+  if (o.from_client_delay_ms) fo.faults.from_client.delay = 1e-3 * *o.from_client_delay_ms;
+  if (o.from_client_jitter_ms) fo.faults.from_client.jitter = 1e-3 * *o.from_client_jitter_ms;
+  if (o.from_client_loss) fo.faults.from_client.loss = *o.from_client_loss;
+  fo.faults.seed = sc.seed;
+
+  fri::RobotApplicationOptions ao;
+  if (o.overlay_after) ao.overlay_after = *o.overlay_after;
+  if (o.overlay_duration) ao.overlay_duration = *o.overlay_duration;
+
+  std::unique_ptr<MujocoTestbed> robot;
+  std::unique_ptr<fri::FriController> controller;
+  try {
+    robot = std::make_unique<MujocoTestbed>(sc.system.arm, sc.theta_initial, sc.testbed, sc.seed);
+    controller = std::make_unique<fri::FriController>(*robot, fo, ao);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());  // the port is in use or cannot be bound
+  }
+  const int control_fd = o.control_port ? open_control_socket(*o.control_port) : -1;
+
+  const bool tty = !o.quiet && isatty(STDERR_FILENO);
+  err << "spacehil testbed: FRI 1.15 controller on UDP port " << controller->local_port()
+      << " -> client " << fri::to_string(controller->client_address()) << ", send period "
+      << period_ms << " ms, receive multiplier " << o.receive_multiplier << "; MuJoCo "
+      << sc.system.arm.name << " (scenario " << sc.name << ", seed " << sc.seed << ")";
+  if (o.control_port) err << "; commands on 127.0.0.1:" << *o.control_port;
+  err << std::endl;
+
+  // Companion thread: events, status line, commands. The loop itself does no I/O but UDP.
+  std::atomic<bool> quit{false}, done{false};
+  auto drain_events = [&] {
+    fri::FriEvent e;
+    while (controller->next_event(e))
+      if (!o.quiet) err << (tty ? "\r\033[K" : "") << "testbed: " << fri::describe(e) << "\n";
+  };
+  std::thread companion([&] {
+    std::string stdin_line;
+    bool stdin_open = o.stdin_commands;
+    double last_status = 0.0;
+    while (!done.load()) {
+      pollfd fds[2];
+      int nfds = 0;
+      if (control_fd >= 0) fds[nfds++] = {control_fd, POLLIN, 0};
+      if (stdin_open) fds[nfds++] = {STDIN_FILENO, POLLIN, 0};
+      ::poll(fds, static_cast<nfds_t>(nfds), 50);
+      for (int i = 0; i < nfds; ++i) {
+        if (!(fds[i].revents & (POLLIN | POLLHUP))) continue;
+        if (fds[i].fd == control_fd) {
+          char buf[256];
+          sockaddr_in from{};
+          socklen_t len = sizeof from;
+          const ssize_t n = ::recvfrom(control_fd, buf, sizeof buf - 1, 0, reinterpret_cast<sockaddr*>(&from), &len);
+          if (n <= 0) continue;
+          const std::string reply = apply_command(std::string(buf, static_cast<std::size_t>(n)), *controller, quit) + "\n";
+          ::sendto(control_fd, reply.data(), reply.size(), 0, reinterpret_cast<sockaddr*>(&from), len);
+        } else {
+          char buf[256];
+          const ssize_t n = ::read(STDIN_FILENO, buf, sizeof buf);
+          if (n <= 0) {
+            stdin_open = false;  // EOF: no more commands (the session goes on)
+            continue;
+          }
+          stdin_line.append(buf, static_cast<std::size_t>(n));
+          for (std::size_t pos; (pos = stdin_line.find('\n')) != std::string::npos;) {
+            const std::string reply = apply_command(stdin_line.substr(0, pos), *controller, quit);
+            stdin_line.erase(0, pos + 1);
+            if (!reply.empty() && !o.quiet) err << (tty ? "\r\033[K" : "") << "testbed: " << reply << "\n";
+          }
+        }
+      }
+      if (quit.load()) g_stop.store(true);
+      drain_events();
+      timespec ts;
+      clock_gettime(CLOCK_MONOTONIC, &ts);
+      const double now = static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+      if (tty && now - last_status >= 0.25) {
+        last_status = now;
+        const fri::FriCounters& k = controller->counters();
+        char line[240];
+        std::snprintf(line, sizeof line,
+                      "\r\033[K%-17s %-9s seq %-8u answers %5.1f %% on time, latency %.3f ms, "
+                      "clamped %llu, foreign %llu, invalid %llu",
+                      state_name(k.state.load()), quality_name(k.quality.load()), k.sequence.load(),
+                      100.0 * k.on_time_fraction.load(), 1e3 * k.mean_latency.load(),
+                      static_cast<unsigned long long>(k.commands_clamped.load()),
+                      static_cast<unsigned long long>(k.foreign.load()),
+                      static_cast<unsigned long long>(k.invalid.load()));
+        err << line << std::flush;
+      }
+    }
+    drain_events();
+    if (tty) err << "\r\033[K" << std::flush;
+  });
+
+  g_stop.store(false);
+  struct sigaction sa{};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  struct sigaction old_int{}, old_term{};
+  sigaction(SIGINT, &sa, &old_int);
+  sigaction(SIGTERM, &sa, &old_term);
+
+  fri::FriRunOptions ro;
+  ro.duration = o.duration ? *o.duration : 0.0;
+  ro.bare_loop_cycles = std::min(o.bare_loop_cycles, 1000 / period_ms);
+  const fri::FriRunSummary s = fri::run_fri_controller(*controller, ro, g_stop);
+
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+  done.store(true);
+  companion.join();
+  if (control_fd >= 0) ::close(control_fd);
+
+  const fri::FriCounters& k = controller->counters();
+  std::string states;
+  for (int st = 0; st <= 4; ++st)
+    if (k.state_mask.load() & (1u << st)) states += std::string(states.empty() ? "" : ", ") + state_name(st);
+  const fri::LogHistogram& lat = controller->latency_histogram();
+  const double answers = static_cast<double>(k.answers.load());
+  out << std::fixed << std::setprecision(1)
+      << "testbed           MuJoCo " << sc.system.arm.name << ", scenario " << sc.name << " ("
+      << sc.source << "), seed " << sc.seed << "\n"
+      << "session           states " << states << "; overlays " << k.overlays_started.load()
+      << " started, " << k.overlays_ended.load() << " ended, " << k.overlays_aborted.load() << " aborted\n"
+      << "monitoring        " << k.sent.load() << " messages sent (" << k.send_errors.load()
+      << " send errors, " << k.lost_to_client.load() << " lost by injection)\n"
+      << "answers           " << k.answers.load() << " ("
+      << (answers > 0 ? 100.0 * static_cast<double>(k.on_time.load()) / answers : 0.0)
+      << " % on time, " << k.lost_from_client.load() << " lost by injection, " << k.stale.load()
+      << " reflecting unknown messages)\n"
+      << "answer latency    p50 " << ms(lat.percentile(0.5)) << ", p99 " << ms(lat.percentile(0.99))
+      << ", max " << ms(lat.max()) << " (deadline " << ms(controller->quality_monitor().deadline(), 1)
+      << ")\n"
+      << "commands          " << k.commands_applied.load() << " applied, " << k.commands_clamped.load()
+      << " clamped to limits, " << k.commands_ignored.load() << " ignored outside COMMANDING_ACTIVE, "
+      << k.commands_without_position.load() << " without positions\n"
+      << "dropped datagrams " << k.foreign.load() << " foreign, " << k.invalid.load() << " invalid\n"
+      << "loop              " << s.cycles << " cycles in " << std::setprecision(2) << s.wall_time
+      << " s, mean period " << ms(s.period_mean, 4) << "; wake-up lateness p50 " << ms(s.lateness_p50)
+      << ", p99 " << ms(s.lateness_p99) << ", max " << ms(s.lateness_max) << "; deadline misses "
+      << s.deadline_misses << (s.realtime_scheduling ? " (SCHED_FIFO)" : " (normal priority: " + s.scheduling_note + ")")
+      << "\n";
+  if (ro.bare_loop_cycles > 0)
+    out << "bare sleep loop   p50 " << ms(s.bare_p50) << ", p99 " << ms(s.bare_p99) << ", max "
+        << ms(s.bare_max) << " (" << ro.bare_loop_cycles << " cycles at the same period, before the session)\n";
+}
+
+}  // namespace spacehil::app
