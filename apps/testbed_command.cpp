@@ -179,6 +179,9 @@ CLI::App* add_testbed_command(CLI::App& app, TestbedCommandOptions& o, std::ostr
   cmd->add_option("--max-step-deg", o.max_step_deg,
                   "largest joint step per command [deg] besides the joint speed limits")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-ios", o.no_ios,
+                "list no FRI IOs (default: those of KUKA's IOAccess example: "
+                "FRI.In_Bool_Clock_Enabled, FRI.Out_Analog_Deci_Seconds, FRI.Out_Integer_Seconds)");
   cmd->add_option("--bare-loop-cycles", o.bare_loop_cycles,
                   "cycles of a bare sleep loop measured first, for reference (default 1000, at "
                   "most 1 s)")
@@ -230,6 +233,7 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
   if (o.from_client_jitter_ms) fo.faults.from_client.jitter = 1e-3 * *o.from_client_jitter_ms;
   if (o.from_client_loss) fo.faults.from_client.loss = *o.from_client_loss;
   fo.faults.seed = sc.seed;
+  if (!o.no_ios) fo.ios = fri::example_ios();
 
   fri::RobotApplicationOptions ao;
   if (o.overlay_after) ao.overlay_after = *o.overlay_after;
@@ -364,6 +368,8 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
       << " clamped to limits, " << k.commands_ignored.load() << " ignored outside COMMANDING_ACTIVE, "
       << k.commands_without_position.load() << " without positions\n"
       << "dropped datagrams " << k.foreign.load() << " foreign, " << k.invalid.load() << " invalid\n"
+      << "IO writes         " << k.io_writes.load() << " applied, " << k.io_writes_rejected.load()
+      << " rejected (" << fo.ios.size() << " IOs listed)\n"
       << "loop              " << s.cycles << " cycles in " << std::setprecision(2) << s.wall_time
       << " s, mean period " << ms(s.period_mean, 4) << "; wake-up lateness p50 " << ms(s.lateness_p50)
       << ", p99 " << ms(s.lateness_p99) << ", max " << ms(s.lateness_max) << "; deadline misses "

@@ -31,6 +31,7 @@ struct TestbedCommandOptions {
   std::optional<double> answer_deadline_ms;
   std::string operation_mode = "AUT";
   std::optional<double> max_step_deg;
+  bool no_ios = false;  // default: the IOs of KUKA's IOAccess example
   int bare_loop_cycles = 1000;
   bool quiet = false;
 };

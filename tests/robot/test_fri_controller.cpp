@@ -494,6 +494,46 @@ TEST(FriController, InjectedLinkFaults) {
   }
 }
 
+TEST(FriController, IosAreListedAndOutputsWritable) {
+  Bed bed;
+  FriControllerOptions o = options_for(12);
+  o.ios = example_ios();
+  FriController c(bed.robot, o);
+  FakeFriClient client(port_for(12));
+  // What KUKA's IOAccess example does: write the analog and the digital output; plus writes a
+  // controller must refuse (an input, a wrong value field, an unknown name).
+  client.set_command_hook([](const FRIMonitoringMessage& m, FRICommandMessage& cmd) {
+    ASSERT_EQ(m.monitordata().readiorequest_size(), 3);
+    auto* d = cmd.mutable_commanddata();
+    auto add = [&](const char* name, FriIOType type) {
+      FriIOValue* w = d->add_writeiorequest();
+      w->set_name(name);
+      w->set_type(type);
+      w->set_direction(OUTPUT);
+      return w;
+    };
+    add("FRI.Out_Analog_Deci_Seconds", ANALOG)->set_analogvalue(0.7);
+    add("FRI.Out_Integer_Seconds", DIGITAL)->set_digitalvalue(42);
+    add("FRI.In_Bool_Clock_Enabled", BOOLEAN)->set_digitalvalue(0);  // an input: refused
+    add("FRI.Out_Integer_Seconds", DIGITAL)->set_analogvalue(3.0);   // wrong field: refused
+    add("FRI.Nothing", BOOLEAN)->set_digitalvalue(1);                // unknown: refused
+  });
+  client.start();
+  Runner run(c, 0.3);
+  run.join();
+  client.stop();
+  const auto rec = client.monitoring();
+  ASSERT_GT(rec.size(), 100u);
+  EXPECT_EQ(rec.front().ios, 3);
+  EXPECT_EQ(rec.front().io[0], 1.0) << "FRI.In_Bool_Clock_Enabled is on";
+  EXPECT_EQ(rec.front().io[1], 0.0);
+  EXPECT_EQ(rec.back().io[0], 1.0) << "an input is not writable";
+  EXPECT_EQ(rec.back().io[1], 0.7);
+  EXPECT_EQ(rec.back().io[2], 42.0);
+  EXPECT_GT(c.counters().io_writes.load(), 200u);
+  EXPECT_EQ(c.counters().io_writes_rejected.load(), 3 * c.counters().io_writes.load() / 2);
+}
+
 TEST(FriLink, FaultDrawsAreSeededAndDelayLineIsOrdered) {
   const LinkFault f{1e-3, 2e-3, 0.25};
   FaultDraw a(f, 5), b(f, 5), c(f, 6);
@@ -566,9 +606,18 @@ TEST(FriQuality, ThresholdsOfLatencyAndLoss) {
 TEST(FriController, NoHeapAllocationPerCycle) {
   ASSERT_TRUE(test::allocation_counter_works());
   Bed bed;
-  FriController c(bed.robot, options_for(10));
-  FakeFriClient client(port_for(10));  // the client thread allocates; count only inside cycle()
+  FriControllerOptions o = options_for(10);
+  o.ios = example_ios();
+  FriController c(bed.robot, o);
+  FakeFriClient client(port_for(10));  // its reply path does not allocate either
   client.set_overlay([](double t, double* off) { off[3] = 0.05 * std::sin(6.0 * t); });
+  client.set_command_hook([](const FRIMonitoringMessage& m, FRICommandMessage& cmd) {
+    FriIOValue* w = cmd.mutable_commanddata()->add_writeiorequest();
+    w->mutable_name()->assign("FRI.Out_Analog_Deci_Seconds");  // set_name(const char*) would allocate
+    w->set_type(ANALOG);
+    w->set_direction(OUTPUT);
+    w->set_analogvalue(1e-3 * m.header().sequencecounter());
+  });
   client.start();
   long allocations = 0;
   int ca_cycles = 0;
@@ -589,6 +638,7 @@ TEST(FriController, NoHeapAllocationPerCycle) {
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
   }
   client.stop();
+  EXPECT_GT(c.counters().io_writes.load(), 1000u);
   EXPECT_EQ(allocations, 0);
   EXPECT_GT(ca_cycles, 800) << "the count covered commanding too";
 }
@@ -615,6 +665,10 @@ TEST(FriController, BadOptionsAreNamed) {
   o = options_for(11);
   o.client_host = "no-such-host.invalid";
   expect_throw(o, "no-such-host.invalid");
+  o = options_for(11);
+  o.ios = example_ios();
+  o.ios.push_back(o.ios[0]);
+  expect_throw(o, "listed twice");
   // The port taken by someone else.
   UdpSocket taken(port_for(11) + 1);
   expect_throw(options_for(11), "UDP port " + std::to_string(port_for(11) + 1) + " is already in use");

@@ -52,6 +52,8 @@ struct MonitoringRecord {
   double t = 0.0;  // receive time, CLOCK_MONOTONIC
   double ipo[7] = {}, commanded[7] = {}, measured[7] = {};
   double tracking = 0.0;
+  int ios = 0;        // readIORequest entries
+  double io[10] = {};  // their values (digitalValue or analogValue)
   int drive = -1;  // common drive state of the 7 entries, -1 if they differ
   bool all_fields = false;  // every field the controller must send was there
 };
@@ -100,6 +102,11 @@ class FakeFriClient {
   // Sends raw bytes from the client's own socket (its address and port).
   void send_raw(const std::vector<std::uint8_t>& bytes, const sockaddr_in& to) {
     ::sendto(fd_, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  }
+  // Adds to every reply (after the SDK-like content), e.g. writeIORequest entries.
+  void set_command_hook(std::function<void(const fri::FRIMonitoringMessage&, fri::FRICommandMessage&)> f) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    hook_ = std::move(f);
   }
   void set_answer_delay(double seconds) { answer_delay_.store(seconds); }
   void set_answering(bool on) { answering_.store(on); }
@@ -245,6 +252,11 @@ class FakeFriClient {
       fri::get_joint_values(m.monitordata().commandedjointposition(), r.commanded);
       fri::get_joint_values(m.monitordata().measuredjointposition(), r.measured);
       r.tracking = m.ipodata().trackingperformance();
+      r.ios = std::min(10, m.monitordata().readiorequest_size());
+      for (int i = 0; i < r.ios; ++i) {
+        const auto& v = m.monitordata().readiorequest(i);
+        r.io[i] = v.type() == fri::ANALOG ? v.analogvalue() : static_cast<double>(v.digitalvalue());
+      }
       if (m.robotinfo().drivestate_size() == 7) {
         r.drive = m.robotinfo().drivestate(0);
         for (int i = 1; i < 7; ++i)
@@ -254,9 +266,11 @@ class FakeFriClient {
       r.all_fields = miss.empty();
       Overlay overlay;
       std::function<void(int, double*)> tamper;
+      std::function<void(const fri::FRIMonitoringMessage&, fri::FRICommandMessage&)> hook;
       {
         std::lock_guard<std::mutex> lock(mutex_);
         tamper = tamper_;
+        hook = hook_;
         monitoring_.push_back(r);
         if (!miss.empty() && missing_.empty())
           missing_ = miss + " missing in state " + std::to_string(r.state);
@@ -299,6 +313,7 @@ class FakeFriClient {
       c.mutable_header()->set_sequencecounter(own_seq);
       c.mutable_header()->set_reflectedsequencecounter(r.sequence);
       fri::set_joint_values(*c.mutable_commanddata()->mutable_jointposition(), q);
+      if (hook) hook(m, c);
       std::uint8_t out[1500];
       fri::CodecError e2 = fri::CodecError::None;
       const std::size_t k = fri::encode(c, std::span<std::uint8_t>(out, sizeof out), e2);
@@ -334,6 +349,7 @@ class FakeFriClient {
   std::mutex mutex_;
   Overlay overlay_;
   std::function<void(int, double*)> tamper_;
+  std::function<void(const fri::FRIMonitoringMessage&, fri::FRICommandMessage&)> hook_;
   std::vector<MonitoringRecord> monitoring_;
   std::vector<CommandRecord> commands_;
   std::vector<std::pair<int, int>> transitions_;

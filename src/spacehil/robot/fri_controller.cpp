@@ -95,6 +95,12 @@ void fill7(google::protobuf::RepeatedField<int>* field, int value) {
 
 }  // namespace
 
+std::vector<FriIo> example_ios() {
+  return {{"FRI.In_Bool_Clock_Enabled", BOOLEAN, INPUT, 1.0},
+          {"FRI.Out_Analog_Deci_Seconds", ANALOG, OUTPUT, 0.0},
+          {"FRI.Out_Integer_Seconds", DIGITAL, OUTPUT, 0.0}};
+}
+
 void validate(const FriControllerOptions& o) {
   auto bad = [](const std::string& what) { throw std::invalid_argument(what); };
   if (o.client_port < 1 || o.client_port > 65535)
@@ -116,6 +122,17 @@ void validate(const FriControllerOptions& o) {
   if (o.idle_announcements < 1) bad("idle_announcements must be >= 1");
   validate(o.quality);
   validate(o.faults);
+  if (o.ios.size() > 10) bad("at most 10 FRI IOs (facts sheet section 4.5), not " + std::to_string(o.ios.size()));
+  for (std::size_t i = 0; i < o.ios.size(); ++i) {
+    const FriIo& io = o.ios[i];
+    if (io.name.empty() || io.name.size() > 63 || io.name.find('.') == std::string::npos)
+      bad("FRI IO name '" + io.name + "' must be 'Group.IO' with at most 63 characters");
+    for (std::size_t j = 0; j < i; ++j)
+      if (o.ios[j].name == io.name) bad("FRI IO '" + io.name + "' is listed twice");
+    if (io.type != ANALOG && !(io.value >= 0.0 && io.value == std::floor(io.value)))
+      bad("FRI IO '" + io.name + "': a BOOLEAN or DIGITAL value must be a non-negative integer");
+    if (io.type == BOOLEAN && io.value > 1.0) bad("FRI IO '" + io.name + "': a BOOLEAN value is 0 or 1");
+  }
 }
 
 const char* to_string(FriAbortReason r) {
@@ -200,6 +217,15 @@ FriController::FriController(MujocoTestbed& robot, const FriControllerOptions& o
     q_max_[i] = L.position_max - MujocoTestbed::kSoftLimitMargin;
     step_max_[i] = std::min(L.velocity_max * t_cmd, options.max_step);
   }
+  // The IO list: names, types and directions are written once (the message keeps them).
+  io_values_.reserve(options.ios.size());
+  for (const FriIo& io : options.ios) {
+    FriIOValue* v = monitoring_.mutable_monitordata()->add_readiorequest();
+    v->set_name(io.name);
+    v->set_type(io.type);
+    v->set_direction(io.direction);
+    io_values_.push_back(io.value);
+  }
   ipo_ = robot.theta_cmd();
   commanded_ = ipo_;
   command_in_ = ipo_;
@@ -218,6 +244,12 @@ FriController::FriController(MujocoTestbed& robot, const FriControllerOptions& o
   set_joint_values(*c.mutable_commanddata()->mutable_jointposition(), zeros);
   set_joint_values(*c.mutable_commanddata()->mutable_jointtorque(), zeros);
   for (int i = 0; i < 6; ++i) c.mutable_commanddata()->mutable_cartesianwrenchfeedforward()->add_element(0.0);
+  for (const FriIo& io : options.ios) {
+    FriIOValue* w = c.mutable_commanddata()->add_writeiorequest();
+    w->set_name(io.name);
+    w->set_type(io.type);
+    w->set_direction(io.direction);
+  }
   CodecError err = CodecError::None;
   const std::size_t n = encode(c, std::span<std::uint8_t>(out_buf_, sizeof out_buf_), err);
   if (n == 0 || decode(std::span<const std::uint8_t>(out_buf_, n), command_) != CodecError::None)
@@ -346,6 +378,7 @@ void FriController::handle_datagram(const std::uint8_t* data, std::size_t size, 
   reflected_ = seq;
   have_command_ = true;
   fresh_command_ = true;
+  if (command_.has_commanddata() && command_.commanddata().writeiorequest_size() > 0) write_ios();
   fresh_has_position_ = command_.has_commanddata() && command_.commanddata().has_jointposition();
   if (!fresh_has_position_) return;
   for (int i = 0; i < kJoints; ++i) command_in_[i] = sign_[i] * command_wire_[i];
@@ -354,6 +387,31 @@ void FriController::handle_datagram(const std::uint8_t* data, std::size_t size, 
       static_cast<std::uint32_t>(h.reflectedsequencecounter() - cw_first_sequence_) < 0x80000000u &&
       (command_in_ - ipo_).cwiseAbs().maxCoeff() <= options_.echo_tolerance)
     ++echoes_;
+}
+
+// writeIORequest (section 5.2, rules of section 6): only OUTPUT IOs that we list, with the value
+// field of their type and not the other one; anything else is rejected and counted.
+void FriController::write_ios() {
+  const auto& writes = command_.commanddata().writeiorequest();
+  for (const FriIOValue& w : writes) {
+    bool ok = false;
+    for (std::size_t i = 0; i < options_.ios.size(); ++i) {
+      const FriIo& io = options_.ios[i];
+      if (w.name() != io.name) continue;
+      if (io.direction != OUTPUT || w.type() != io.type) break;
+      if (io.type == ANALOG) {
+        if (!w.has_analogvalue() || w.has_digitalvalue() || !std::isfinite(w.analogvalue())) break;
+        io_values_[i] = w.analogvalue();
+      } else {
+        if (!w.has_digitalvalue() || w.has_analogvalue()) break;
+        if (io.type == BOOLEAN && w.digitalvalue() > 1) break;
+        io_values_[i] = static_cast<double>(w.digitalvalue());
+      }
+      ok = true;
+      break;
+    }
+    (ok ? counters_.io_writes : counters_.io_writes_rejected).fetch_add(1, std::memory_order_relaxed);
+  }
 }
 
 void FriController::application(double now) {
@@ -507,6 +565,14 @@ void FriController::send_monitoring(double now, const timespec& stamp) {
   for (int i = 0; i < kJoints; ++i)
     w[i] = sign_[i] * (state_sample_.tau_measured[i] - robot_.tau_transmitted()[i]);
   set_joint_values(*md->mutable_externaltorque(), w);
+  for (int i = 0; i < md->readiorequest_size(); ++i) {
+    FriIOValue* v = md->mutable_readiorequest(i);
+    // Section 6: BOOLEAN and DIGITAL carry digitalValue only, ANALOG analogValue only.
+    if (v->type() == ANALOG)
+      v->set_analogvalue(io_values_[static_cast<std::size_t>(i)]);
+    else
+      v->set_digitalvalue(static_cast<std::uint64_t>(io_values_[static_cast<std::size_t>(i)]));
+  }
   TimeStamp* ts = md->mutable_timestamp();
   ts->set_sec(static_cast<std::uint32_t>(stamp.tv_sec));
   ts->set_nanosec(static_cast<std::uint32_t>(stamp.tv_nsec));

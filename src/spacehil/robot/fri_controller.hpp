@@ -45,6 +45,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "spacehil/io/fri/fri_codec.hpp"
 #include "spacehil/io/spsc_queue.hpp"
@@ -53,6 +54,19 @@
 #include "spacehil/robot/mujoco_testbed.hpp"
 
 namespace spacehil::fri {
+
+// An IO configured for FRI (section 4.5 readIORequest, 5.2 writeIORequest, 6 IO rules). The
+// controller lists every IO with its current value in each monitoring message; a client may
+// write OUTPUT IOs.
+struct FriIo {
+  std::string name;  // "Group.IO", at most 63 characters
+  FriIOType type = BOOLEAN;
+  FriIODirection direction = INPUT;
+  double value = 0.0;  // BOOLEAN 0/1, DIGITAL a non-negative integer, ANALOG any
+};
+// The IOs of KUKA's IOAccess example (its client reads FRI.In_Bool_Clock_Enabled and writes
+// FRI.Out_Analog_Deci_Seconds and FRI.Out_Integer_Seconds; it throws when they are not listed).
+std::vector<FriIo> example_ios();
 
 struct FriControllerOptions {
   int client_port = kDefaultPort;            // where the client listens (section 1: 30200)
@@ -72,6 +86,7 @@ struct FriControllerOptions {
   double echo_tolerance = 1e-6;          // rad, |echo - IPO setpoint| of a CW answer
   int idle_announcements = 5;            // IDLE messages sent when the session closes
   LinkFaults faults;
+  std::vector<FriIo> ios;                // at most 10 (section 4.5)
 };
 
 // Throws std::invalid_argument naming the option.
@@ -118,6 +133,7 @@ struct FriCounters {
   std::atomic<std::uint64_t> commands_applied{0}, commands_ignored{0}, commands_clamped{0};
   std::atomic<std::uint64_t> commands_without_position{0};
   std::atomic<std::uint64_t> overlays_started{0}, overlays_ended{0}, overlays_aborted{0};
+  std::atomic<std::uint64_t> io_writes{0}, io_writes_rejected{0};
   std::atomic<std::uint32_t> state_mask{0};  // bit s: state s was announced
   std::atomic<std::uint32_t> clamped_mask{0};  // joints ever clamped
   std::atomic<int> state{IDLE}, quality{POOR}, safety{NORMAL_OPERATION};
@@ -170,6 +186,7 @@ class FriController {
   const VectorJ& ipo_position() const { return ipo_; }
   const VectorJ& commanded_position() const { return commanded_; }
   const MujocoTestbed& robot() const { return robot_; }
+  double io_value(std::size_t i) const { return io_values_[i]; }
   const FriControllerOptions& options() const { return options_; }
 
  private:
@@ -184,6 +201,7 @@ class FriController {
   void hold_here();
   void emit(FriEventType type, int a = 0, int b = 0);
   void to_wire(const VectorJ& model, double* wire) const;
+  void write_ios();
 
   MujocoTestbed& robot_;
   FriControllerOptions options_;
@@ -228,6 +246,7 @@ class FriController {
   VectorJ ipo_, commanded_, command_in_, target_;
   double command_wire_[kJoints] = {};
   RobotState state_sample_;
+  std::vector<double> io_values_;  // current value of options_.ios[i]
 
   // Messages, reused (protobuf keeps their storage: no allocation once warmed up).
   FRIMonitoringMessage monitoring_;
