@@ -33,7 +33,8 @@ set_source_files_properties(spacehil/io/fri/fri_codec.cpp PROPERTIES
   COMPILE_OPTIONS "$<TARGET_PROPERTY:spacehil_warnings,INTERFACE_COMPILE_OPTIONS>")
 target_compile_options(spacehil_fri PRIVATE -O3)
 
-# Robots: the interface, the ideal robot, the MuJoCo virtual test-bed.
+# Robots: the interface, the ideal robot, the MuJoCo virtual test-bed, the test-bed as an FRI
+# robot controller.
 file(GLOB_RECURSE SPACEHIL_ROBOT_SOURCES CONFIGURE_DEPENDS spacehil/robot/*.cpp)
 add_library(spacehil_robot STATIC ${SPACEHIL_ROBOT_SOURCES})
 target_link_libraries(spacehil_robot PUBLIC spacehil_io spacehil_fri spacehil_core PRIVATE spacehil_warnings)
