@@ -5,9 +5,6 @@
 // overlay aborted, garbage, foreign datagrams, Ctrl-C) must end as specified with a readable log.
 #include <gtest/gtest.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -40,19 +37,6 @@ fs::path temp_dir(const std::string& name) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
-}
-
-// A UDP port free right now (bound and released), for the client in the child process.
-int free_udp_port() {
-  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_ANY);
-  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t len = sizeof a;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  close(fd);
-  return ntohs(a.sin_port);
 }
 
 // scenarios/ideal.yaml with an fri: section for this test's client port.
@@ -169,7 +153,7 @@ struct FriRun {
 FriRun run_over_fri(const std::string& name, const Plan& plan, const std::string& extra = "--duration 1") {
   FriRun r;
   const fs::path dir = temp_dir(name);
-  const int client_port = free_udp_port();
+  const int client_port = test::free_udp_port();
   const fs::path scenario = write_scenario(dir, client_port);
   const Scenario sc = io::load_scenario_file(scenario.string());
   for (std::size_t j = 0; j < 7; ++j)  // KUKA's reading of the initial configuration
@@ -289,7 +273,7 @@ TEST(CliFri, GarbageAndForeignDatagramsAreDroppedAndCounted) {
 
 TEST(CliFri, CtrlCWhileWaitingForTheRobot) {
   const fs::path dir = temp_dir("sigint");
-  const fs::path scenario = write_scenario(dir, free_udp_port());
+  const fs::path scenario = write_scenario(dir, test::free_udp_port());
   const test::CliRun r = test::run_cli("run " + scenario.string() + " --robot fri:127.0.0.1:9 --quiet --out " +
                                        dir.string() + " & pid=$!; sleep 1; kill -INT $pid; wait $pid");
   EXPECT_EQ(r.exit_code, 130) << r.out << r.err;
@@ -299,7 +283,7 @@ TEST(CliFri, CtrlCWhileWaitingForTheRobot) {
 
 TEST(CliFri, BadRobotSpecAndPeriodMismatchAreBadInput) {
   const fs::path dir = temp_dir("bad");
-  const fs::path scenario = write_scenario(dir, free_udp_port());
+  const fs::path scenario = write_scenario(dir, test::free_udp_port());
   test::CliRun r = test::run_cli("run " + scenario.string() + " --robot fri:127.0.0.1:99999 --out " + dir.string());
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("--robot"), std::string::npos) << r.err;

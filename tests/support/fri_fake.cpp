@@ -74,6 +74,18 @@ FriBytes monitoring(const Mon& x) {
   return out;
 }
 
+int free_udp_port() {
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_ANY);
+  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t len = sizeof a;
+  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  close(fd);
+  return ntohs(a.sin_port);
+}
+
 FriQ joint_positions(const fri::JointValues& v) {
   FriQ q{};
   fri::get_joint_values(v, q.data());

@@ -20,6 +20,7 @@ class UdpSocket {
   UdpSocket(const UdpSocket&) = delete;
   UdpSocket& operator=(const UdpSocket&) = delete;
   int port() const { return port_; }
+  int fd() const { return fd_; }
   void send_to(const FriBytes& datagram, int port) const;  // to 127.0.0.1:port
   // One datagram within `timeout` seconds: its size, or -1.
   long receive(std::uint8_t* buffer, std::size_t capacity, double timeout) const;
@@ -46,6 +47,8 @@ struct Mon {
 };
 
 FriBytes monitoring(const Mon& content);
+// A UDP port free right now (bound on all interfaces and released), for a child process.
+int free_udp_port();
 FriQ joint_positions(const fri::JointValues& values);
 
 }  // namespace spacehil::test
