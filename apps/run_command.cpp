@@ -47,8 +47,11 @@ std::string fri_session_text(const FriStats& st) {
   os << "; " << st.monitoring_received << " monitoring messages, " << st.commands_sent
      << " commands sent; dropped " << st.foreign_dropped << " foreign, " << st.invalid_dropped
      << " invalid, " << st.stale_skipped << " stale; " << st.answers_without_write
-     << " answers without a command, " << st.send_errors << " send errors; last quality "
-     << qualities[st.quality % 4] << "; clamped: velocity " << st.velocity_clamped
+     << " answers without a command, " << st.send_errors << " send errors; quality while commanding";
+  for (int q = 3; q >= 0; --q)
+    if (st.commanding_quality[static_cast<std::size_t>(q)] > 0)
+      os << " " << qualities[q] << " " << st.commanding_quality[static_cast<std::size_t>(q)];
+  os << ", last " << qualities[st.quality % 4] << "; clamped: velocity " << st.velocity_clamped
      << ", position " << st.position_clamped;
   return os.str();
 }
@@ -198,6 +201,9 @@ std::string run_run_command(const RunCommandOptions& opts, std::ostream& out, st
     summary["fri_states_visited"] = static_cast<double>(st.states_visited);
     summary["fri_velocity_clamped"] = static_cast<double>(st.velocity_clamped);
     summary["fri_position_clamped"] = static_cast<double>(st.position_clamped);
+    static const char* q_names[] = {"poor", "fair", "good", "excellent"};
+    for (std::size_t q = 0; q < 4; ++q)
+      summary[std::string("fri_commanding_quality_") + q_names[q]] = static_cast<double>(st.commanding_quality[q]);
   }
   const bool log_ok = log.close(summary);
 

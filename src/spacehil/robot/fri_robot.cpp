@@ -299,6 +299,7 @@ bool FriRobot::process(const FRIMonitoringMessage& m) {
   announced_period_ms_ = c.sendperiod();
   announced_multiplier_ = c.receivemultiplier();
   stats_.quality = quality_;
+  if (commanding_) ++stats_.commanding_quality[static_cast<std::size_t>(quality_) & 3u];
   if (state != session_ && stats_.transition_count < FriStats::kMaxTransitions)
     stats_.transitions[static_cast<std::size_t>(stats_.transition_count++)] = {
         static_cast<std::uint8_t>(session_), static_cast<std::uint8_t>(state)};

@@ -53,6 +53,8 @@ struct FriStats {
   std::uint64_t position_clamped = 0;     // commanding answers held at a position limit
   fri::CodecError last_codec_error = fri::CodecError::None;
   fri::FRIConnectionQuality quality = fri::POOR;  // latest announced
+  // Monitoring messages per announced quality (POOR..EXCELLENT) while commanding.
+  std::array<std::uint64_t, 4> commanding_quality{};
   std::uint32_t states_visited = 0;       // bit (1 << FRISessionState) per state seen
   std::uint32_t last_monitoring_sequence = 0;
   std::uint32_t last_reflected = 0;       // reflectedSequenceCounter of the latest command sent
