@@ -36,22 +36,20 @@ std::string us(double seconds) {
 
 // One line on an FRI session for the summary.
 std::string fri_session_text(const FriStats& st) {
-  static const char* names[] = {"IDLE", "MONITORING_WAIT", "MONITORING_READY", "COMMANDING_WAIT",
-                                "COMMANDING_ACTIVE"};
-  static const char* qualities[] = {"POOR", "FAIR", "GOOD", "EXCELLENT"};
+  const auto quality = [](int q) { return fri::FRIConnectionQuality_Name(q); };
   std::ostringstream os;
   os << "states";
   if (st.transition_count == 0) os << " none";
   for (int i = 0; i < st.transition_count; ++i)
-    os << (i == 0 ? " " : " -> ") << names[st.transitions[static_cast<std::size_t>(i)][1] % 5];
+    os << (i == 0 ? " " : " -> ") << fri::FRISessionState_Name(st.transitions[static_cast<std::size_t>(i)][1]);
   os << "; " << st.monitoring_received << " monitoring messages, " << st.commands_sent
      << " commands sent; dropped " << st.foreign_dropped << " foreign, " << st.invalid_dropped
      << " invalid, " << st.stale_skipped << " stale; " << st.answers_without_write
      << " answers without a command, " << st.send_errors << " send errors; quality while commanding";
   for (int q = 3; q >= 0; --q)
     if (st.commanding_quality[static_cast<std::size_t>(q)] > 0)
-      os << " " << qualities[q] << " " << st.commanding_quality[static_cast<std::size_t>(q)];
-  os << ", last " << qualities[st.quality % 4] << "; clamped: velocity " << st.velocity_clamped
+      os << " " << quality(q) << " " << st.commanding_quality[static_cast<std::size_t>(q)];
+  os << ", last " << quality(st.quality) << "; clamped: velocity " << st.velocity_clamped
      << ", position " << st.position_clamped;
   return os.str();
 }

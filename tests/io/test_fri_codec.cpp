@@ -102,6 +102,15 @@ Bytes encoded(const M& m) {
   return out;
 }
 
+// The error of an encode that must fail (and write nothing).
+template <class M>
+CodecError encode_error(const M& m, std::size_t buffer = kMaxDatagramBytes) {
+  Bytes out(buffer);
+  CodecError e = CodecError::None;
+  EXPECT_EQ(encode(m, out, e), 0u);
+  return e;
+}
+
 template <class M>
 CodecError decoded(const Bytes& bytes, M& m) {
   return decode(std::span<const std::uint8_t>(bytes.data(), bytes.size()), m);
@@ -376,10 +385,7 @@ TEST(FriCodecRejects, WrongIdentifiers) {
   EXPECT_EQ(decoded(other, m), CodecError::WrongIdentifier);
   FRIMonitoringMessage wrong = example_monitoring();
   wrong.mutable_header()->set_messageidentifier(kCommandMessageId);
-  Bytes out(kMaxDatagramBytes);
-  CodecError e = CodecError::None;
-  EXPECT_EQ(encode(wrong, out, e), 0u);
-  EXPECT_EQ(e, CodecError::WrongIdentifier);
+  EXPECT_EQ(encode_error(wrong), CodecError::WrongIdentifier);
 }
 
 TEST(FriCodecRejects, EmptyAndTruncatedDatagrams) {
@@ -423,14 +429,9 @@ TEST(FriCodecRejects, OversizeDatagrams) {
   for (int i = 0; i < kMaxIOValues; ++i)
     fill_io(*c.mutable_commanddata()->add_writeiorequest(), std::string(63, 'A' + i), ANALOG);
   ASSERT_GT(c.ByteSizeLong(), 1500u);
-  Bytes out(4000);
-  CodecError e = CodecError::None;
-  EXPECT_EQ(encode(c, out, e), 0u);
-  EXPECT_EQ(e, CodecError::Oversize);
+  EXPECT_EQ(encode_error(c, 4000), CodecError::Oversize);
   // And a buffer shorter than the message.
-  Bytes small(76);
-  EXPECT_EQ(encode(example_command(), small, e), 0u);
-  EXPECT_EQ(e, CodecError::BufferTooSmall);
+  EXPECT_EQ(encode_error(example_command(), 76), CodecError::BufferTooSmall);
 }
 
 TEST(FriCodecRejects, MissingRequiredFields) {
@@ -465,10 +466,7 @@ TEST(FriCodecRejects, MissingRequiredFields) {
   // Encoding refuses them as well.
   FRICommandMessage incomplete = example_command();
   incomplete.mutable_header()->clear_reflectedsequencecounter();
-  Bytes out(kMaxDatagramBytes);
-  CodecError e = CodecError::None;
-  EXPECT_EQ(encode(incomplete, out, e), 0u);
-  EXPECT_EQ(e, CodecError::Malformed);
+  EXPECT_EQ(encode_error(incomplete), CodecError::Malformed);
 }
 
 TEST(FriCodecRejects, WrongVectorLengths) {
@@ -512,12 +510,8 @@ TEST(FriCodecRejects, WrongVectorLengths) {
   six_out.mutable_commanddata()->mutable_jointposition()->mutable_value()->RemoveLast();
   FRIMonitoringMessage eight_out = example_monitoring();
   eight_out.mutable_monitordata()->mutable_commandedjointposition()->add_value(1.0);
-  Bytes out(kMaxDatagramBytes);
-  CodecError e = CodecError::None;
-  EXPECT_EQ(encode(six_out, out, e), 0u);
-  EXPECT_EQ(e, CodecError::WrongVectorLength);
-  EXPECT_EQ(encode(eight_out, out, e), 0u);
-  EXPECT_EQ(e, CodecError::WrongVectorLength);
+  EXPECT_EQ(encode_error(six_out), CodecError::WrongVectorLength);
+  EXPECT_EQ(encode_error(eight_out), CodecError::WrongVectorLength);
 }
 
 TEST(FriCodecRejects, MoreThanTheSdkBuffersHold) {
@@ -570,10 +564,7 @@ TEST(FriCodecRejects, EnumValuesOutsideTheSchema) {
   // The encoder refuses enum values the setters let through.
   FRIMonitoringMessage out_of_range = example_monitoring();
   out_of_range.mutable_connectioninfo()->set_sessionstate(static_cast<FRISessionState>(9));
-  Bytes out(kMaxDatagramBytes);
-  CodecError e = CodecError::None;
-  EXPECT_EQ(encode(out_of_range, out, e), 0u);
-  EXPECT_EQ(e, CodecError::UnknownEnumValue);
+  EXPECT_EQ(encode_error(out_of_range), CodecError::UnknownEnumValue);
 }
 
 TEST(FriCodecRejects, GarbageAndErrorTexts) {

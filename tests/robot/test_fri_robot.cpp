@@ -139,6 +139,29 @@ RunResult run_client(FriRobot& robot, const std::function<Q(int)>& v, int max_cy
   return r;
 }
 
+// A fake controller playing `script` to a client (given the controller's address, or none).
+struct Session {
+  FakeController ctl;
+  FriRobot robot;
+  explicit Session(std::vector<Step> script, const FriOptions& o = test_options(), const Arm& arm = paper_arm(),
+                   bool with_host = true)
+      : ctl(std::move(script)), robot(arm, o, with_host ? at(ctl) : FriEndpoint{}) {
+    ctl.start(robot.local_port());
+  }
+  // The loop until read() fails, then the end of the script.
+  RunResult run(const std::function<Q(int)>& v = [](int) { return Q{}; }, int max_cycles = 1000,
+                const std::function<void(int)>& after_write = {}) {
+    RunResult r = run_client(robot, v, max_cycles, after_write);
+    ctl.join();
+    return r;
+  }
+  // Every answer the script waited for came, and none it forbade.
+  void expect_script_followed() const {
+    EXPECT_TRUE(ctl.missing.empty());
+    EXPECT_TRUE(ctl.unexpected.empty());
+  }
+};
+
 const Q kCommanded{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7};
 const Q kIpo{-0.4, 1.1, 0.05, -1.2, 0.3, 0.8, 2.0};
 const Q kMeasured{-0.41, 1.09, 0.06, -1.19, 0.31, 0.79, 2.01};
@@ -176,19 +199,17 @@ TEST(FriRobot, StateProgressionAndWhatIsSentInEachState) {
   const int active = 20;
   for (int k = 0; k < active; ++k) script.push_back(step(mon(seq++, COMMANDING_ACTIVE)));
   script.push_back(step(mon(seq++, IDLE), false));
-  FakeController ctl(script);
-  FriRobot robot(paper_arm(), test_options(), at(ctl));
-  ctl.start(robot.local_port());
+  Session session(script);
+  FakeController& ctl = session.ctl;
+  FriRobot& robot = session.robot;
   const Q v{0.1, 0.2, -0.1, 0.05, -0.2, 0.3, -0.4};  // rad/s, model convention
-  const RunResult r = run_client(robot, [&](int) { return v; });
-  ctl.join();
+  const RunResult r = session.run([&](int) { return v; });
 
   EXPECT_EQ(r.first, RobotStatus::Ok);
   EXPECT_EQ(r.cycles, active);
   EXPECT_EQ(r.last, RobotStatus::ConnectionLost);
   EXPECT_NE(robot.error().find("IDLE"), std::string::npos) << robot.error();
-  EXPECT_TRUE(ctl.missing.empty());
-  EXPECT_TRUE(ctl.unexpected.empty());  // IDLE is never answered
+  session.expect_script_followed();  // IDLE is never answered
   ASSERT_EQ(ctl.answers().size(), static_cast<std::size_t>(3 + active));
   for (std::size_t i = 0; i < ctl.answers().size(); ++i) {
     const Answer& a = ctl.answers()[i];
@@ -240,16 +261,11 @@ TEST(FriRobot, SignMapAgreesWithTheUrdfOfKukasReadings) {
     for (const Arm& arm : {paper_arm(), io::robot_by_name("iiwa14_urdf")}) {
       Mon m = mon(0, COMMANDING_ACTIVE);
       m.measured = q;
-      FakeController ctl({step(m), step(mon(1, IDLE), false)});
-      FriRobot robot(arm, test_options(), at(ctl));
-      ctl.start(robot.local_port());
-      RobotState s;
-      ASSERT_EQ(robot.read(s), RobotStatus::Ok);
-      robot.write(velocity(Q{}));
-      flange[static_cast<std::size_t>(i++)] = s.r_flange_base;
-      RobotState s2;
-      EXPECT_EQ(robot.read(s2), RobotStatus::ConnectionLost);
-      ctl.join();
+      Session session({step(m), step(mon(1, IDLE), false)}, test_options(), arm);
+      const RunResult r = session.run();
+      ASSERT_EQ(r.states.size(), 1u);
+      EXPECT_EQ(r.last, RobotStatus::ConnectionLost);
+      flange[static_cast<std::size_t>(i++)] = r.states[0].r_flange_base;
     }
     EXPECT_LT((flange[0] - flange[1]).norm(), 1e-9) << "trial " << trial;
   }
@@ -271,14 +287,11 @@ TEST(FriRobot, ReceiveMultiplierThree) {
   }
   Mon end = mon(13, IDLE);
   script.push_back(step(end, false));
-  FakeController ctl(script);
-  FriRobot robot(paper_arm(), o, at(ctl));
-  ctl.start(robot.local_port());
+  Session session(script, o);
+  const FakeController& ctl = session.ctl;
   const Q v{1.0, 0, 0, 0, 0, 0, 0};
-  const RunResult r = run_client(robot, [&](int) { return v; });
-  ctl.join();
-  EXPECT_TRUE(ctl.missing.empty());
-  EXPECT_TRUE(ctl.unexpected.empty());
+  const RunResult r = session.run([&](int) { return v; });
+  session.expect_script_followed();
   ASSERT_EQ(ctl.answers().size(), 4u);
   for (std::size_t i = 0; i < 4; ++i) {
     EXPECT_EQ(ctl.answers()[i].message.header().sequencecounter(), i);  // +1 per reply
@@ -301,15 +314,13 @@ TEST(FriRobot, DrainsStaleMessagesAndAnswersTheNewest) {
   script.push_back(Step{monitoring(mon(2, COMMANDING_ACTIVE)), false, false, 0.0});
   script.push_back(step(mon(3, COMMANDING_ACTIVE)));
   script.push_back(step(mon(4, IDLE), false));
-  FakeController ctl(script);
-  FriRobot robot(paper_arm(), test_options(), at(ctl));
-  ctl.start(robot.local_port());
-  const RunResult r = run_client(robot, [](int) { return Q{}; }, 10, [](int cycle) {
+  Session session(script);
+  const FakeController& ctl = session.ctl;
+  const FriRobot& robot = session.robot;
+  const RunResult r = session.run([](int) { return Q{}; }, 10, [](int cycle) {
     if (cycle == 0) std::this_thread::sleep_for(std::chrono::milliseconds(300));
   });
-  ctl.join();
-  EXPECT_TRUE(ctl.missing.empty());
-  EXPECT_TRUE(ctl.unexpected.empty());
+  session.expect_script_followed();
   ASSERT_EQ(ctl.answers().size(), 2u);
   EXPECT_EQ(ctl.answers()[1].message.header().reflectedsequencecounter(), 3u);
   EXPECT_EQ(ctl.answers()[1].message.header().sequencecounter(), 1u);
@@ -361,17 +372,16 @@ TEST(FriRobot, ClampsNeverExceeded) {
       script.push_back(step(m));
     }
     script.push_back(step(mon(static_cast<std::uint32_t>(n), IDLE), false));
-    FakeController ctl(script);
-    FriRobot robot(arm, o, at(ctl));
-    ctl.start(robot.local_port());
+    Session session(script, o, arm);
+    const FakeController& ctl = session.ctl;
+    const FriRobot& robot = session.robot;
     // Huge velocities, outward first, then inward, then alternating (model convention).
     const auto v = [](int k) {
       const double s = k < 150 ? 1.0 : k < 300 ? -1.0 : (k % 2 ? 1.0 : -1.0);
       return Q{50 * s, 50 * s, 1e3 * s, -50 * s, -50 * s, 50 * s, 50 * s};
     };
     bool flagged = false;
-    const RunResult r = run_client(robot, v, n + 5, [&](int) { flagged |= robot.flags() != 0; });
-    ctl.join();
+    const RunResult r = session.run(v, n + 5, [&](int) { flagged |= robot.flags() != 0; });
     EXPECT_EQ(r.last, RobotStatus::ConnectionLost);
     ASSERT_EQ(ctl.answers().size(), static_cast<std::size_t>(n));
     expect_within_limits(ctl.answers(), 0, start.ipo, arm, o, 0.001);
@@ -387,42 +397,24 @@ TEST(FriRobot, ClampsNeverExceeded) {
 }
 
 TEST(FriRobot, ForeignDatagramsAreDroppedAndCounted) {
-  std::vector<Step> script;
-  script.push_back(step(mon(0, COMMANDING_ACTIVE)));
-  Step foreign = step(mon(1, COMMANDING_ACTIVE), false);
-  foreign.foreign = true;  // a valid message, but from another port
-  script.push_back(foreign);
-  script.push_back(foreign);
-  script.push_back(step(mon(2, COMMANDING_ACTIVE)));
-  script.push_back(step(mon(3, IDLE), false));
-  FakeController ctl(script);
-  FriRobot robot(paper_arm(), test_options(), at(ctl));
-  ctl.start(robot.local_port());
-  const RunResult r = run_client(robot, [](int) { return Q{}; });
-  ctl.join();
-  EXPECT_TRUE(ctl.missing.empty());
-  EXPECT_TRUE(ctl.unexpected.empty());
-  EXPECT_EQ(robot.stats().foreign_dropped, 2u);
-  EXPECT_EQ(robot.stats().monitoring_received, 3u);
-  EXPECT_EQ(r.cycles, 2);
-}
-
-TEST(FriRobot, WithoutAHostItKeepsToTheFirstController) {
-  std::vector<Step> script;
-  script.push_back(step(mon(0, COMMANDING_ACTIVE)));
-  Step foreign = step(mon(1, COMMANDING_ACTIVE), false);
-  foreign.foreign = true;
-  script.push_back(foreign);
-  script.push_back(step(mon(2, COMMANDING_ACTIVE)));
-  script.push_back(step(mon(3, IDLE), false));
-  FakeController ctl(script);
-  FriRobot robot(paper_arm(), test_options(), FriEndpoint{});
-  ctl.start(robot.local_port());
-  run_client(robot, [](int) { return Q{}; });
-  ctl.join();
-  EXPECT_TRUE(ctl.missing.empty());
-  EXPECT_TRUE(ctl.unexpected.empty());
-  EXPECT_EQ(robot.stats().foreign_dropped, 1u);
+  // With the controller's address configured, and without one: then the client keeps to the
+  // first controller it heard.
+  for (const bool with_host : {true, false}) {
+    std::vector<Step> script;
+    script.push_back(step(mon(0, COMMANDING_ACTIVE)));
+    Step foreign = step(mon(1, COMMANDING_ACTIVE), false);
+    foreign.foreign = true;  // a valid message, but from another port
+    script.push_back(foreign);
+    script.push_back(foreign);
+    script.push_back(step(mon(2, COMMANDING_ACTIVE)));
+    script.push_back(step(mon(3, IDLE), false));
+    Session session(script, test_options(), paper_arm(), with_host);
+    const RunResult r = session.run();
+    session.expect_script_followed();
+    EXPECT_EQ(session.robot.stats().foreign_dropped, 2u) << with_host;
+    EXPECT_EQ(session.robot.stats().monitoring_received, 3u) << with_host;
+    EXPECT_EQ(r.cycles, 2) << with_host;
+  }
 }
 
 TEST(FriRobot, GarbageIsDroppedAndTheSessionGoesOn) {
@@ -442,16 +434,12 @@ TEST(FriRobot, GarbageIsDroppedAndTheSessionGoesOn) {
     script.push_back(Step{g, false});
   script.push_back(step(mon(2, COMMANDING_ACTIVE)));
   script.push_back(step(mon(3, IDLE), false));
-  FakeController ctl(script);
-  FriRobot robot(paper_arm(), test_options(), at(ctl));
-  ctl.start(robot.local_port());
-  const RunResult r = run_client(robot, [](int) { return Q{}; });
-  ctl.join();
-  EXPECT_TRUE(ctl.missing.empty());
-  EXPECT_TRUE(ctl.unexpected.empty());
-  EXPECT_EQ(robot.stats().invalid_dropped, 5u);
+  Session session(script);
+  const RunResult r = session.run();
+  session.expect_script_followed();
+  EXPECT_EQ(session.robot.stats().invalid_dropped, 5u);
   EXPECT_EQ(r.cycles, 2);
-  EXPECT_EQ(ctl.answers().back().message.header().sequencecounter(), 1u);
+  EXPECT_EQ(session.ctl.answers().back().message.header().sequencecounter(), 1u);
 }
 
 TEST(FriRobot, ReceiveTimeoutEndsTheRun) {
@@ -494,11 +482,10 @@ void expect_session_end(const Mon& last, const char* text, bool answered, bool h
   std::vector<Step> script;
   for (std::uint32_t seq = 0; seq < 5; ++seq) script.push_back(step(mon(seq, COMMANDING_ACTIVE)));
   script.push_back(step(last, answered));
-  FakeController ctl(script);
-  FriRobot robot(paper_arm(), test_options(), at(ctl));
-  ctl.start(robot.local_port());
-  const RunResult r = run_client(robot, [](int) { return Q{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5}; });
-  ctl.join();
+  Session session(script);
+  const FakeController& ctl = session.ctl;
+  const FriRobot& robot = session.robot;
+  const RunResult r = session.run([](int) { return Q{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5}; });
   EXPECT_EQ(r.cycles, 5) << text;
   EXPECT_EQ(r.last, RobotStatus::ConnectionLost) << text;
   EXPECT_NE(robot.error().find(text), std::string::npos) << robot.error();
@@ -531,28 +518,29 @@ TEST(FriRobot, IdleOrFallbackEndCommanding) {
   expect_session_end(mon(5, MONITORING_READY), "left COMMANDING_ACTIVE", true, false);
 }
 
+// A controller message the client cannot work with: Fault at once, no answer.
+void expect_fault(const Mon& m, const char* text) {
+  Session session({step(m, false)});
+  RobotState s;
+  EXPECT_EQ(session.robot.read(s), RobotStatus::Fault) << text;
+  EXPECT_NE(session.robot.error().find(text), std::string::npos) << session.robot.error();
+  session.ctl.join();
+  session.expect_script_followed();
+}
+
 TEST(FriRobot, MismatchedSendPeriodIsAFault) {
   Mon m = mon(0, MONITORING_WAIT);
   m.send_period_ms = 2;
-  FakeController ctl({step(m, false)});
-  FriRobot robot(paper_arm(), test_options(), at(ctl));
-  ctl.start(robot.local_port());
-  RobotState s;
-  EXPECT_EQ(robot.read(s), RobotStatus::Fault);
-  EXPECT_NE(robot.error().find("fri.send_period_ms"), std::string::npos) << robot.error();
-  ctl.join();
+  expect_fault(m, "fri.send_period_ms");
+  m = mon(0, MONITORING_WAIT);
+  m.multiplier = 2;
+  expect_fault(m, "fri.receive_multiplier");
 }
 
 TEST(FriRobot, CommandingWithoutIpoSetpointIsAFault) {
   Mon m = mon(0, COMMANDING_WAIT);
   m.with_ipo = false;
-  FakeController ctl({step(m, false)});
-  FriRobot robot(paper_arm(), test_options(), at(ctl));
-  ctl.start(robot.local_port());
-  RobotState s;
-  EXPECT_EQ(robot.read(s), RobotStatus::Fault);
-  EXPECT_NE(robot.error().find("ipoData.jointPosition"), std::string::npos) << robot.error();
-  ctl.join();
+  expect_fault(m, "ipoData.jointPosition");
 }
 
 TEST(FriRobot, TorqueAndWrenchModesSendTheirValues) {
@@ -561,11 +549,9 @@ TEST(FriRobot, TorqueAndWrenchModesSendTheirValues) {
     w.mode = mode;
     Mon a = mon(1, COMMANDING_ACTIVE);
     a.mode = mode;
-    FakeController ctl({step(w), step(a), step(mon(2, IDLE), false)});
-    FriRobot robot(paper_arm(), test_options(), at(ctl));
-    ctl.start(robot.local_port());
-    run_client(robot, [](int) { return Q{}; });
-    ctl.join();
+    Session session({step(w), step(a), step(mon(2, IDLE), false)});
+    session.run();
+    const FakeController& ctl = session.ctl;
     ASSERT_EQ(ctl.answers().size(), 2u);
     for (const Answer& ans : ctl.answers()) {
       const MessageCommandData& c = ans.message.commanddata();

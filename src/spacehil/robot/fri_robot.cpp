@@ -23,36 +23,11 @@ namespace {
 
 using namespace fri;
 
-const char* state_name(int s) {
-  switch (s) {
-    case IDLE: return "IDLE";
-    case MONITORING_WAIT: return "MONITORING_WAIT";
-    case MONITORING_READY: return "MONITORING_READY";
-    case COMMANDING_WAIT: return "COMMANDING_WAIT";
-    case COMMANDING_ACTIVE: return "COMMANDING_ACTIVE";
-  }
-  return "an unknown state";
-}
-
-const char* quality_name(int q) {
-  switch (q) {
-    case POOR: return "POOR";
-    case FAIR: return "FAIR";
-    case GOOD: return "GOOD";
-    case EXCELLENT: return "EXCELLENT";
-  }
-  return "unknown";
-}
-
-const char* safety_name(int s) {
-  switch (s) {
-    case NORMAL_OPERATION: return "NORMAL_OPERATION";
-    case SAFETY_STOP_LEVEL_0: return "SAFETY_STOP_LEVEL_0 (STOP 0/1)";
-    case SAFETY_STOP_LEVEL_1: return "SAFETY_STOP_LEVEL_1 (STOP 1 on path)";
-    case SAFETY_STOP_LEVEL_2: return "SAFETY_STOP_LEVEL_2 (STOP 2)";
-  }
-  return "an unknown safety state";
-}
+// The schema's own names (protobuf keeps them in the descriptor pool: no allocation once the
+// pool is built, which the constructor makes sure of).
+const char* state_name(int s) { return FRISessionState_Name(s).c_str(); }
+const char* quality_name(int q) { return FRIConnectionQuality_Name(q).c_str(); }
+const char* safety_name(int s) { return SafetyState_Name(s).c_str(); }
 
 FixedBaseModel fixed_base_of(const Arm& arm) {
   FixedBaseModel m;
@@ -155,6 +130,7 @@ FriRobot::FriRobot(const Arm& arm, const FriOptions& options, const FriEndpoint&
       bad("the joint limit margin leaves no range for joint " + std::to_string(i + 1));
   }
   reserve_storage(in_, out_);
+  (void)state_name(IDLE);  // builds the descriptor pool now, not in a failing read()
 
   fd_ = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd_ < 0) bad(std::string("cannot open a UDP socket: ") + std::strerror(errno));
