@@ -26,6 +26,11 @@
 // controller announces a send period or multiplier other than the scenario's, or omits the IPO
 // setpoint in a commanding state (the SDK aborts there, §7), or a socket error.
 //
+// A read() that finds the previous message still unanswered (the loop's fault injection
+// dropped or delayed that command, so write() never came) answers it first with the previous
+// velocity continued, as the simulated robots keep executing the previous command; counted in
+// FriStats::answers_without_write. Loss on the wire itself is the test-bed's to inject.
+//
 // After construction read() and write() do not allocate, throw or lock
 // (tests/robot/test_fri_robot.cpp counts heap allocations).
 #include <netinet/in.h>
