@@ -149,6 +149,8 @@ CLI::App* add_testbed_command(CLI::App& app, TestbedCommandOptions& o, std::ostr
   cmd->add_option("--overlay-duration", o.overlay_duration,
                   "the overlay runs this many s in COMMANDING_ACTIVE (default: until stopped)")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--overlay-retry", o.overlay_retry,
+                "start the overlay again after an abort for connection quality (not after a safety stop)");
   cmd->add_option("--control-port", o.control_port,
                   "UDP port on 127.0.0.1 for commands: start, stop, safety-stop [0|1|2], release, "
                   "quit, status")
@@ -238,6 +240,7 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
   fri::RobotApplicationOptions ao;
   if (o.overlay_after) ao.overlay_after = *o.overlay_after;
   if (o.overlay_duration) ao.overlay_duration = *o.overlay_duration;
+  ao.retry_after_abort = o.overlay_retry;
 
   std::unique_ptr<MujocoTestbed> robot;
   std::unique_ptr<fri::FriController> controller;

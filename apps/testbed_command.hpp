@@ -20,6 +20,7 @@ struct TestbedCommandOptions {
   int receive_multiplier = 1;
   std::optional<double> duration;  // s; default: until quit or a signal
   std::optional<double> overlay_after, overlay_duration;  // s
+  bool overlay_retry = false;
   std::optional<int> control_port;  // UDP on 127.0.0.1: start, stop, safety-stop, release, quit
   bool stdin_commands = false;
   std::optional<std::uint64_t> seed;

@@ -287,6 +287,26 @@ TEST(FriController, SilentClientAbortsCommandingAndQualityBecomesPoor) {
   EXPECT_EQ(c.counters().overlays_started.load(), 1u);
 }
 
+TEST(FriController, RetryAfterAbortStartsTheOverlayAgain) {
+  Bed bed;
+  RobotApplicationOptions app;
+  app.overlay_after = 0.0;
+  app.retry_after_abort = true;
+  FriController c(bed.robot, options_for(13), app);
+  FakeFriClient client(port_for(13));
+  client.start();
+  Runner run(c);
+  ASSERT_TRUE(client.wait_for_state(COMMANDING_ACTIVE, 1.0));
+  client.set_answering(false);
+  ASSERT_TRUE(client.wait_for_state(MONITORING_WAIT, 1.0));
+  client.set_answering(true);
+  EXPECT_TRUE(client.wait_for_state(COMMANDING_ACTIVE, 1.0));
+  run.stop();
+  client.stop();
+  EXPECT_EQ(c.counters().overlays_started.load(), 2u);
+  EXPECT_EQ(c.counters().overlays_aborted.load(), 1u);
+}
+
 TEST(FriController, CommandsOutsideCommandingActiveAreIgnored) {
   Bed bed;
   FriControllerOptions o = options_for(4);

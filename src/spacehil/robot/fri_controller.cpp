@@ -156,12 +156,12 @@ std::string describe(const FriEvent& e) {
       break;
     case FriEventType::OverlayRequested:
       std::snprintf(buf, sizeof buf, "overlay requested%s",
-                    e.a ? " (waiting for quality GOOD)" : "");
+                    e.a == 2 ? " again (retry after the abort)" : e.a ? " (waiting for quality GOOD)" : "");
       break;
     case FriEventType::OverlayStarted: std::snprintf(buf, sizeof buf, "overlay running"); break;
     case FriEventType::OverlayEnded: std::snprintf(buf, sizeof buf, "overlay ended; holding position"); break;
     case FriEventType::OverlayAborted:
-      std::snprintf(buf, sizeof buf, "overlay ABORTED: %s; holding position",
+      std::snprintf(buf, sizeof buf, "overlay ABORTED: %s; holding position (start it again with 'start')",
                     to_string(static_cast<FriAbortReason>(e.a)));
       break;
     case FriEventType::OverlayRefused:
@@ -309,6 +309,10 @@ void FriController::end_overlay(bool aborted, FriAbortReason reason, FRISessionS
     hold_here();
     counters_.overlays_aborted.fetch_add(1, std::memory_order_relaxed);
     emit(FriEventType::OverlayAborted, static_cast<int>(reason));
+    if (app_.retry_after_abort && (reason == FriAbortReason::Quality || reason == FriAbortReason::NoEcho)) {
+      overlay_pending_ = true;
+      emit(FriEventType::OverlayRequested, 2);
+    }
   } else {
     // The robot finishes the last commanded step and holds there: the new IPO setpoint.
     ipo_ = commanded_;

@@ -97,12 +97,15 @@ void validate(const FriControllerOptions& options);
 struct RobotApplicationOptions {
   double overlay_after = -1.0;     // s after the session opened: start an overlay (< 0: never)
   double overlay_duration = -1.0;  // s the overlay runs in COMMANDING_ACTIVE (<= 0: until stopped)
+  // After an abort for quality or a missing echo (not a safety stop), request the overlay again
+  // (a robot application that catches the motion's error and retries); default: it stays aborted.
+  bool retry_after_abort = false;
 };
 
 enum class FriEventType : std::uint8_t {
   StateChanged,      // a = old state, b = new state
   QualityChanged,    // a = old quality, b = new quality
-  OverlayRequested,  // start request accepted (a = 1: waiting for quality GOOD)
+  OverlayRequested,  // start request accepted (a = 1: waiting for quality GOOD, 2: retry)
   OverlayStarted,    // entered COMMANDING_ACTIVE
   OverlayEnded,      // ended normally (duration or stop request)
   OverlayAborted,    // a = FriAbortReason
