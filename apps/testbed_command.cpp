@@ -28,14 +28,9 @@ extern "C" void on_stop_signal(int) { g_stop.store(true); }
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-const char* state_name(int s) {
-  static const char* names[] = {"IDLE", "MONITORING_WAIT", "MONITORING_READY", "COMMANDING_WAIT",
-                                "COMMANDING_ACTIVE"};
-  return s >= 0 && s <= 4 ? names[s] : "?";
-}
+const char* state_name(int s) { return fri::FRISessionState_Name(static_cast<fri::FRISessionState>(s)).c_str(); }
 const char* quality_name(int q) {
-  static const char* names[] = {"POOR", "FAIR", "GOOD", "EXCELLENT"};
-  return q >= 0 && q <= 3 ? names[q] : "?";
+  return fri::FRIConnectionQuality_Name(static_cast<fri::FRIConnectionQuality>(q)).c_str();
 }
 
 std::string ms(double seconds, int precision = 3) {
@@ -377,7 +372,9 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
       << " s, mean period " << ms(s.period_mean, 4) << "; wake-up lateness p50 " << ms(s.lateness_p50)
       << ", p99 " << ms(s.lateness_p99) << ", max " << ms(s.lateness_max) << "; deadline misses "
       << s.deadline_misses << (s.realtime_scheduling ? " (SCHED_FIFO)" : " (normal priority: " + s.scheduling_note + ")")
-      << "\n";
+      << "\n"
+      << "cycle work        p50 " << ms(s.cycle_p50) << ", p99 " << ms(s.cycle_p99) << ", max "
+      << ms(s.cycle_max) << " (receive, session, encode, send, MuJoCo to the next period)\n";
   if (ro.bare_loop_cycles > 0)
     out << "bare sleep loop   p50 " << ms(s.bare_p50) << ", p99 " << ms(s.bare_p99) << ", max "
         << ms(s.bare_max) << " (" << ro.bare_loop_cycles << " cycles at the same period, before the session)\n";

@@ -81,6 +81,14 @@ bool has_abort(const std::vector<FriEvent>& ev, FriAbortReason r) {
   });
 }
 
+// Session ready, overlay requested, COMMANDING_ACTIVE reached: where most tests begin.
+testing::AssertionResult reach_commanding(FakeFriClient& client, FriController& c) {
+  if (!client.wait_for_state(MONITORING_READY, 1.0)) return testing::AssertionFailure() << "no MONITORING_READY";
+  c.request_overlay_start();
+  if (!client.wait_for_state(COMMANDING_ACTIVE, 1.0)) return testing::AssertionFailure() << "no COMMANDING_ACTIVE";
+  return testing::AssertionSuccess();
+}
+
 // Wire joint j of the model vector (the sign map of iiwa14_r820.md: joints 2, 4, 6 flip).
 double wire(const Arm& arm, const VectorJ& q, int j) { return arm.controller_joint_sign[j] * q[j]; }
 
@@ -231,9 +239,7 @@ TEST(FriController, LateAnswersDegradeQualityAndAbortCommanding) {
   client.set_overlay([](double t, double* off) { off[0] = 0.02 * t; });
   client.start();
   Runner run(c);
-  ASSERT_TRUE(client.wait_for_state(MONITORING_READY, 1.0));
-  c.request_overlay_start();
-  ASSERT_TRUE(client.wait_for_state(COMMANDING_ACTIVE, 1.0));
+  ASSERT_TRUE(reach_commanding(client, c));
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   // Answers 3 send periods late (the client keeps receiving): every answer misses its deadline.
   client.set_answer_delay(3e-3);
@@ -269,9 +275,7 @@ TEST(FriController, SilentClientAbortsCommandingAndQualityBecomesPoor) {
   FakeFriClient client(port_for(3));
   client.start();
   Runner run(c);
-  ASSERT_TRUE(client.wait_for_state(MONITORING_READY, 1.0));
-  c.request_overlay_start();
-  ASSERT_TRUE(client.wait_for_state(COMMANDING_ACTIVE, 1.0));
+  ASSERT_TRUE(reach_commanding(client, c));
   client.set_answering(false);
   const double t0 = test::mono_seconds();
   ASSERT_TRUE(client.wait_for([](const MonitoringRecord& m) { return m.state == MONITORING_WAIT; }, 1.0));
@@ -348,9 +352,7 @@ TEST(FriController, CommandsBeyondTheLimitsAreClamped) {
   });
   client.start();
   Runner run(c);
-  ASSERT_TRUE(client.wait_for_state(MONITORING_READY, 1.0));
-  c.request_overlay_start();
-  ASSERT_TRUE(client.wait_for_state(COMMANDING_ACTIVE, 1.0)) << events(c).size();
+  ASSERT_TRUE(reach_commanding(client, c));
   std::this_thread::sleep_for(std::chrono::milliseconds(600));
   run.stop();
   client.stop();
@@ -391,9 +393,7 @@ TEST(FriController, ForeignAndInvalidDatagramsAreIgnored) {
   FakeFriClient client(port_for(6));
   client.start();
   Runner run(c);
-  ASSERT_TRUE(client.wait_for_state(MONITORING_READY, 1.0));
-  c.request_overlay_start();
-  ASSERT_TRUE(client.wait_for_state(COMMANDING_ACTIVE, 1.0));
+  ASSERT_TRUE(reach_commanding(client, c));
   // Another sender (port P + 2) with valid, newer commands A1 + 0.3 rad; and garbage from the
   // client's own address and port.
   const int other = ::socket(AF_INET, SOCK_DGRAM, 0);
@@ -442,9 +442,7 @@ TEST(FriController, SafetyStopStopsMotionAndRefusesOverlays) {
   client.set_overlay([](double t, double* off) { off[1] = 0.2 * t; });  // A2 at 0.2 rad/s
   client.start();
   Runner run(c);
-  ASSERT_TRUE(client.wait_for_state(MONITORING_READY, 1.0));
-  c.request_overlay_start();
-  ASSERT_TRUE(client.wait_for_state(COMMANDING_ACTIVE, 1.0));
+  ASSERT_TRUE(reach_commanding(client, c));
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   c.request_safety_stop(SAFETY_STOP_LEVEL_1);
   ASSERT_TRUE(client.wait_for([](const MonitoringRecord& m) { return m.safety == SAFETY_STOP_LEVEL_1; }, 0.5));
@@ -552,6 +550,42 @@ TEST(FriController, IosAreListedAndOutputsWritable) {
   EXPECT_EQ(rec.back().io[2], 42.0);
   EXPECT_GT(c.counters().io_writes.load(), 200u);
   EXPECT_EQ(c.counters().io_writes_rejected.load(), 3 * c.counters().io_writes.load() / 2);
+}
+
+// Figures for docs/fri_testbed.md (not in CI: 20 s). Run with
+//   build/tests/test_robot --gtest_also_run_disabled_tests --gtest_filter='*LongLoopback*'
+TEST(FriController, DISABLED_LongLoopbackRunFigures) {
+  Bed bed;
+  RobotApplicationOptions app;
+  app.overlay_after = 0.5;
+  FriController c(bed.robot, options_for(14), app);
+  FakeFriClient client(port_for(14));
+  client.set_overlay([](double t, double* off) { off[3] = 0.1 * std::sin(2 * M_PI * 0.25 * t); });
+  client.start();
+  FriRunOptions o;
+  o.duration = 20.0;
+  o.bare_loop_cycles = 1000;
+  std::atomic<bool> stop{false};
+  const FriRunSummary s = run_fri_controller(c, o, stop);
+  client.stop();
+  const auto& k = c.counters();
+  const LogHistogram& lat = c.latency_histogram();
+  std::printf("[fri 20 s] %llu cycles, mean period %.5f ms, deadline misses %llu, %s\n"
+              "  wake-up lateness p50 %.3f p99 %.3f max %.3f ms; bare loop p50 %.3f p99 %.3f max %.3f ms\n"
+              "  cycle work p50 %.3f p99 %.3f max %.3f ms\n"
+              "  answers %llu, on time %llu (%.3f %%), latency p50 %.3f p99 %.3f max %.3f ms\n"
+              "  overlays started %llu aborted %llu, commands applied %llu clamped %llu\n",
+              static_cast<unsigned long long>(s.cycles), s.period_mean * 1e3,
+              static_cast<unsigned long long>(s.deadline_misses), s.realtime_scheduling ? "SCHED_FIFO" : "normal",
+              s.lateness_p50 * 1e3, s.lateness_p99 * 1e3, s.lateness_max * 1e3, s.bare_p50 * 1e3,
+              s.bare_p99 * 1e3, s.bare_max * 1e3, s.cycle_p50 * 1e3, s.cycle_p99 * 1e3, s.cycle_max * 1e3,
+              static_cast<unsigned long long>(k.answers.load()), static_cast<unsigned long long>(k.on_time.load()),
+              100.0 * k.on_time.load() / std::max<double>(1, k.answers.load()), lat.percentile(0.5) * 1e3,
+              lat.percentile(0.99) * 1e3, lat.max() * 1e3,
+              static_cast<unsigned long long>(k.overlays_started.load()),
+              static_cast<unsigned long long>(k.overlays_aborted.load()),
+              static_cast<unsigned long long>(k.commands_applied.load()),
+              static_cast<unsigned long long>(k.commands_clamped.load()));
 }
 
 TEST(FriLink, FaultDrawsAreSeededAndDelayLineIsOrdered) {

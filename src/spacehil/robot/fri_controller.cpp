@@ -22,36 +22,10 @@ constexpr std::int32_t kRestartGap = 1000;
 // longer one.
 constexpr double kReanchorPeriods = 5.0;
 
-const char* state_name(int s) {
-  switch (s) {
-    case IDLE: return "IDLE";
-    case MONITORING_WAIT: return "MONITORING_WAIT";
-    case MONITORING_READY: return "MONITORING_READY";
-    case COMMANDING_WAIT: return "COMMANDING_WAIT";
-    case COMMANDING_ACTIVE: return "COMMANDING_ACTIVE";
-  }
-  return "?";
-}
-
-const char* quality_name(int q) {
-  switch (q) {
-    case POOR: return "POOR";
-    case FAIR: return "FAIR";
-    case GOOD: return "GOOD";
-    case EXCELLENT: return "EXCELLENT";
-  }
-  return "?";
-}
-
-const char* safety_name(int s) {
-  switch (s) {
-    case NORMAL_OPERATION: return "NORMAL_OPERATION";
-    case SAFETY_STOP_LEVEL_0: return "SAFETY_STOP_LEVEL_0";
-    case SAFETY_STOP_LEVEL_1: return "SAFETY_STOP_LEVEL_1";
-    case SAFETY_STOP_LEVEL_2: return "SAFETY_STOP_LEVEL_2";
-  }
-  return "?";
-}
+// Enum names for messages: protobuf's generated tables (the schema's names, section 6).
+const char* state_name(int s) { return FRISessionState_Name(static_cast<FRISessionState>(s)).c_str(); }
+const char* quality_name(int q) { return FRIConnectionQuality_Name(static_cast<FRIConnectionQuality>(q)).c_str(); }
+const char* safety_name(int s) { return SafetyState_Name(static_cast<SafetyState>(s)).c_str(); }
 
 double mono_now() {
   timespec ts;
@@ -676,7 +650,7 @@ FriRunSummary run_fri_controller(FriController& c, const FriRunOptions& o, const
     s.bare_max = bare.max();
   }
 
-  LogHistogram lateness;
+  LogHistogram lateness, work;
   const double t0 = mono_now();
   c.open_session(t0);
   double next = t0;       // deadline of the current cycle
@@ -691,6 +665,7 @@ FriRunSummary run_fri_controller(FriController& c, const FriRunOptions& o, const
     double following = next + period;
     const double sim_dt = std::clamp(following - sim_wall, 0.0, 10.0 * period + 0.1);
     c.cycle(now, stamp, sim_dt);
+    work.add(mono_now() - now);
     sim_wall += sim_dt;
     ++s.cycles;
     if (c.finished()) break;
@@ -723,6 +698,9 @@ FriRunSummary run_fri_controller(FriController& c, const FriRunOptions& o, const
   s.lateness_p50 = lateness.percentile(0.5);
   s.lateness_p99 = lateness.percentile(0.99);
   s.lateness_max = lateness.max();
+  s.cycle_p50 = work.percentile(0.5);
+  s.cycle_p99 = work.percentile(0.99);
+  s.cycle_max = work.max();
   s.period_mean = s.cycles > 1 ? (last_start - first_start) / static_cast<double>(s.cycles - 1) : 0.0;
   if (o.realtime_priority) {
     munlockall();

@@ -274,6 +274,7 @@ struct FriRunSummary {
   double lateness_p50 = 0.0, lateness_p99 = 0.0, lateness_max = 0.0;  // s
   double bare_p50 = 0.0, bare_p99 = 0.0, bare_max = 0.0;              // s
   double period_mean = 0.0;  // s, mean interval between cycle starts
+  double cycle_p50 = 0.0, cycle_p99 = 0.0, cycle_max = 0.0;  // s, work of one cycle (incl. MuJoCo)
 };
 
 // Opens the session, runs a cycle every send period on absolute CLOCK_MONOTONIC deadlines

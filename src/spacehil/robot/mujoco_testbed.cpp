@@ -1,5 +1,6 @@
 #include "spacehil/robot/mujoco_testbed.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -339,19 +340,17 @@ RobotStatus MujocoTestbed::read(RobotState& state) {
   return RobotStatus::Ok;
 }
 
+RobotStatus MujocoTestbed::reject(const char* fmt, int a, int b) {
+  ++events_.rejected_writes;
+  set_error(fmt, a, b);
+  return RobotStatus::Fault;
+}
+
 RobotStatus MujocoTestbed::write(const RobotCommand& command) {
   const VectorJ& w = command.dtheta_desired;
-  if (stopped_) {
-    ++events_.rejected_writes;
-    set_error("stopped: commands are ignored after stop()");
-    return RobotStatus::Fault;
-  }
-  if (w.size() != n_) {
-    ++events_.rejected_writes;
-    set_error("command has %d joint velocities, the robot %d joints", static_cast<int>(w.size()),
-              n_);
-    return RobotStatus::Fault;
-  }
+  if (stopped_) return reject("stopped: commands are ignored after stop()");
+  if (w.size() != n_)
+    return reject("command has %d joint velocities, the robot %d joints", static_cast<int>(w.size()), n_);
   if (!w.allFinite()) {
     ++events_.rejected_writes;
     dtheta_cmd_.setZero();  // hold: the setpoint stops where it is
@@ -361,59 +360,33 @@ RobotStatus MujocoTestbed::write(const RobotCommand& command) {
   }
   position_mode_ = false;
   std::uint32_t clipped = 0;
-  for (int i = 0; i < n_; ++i) {
-    double v = w[i];
-    if (v > velocity_max_[i]) {
-      v = velocity_max_[i];
-      clipped |= 1u << i;
-    } else if (v < -velocity_max_[i]) {
-      v = -velocity_max_[i];
-      clipped |= 1u << i;
-    }
-    dtheta_cmd_[i] = v;
-  }
+  for (int i = 0; i < n_; ++i) dtheta_cmd_[i] = clip_velocity(i, w[i], clipped);
   events_.velocity_clipped_mask = clipped;
   if (clipped != 0) ++events_.velocity_clipped_writes;
   servo_valid_ = false;
   return RobotStatus::Ok;
 }
 
+double MujocoTestbed::clip_velocity(int i, double v, std::uint32_t& clipped) const {
+  if (v > velocity_max_[i] || v < -velocity_max_[i]) {
+    clipped |= 1u << i;
+    return v > 0.0 ? velocity_max_[i] : -velocity_max_[i];
+  }
+  return v;
+}
+
 RobotStatus MujocoTestbed::write_position(const VectorJ& target, double interpolation_time) {
-  if (stopped_) {
-    ++events_.rejected_writes;
-    set_error("stopped: commands are ignored after stop()");
-    return RobotStatus::Fault;
-  }
-  if (target.size() != n_) {
-    ++events_.rejected_writes;
-    set_error("position setpoint has %d joints, the robot %d", static_cast<int>(target.size()), n_);
-    return RobotStatus::Fault;
-  }
-  if (!target.allFinite() || !std::isfinite(interpolation_time) || !(interpolation_time > 0.0)) {
-    ++events_.rejected_writes;
-    set_error("non-finite position setpoint or interpolation time <= 0: ignored");
-    return RobotStatus::Fault;
-  }
+  if (stopped_) return reject("stopped: commands are ignored after stop()");
+  if (target.size() != n_)
+    return reject("position setpoint has %d joints, the robot %d", static_cast<int>(target.size()), n_);
+  if (!target.allFinite() || !std::isfinite(interpolation_time) || !(interpolation_time > 0.0))
+    return reject("non-finite position setpoint or interpolation time <= 0: ignored");
   std::uint32_t clipped = 0, held = 0;
   for (int i = 0; i < n_; ++i) {
-    double q = target[i];
-    if (q > soft_max_[i]) {
-      q = soft_max_[i];
-      held |= 1u << i;
-    } else if (q < soft_min_[i]) {
-      q = soft_min_[i];
-      held |= 1u << i;
-    }
+    const double q = std::clamp(target[i], soft_min_[i], soft_max_[i]);
+    if (q != target[i]) held |= 1u << i;
     theta_target_[i] = q;
-    double v = (q - theta_cmd_[i]) / interpolation_time;
-    if (v > velocity_max_[i]) {
-      v = velocity_max_[i];
-      clipped |= 1u << i;
-    } else if (v < -velocity_max_[i]) {
-      v = -velocity_max_[i];
-      clipped |= 1u << i;
-    }
-    dtheta_cmd_[i] = v;
+    dtheta_cmd_[i] = clip_velocity(i, (q - theta_cmd_[i]) / interpolation_time, clipped);
   }
   position_mode_ = true;
   events_.velocity_clipped_mask = clipped;

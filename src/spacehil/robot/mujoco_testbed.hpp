@@ -226,6 +226,10 @@ class MujocoTestbed final : public SimulatedRobot {
   void step(double h);
   void sample_measurement();
   void set_error(const char* fmt, int a = 0, int b = 0);
+  // Counts a rejected write, keeps the reason, returns Fault.
+  RobotStatus reject(const char* fmt, int a = 0, int b = 0);
+  // v clipped to joint i's velocity limit; sets bit i of `clipped` when it was.
+  double clip_velocity(int i, double v, std::uint32_t& clipped) const;
 
   FixedBaseModel model_;
   TestbedOptions options_;
