@@ -204,3 +204,24 @@ TEST(CliTestbed, PortInUseAndBadFlagsAreNamed) {
   std::ofstream(dir / "ideal.yaml") << "name: ideal\ntestbed:\n  kind: ideal\n";
   expect_usage((dir / "ideal.yaml").string(), "MuJoCo test-bed only");
 }
+
+TEST(CliTestbed, ScenarioCommandFaultsOnTheLink) {
+  // The HIL scenario's command delay (3 cycles of 1 ms) as link delay from the client: every
+  // answer is 3 ms late for a 1 ms deadline, so the session never becomes ready.
+  const fs::path dir = fs::temp_directory_path() / "spacehil_cli_testbed";
+  fs::create_directories(dir);
+  std::ofstream(dir / "delayed.yaml") << "name: delayed\nfaults:\n  command_delay_cycles: 3\n";
+  FakeFriClient client(port_for(4));
+  client.start();
+  const auto r = spacehil::test::run_cli("testbed " + (dir / "delayed.yaml").string() + " --port " +
+                                         std::to_string(port_for(4)) +
+                                         " --faults-from-scenario --duration 0.5 --bare-loop-cycles 0 --quiet");
+  client.stop();
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("states IDLE, MONITORING_WAIT;"), std::string::npos) << r.out;
+  const auto p = r.out.find("answer latency    p50 ");
+  ASSERT_NE(p, std::string::npos) << r.out;
+  const double p50_ms = std::stod(r.out.substr(p + 22));
+  EXPECT_GT(p50_ms, 3.0);
+  EXPECT_LT(p50_ms, 3.5);
+}

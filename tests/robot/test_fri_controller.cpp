@@ -697,6 +697,22 @@ TEST(FriController, NoHeapAllocationPerCycle) {
   EXPECT_GT(ca_cycles, 800) << "the count covered commanding too";
 }
 
+TEST(FriController, SendsFromTheClientsPortNumberByDefault) {
+  // Section 1: a client given a host accepts only datagrams from <host>:<its own port>, so a
+  // controller for a remote client sends from the client's port number (192.0.2.1: TEST-NET,
+  // nothing is listening there).
+  Bed bed;
+  FriControllerOptions o = options_for(15);
+  o.client_host = "192.0.2.1";
+  {
+    FriController remote(bed.robot, o);
+    EXPECT_EQ(remote.local_port(), port_for(15));
+  }
+  o.local_port = port_for(15) + 3;
+  FriController chosen(bed.robot, o);
+  EXPECT_EQ(chosen.local_port(), port_for(15) + 3);
+}
+
 TEST(FriController, BadOptionsAreNamed) {
   Bed bed;
   auto expect_throw = [&](FriControllerOptions o, const std::string& needle) {
