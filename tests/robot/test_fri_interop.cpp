@@ -6,6 +6,9 @@
 // each wire and undone at the other).
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <cmath>
 #include <thread>
 
@@ -30,6 +33,27 @@ TEST(FriInterop, ClientRobotDrivesTheTestbedController) {
   std::atomic<bool> stop{false};
   fri::FriRunOptions ro;
   std::thread loop([&] { fri::run_fri_controller(controller, ro, stop); });
+  struct Join {  // a failed ASSERT must not leave the loop thread running
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~Join() {
+      stop.store(true);
+      if (t.joinable()) t.join();
+    }
+  } join{stop, loop};
+  // The client side runs as a real-time HIL loop would (SCHED_FIFO below the controller): at
+  // normal priority, on a loaded machine, its answers miss the 1 ms deadline and the
+  // controller rightly aborts the overlay.
+  sched_param sp{};
+  sp.sched_priority = 70;
+  const bool fifo = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+  struct Restore {
+    bool on;
+    ~Restore() {
+      sched_param normal{};
+      if (on) pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+    }
+  } restore{fifo};
 
   FriOptions fo;
   fo.client_port = client_port;
