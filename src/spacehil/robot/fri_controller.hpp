@@ -39,6 +39,9 @@
 //                                            event (section 9: the robot application errs)
 //   any                 -> IDLE              close_session(): announced for idle_announcements
 //                                            periods (clients exit on IDLE, section 10).
+// IOs (sections 4.5, 5.2, 6): FriControllerOptions::ios are listed with their values in every
+// message; valid writeIORequest entries for OUTPUT IOs change them (any non-IDLE state).
+// docs/fri_testbed.md has the whole picture (quality thresholds, ports, faults, figures).
 #include <atomic>
 #include <cstdint>
 #include <ctime>
