@@ -3,12 +3,6 @@
 // answer. Expectations come from the facts sheet (shared/reference/kuka_fri_protocol.md): what
 // the client sends in each state (§7), the counters and the receive multiplier (§8), the
 // source filter (§1), and the reference file iiwa14_r820.md for the sign map and the limits.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 
 #include <array>
@@ -26,6 +20,7 @@
 #include "spacehil/robot/fri_robot.hpp"
 #include "spacehil/runtime/log_record.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/fri_fake.hpp"
 #include "support/test_support.hpp"
 
 namespace spacehil {
@@ -38,80 +33,10 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 // ---- The fake controller.
 
-class UdpSocket {
- public:
-  UdpSocket() {
-    fd_ = socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = 0;
-    bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    socklen_t len = sizeof a;
-    getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    port_ = ntohs(a.sin_port);
-  }
-  ~UdpSocket() { close(fd_); }
-  int port() const { return port_; }
-  void send_to(const Bytes& b, int port) const {
-    sockaddr_in to{};
-    to.sin_family = AF_INET;
-    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    to.sin_port = htons(static_cast<std::uint16_t>(port));
-    sendto(fd_, b.data(), b.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
-  }
-  // One datagram within `timeout` seconds; its size, or -1.
-  long receive(std::uint8_t* buf, std::size_t cap, double timeout) const {
-    pollfd p{fd_, POLLIN, 0};
-    if (poll(&p, 1, static_cast<int>(timeout * 1000)) <= 0) return -1;
-    return static_cast<long>(recv(fd_, buf, cap, 0));
-  }
-
- private:
-  int fd_ = -1;
-  int port_ = 0;
-};
-
-struct Mon {
-  std::uint32_t seq = 0;
-  FRISessionState state = MONITORING_WAIT;
-  FRIConnectionQuality quality = EXCELLENT;
-  SafetyState safety = NORMAL_OPERATION;
-  ClientCommandMode mode = POSITION;
-  Q measured{}, commanded{}, ipo{}, torque{};
-  bool with_ipo = true;
-  std::uint32_t send_period_ms = 1;
-  std::uint32_t multiplier = 1;
-  double stamp = -1.0;  // s, monitorData.timestamp when >= 0
-};
-
-Bytes monitoring(const Mon& x) {
-  FRIMonitoringMessage m;
-  m.mutable_header()->set_messageidentifier(kMonitoringMessageId);
-  m.mutable_header()->set_sequencecounter(x.seq);
-  m.mutable_header()->set_reflectedsequencecounter(0);
-  m.mutable_robotinfo()->set_safetystate(x.safety);
-  auto* d = m.mutable_monitordata();
-  set_joint_values(*d->mutable_measuredjointposition(), x.measured.data());
-  set_joint_values(*d->mutable_commandedjointposition(), x.commanded.data());
-  set_joint_values(*d->mutable_measuredtorque(), x.torque.data());
-  if (x.stamp >= 0.0) {
-    const double sec = std::floor(x.stamp);
-    d->mutable_timestamp()->set_sec(static_cast<std::uint32_t>(sec));
-    d->mutable_timestamp()->set_nanosec(static_cast<std::uint32_t>(std::llround((x.stamp - sec) * 1e9)));
-  }
-  auto* c = m.mutable_connectioninfo();
-  c->set_sessionstate(x.state);
-  c->set_quality(x.quality);
-  c->set_sendperiod(x.send_period_ms);
-  c->set_receivemultiplier(x.multiplier);
-  if (x.with_ipo) set_joint_values(*m.mutable_ipodata()->mutable_jointposition(), x.ipo.data());
-  m.mutable_ipodata()->set_clientcommandmode(x.mode);
-  Bytes out(kMaxDatagramBytes);
-  CodecError e = CodecError::None;
-  out.resize(encode(m, out, e));
-  return out;
-}
+using test::Mon;
+using test::UdpSocket;
+using test::joint_positions;
+using test::monitoring;
 
 struct Step {
   Bytes datagram;
@@ -214,11 +139,28 @@ RunResult run_client(FriRobot& robot, const std::function<Q(int)>& v, int max_cy
   return r;
 }
 
-Q joint_positions(const JointValues& v) {
-  Q q{};
-  get_joint_values(v, q.data());
-  return q;
-}
+// A fake controller playing `script` to a client (given the controller's address, or none).
+struct Session {
+  FakeController ctl;
+  FriRobot robot;
+  explicit Session(std::vector<Step> script, const FriOptions& o = test_options(), const Arm& arm = paper_arm(),
+                   bool with_host = true)
+      : ctl(std::move(script)), robot(arm, o, with_host ? at(ctl) : FriEndpoint{}) {
+    ctl.start(robot.local_port());
+  }
+  // The loop until read() fails, then the end of the script.
+  RunResult run(const std::function<Q(int)>& v = [](int) { return Q{}; }, int max_cycles = 1000,
+                const std::function<void(int)>& after_write = {}) {
+    RunResult r = run_client(robot, v, max_cycles, after_write);
+    ctl.join();
+    return r;
+  }
+  // Every answer the script waited for came, and none it forbade.
+  void expect_script_followed() const {
+    EXPECT_TRUE(ctl.missing.empty());
+    EXPECT_TRUE(ctl.unexpected.empty());
+  }
+};
 
 const Q kCommanded{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7};
 const Q kIpo{-0.4, 1.1, 0.05, -1.2, 0.3, 0.8, 2.0};
@@ -257,19 +199,17 @@ TEST(FriRobot, StateProgressionAndWhatIsSentInEachState) {
   const int active = 20;
   for (int k = 0; k < active; ++k) script.push_back(step(mon(seq++, COMMANDING_ACTIVE)));
   script.push_back(step(mon(seq++, IDLE), false));
-  FakeController ctl(script);
-  FriRobot robot(paper_arm(), test_options(), at(ctl));
-  ctl.start(robot.local_port());
+  Session session(script);
+  FakeController& ctl = session.ctl;
+  FriRobot& robot = session.robot;
   const Q v{0.1, 0.2, -0.1, 0.05, -0.2, 0.3, -0.4};  // rad/s, model convention
-  const RunResult r = run_client(robot, [&](int) { return v; });
-  ctl.join();
+  const RunResult r = session.run([&](int) { return v; });
 
   EXPECT_EQ(r.first, RobotStatus::Ok);
   EXPECT_EQ(r.cycles, active);
   EXPECT_EQ(r.last, RobotStatus::ConnectionLost);
   EXPECT_NE(robot.error().find("IDLE"), std::string::npos) << robot.error();
-  EXPECT_TRUE(ctl.missing.empty());
-  EXPECT_TRUE(ctl.unexpected.empty());  // IDLE is never answered
+  session.expect_script_followed();  // IDLE is never answered
   ASSERT_EQ(ctl.answers().size(), static_cast<std::size_t>(3 + active));
   for (std::size_t i = 0; i < ctl.answers().size(); ++i) {
     const Answer& a = ctl.answers()[i];
@@ -321,16 +261,11 @@ TEST(FriRobot, SignMapAgreesWithTheUrdfOfKukasReadings) {
     for (const Arm& arm : {paper_arm(), io::robot_by_name("iiwa14_urdf")}) {
       Mon m = mon(0, COMMANDING_ACTIVE);
       m.measured = q;
-      FakeController ctl({step(m), step(mon(1, IDLE), false)});
-      FriRobot robot(arm, test_options(), at(ctl));
-      ctl.start(robot.local_port());
-      RobotState s;
-      ASSERT_EQ(robot.read(s), RobotStatus::Ok);
-      robot.write(velocity(Q{}));
-      flange[static_cast<std::size_t>(i++)] = s.r_flange_base;
-      RobotState s2;
-      EXPECT_EQ(robot.read(s2), RobotStatus::ConnectionLost);
-      ctl.join();
+      Session session({step(m), step(mon(1, IDLE), false)}, test_options(), arm);
+      const RunResult r = session.run();
+      ASSERT_EQ(r.states.size(), 1u);
+      EXPECT_EQ(r.last, RobotStatus::ConnectionLost);
+      flange[static_cast<std::size_t>(i++)] = r.states[0].r_flange_base;
     }
     EXPECT_LT((flange[0] - flange[1]).norm(), 1e-9) << "trial " << trial;
   }
@@ -352,14 +287,11 @@ TEST(FriRobot, ReceiveMultiplierThree) {
   }
   Mon end = mon(13, IDLE);
   script.push_back(step(end, false));
-  FakeController ctl(script);
-  FriRobot robot(paper_arm(), o, at(ctl));
-  ctl.start(robot.local_port());
+  Session session(script, o);
+  const FakeController& ctl = session.ctl;
   const Q v{1.0, 0, 0, 0, 0, 0, 0};
-  const RunResult r = run_client(robot, [&](int) { return v; });
-  ctl.join();
-  EXPECT_TRUE(ctl.missing.empty());
-  EXPECT_TRUE(ctl.unexpected.empty());
+  const RunResult r = session.run([&](int) { return v; });
+  session.expect_script_followed();
   ASSERT_EQ(ctl.answers().size(), 4u);
   for (std::size_t i = 0; i < 4; ++i) {
     EXPECT_EQ(ctl.answers()[i].message.header().sequencecounter(), i);  // +1 per reply
@@ -382,15 +314,13 @@ TEST(FriRobot, DrainsStaleMessagesAndAnswersTheNewest) {
   script.push_back(Step{monitoring(mon(2, COMMANDING_ACTIVE)), false, false, 0.0});
   script.push_back(step(mon(3, COMMANDING_ACTIVE)));
   script.push_back(step(mon(4, IDLE), false));
-  FakeController ctl(script);
-  FriRobot robot(paper_arm(), test_options(), at(ctl));
-  ctl.start(robot.local_port());
-  const RunResult r = run_client(robot, [](int) { return Q{}; }, 10, [](int cycle) {
+  Session session(script);
+  const FakeController& ctl = session.ctl;
+  const FriRobot& robot = session.robot;
+  const RunResult r = session.run([](int) { return Q{}; }, 10, [](int cycle) {
     if (cycle == 0) std::this_thread::sleep_for(std::chrono::milliseconds(300));
   });
-  ctl.join();
-  EXPECT_TRUE(ctl.missing.empty());
-  EXPECT_TRUE(ctl.unexpected.empty());
+  session.expect_script_followed();
   ASSERT_EQ(ctl.answers().size(), 2u);
   EXPECT_EQ(ctl.answers()[1].message.header().reflectedsequencecounter(), 3u);
   EXPECT_EQ(ctl.answers()[1].message.header().sequencecounter(), 1u);
@@ -442,17 +372,16 @@ TEST(FriRobot, ClampsNeverExceeded) {
       script.push_back(step(m));
     }
     script.push_back(step(mon(static_cast<std::uint32_t>(n), IDLE), false));
-    FakeController ctl(script);
-    FriRobot robot(arm, o, at(ctl));
-    ctl.start(robot.local_port());
+    Session session(script, o, arm);
+    const FakeController& ctl = session.ctl;
+    const FriRobot& robot = session.robot;
     // Huge velocities, outward first, then inward, then alternating (model convention).
     const auto v = [](int k) {
       const double s = k < 150 ? 1.0 : k < 300 ? -1.0 : (k % 2 ? 1.0 : -1.0);
       return Q{50 * s, 50 * s, 1e3 * s, -50 * s, -50 * s, 50 * s, 50 * s};
     };
     bool flagged = false;
-    const RunResult r = run_client(robot, v, n + 5, [&](int) { flagged |= robot.flags() != 0; });
-    ctl.join();
+    const RunResult r = session.run(v, n + 5, [&](int) { flagged |= robot.flags() != 0; });
     EXPECT_EQ(r.last, RobotStatus::ConnectionLost);
     ASSERT_EQ(ctl.answers().size(), static_cast<std::size_t>(n));
     expect_within_limits(ctl.answers(), 0, start.ipo, arm, o, 0.001);
@@ -468,42 +397,24 @@ TEST(FriRobot, ClampsNeverExceeded) {
 }
 
 TEST(FriRobot, ForeignDatagramsAreDroppedAndCounted) {
-  std::vector<Step> script;
-  script.push_back(step(mon(0, COMMANDING_ACTIVE)));
-  Step foreign = step(mon(1, COMMANDING_ACTIVE), false);
-  foreign.foreign = true;  // a valid message, but from another port
-  script.push_back(foreign);
-  script.push_back(foreign);
-  script.push_back(step(mon(2, COMMANDING_ACTIVE)));
-  script.push_back(step(mon(3, IDLE), false));
-  FakeController ctl(script);
-  FriRobot robot(paper_arm(), test_options(), at(ctl));
-  ctl.start(robot.local_port());
-  const RunResult r = run_client(robot, [](int) { return Q{}; });
-  ctl.join();
-  EXPECT_TRUE(ctl.missing.empty());
-  EXPECT_TRUE(ctl.unexpected.empty());
-  EXPECT_EQ(robot.stats().foreign_dropped, 2u);
-  EXPECT_EQ(robot.stats().monitoring_received, 3u);
-  EXPECT_EQ(r.cycles, 2);
-}
-
-TEST(FriRobot, WithoutAHostItKeepsToTheFirstController) {
-  std::vector<Step> script;
-  script.push_back(step(mon(0, COMMANDING_ACTIVE)));
-  Step foreign = step(mon(1, COMMANDING_ACTIVE), false);
-  foreign.foreign = true;
-  script.push_back(foreign);
-  script.push_back(step(mon(2, COMMANDING_ACTIVE)));
-  script.push_back(step(mon(3, IDLE), false));
-  FakeController ctl(script);
-  FriRobot robot(paper_arm(), test_options(), FriEndpoint{});
-  ctl.start(robot.local_port());
-  run_client(robot, [](int) { return Q{}; });
-  ctl.join();
-  EXPECT_TRUE(ctl.missing.empty());
-  EXPECT_TRUE(ctl.unexpected.empty());
-  EXPECT_EQ(robot.stats().foreign_dropped, 1u);
+  // With the controller's address configured, and without one: then the client keeps to the
+  // first controller it heard.
+  for (const bool with_host : {true, false}) {
+    std::vector<Step> script;
+    script.push_back(step(mon(0, COMMANDING_ACTIVE)));
+    Step foreign = step(mon(1, COMMANDING_ACTIVE), false);
+    foreign.foreign = true;  // a valid message, but from another port
+    script.push_back(foreign);
+    script.push_back(foreign);
+    script.push_back(step(mon(2, COMMANDING_ACTIVE)));
+    script.push_back(step(mon(3, IDLE), false));
+    Session session(script, test_options(), paper_arm(), with_host);
+    const RunResult r = session.run();
+    session.expect_script_followed();
+    EXPECT_EQ(session.robot.stats().foreign_dropped, 2u) << with_host;
+    EXPECT_EQ(session.robot.stats().monitoring_received, 3u) << with_host;
+    EXPECT_EQ(r.cycles, 2) << with_host;
+  }
 }
 
 TEST(FriRobot, GarbageIsDroppedAndTheSessionGoesOn) {
@@ -523,16 +434,12 @@ TEST(FriRobot, GarbageIsDroppedAndTheSessionGoesOn) {
     script.push_back(Step{g, false});
   script.push_back(step(mon(2, COMMANDING_ACTIVE)));
   script.push_back(step(mon(3, IDLE), false));
-  FakeController ctl(script);
-  FriRobot robot(paper_arm(), test_options(), at(ctl));
-  ctl.start(robot.local_port());
-  const RunResult r = run_client(robot, [](int) { return Q{}; });
-  ctl.join();
-  EXPECT_TRUE(ctl.missing.empty());
-  EXPECT_TRUE(ctl.unexpected.empty());
-  EXPECT_EQ(robot.stats().invalid_dropped, 5u);
+  Session session(script);
+  const RunResult r = session.run();
+  session.expect_script_followed();
+  EXPECT_EQ(session.robot.stats().invalid_dropped, 5u);
   EXPECT_EQ(r.cycles, 2);
-  EXPECT_EQ(ctl.answers().back().message.header().sequencecounter(), 1u);
+  EXPECT_EQ(session.ctl.answers().back().message.header().sequencecounter(), 1u);
 }
 
 TEST(FriRobot, ReceiveTimeoutEndsTheRun) {
@@ -575,11 +482,10 @@ void expect_session_end(const Mon& last, const char* text, bool answered, bool h
   std::vector<Step> script;
   for (std::uint32_t seq = 0; seq < 5; ++seq) script.push_back(step(mon(seq, COMMANDING_ACTIVE)));
   script.push_back(step(last, answered));
-  FakeController ctl(script);
-  FriRobot robot(paper_arm(), test_options(), at(ctl));
-  ctl.start(robot.local_port());
-  const RunResult r = run_client(robot, [](int) { return Q{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5}; });
-  ctl.join();
+  Session session(script);
+  const FakeController& ctl = session.ctl;
+  const FriRobot& robot = session.robot;
+  const RunResult r = session.run([](int) { return Q{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5}; });
   EXPECT_EQ(r.cycles, 5) << text;
   EXPECT_EQ(r.last, RobotStatus::ConnectionLost) << text;
   EXPECT_NE(robot.error().find(text), std::string::npos) << robot.error();
@@ -612,28 +518,29 @@ TEST(FriRobot, IdleOrFallbackEndCommanding) {
   expect_session_end(mon(5, MONITORING_READY), "left COMMANDING_ACTIVE", true, false);
 }
 
+// A controller message the client cannot work with: Fault at once, no answer.
+void expect_fault(const Mon& m, const char* text) {
+  Session session({step(m, false)});
+  RobotState s;
+  EXPECT_EQ(session.robot.read(s), RobotStatus::Fault) << text;
+  EXPECT_NE(session.robot.error().find(text), std::string::npos) << session.robot.error();
+  session.ctl.join();
+  session.expect_script_followed();
+}
+
 TEST(FriRobot, MismatchedSendPeriodIsAFault) {
   Mon m = mon(0, MONITORING_WAIT);
   m.send_period_ms = 2;
-  FakeController ctl({step(m, false)});
-  FriRobot robot(paper_arm(), test_options(), at(ctl));
-  ctl.start(robot.local_port());
-  RobotState s;
-  EXPECT_EQ(robot.read(s), RobotStatus::Fault);
-  EXPECT_NE(robot.error().find("fri.send_period_ms"), std::string::npos) << robot.error();
-  ctl.join();
+  expect_fault(m, "fri.send_period_ms");
+  m = mon(0, MONITORING_WAIT);
+  m.multiplier = 2;
+  expect_fault(m, "fri.receive_multiplier");
 }
 
 TEST(FriRobot, CommandingWithoutIpoSetpointIsAFault) {
   Mon m = mon(0, COMMANDING_WAIT);
   m.with_ipo = false;
-  FakeController ctl({step(m, false)});
-  FriRobot robot(paper_arm(), test_options(), at(ctl));
-  ctl.start(robot.local_port());
-  RobotState s;
-  EXPECT_EQ(robot.read(s), RobotStatus::Fault);
-  EXPECT_NE(robot.error().find("ipoData.jointPosition"), std::string::npos) << robot.error();
-  ctl.join();
+  expect_fault(m, "ipoData.jointPosition");
 }
 
 TEST(FriRobot, TorqueAndWrenchModesSendTheirValues) {
@@ -642,11 +549,9 @@ TEST(FriRobot, TorqueAndWrenchModesSendTheirValues) {
     w.mode = mode;
     Mon a = mon(1, COMMANDING_ACTIVE);
     a.mode = mode;
-    FakeController ctl({step(w), step(a), step(mon(2, IDLE), false)});
-    FriRobot robot(paper_arm(), test_options(), at(ctl));
-    ctl.start(robot.local_port());
-    run_client(robot, [](int) { return Q{}; });
-    ctl.join();
+    Session session({step(w), step(a), step(mon(2, IDLE), false)});
+    session.run();
+    const FakeController& ctl = session.ctl;
     ASSERT_EQ(ctl.answers().size(), 2u);
     for (const Answer& ans : ctl.answers()) {
       const MessageCommandData& c = ans.message.commanddata();
