@@ -28,14 +28,9 @@ extern "C" void on_stop_signal(int) { g_stop.store(true); }
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-const char* state_name(int s) {
-  static const char* names[] = {"IDLE", "MONITORING_WAIT", "MONITORING_READY", "COMMANDING_WAIT",
-                                "COMMANDING_ACTIVE"};
-  return s >= 0 && s <= 4 ? names[s] : "?";
-}
+const char* state_name(int s) { return fri::FRISessionState_Name(static_cast<fri::FRISessionState>(s)).c_str(); }
 const char* quality_name(int q) {
-  static const char* names[] = {"POOR", "FAIR", "GOOD", "EXCELLENT"};
-  return q >= 0 && q <= 3 ? names[q] : "?";
+  return fri::FRIConnectionQuality_Name(static_cast<fri::FRIConnectionQuality>(q)).c_str();
 }
 
 std::string ms(double seconds, int precision = 3) {
@@ -149,6 +144,8 @@ CLI::App* add_testbed_command(CLI::App& app, TestbedCommandOptions& o, std::ostr
   cmd->add_option("--overlay-duration", o.overlay_duration,
                   "the overlay runs this many s in COMMANDING_ACTIVE (default: until stopped)")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--overlay-retry", o.overlay_retry,
+                "start the overlay again after an abort for connection quality (not after a safety stop)");
   cmd->add_option("--control-port", o.control_port,
                   "UDP port on 127.0.0.1 for commands: start, stop, safety-stop [0|1|2], release, "
                   "quit, status")
@@ -238,6 +235,7 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
   fri::RobotApplicationOptions ao;
   if (o.overlay_after) ao.overlay_after = *o.overlay_after;
   if (o.overlay_duration) ao.overlay_duration = *o.overlay_duration;
+  ao.retry_after_abort = o.overlay_retry;
 
   std::unique_ptr<MujocoTestbed> robot;
   std::unique_ptr<fri::FriController> controller;
@@ -374,7 +372,9 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
       << " s, mean period " << ms(s.period_mean, 4) << "; wake-up lateness p50 " << ms(s.lateness_p50)
       << ", p99 " << ms(s.lateness_p99) << ", max " << ms(s.lateness_max) << "; deadline misses "
       << s.deadline_misses << (s.realtime_scheduling ? " (SCHED_FIFO)" : " (normal priority: " + s.scheduling_note + ")")
-      << "\n";
+      << "\n"
+      << "cycle work        p50 " << ms(s.cycle_p50) << ", p99 " << ms(s.cycle_p99) << ", max "
+      << ms(s.cycle_max) << " (receive, session, encode, send, MuJoCo to the next period)\n";
   if (ro.bare_loop_cycles > 0)
     out << "bare sleep loop   p50 " << ms(s.bare_p50) << ", p99 " << ms(s.bare_p99) << ", max "
         << ms(s.bare_max) << " (" << ro.bare_loop_cycles << " cycles at the same period, before the session)\n";

@@ -39,6 +39,9 @@
 //                                            event (section 9: the robot application errs)
 //   any                 -> IDLE              close_session(): announced for idle_announcements
 //                                            periods (clients exit on IDLE, section 10).
+// IOs (sections 4.5, 5.2, 6): FriControllerOptions::ios are listed with their values in every
+// message; valid writeIORequest entries for OUTPUT IOs change them (any non-IDLE state).
+// docs/fri_testbed.md has the whole picture (quality thresholds, ports, faults, figures).
 #include <atomic>
 #include <cstdint>
 #include <ctime>
@@ -97,12 +100,15 @@ void validate(const FriControllerOptions& options);
 struct RobotApplicationOptions {
   double overlay_after = -1.0;     // s after the session opened: start an overlay (< 0: never)
   double overlay_duration = -1.0;  // s the overlay runs in COMMANDING_ACTIVE (<= 0: until stopped)
+  // After an abort for quality or a missing echo (not a safety stop), request the overlay again
+  // (a robot application that catches the motion's error and retries); default: it stays aborted.
+  bool retry_after_abort = false;
 };
 
 enum class FriEventType : std::uint8_t {
   StateChanged,      // a = old state, b = new state
   QualityChanged,    // a = old quality, b = new quality
-  OverlayRequested,  // start request accepted (a = 1: waiting for quality GOOD)
+  OverlayRequested,  // start request accepted (a = 1: waiting for quality GOOD, 2: retry)
   OverlayStarted,    // entered COMMANDING_ACTIVE
   OverlayEnded,      // ended normally (duration or stop request)
   OverlayAborted,    // a = FriAbortReason
@@ -271,6 +277,7 @@ struct FriRunSummary {
   double lateness_p50 = 0.0, lateness_p99 = 0.0, lateness_max = 0.0;  // s
   double bare_p50 = 0.0, bare_p99 = 0.0, bare_max = 0.0;              // s
   double period_mean = 0.0;  // s, mean interval between cycle starts
+  double cycle_p50 = 0.0, cycle_p99 = 0.0, cycle_max = 0.0;  // s, work of one cycle (incl. MuJoCo)
 };
 
 // Opens the session, runs a cycle every send period on absolute CLOCK_MONOTONIC deadlines
