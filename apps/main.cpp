@@ -1,6 +1,7 @@
 // spacehil command line. Subcommands are added by their modules' issues.
-// Exit codes: 0 success, 2 bad command line or input, 3 failed run, 130 interrupted run,
-// 1 unexpected failure.
+// Exit codes: 0 success, 2 bad command line or input, 3 failed run (robot or controller
+// fault), 4 robot link lost (run_command.hpp: FRI receive timeout, session closed, quality
+// below GOOD, safety stop), 130 interrupted run, 1 unexpected failure.
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
@@ -11,6 +12,7 @@
 #include "report_command.hpp"
 #include "run_command.hpp"
 #include "validate_command.hpp"
+#include "testbed_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"spacehil: hardware-in-the-loop validation of space-manipulator control"};
@@ -27,6 +29,8 @@ int main(int argc, char** argv) {
   spacehil::app::add_render_command(app, render_options, std::cout, std::cerr);
   spacehil::app::ReportCommandOptions report_options;
   spacehil::app::add_report_command(app, report_options, std::cout, std::cerr);
+  spacehil::app::TestbedCommandOptions testbed_options;
+  spacehil::app::add_testbed_command(app, testbed_options, std::cout, std::cerr);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
