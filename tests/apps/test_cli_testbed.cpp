@@ -27,7 +27,12 @@ using spacehil::test::MonitoringRecord;
 
 namespace {
 
-int port_for(int k) { return 31400 + 4 * k; }
+// Per process: tests of other checkouts on this machine may run at the same time.
+fs::path temp_dir() {
+  const fs::path d = fs::temp_directory_path() / ("spacehil_cli_testbed_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
 
 std::string slurp(const std::string& path) {
   std::ifstream f(path);
@@ -109,11 +114,11 @@ void send_control(int port, const std::string& command) {
 }  // namespace
 
 TEST(CliTestbed, SessionWithOverlayFlagsEndsInIdleAndExitsZero) {
-  FakeFriClient client(port_for(0));
+  FakeFriClient client;  // a free port
   client.set_overlay([](double t, double* off) { off[3] = 0.03 * std::sin(6.0 * t); });
   client.start();
   const spacehil::test::CliRun r = spacehil::test::run_cli(
-      "testbed --port " + std::to_string(port_for(0)) +
+      "testbed --port " + std::to_string(client.port()) +
       " --duration 1.2 --overlay-after 0.2 --overlay-duration 0.5 --bare-loop-cycles 0");
   client.stop();
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
@@ -133,16 +138,16 @@ TEST(CliTestbed, SessionWithOverlayFlagsEndsInIdleAndExitsZero) {
   EXPECT_NE(r.out.find("overlays 1 started, 1 ended, 0 aborted"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("states IDLE, MONITORING_WAIT, MONITORING_READY, COMMANDING_WAIT, COMMANDING_ACTIVE"),
             std::string::npos) << r.out;
-  EXPECT_NE(r.err.find("UDP port " + std::to_string(port_for(0) + 1) + " -> client 127.0.0.1:" +
-                       std::to_string(port_for(0))), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("UDP port " + std::to_string(client.port() + 1) + " -> client 127.0.0.1:" +
+                       std::to_string(client.port())), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("overlay running"), std::string::npos) << r.err;
 }
 
 TEST(CliTestbed, ControlPortCommandsAndSigtermShutdown) {
-  FakeFriClient client(port_for(1));
+  FakeFriClient client;  // a free port
   client.start();
-  const int control = port_for(1) + 2;
-  Child child({"--port", std::to_string(port_for(1)), "--control-port", std::to_string(control),
+  const int control = spacehil::test::free_udp_port();
+  Child child({"--port", std::to_string(client.port()), "--control-port", std::to_string(control),
                "--bare-loop-cycles", "0", "--send-period-ms", "2"});
   ASSERT_TRUE(client.wait_for_state(2, 3.0)) << slurp(child.err_path);
   send_control(control, "start");
@@ -163,9 +168,9 @@ TEST(CliTestbed, ControlPortCommandsAndSigtermShutdown) {
 }
 
 TEST(CliTestbed, StdinCommands) {
-  FakeFriClient client(port_for(2));
+  FakeFriClient client;  // a free port
   client.start();
-  Child child({"--port", std::to_string(port_for(2)), "--stdin", "--bare-loop-cycles", "0"});
+  Child child({"--port", std::to_string(client.port()), "--stdin", "--bare-loop-cycles", "0"});
   ASSERT_TRUE(client.wait_for_state(2, 3.0)) << slurp(child.err_path);
   child.write_stdin("start\n");
   ASSERT_TRUE(client.wait_for_state(4, 1.0)) << slurp(child.err_path);
@@ -181,10 +186,11 @@ TEST(CliTestbed, StdinCommands) {
 
 TEST(CliTestbed, PortInUseAndBadFlagsAreNamed) {
   {
-    spacehil::fri::UdpSocket taken(port_for(3) + 1);
-    const auto r = spacehil::test::run_cli("testbed --port " + std::to_string(port_for(3)) + " --duration 1");
+    spacehil::fri::UdpSocket taken(0);
+    const auto r = spacehil::test::run_cli("testbed --port 30200 --local-port " + std::to_string(taken.port()) +
+                                           " --duration 1");
     EXPECT_EQ(r.exit_code, 2);
-    EXPECT_NE(r.err.find("UDP port " + std::to_string(port_for(3) + 1) + " is already in use"), std::string::npos)
+    EXPECT_NE(r.err.find("UDP port " + std::to_string(taken.port()) + " is already in use"), std::string::npos)
         << r.err;
   }
   auto expect_usage = [](const std::string& args, const std::string& needle) {
@@ -197,8 +203,7 @@ TEST(CliTestbed, PortInUseAndBadFlagsAreNamed) {
   expect_usage("--loss 1.5", "--loss");
   expect_usage("--operation-mode X1", "--operation-mode must be T1, T2 or AUT");
   expect_usage("--client-host no-such-host.invalid", "no-such-host.invalid");
-  const fs::path dir = fs::temp_directory_path() / "spacehil_cli_testbed";
-  fs::create_directories(dir);
+  const fs::path dir = temp_dir();
   std::ofstream(dir / "odd_period.yaml") << "name: odd\ncontrol_period_s: 0.0025\n";
   expect_usage((dir / "odd_period.yaml").string(), "not a whole number of milliseconds");
   std::ofstream(dir / "ideal.yaml") << "name: ideal\ntestbed:\n  kind: ideal\n";
@@ -208,13 +213,12 @@ TEST(CliTestbed, PortInUseAndBadFlagsAreNamed) {
 TEST(CliTestbed, ScenarioCommandFaultsOnTheLink) {
   // The HIL scenario's command delay (3 cycles of 1 ms) as link delay from the client: every
   // answer is 3 ms late for a 1 ms deadline, so the session never becomes ready.
-  const fs::path dir = fs::temp_directory_path() / "spacehil_cli_testbed";
-  fs::create_directories(dir);
+  const fs::path dir = temp_dir();
   std::ofstream(dir / "delayed.yaml") << "name: delayed\nfaults:\n  command_delay_cycles: 3\n";
-  FakeFriClient client(port_for(4));
+  FakeFriClient client;  // a free port
   client.start();
   const auto r = spacehil::test::run_cli("testbed " + (dir / "delayed.yaml").string() + " --port " +
-                                         std::to_string(port_for(4)) +
+                                         std::to_string(client.port()) +
                                          " --faults-from-scenario --duration 0.5 --bare-loop-cycles 0 --quiet");
   client.stop();
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -24,8 +24,6 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 using test::FakeFriClient;
 using test::MonitoringRecord;
 
-// Each test its own ports (ctest may run them in parallel): client P, controller P + 1.
-int port_for(int k) { return 31200 + 4 * k; }
 
 struct Bed {
   Arm arm = builtin::iiwa14_paper();
@@ -33,9 +31,12 @@ struct Bed {
   MujocoTestbed robot{arm, theta0, TestbedOptions{}, 3};
 };
 
-FriControllerOptions options_for(int k, int period_ms = 1) {
+// Ports the kernel chooses (tests of several checkouts may run at once on this machine): the
+// fake client's, and any free one for the controller.
+FriControllerOptions options_for(const FakeFriClient& client, int period_ms = 1) {
   FriControllerOptions o;
-  o.client_port = port_for(k);
+  o.client_port = client.port();
+  o.local_port = 0;
   o.client_host = "127.0.0.1";
   o.send_period_ms = period_ms;
   return o;
@@ -102,13 +103,14 @@ std::vector<int> state_path(const std::vector<MonitoringRecord>& r) {
 
 TEST(FriController, FullSessionMovesTheRobotAndFollowsTheSheet) {
   Bed bed;
-  FriControllerOptions o = options_for(0);
+  FakeFriClient client;
+  FriControllerOptions o = options_for(client);
+  o.local_port = -1;  // the default (section 1; a loopback client holds its port itself)
   RobotApplicationOptions app;
   app.overlay_after = 0.2;
   app.overlay_duration = 0.6;
   FriController c(bed.robot, o, app);
-  EXPECT_EQ(c.local_port(), port_for(0) + 1) << "loopback client: the controller takes port + 1";
-  FakeFriClient client(port_for(0));
+  EXPECT_EQ(c.local_port(), client.port() + 1) << "loopback client: the controller takes port + 1";
   const double A = 0.05, f = 1.0;  // sine on joint A4 (wire), like LBRJointSineOverlay
   client.set_overlay([&](double t, double* off) { off[3] = A * std::sin(2 * M_PI * f * t); });
   client.start();
@@ -203,10 +205,10 @@ TEST(FriController, FullSessionMovesTheRobotAndFollowsTheSheet) {
 
 TEST(FriController, SendPeriodAndReceiveMultiplierKept) {
   Bed bed;
-  FriControllerOptions o = options_for(1, 4);
+  FakeFriClient client;
+  FriControllerOptions o = options_for(client, 4);
   o.receive_multiplier = 3;
   FriController c(bed.robot, o);
-  FakeFriClient client(port_for(1));
   client.start();
   Runner run(c, 1.0);
   run.join();
@@ -234,8 +236,8 @@ TEST(FriController, SendPeriodAndReceiveMultiplierKept) {
 
 TEST(FriController, LateAnswersDegradeQualityAndAbortCommanding) {
   Bed bed;
-  FriController c(bed.robot, options_for(2));
-  FakeFriClient client(port_for(2));
+  FakeFriClient client;
+  FriController c(bed.robot, options_for(client));
   client.set_overlay([](double t, double* off) { off[0] = 0.02 * t; });
   client.start();
   Runner run(c);
@@ -271,8 +273,8 @@ TEST(FriController, LateAnswersDegradeQualityAndAbortCommanding) {
 
 TEST(FriController, SilentClientAbortsCommandingAndQualityBecomesPoor) {
   Bed bed;
-  FriController c(bed.robot, options_for(3));
-  FakeFriClient client(port_for(3));
+  FakeFriClient client;
+  FriController c(bed.robot, options_for(client));
   client.start();
   Runner run(c);
   ASSERT_TRUE(reach_commanding(client, c));
@@ -296,8 +298,8 @@ TEST(FriController, RetryAfterAbortStartsTheOverlayAgain) {
   RobotApplicationOptions app;
   app.overlay_after = 0.0;
   app.retry_after_abort = true;
-  FriController c(bed.robot, options_for(13), app);
-  FakeFriClient client(port_for(13));
+  FakeFriClient client;
+  FriController c(bed.robot, options_for(client), app);
   client.start();
   Runner run(c);
   ASSERT_TRUE(client.wait_for_state(COMMANDING_ACTIVE, 1.0));
@@ -313,10 +315,10 @@ TEST(FriController, RetryAfterAbortStartsTheOverlayAgain) {
 
 TEST(FriController, CommandsOutsideCommandingActiveAreIgnored) {
   Bed bed;
-  FriControllerOptions o = options_for(4);
+  FakeFriClient client;
+  FriControllerOptions o = options_for(client);
   o.commanding_wait_timeout = 0.3;
   FriController c(bed.robot, o);
-  FakeFriClient client(port_for(4));
   // Not an SDK client: it sends A1 + 0.2 rad in every state instead of the echo.
   client.set_tamper([](int, double* q) { q[0] += 0.2; });
   client.start();
@@ -343,8 +345,8 @@ TEST(FriController, CommandsOutsideCommandingActiveAreIgnored) {
 
 TEST(FriController, CommandsBeyondTheLimitsAreClamped) {
   Bed bed;
-  FriController c(bed.robot, options_for(5));
-  FakeFriClient client(port_for(5));
+  FakeFriClient client;
+  FriController c(bed.robot, options_for(client));
   // A1 jumps by 0.5 rad at once; A7 is driven 1 rad towards its +175 deg end.
   client.set_overlay([](double, double* off) {
     off[0] = 0.5;
@@ -389,19 +391,14 @@ TEST(FriController, CommandsBeyondTheLimitsAreClamped) {
 
 TEST(FriController, ForeignAndInvalidDatagramsAreIgnored) {
   Bed bed;
-  FriController c(bed.robot, options_for(6));
-  FakeFriClient client(port_for(6));
+  FakeFriClient client;
+  FriController c(bed.robot, options_for(client));
   client.start();
   Runner run(c);
   ASSERT_TRUE(reach_commanding(client, c));
-  // Another sender (port P + 2) with valid, newer commands A1 + 0.3 rad; and garbage from the
-  // client's own address and port.
+  // Another sender (same host, another port) with valid, newer commands A1 + 0.3 rad; and
+  // garbage from the client's own address and port.
   const int other = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in mine{};
-  mine.sin_family = AF_INET;
-  mine.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  mine.sin_port = htons(static_cast<std::uint16_t>(port_for(6) + 2));
-  ASSERT_EQ(::bind(other, reinterpret_cast<sockaddr*>(&mine), sizeof mine), 0);
   sockaddr_in to = resolve_ipv4("127.0.0.1", c.local_port());
   FRICommandMessage m;
   std::uint8_t buf[1500];
@@ -437,8 +434,8 @@ TEST(FriController, ForeignAndInvalidDatagramsAreIgnored) {
 
 TEST(FriController, SafetyStopStopsMotionAndRefusesOverlays) {
   Bed bed;
-  FriController c(bed.robot, options_for(7));
-  FakeFriClient client(port_for(7));
+  FakeFriClient client;
+  FriController c(bed.robot, options_for(client));
   client.set_overlay([](double t, double* off) { off[1] = 0.2 * t; });  // A2 at 0.2 rad/s
   client.start();
   Runner run(c);
@@ -475,12 +472,12 @@ TEST(FriController, InjectedLinkFaults) {
   // best, never ready.
   {
     Bed bed;
-    FriControllerOptions o = options_for(8);
+    FakeFriClient client;
+    FriControllerOptions o = options_for(client);
     o.faults.to_client.delay = 1.5e-3;
     o.faults.from_client.delay = 1.5e-3;
     o.quality.answer_deadline = 10e-3;
     FriController c(bed.robot, o);
-    FakeFriClient client(port_for(8));
     client.start();
     Runner run(c, 0.6);
     run.join();
@@ -494,11 +491,11 @@ TEST(FriController, InjectedLinkFaults) {
   }
   {
     Bed bed;
-    FriControllerOptions o = options_for(9);
+    FakeFriClient client;
+    FriControllerOptions o = options_for(client);
     o.faults.from_client.loss = 0.3;
     o.faults.seed = 11;
     FriController c(bed.robot, o);
-    FakeFriClient client(port_for(9));
     client.start();
     Runner run(c, 1.0);
     run.join();
@@ -514,10 +511,10 @@ TEST(FriController, InjectedLinkFaults) {
 
 TEST(FriController, IosAreListedAndOutputsWritable) {
   Bed bed;
-  FriControllerOptions o = options_for(12);
+  FakeFriClient client;
+  FriControllerOptions o = options_for(client);
   o.ios = example_ios();
   FriController c(bed.robot, o);
-  FakeFriClient client(port_for(12));
   // What KUKA's IOAccess example does: write the analog and the digital output; plus writes a
   // controller must refuse (an input, a wrong value field, an unknown name).
   client.set_command_hook([](const FRIMonitoringMessage& m, FRICommandMessage& cmd) {
@@ -558,8 +555,8 @@ TEST(FriController, DISABLED_LongLoopbackRunFigures) {
   Bed bed;
   RobotApplicationOptions app;
   app.overlay_after = 0.5;
-  FriController c(bed.robot, options_for(14), app);
-  FakeFriClient client(port_for(14));
+  FakeFriClient client;
+  FriController c(bed.robot, options_for(client), app);
   client.set_overlay([](double t, double* off) { off[3] = 0.1 * std::sin(2 * M_PI * 0.25 * t); });
   client.start();
   FriRunOptions o;
@@ -660,10 +657,10 @@ TEST(FriQuality, ThresholdsOfLatencyAndLoss) {
 TEST(FriController, NoHeapAllocationPerCycle) {
   ASSERT_TRUE(test::allocation_counter_works());
   Bed bed;
-  FriControllerOptions o = options_for(10);
+  FakeFriClient client;  // its reply path does not allocate either
+  FriControllerOptions o = options_for(client);
   o.ios = example_ios();
   FriController c(bed.robot, o);
-  FakeFriClient client(port_for(10));  // its reply path does not allocate either
   client.set_overlay([](double t, double* off) { off[3] = 0.05 * std::sin(6.0 * t); });
   client.set_command_hook([](const FRIMonitoringMessage& m, FRICommandMessage& cmd) {
     FriIOValue* w = cmd.mutable_commanddata()->add_writeiorequest();
@@ -702,15 +699,16 @@ TEST(FriController, SendsFromTheClientsPortNumberByDefault) {
   // controller for a remote client sends from the client's port number (192.0.2.1: TEST-NET,
   // nothing is listening there).
   Bed bed;
-  FriControllerOptions o = options_for(15);
+  FriControllerOptions o;
+  o.client_port = test::free_udp_port();
   o.client_host = "192.0.2.1";
   {
     FriController remote(bed.robot, o);
-    EXPECT_EQ(remote.local_port(), port_for(15));
+    EXPECT_EQ(remote.local_port(), o.client_port);
   }
-  o.local_port = port_for(15) + 3;
+  o.local_port = test::free_udp_port();
   FriController chosen(bed.robot, o);
-  EXPECT_EQ(chosen.local_port(), port_for(15) + 3);
+  EXPECT_EQ(chosen.local_port(), o.local_port);
 }
 
 TEST(FriController, BadOptionsAreNamed) {
@@ -723,25 +721,28 @@ TEST(FriController, BadOptionsAreNamed) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   };
-  FriControllerOptions o = options_for(11);
+  const FakeFriClient client;  // only its port
+  FriControllerOptions o = options_for(client);
   o.send_period_ms = 0;
   expect_throw(o, "send period 0 ms");
-  o = options_for(11);
+  o = options_for(client);
   o.send_period_ms = 101;
   expect_throw(o, "send period 101 ms");
-  o = options_for(11);
+  o = options_for(client);
   o.faults.to_client.loss = 1.5;
   expect_throw(o, "loss must be in [0, 1]");
-  o = options_for(11);
+  o = options_for(client);
   o.client_host = "no-such-host.invalid";
   expect_throw(o, "no-such-host.invalid");
-  o = options_for(11);
+  o = options_for(client);
   o.ios = example_ios();
   o.ios.push_back(o.ios[0]);
   expect_throw(o, "listed twice");
   // The port taken by someone else.
-  UdpSocket taken(port_for(11) + 1);
-  expect_throw(options_for(11), "UDP port " + std::to_string(port_for(11) + 1) + " is already in use");
+  UdpSocket taken(0);
+  o = options_for(client);
+  o.local_port = taken.port();
+  expect_throw(o, "UDP port " + std::to_string(taken.port()) + " is already in use");
 }
 
 }  // namespace

@@ -20,12 +20,18 @@ namespace spacehil {
 namespace {
 
 TEST(FriInterop, ClientRobotDrivesTheTestbedController) {
-  const int client_port = 31600;
   const Arm arm = builtin::iiwa14_paper();
   const VectorJ theta0 = builtin::paper_scenario().theta_initial;
   MujocoTestbed bed(arm, theta0, TestbedOptions{}, 5);
+  // The client binds a free port and keeps to the first controller it hears (no host given);
+  // the controller sends to that port from another free one.
+  FriOptions fo;
+  fo.client_port = 0;
+  fo.connect_timeout = 3.0;
+  FriRobot client(arm, fo, FriEndpoint{});
   fri::FriControllerOptions co;
-  co.client_port = client_port;  // loopback: the controller sends from client_port + 1
+  co.client_port = client.local_port();
+  co.local_port = 0;
   fri::RobotApplicationOptions app;
   app.overlay_after = 0.0;  // the robot application starts the overlay as soon as it can
   app.retry_after_abort = true;  // and again should a quality dip abort it before the client commands
@@ -55,13 +61,6 @@ TEST(FriInterop, ClientRobotDrivesTheTestbedController) {
     }
   } restore{fifo};
 
-  FriOptions fo;
-  fo.client_port = client_port;
-  fo.connect_timeout = 3.0;
-  FriEndpoint endpoint;
-  endpoint.host = "127.0.0.1";
-  endpoint.port = controller.local_port();
-  FriRobot client(arm, fo, endpoint);
   RobotState s;
   const RobotStatus first = client.read(s);  // returns in COMMANDING_ACTIVE
   if (first != RobotStatus::Ok) {

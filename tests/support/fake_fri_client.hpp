@@ -39,6 +39,19 @@
 
 namespace spacehil::test {
 
+// A UDP port that was free a moment ago (for a socket the code under test binds itself).
+inline int free_udp_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_ANY);
+  socklen_t len = sizeof a;
+  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
 inline double mono_seconds() {
   timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -72,7 +85,9 @@ class FakeFriClient {
   // step their phase by the sample time, not by the wall clock).
   using Overlay = std::function<void(double t, double* offset7)>;
 
-  explicit FakeFriClient(int port) {
+  // Port 0: any free port (port() tells which), so that tests running at the same time on this
+  // machine (other checkouts included) do not meet.
+  explicit FakeFriClient(int port = 0) {
     fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     sockaddr_in a{};
     a.sin_family = AF_INET;
@@ -80,6 +95,9 @@ class FakeFriClient {
     a.sin_port = htons(static_cast<std::uint16_t>(port));
     if (fd_ < 0 || ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) < 0)
       throw std::runtime_error("fake FRI client: cannot bind port " + std::to_string(port));
+    socklen_t len = sizeof a;
+    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
+    port_ = ntohs(a.sin_port);
     monitoring_.reserve(200000);
     commands_.reserve(200000);
     transitions_.reserve(1000);
@@ -114,6 +132,8 @@ class FakeFriClient {
 
   // The thread runs SCHED_FIFO (priority 70, below the controller's 80) when permitted, as a
   // real FRI client would: on a loaded machine a normal thread misses 1 ms answer deadlines.
+  int port() const { return port_; }
+
   void start() {
     thread_ = std::thread([this] {
       sched_param sp{};
@@ -342,6 +362,7 @@ class FakeFriClient {
   }
 
   int fd_ = -1;
+  int port_ = 0;
   std::thread thread_;
   std::atomic<bool> stop_{false}, answering_{true}, exited_{false};
   std::atomic<double> answer_delay_{0.0};
