@@ -565,6 +565,12 @@ TEST(FriController, DISABLED_LongLoopbackRunFigures) {
   std::atomic<bool> stop{false};
   const FriRunSummary s = run_fri_controller(c, o, stop);
   client.stop();
+  for (const FriEvent& e : events(c))
+    if (e.type != FriEventType::QualityChanged) std::printf("  %s\n", describe(e).c_str());
+  const auto rec = client.monitoring();
+  for (std::size_t i = 1; i < rec.size(); ++i)
+    if (rec[i].t - rec[i - 1].t > 20e-3)
+      std::printf("  client saw a gap of %.1f ms before seq %u\n", 1e3 * (rec[i].t - rec[i - 1].t), rec[i].sequence);
   const auto& k = c.counters();
   const LogHistogram& lat = c.latency_histogram();
   std::printf("[fri 20 s] %llu cycles, mean period %.5f ms, deadline misses %llu, %s\n"
