@@ -15,7 +15,7 @@ namespace {
 constexpr std::size_t kDelayLineCapacity = 256;  // datagrams held back per direction
 constexpr std::size_t kEventCapacity = 1024;
 constexpr int kMaxDatagramsPerCycle = 256;       // a flood cannot starve the cycle
-// A client sequence counter this far behind our newest is a restarted client (a new
+// A client sequence counter this far behind its newest one is a restarted client (a new
 // ClientApplication starts again at 0, section 8), not a reordered old datagram.
 constexpr std::int32_t kRestartGap = 1000;
 // The real-time loop catches up after a stall of up to this many periods, re-anchors after a
