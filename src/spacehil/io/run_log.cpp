@@ -59,7 +59,7 @@ namespace {
 constexpr std::array kFields{
     SPACEHIL_LOG_FIELD(cycle, UInt64, 1, "1", "", "", "timing", "loop iteration index"),
     SPACEHIL_LOG_FIELD(t, Float64, 1, "s", "", "", "timing",
-                       "simulated (or wall) time of the measurement"),
+                       "time of the measurement since the run's start, on the robot's clock"),
     SPACEHIL_LOG_FIELD(t_robot, Float64, 1, "s", "", "", "timing", "robot time stamp"),
     SPACEHIL_LOG_FIELD(period, Float64, 1, "s", "", "", "timing",
                        "time since the previous iteration"),

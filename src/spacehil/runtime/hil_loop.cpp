@@ -154,6 +154,7 @@ RunSummary HilLoop::run() {
   controller_.reset();
   const SatellitePose sat0 = sc_.satellite_initial;
   double t_prev_robot = state_.t;
+  const double t_robot_start = state_.t;
   timespec next_wake{};
   clock_gettime(CLOCK_MONOTONIC, &next_wake);
   LogRecord rec;
@@ -221,7 +222,9 @@ RunSummary HilLoop::run() {
     // Log.
     if (opt_.log && cycle_ % static_cast<std::uint64_t>(std::max(1, sc_.output.log_every)) == 0) {
       rec.cycle = cycle_;
-      rec.t = static_cast<double>(cycle_) * period;
+      // The measurement's time on the robot's clock: after an overrunning iteration it is later
+      // than cycle x period (the robot kept moving meanwhile).
+      rec.t = state_.t - t_robot_start;
       rec.t_robot = state_.t;
       rec.period = dt_meas;
       rec.compute_time = compute;

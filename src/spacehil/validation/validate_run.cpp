@@ -162,14 +162,17 @@ ValidationResult validate_run(const io::RunLog& log, const ValidationOptions& o)
   r.scenario = io::load_scenario_string(log.scenario_yaml, log.path + " (embedded scenario)");
   r.scenario_name = r.scenario.name;
   const int n = r.scenario.system.arm.n;
-  // The robot's time stamps: `t` counts nominal cycles (cycle x period), so an overrunning
-  // iteration would put the measurements after it at the wrong time.
+  // The robot's time stamps: logs written before 2026-12-13 have `t` = cycle x period, which
+  // puts every measurement after an overrunning iteration at the wrong time.
   r.t_log = log.scalar("t");
   if (log.has("t_robot")) {
     const std::vector<double>& tr = log.scalar("t_robot");
     bool increasing = tr.size() == r.t_log.size();
     for (std::size_t k = 1; increasing && k < tr.size(); ++k) increasing = tr[k] > tr[k - 1];
-    if (increasing) r.t_log = tr;
+    if (increasing) {  // relative to the start, like `t` (a real robot's clock is absolute)
+      const double t0 = r.t_log.front();
+      for (std::size_t k = 0; k < tr.size(); ++k) r.t_log[k] = t0 + (tr[k] - tr.front());
+    }
   }
   r.theta_measured = log.array("theta_measured");
   if (r.theta_measured.cols() != n)
