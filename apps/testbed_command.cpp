@@ -172,6 +172,10 @@ CLI::App* add_testbed_command(CLI::App& app, TestbedCommandOptions& o, std::ostr
   cmd->add_option("--answer-deadline-ms", o.answer_deadline_ms,
                   "an answer later than this counts against quality (default: one send period)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--quality-window-s", o.quality_window_s,
+                  "length of the sliding window the connection quality is judged over [s] (default "
+                  "0.2; longer rides out a short stall of a shared machine)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--operation-mode", o.operation_mode, "T1, T2 or AUT (default AUT)");
   cmd->add_option("--max-step-deg", o.max_step_deg,
                   "largest joint step per command [deg] besides the joint speed limits")
@@ -213,6 +217,7 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
   fo.receive_multiplier = o.receive_multiplier;
   fo.operation_mode = operation_mode(o.operation_mode);
   if (o.answer_deadline_ms) fo.quality.answer_deadline = 1e-3 * *o.answer_deadline_ms;
+  if (o.quality_window_s) fo.quality.window = *o.quality_window_s;
   if (o.max_step_deg) fo.max_step = *o.max_step_deg * kDeg;
   fri::LinkFault both{1e-3 * o.delay_ms, 1e-3 * o.jitter_ms, o.loss};
   fo.faults.to_client = both;

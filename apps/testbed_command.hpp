@@ -30,6 +30,7 @@ struct TestbedCommandOptions {
   std::optional<double> from_client_delay_ms, from_client_jitter_ms, from_client_loss;
   bool faults_from_scenario = false;
   std::optional<double> answer_deadline_ms;
+  std::optional<double> quality_window_s;
   std::string operation_mode = "AUT";
   std::optional<double> max_step_deg;
   bool no_ios = false;  // default: the IOs of KUKA's IOAccess example

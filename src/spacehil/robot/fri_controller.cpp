@@ -652,6 +652,8 @@ FriRunSummary run_fri_controller(FriController& c, const FriRunOptions& o, const
 
   LogHistogram lateness, work;
   const double t0 = mono_now();
+  timespec realtime0;
+  clock_gettime(CLOCK_REALTIME, &realtime0);
   c.open_session(t0);
   double next = t0;       // deadline of the current cycle
   double sim_wall = t0;   // the wall time the robot's state stands for
@@ -660,8 +662,15 @@ FriRunSummary run_fri_controller(FriController& c, const FriRunOptions& o, const
     const double now = mono_now();
     if (s.cycles == 0) first_start = now;
     last_start = now;
-    timespec stamp;
-    clock_gettime(CLOCK_REALTIME, &stamp);
+    // The sample's time, not the send time: the state stands for sim_wall (the test-bed's
+    // physics runs on the period grid and catches up after a stall), as a real controller stamps
+    // its samples on its own cycle. A client that differentiates positions needs this.
+    timespec stamp = realtime0;
+    {
+      const auto ns = static_cast<long long>(std::llround((sim_wall - t0) * 1e9)) + stamp.tv_nsec;
+      stamp.tv_sec += static_cast<time_t>(ns / 1000000000LL);
+      stamp.tv_nsec = static_cast<long>(ns % 1000000000LL);
+    }
     double following = next + period;
     const double sim_dt = std::clamp(following - sim_wall, 0.0, 10.0 * period + 0.1);
     c.cycle(now, stamp, sim_dt);
