@@ -94,10 +94,19 @@ TEST(CliReport, BadInputIsAClearErrorWithExitCode2) {
   EXPECT_NE(r.err.find("none.h5"), std::string::npos) << r.err;
   r = spacehil::test::run_cli("run --duration 0.5 --quiet --out '" + dir.string() + "'");
   ASSERT_EQ(r.exit_code, 0);
-  // A 0.5 s run is too short to validate (fewer records than the approximation needs? no: 500
-  // records suffice), so it must work; a log cut short by a crash must be named.
+  // A short but whole run reports; the same log cut short (a copy that lost its end) is named.
   r = spacehil::test::run_cli("report '" + (dir / "paper.h5").string() + "' --quiet --no-frames");
   EXPECT_EQ(r.exit_code, 0) << r.err;
+  const fs::path cut = dir / "cut.h5";
+  {
+    const std::string bytes = slurp(dir / "paper.h5");
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 3);
+  }
+  r = spacehil::test::run_cli("report '" + cut.string() + "' --quiet --no-frames");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.exit_code, 1) << "a bad log is bad input, not an unexpected failure: " << r.err;
+  EXPECT_NE(r.err.find("cut.h5"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("Traceback"), std::string::npos) << r.err;
 }
 
 TEST(CliReport, MissingPythonPackageIsNamed) {
