@@ -17,6 +17,7 @@
 
 #include "model_command.hpp"
 #include "spacehil/io/scenario_yaml.hpp"
+#include "spacehil/robot/clock.hpp"
 #include "spacehil/robot/fri_controller.hpp"
 #include "spacehil/robot/mujoco_testbed.hpp"
 
@@ -306,9 +307,7 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
       }
       if (quit.load()) g_stop.store(true);
       drain_events();
-      timespec ts;
-      clock_gettime(CLOCK_MONOTONIC, &ts);
-      const double now = static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+      const double now = spacehil::monotonic_seconds();
       if (tty && now - last_status >= 0.25) {
         last_status = now;
         const fri::FriCounters& k = controller->counters();

@@ -1,5 +1,7 @@
 #include "spacehil/robot/fri_controller.hpp"
 
+#include "spacehil/robot/clock.hpp"
+
 #include <sched.h>
 #include <sys/mman.h>
 
@@ -26,29 +28,6 @@ constexpr double kReanchorPeriods = 5.0;
 const char* state_name(int s) { return FRISessionState_Name(static_cast<FRISessionState>(s)).c_str(); }
 const char* quality_name(int q) { return FRIConnectionQuality_Name(static_cast<FRIConnectionQuality>(q)).c_str(); }
 const char* safety_name(int s) { return SafetyState_Name(static_cast<SafetyState>(s)).c_str(); }
-
-double mono_now() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-timespec to_timespec(double t) {
-  timespec ts;
-  ts.tv_sec = static_cast<time_t>(std::floor(t));
-  ts.tv_nsec = static_cast<long>((t - std::floor(t)) * 1e9);
-  if (ts.tv_nsec >= 1000000000L) {
-    ++ts.tv_sec;
-    ts.tv_nsec -= 1000000000L;
-  }
-  return ts;
-}
-
-void sleep_until(double t) {
-  const timespec ts = to_timespec(t);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
-}
 
 sockaddr_in resolve_client(const FriControllerOptions& o) {
   validate(o);
@@ -639,11 +618,11 @@ FriRunSummary run_fri_controller(FriController& c, const FriRunOptions& o, const
   }
   if (o.bare_loop_cycles > 0) {
     LogHistogram bare;
-    double wake = mono_now();
+    double wake = monotonic_seconds();
     for (int i = 0; i < o.bare_loop_cycles; ++i) {
       wake += period;
-      sleep_until(wake);
-      bare.add(mono_now() - wake);
+      sleep_until_monotonic(wake);
+      bare.add(monotonic_seconds() - wake);
     }
     s.bare_p50 = bare.percentile(0.5);
     s.bare_p99 = bare.percentile(0.99);
@@ -651,7 +630,7 @@ FriRunSummary run_fri_controller(FriController& c, const FriRunOptions& o, const
   }
 
   LogHistogram lateness, work;
-  const double t0 = mono_now();
+  const double t0 = monotonic_seconds();
   timespec realtime0;
   clock_gettime(CLOCK_REALTIME, &realtime0);
   c.open_session(t0);
@@ -659,7 +638,7 @@ FriRunSummary run_fri_controller(FriController& c, const FriRunOptions& o, const
   double sim_wall = t0;   // the wall time the robot's state stands for
   double first_start = t0, last_start = t0;
   for (;;) {
-    const double now = mono_now();
+    const double now = monotonic_seconds();
     if (s.cycles == 0) first_start = now;
     last_start = now;
     // The sample's time, not the send time: the state stands for sim_wall (the test-bed's
@@ -674,7 +653,7 @@ FriRunSummary run_fri_controller(FriController& c, const FriRunOptions& o, const
     double following = next + period;
     const double sim_dt = std::clamp(following - sim_wall, 0.0, 10.0 * period + 0.1);
     c.cycle(now, stamp, sim_dt);
-    work.add(mono_now() - now);
+    work.add(monotonic_seconds() - now);
     sim_wall += sim_dt;
     ++s.cycles;
     if (c.finished()) break;
@@ -683,27 +662,27 @@ FriRunSummary run_fri_controller(FriController& c, const FriRunOptions& o, const
     // Sleep to the next deadline, waking for delayed outbound datagrams on their due time.
     for (;;) {
       const double due = std::min(following, c.next_outbound_due());
-      sleep_until(due);
-      const double t = mono_now();
+      sleep_until_monotonic(due);
+      const double t = monotonic_seconds();
       c.flush_outbound(t);
       if (t >= following) break;
     }
-    const double late = mono_now() - following;
+    const double late = monotonic_seconds() - following;
     lateness.add(late);
     if (late > period) ++s.deadline_misses;
     // A short stall is caught up (the next cycles follow at once), so that the mean period is
     // the announced sendPeriod; after a long one the schedule is re-anchored instead of sending
     // a burst.
-    if (late > kReanchorPeriods * period) following = mono_now();
+    if (late > kReanchorPeriods * period) following = monotonic_seconds();
     next = following;
   }
   // Delayed datagrams still on their way (the IDLE announcements among them).
-  const double give_up = mono_now() + 1.0;
-  while (std::isfinite(c.next_outbound_due()) && mono_now() < give_up) {
-    sleep_until(std::min(c.next_outbound_due(), give_up));
-    c.flush_outbound(mono_now());
+  const double give_up = monotonic_seconds() + 1.0;
+  while (std::isfinite(c.next_outbound_due()) && monotonic_seconds() < give_up) {
+    sleep_until_monotonic(std::min(c.next_outbound_due(), give_up));
+    c.flush_outbound(monotonic_seconds());
   }
-  s.wall_time = mono_now() - t0;
+  s.wall_time = monotonic_seconds() - t0;
   s.lateness_p50 = lateness.percentile(0.5);
   s.lateness_p99 = lateness.percentile(0.99);
   s.lateness_max = lateness.max();

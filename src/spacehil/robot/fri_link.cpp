@@ -1,5 +1,7 @@
 #include "spacehil/robot/fri_link.hpp"
 
+#include "spacehil/robot/clock.hpp"
+
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netdb.h>
@@ -16,17 +18,6 @@
 namespace spacehil::fri {
 namespace {
 
-double mono_now() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-double real_now() {
-  timespec ts;
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 void check_fault(const LinkFault& f, const std::string& name) {
   auto bad = [&](const char* what) {
@@ -144,14 +135,14 @@ long UdpSocket::receive(std::uint8_t* buffer, std::size_t capacity, sockaddr_in&
       if (errno == ECONNREFUSED) continue;
       return -1;
     }
-    const double mono = mono_now();
+    const double mono = monotonic_seconds();
     arrival = mono;
     for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
       if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
         timespec ts;
         std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
         const double real = static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-        const double t = mono - (real_now() - real);  // the same instant on the monotonic scale
+        const double t = mono - (realtime_seconds() - real);  // the same instant on the monotonic scale
         if (t <= mono) arrival = t;
       }
     }

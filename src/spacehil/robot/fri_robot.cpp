@@ -1,5 +1,7 @@
 #include "spacehil/robot/fri_robot.hpp"
 
+#include "spacehil/robot/clock.hpp"
+
 #include <arpa/inet.h>
 #include <netdb.h>
 #include <poll.h>
@@ -176,11 +178,7 @@ std::string FriRobot::name() const {
   return "fri (KUKA FRI 1.15 client on UDP port " + std::to_string(local_port_) + ", robot " + where + ")";
 }
 
-double FriRobot::now() const {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+double FriRobot::now() const { return monotonic_seconds(); }
 
 RobotStatus FriRobot::fail(RobotStatus status, const char* format, ...) {
   if (status_ != RobotStatus::Ok) return status_;  // the first cause is the one to report

@@ -4,13 +4,9 @@
 #include <ctime>
 #include <vector>
 
-namespace spacehil {
+#include "spacehil/robot/clock.hpp"  // monotonic_seconds
 
-inline double monotonic_seconds() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+namespace spacehil {
 
 // Collects up to `capacity` samples without allocating after construction.
 class SampleStats {

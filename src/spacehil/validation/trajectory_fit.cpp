@@ -67,6 +67,20 @@ void check_spline_input(const std::vector<double>& t, const std::vector<double>&
     if (!std::isfinite(y[i])) throw std::invalid_argument("smoothing spline: value " + std::to_string(i) + " is not finite");
 }
 
+// Entry (j + k, j) of Q, k = 0, 1, 2 (column j belongs to knot j + 1).
+double q_entry(const std::vector<double>& h, int j, int k) {
+  const double h0 = h[static_cast<std::size_t>(j)], h1 = h[static_cast<std::size_t>(j + 1)];
+  return k == 0 ? 1.0 / h0 : (k == 1 ? -1.0 / h0 - 1.0 / h1 : 1.0 / h1);
+}
+
+// Row i of Q gamma: columns i-2, i-1, i of Q touch row i.
+double q_gamma(const std::vector<double>& h, const Eigen::VectorXd& gamma, int i) {
+  const int n = static_cast<int>(h.size()) + 1;
+  double qg = 0.0;
+  for (int j = std::max(0, i - 2); j <= std::min(n - 3, i); ++j) qg += q_entry(h, j, i - j) * gamma[j];
+  return qg;
+}
+
 SplineSystem build_system(const std::vector<double>& t, const std::vector<double>& y) {
   const int n = static_cast<int>(t.size());
   const int m = n - 2;
@@ -74,10 +88,7 @@ SplineSystem build_system(const std::vector<double>& t, const std::vector<double
   s.h.resize(static_cast<std::size_t>(n - 1));
   for (int i = 0; i + 1 < n; ++i) s.h[static_cast<std::size_t>(i)] = t[static_cast<std::size_t>(i + 1)] - t[static_cast<std::size_t>(i)];
   // Column j of Q (j = 0..m-1, knot j+1): rows j, j+1, j+2.
-  auto q = [&](int j, int k) {  // k = 0, 1, 2
-    const double h0 = s.h[static_cast<std::size_t>(j)], h1 = s.h[static_cast<std::size_t>(j + 1)];
-    return k == 0 ? 1.0 / h0 : (k == 1 ? -1.0 / h0 - 1.0 / h1 : 1.0 / h1);
-  };
+  auto q = [&](int j, int k) { return q_entry(s.h, j, k); };
   std::vector<Eigen::Triplet<double>> r, qq;
   r.reserve(static_cast<std::size_t>(3 * m));
   qq.reserve(static_cast<std::size_t>(5 * m));
@@ -125,16 +136,8 @@ CubicSmoothingSpline::Fit CubicSmoothingSpline::fit_lambda(const std::vector<dou
   gamma_.assign(static_cast<std::size_t>(n), 0.0);
   double rss = 0.0;
   for (int j = 0; j < n - 2; ++j) gamma_[static_cast<std::size_t>(j + 1)] = gamma[j];
-  // g = y - lambda Q gamma; row i of Q gamma collects columns i-2, i-1, i.
-  for (int i = 0; i < n; ++i) {
-    double qg = 0.0;
-    for (int j = std::max(0, i - 2); j <= std::min(n - 3, i); ++j) {
-      const int k = i - j;
-      const double h0 = s.h[static_cast<std::size_t>(j)], h1 = s.h[static_cast<std::size_t>(j + 1)];
-      const double qv = k == 0 ? 1.0 / h0 : (k == 1 ? -1.0 / h0 - 1.0 / h1 : 1.0 / h1);
-      qg += qv * gamma[j];
-    }
-    const double r = lambda * qg;
+  for (int i = 0; i < n; ++i) {  // g = y - lambda Q gamma
+    const double r = lambda * q_gamma(s.h, gamma, i);
     g_[static_cast<std::size_t>(i)] = y[static_cast<std::size_t>(i)] - r;
     rss += r * r;
   }
@@ -165,13 +168,8 @@ CubicSmoothingSpline::Fit CubicSmoothingSpline::fit(const std::vector<double>& t
     gamma = ldlt.solve(s.Qty);
     double rss = 0.0;
     for (int i = 0; i < n; ++i) {
-      double qg = 0.0;
-      for (int j = std::max(0, i - 2); j <= std::min(n - 3, i); ++j) {
-        const int k = i - j;
-        const double h0 = s.h[static_cast<std::size_t>(j)], h1 = s.h[static_cast<std::size_t>(j + 1)];
-        qg += (k == 0 ? 1.0 / h0 : (k == 1 ? -1.0 / h0 - 1.0 / h1 : 1.0 / h1)) * gamma[j];
-      }
-      rss += lambda * lambda * qg * qg;
+      const double r = lambda * q_gamma(s.h, gamma, i);
+      rss += r * r;
     }
     return rss;
   };
