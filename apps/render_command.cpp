@@ -21,7 +21,7 @@
 #include <system_error>
 
 #include "model_command.hpp"  // UsageError
-#include "spacehil/io/render.hpp"
+#include "spacehil/mujoco/render.hpp"
 #include "spacehil/io/run_log_reader.hpp"
 #include "spacehil/io/scenario_yaml.hpp"
 
@@ -235,7 +235,7 @@ class FfmpegPipe {
   FfmpegPipe(const FfmpegPipe&) = delete;
   FfmpegPipe& operator=(const FfmpegPipe&) = delete;
 
-  void write(const io::Image& frame) {
+  void write(const mujoco::Image& frame) {
     if (frame.width != width_ || frame.height != height_) {
       throw std::logic_error("video frame size changed");
     }
@@ -290,12 +290,12 @@ void make_directory(const std::string& dir, const std::string& what) {
 }
 
 struct SceneSet {
-  std::unique_ptr<io::SceneRenderer> testbed, satellite;
+  std::unique_ptr<mujoco::SceneRenderer> testbed, satellite;
   const Track* track = nullptr;
 
   // The frames of every scene at time t, in row order (test-bed first).
-  std::vector<io::Image> render(double t, const std::string& label) {
-    std::vector<io::Image> frames;
+  std::vector<mujoco::Image> render(double t, const std::string& label) {
+    std::vector<mujoco::Image> frames;
     const VectorJ theta = track->theta(t);
     if (testbed) {
       testbed->set_configuration(theta);
@@ -312,7 +312,7 @@ struct SceneSet {
 // Fixes the scene's camera for the whole run: the viewpoint from the arm's mean reach direction
 // (default_view) and the framing from the robot's bounds over the sampled configurations.
 template <class SetConfiguration>
-void frame_scene(io::SceneRenderer& r, const std::vector<double>& times, double aspect,
+void frame_scene(mujoco::SceneRenderer& r, const std::vector<double>& times, double aspect,
                  SetConfiguration set_configuration) {
   std::vector<Vector3d> pts;
   Vector3d reach = Vector3d::Zero();
@@ -323,9 +323,9 @@ void frame_scene(io::SceneRenderer& r, const std::vector<double>& times, double 
     d.z() = 0.0;
     if (d.norm() > 1e-6) reach += d.normalized();
   }
-  if (r.kind() == io::SceneKind::Testbed) pts.push_back(r.arm_base());  // the pedestal's foot
+  if (r.kind() == mujoco::SceneKind::Testbed) pts.push_back(r.arm_base());  // the pedestal's foot
   r.set_camera(
-      io::fit_camera(pts, io::default_view(r.kind(), reach), r.options().fovy_deg, aspect));
+      mujoco::fit_camera(pts, mujoco::default_view(r.kind(), reach), r.options().fovy_deg, aspect));
 }
 
 }  // namespace
@@ -396,7 +396,7 @@ void run_render_command(const RenderCommandOptions& o, std::ostream& out, std::o
   }
   make_directory(o.out_dir, "--out");
 
-  io::RenderOptions ro;
+  mujoco::RenderOptions ro;
   ro.width = o.width;
   ro.height = o.height;
   SceneSet scenes;
@@ -411,12 +411,12 @@ void run_render_command(const RenderCommandOptions& o, std::ostream& out, std::o
     fb.R_ine_base = sc.testbed.R_world_base;
     fb.r_base_ine.setZero();
     fb.gravity_ine = sc.testbed.gravity_world;
-    scenes.testbed = std::make_unique<io::SceneRenderer>(fb, ro);
+    scenes.testbed = std::make_unique<mujoco::SceneRenderer>(fb, ro);
     frame_scene(*scenes.testbed, framing_times, aspect,
                 [&](double t) { scenes.testbed->set_configuration(track->theta(t)); });
   }
   if (want_satellite) {
-    scenes.satellite = std::make_unique<io::SceneRenderer>(sc.system, ro);
+    scenes.satellite = std::make_unique<mujoco::SceneRenderer>(sc.system, ro);
     frame_scene(*scenes.satellite, framing_times, aspect, [&](double t) {
       scenes.satellite->set_configuration(track->pose(t), track->theta(t));
     });
@@ -431,17 +431,17 @@ void run_render_command(const RenderCommandOptions& o, std::ostream& out, std::o
 
   // ---- Figure 7: one PNG per scene and time, and the composite ----
   std::vector<std::string> written;
-  std::vector<std::vector<io::Image>> columns;
+  std::vector<std::vector<mujoco::Image>> columns;
   for (std::size_t k = 0; k < o.times.size(); ++k) {
     const double t = o.times[k];
     const std::string& tag = tags[k];
     const std::string label = "t = " + seconds_text(t, decimals) + " s";
-    std::vector<io::Image> frames =
+    std::vector<mujoco::Image> frames =
         scenes.render(std::clamp(t, track->start(), track->end()), label);
     for (std::size_t s = 0; s < frames.size(); ++s) {
       const std::string file =
           (fs::path(o.out_dir) / ("fig07_" + scene_names[s] + "_t" + tag + ".png")).string();
-      io::write_png(file, frames[s]);
+      mujoco::write_png(file, frames[s]);
       written.push_back(file);
     }
     columns.push_back(std::move(frames));
@@ -449,14 +449,14 @@ void run_render_command(const RenderCommandOptions& o, std::ostream& out, std::o
   {
     const int gap = 6;
     const int cols = static_cast<int>(columns.size()), rows = static_cast<int>(scene_names.size());
-    io::Image sheet(cols * o.width + (cols + 1) * gap, rows * o.height + (rows + 1) * gap, 255);
+    mujoco::Image sheet(cols * o.width + (cols + 1) * gap, rows * o.height + (rows + 1) * gap, 255);
     for (int c = 0; c < cols; ++c) {
       for (int r = 0; r < rows; ++r) {
-        io::blit(columns[c][r], sheet, gap + c * (o.width + gap), gap + r * (o.height + gap));
+        mujoco::blit(columns[c][r], sheet, gap + c * (o.width + gap), gap + r * (o.height + gap));
       }
     }
     const std::string file = (fs::path(o.out_dir) / "fig07.png").string();
-    io::write_png(file, sheet);
+    mujoco::write_png(file, sheet);
     written.push_back(file);
   }
   out << "figure 7: " << o.times.size() << " time" << (o.times.size() == 1 ? "" : "s") << " x "
@@ -472,13 +472,13 @@ void run_render_command(const RenderCommandOptions& o, std::ostream& out, std::o
     const int W = o.width * static_cast<int>(scene_names.size());
     FfmpegPipe pipe(ffmpeg, o.video_path, W, o.height, o.fps);
     const bool tty = !o.quiet && ::isatty(STDERR_FILENO);
-    io::Image frame(W, o.height);
+    mujoco::Image frame(W, o.height);
     const auto started = std::chrono::steady_clock::now();
     for (std::size_t k = 0; k < frames; ++k) {
       const double t = std::min(track->start() + static_cast<double>(k) / o.fps, track->end());
-      const std::vector<io::Image> parts = scenes.render(t, "t = " + seconds_text(t, 2) + " s");
+      const std::vector<mujoco::Image> parts = scenes.render(t, "t = " + seconds_text(t, 2) + " s");
       for (std::size_t s = 0; s < parts.size(); ++s) {
-        io::blit(parts[s], frame, static_cast<int>(s) * o.width, 0);
+        mujoco::blit(parts[s], frame, static_cast<int>(s) * o.width, 0);
       }
       pipe.write(frame);
       if (tty) {

@@ -16,8 +16,8 @@
 #include "model_command.hpp"
 #include "spacehil/io/run_log.hpp"
 #include "spacehil/io/scenario_yaml.hpp"
-#include "spacehil/robot/fri_robot.hpp"
-#include "spacehil/robot/make_robot.hpp"
+#include "spacehil/fri/fri_robot.hpp"
+#include "spacehil/experiment/make_robot.hpp"
 #include "spacehil/runtime/hil_loop.hpp"
 
 namespace spacehil::app {

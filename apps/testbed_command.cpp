@@ -17,9 +17,9 @@
 
 #include "model_command.hpp"
 #include "spacehil/io/scenario_yaml.hpp"
-#include "spacehil/robot/clock.hpp"
-#include "spacehil/robot/fri_controller.hpp"
-#include "spacehil/robot/mujoco_testbed.hpp"
+#include "spacehil/util/clock.hpp"
+#include "spacehil/fri/fri_controller.hpp"
+#include "spacehil/mujoco/testbed.hpp"
 
 namespace spacehil::app {
 namespace {
@@ -350,7 +350,7 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
   std::string states;
   for (int st = 0; st <= 4; ++st)
     if (k.state_mask.load() & (1u << st)) states += std::string(states.empty() ? "" : ", ") + state_name(st);
-  const fri::LogHistogram& lat = controller->latency_histogram();
+  const LogHistogram& lat = controller->latency_histogram();
   const double answers = static_cast<double>(k.answers.load());
   out << std::fixed << std::setprecision(1)
       << "testbed           MuJoCo " << sc.system.arm.name << ", scenario " << sc.name << " ("

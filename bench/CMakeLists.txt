@@ -4,11 +4,11 @@ if(SPACEHIL_BENCH_SOURCES)
   # fri_samples: the test messages of the FRI codec (bench_fri.cpp).
   add_executable(spacehil_bench ${SPACEHIL_BENCH_SOURCES} ${PROJECT_SOURCE_DIR}/tests/support/fri_samples.cpp)
   target_include_directories(spacehil_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(spacehil_bench PRIVATE spacehil_io spacehil_fri spacehil_core benchmark::benchmark)
+  target_link_libraries(spacehil_bench PRIVATE spacehil_mujoco spacehil_fri_codec spacehil_runtime benchmark::benchmark)
   target_compile_options(spacehil_bench PRIVATE -O3)
 endif()
 
 # Offscreen rendering apart, so that spacehil_bench does not link OpenGL.
 add_executable(spacehil_render_bench render/bench_render.cpp)
-target_link_libraries(spacehil_render_bench PRIVATE spacehil_render spacehil_io spacehil_core
+target_link_libraries(spacehil_render_bench PRIVATE spacehil_render
   benchmark::benchmark spacehil_warnings)

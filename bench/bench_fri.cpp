@@ -8,7 +8,7 @@
 #include <cstring>
 #include <vector>
 
-#include "spacehil/io/fri/fri_codec.hpp"
+#include "spacehil/fri/fri_codec.hpp"
 #include "support/fri_samples.hpp"
 
 using namespace spacehil;

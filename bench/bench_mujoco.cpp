@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "bench_states.hpp"
-#include "spacehil/io/mujoco_model.hpp"
+#include "spacehil/mujoco/mujoco_model.hpp"
 
 using namespace spacehil;
 
@@ -15,8 +15,8 @@ namespace {
 
 struct MjStates {
   BenchStates s;
-  io::MujocoModel floating{s.model};
-  io::MujocoModel fixed{[&] {
+  mujoco::MujocoModel floating{s.model};
+  mujoco::MujocoModel fixed{[&] {
     FixedBaseModel fb;
     fb.arm = s.model.arm;
     return fb;

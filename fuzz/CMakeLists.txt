@@ -10,7 +10,7 @@ set(SPACEHIL_FUZZ_SECONDS 15 CACHE STRING "Run time of each FRI fuzz test [s]")
 
 add_executable(make_fri_corpus make_fri_corpus.cpp ${PROJECT_SOURCE_DIR}/tests/support/fri_samples.cpp)
 target_include_directories(make_fri_corpus PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_link_libraries(make_fri_corpus PRIVATE spacehil_fri spacehil_warnings)
+target_link_libraries(make_fri_corpus PRIVATE spacehil_fri_codec spacehil_warnings)
 
 set(_missing "")
 if(NOT SPACEHIL_FUZZ_CXX)
@@ -30,9 +30,9 @@ set(_fuzz_dir ${CMAKE_CURRENT_BINARY_DIR})
 if(NOT _missing)
   set(_flags -std=c++20 -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined
       -fno-sanitize-recover=all -I${PROJECT_SOURCE_DIR}/src -I${PROJECT_BINARY_DIR}/src)
-  set(_pb_cc ${PROJECT_BINARY_DIR}/src/spacehil/io/fri/fri_1_15.pb.cc)
-  set(_codec ${PROJECT_SOURCE_DIR}/src/spacehil/io/fri/fri_codec.cpp)
-  set(_codec_hpp ${PROJECT_SOURCE_DIR}/src/spacehil/io/fri/fri_codec.hpp)
+  set(_pb_cc ${PROJECT_BINARY_DIR}/src/spacehil/fri/fri_1_15.pb.cc)
+  set(_codec ${PROJECT_SOURCE_DIR}/src/spacehil/fri/fri_codec.cpp)
+  set(_codec_hpp ${PROJECT_SOURCE_DIR}/src/spacehil/fri/fri_codec.hpp)
   add_custom_command(OUTPUT ${_fuzz_dir}/fri_1_15.pb.o
     COMMAND ${SPACEHIL_FUZZ_CXX} ${_flags} -w -c ${_pb_cc} -o ${_fuzz_dir}/fri_1_15.pb.o
     DEPENDS ${_pb_cc} COMMENT "clang++ (ASan/UBSan): fri_1_15.pb.cc" VERBATIM)
@@ -58,7 +58,7 @@ if(NOT _missing)
     list(APPEND _fuzzers ${_fuzz_dir}/fri_fuzz_${kind})
   endforeach()
   add_custom_target(fri_fuzzers ALL DEPENDS ${_fuzzers})
-  add_dependencies(fri_fuzzers spacehil_fri)  # the generated .pb.cc/.pb.h
+  add_dependencies(fri_fuzzers spacehil_fri_codec)  # the generated .pb.cc/.pb.h
 else()
   message(WARNING "FRI fuzz targets not built: ${_missing}; the fri_fuzz_* tests will fail")
 endif()

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "spacehil/io/fri/fri_codec.hpp"
+#include "spacehil/fri/fri_codec.hpp"
 
 #ifndef SPACEHIL_FUZZ_COMMAND
 #define SPACEHIL_FUZZ_COMMAND 0

@@ -1,65 +1,94 @@
+# One library per layer of docs/architecture.md, in data-flow order of the HIL loop; each links
+# only the layers below it. Sources are globbed per module folder, so a new file in a folder
+# lands in that folder's library.
+function(spacehil_sources out)
+  set(_all "")
+  foreach(_module ${ARGN})
+    file(GLOB _files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/spacehil/${_module}/*.cpp)
+    list(APPEND _all ${_files})
+  endforeach()
+  set(${out} ${_all} PARENT_SCOPE)
+endfunction()
+
+# Small shared utilities: clocks, a lock-free queue, statistics. No project includes.
+spacehil_sources(_util util)
+add_library(spacehil_util STATIC ${_util})
+target_include_directories(spacehil_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(spacehil_util PRIVATE spacehil_warnings)
+target_compile_options(spacehil_util PRIVATE -O3)
+
 # Core: the constant model description and the algorithms over it. It knows nothing of
-# MuJoCo, files or sockets (module order = data flow of the HIL loop).
-file(GLOB_RECURSE SPACEHIL_CORE_SOURCES CONFIGURE_DEPENDS
-  spacehil/model/*.cpp spacehil/kinematics/*.cpp spacehil/dynamics/*.cpp
-  spacehil/control/*.cpp spacehil/plant/*.cpp)
-add_library(spacehil_core STATIC ${SPACEHIL_CORE_SOURCES})
+# MuJoCo, files or sockets.
+spacehil_sources(_core model kinematics dynamics control plant)
+add_library(spacehil_core STATIC ${_core})
 target_include_directories(spacehil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(spacehil_core PUBLIC Eigen3::Eigen PRIVATE spacehil_warnings)
 target_compile_options(spacehil_core PRIVATE -O3)
 
-# I/O: URDF import, MJCF export, the MuJoCo bridge, JSON, YAML scenarios, HDF5 logs.
-file(GLOB_RECURSE SPACEHIL_IO_SOURCES CONFIGURE_DEPENDS spacehil/io/*.cpp)
-list(FILTER SPACEHIL_IO_SOURCES EXCLUDE REGEX "/io/fri/")
-list(FILTER SPACEHIL_IO_SOURCES EXCLUDE REGEX "/io/render\\.cpp$")
-add_library(spacehil_io STATIC ${SPACEHIL_IO_SOURCES})
-target_include_directories(spacehil_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${urdfdom_INCLUDE_DIRS}
-  ${HDF5_INCLUDE_DIRS})
+# The experiment as plain data (scenario), the robot seam and the HIL loop (runtime): still no
+# MuJoCo, no files, no sockets.
+spacehil_sources(_runtime scenario robot runtime)
+add_library(spacehil_runtime STATIC ${_runtime})
+target_link_libraries(spacehil_runtime PUBLIC spacehil_core spacehil_util Threads::Threads
+  PRIVATE spacehil_warnings)
+target_compile_options(spacehil_runtime PRIVATE -O3)
+
+# File formats: scenario YAML, URDF, HDF5 run logs, JSON. MuJoCo is linked only so that every run
+# log records the engine's version string (no spacehil/mujoco include).
+spacehil_sources(_io io)
+add_library(spacehil_io STATIC ${_io})
+target_include_directories(spacehil_io PUBLIC ${urdfdom_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(spacehil_io PRIVATE SPACEHIL_VERSION="${PROJECT_VERSION}")
-target_link_libraries(spacehil_io PUBLIC spacehil_core mujoco::mujoco nlohmann_json::nlohmann_json
-  yaml-cpp Threads::Threads ${HDF5_C_LIBRARIES}
-  PRIVATE ${urdfdom_LIBRARIES} spacehil_warnings)
+target_link_libraries(spacehil_io PUBLIC spacehil_runtime nlohmann_json::nlohmann_json yaml-cpp
+  ${HDF5_C_LIBRARIES} PRIVATE ${urdfdom_LIBRARIES} mujoco::mujoco spacehil_warnings)
 
-# KUKA FRI 1.15 wire codec: our schema compiled by Debian's protoc, plus the SDK's checks.
-# Apart from the rest of io so that the fuzz targets link only this and protobuf.
-find_package(Protobuf REQUIRED)
-add_library(spacehil_fri STATIC spacehil/io/fri/fri_1_15.proto spacehil/io/fri/fri_codec.cpp)
-protobuf_generate(TARGET spacehil_fri LANGUAGE cpp IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
-  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
-target_include_directories(spacehil_fri PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# SYSTEM: the generated header is not ours to keep warning-free; our code including it is.
-target_include_directories(spacehil_fri SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(spacehil_fri PUBLIC protobuf::libprotobuf)
-set_source_files_properties(spacehil/io/fri/fri_codec.cpp PROPERTIES
-  COMPILE_OPTIONS "$<TARGET_PROPERTY:spacehil_warnings,INTERFACE_COMPILE_OPTIONS>")
-target_compile_options(spacehil_fri PRIVATE -O3)
+# MuJoCo adapters: MJCF from our model, the model bridge, the virtual test-bed. Rendering is
+# its own library below, the only one that links OpenGL (OSMesa).
+spacehil_sources(_mujoco mujoco)
+list(FILTER _mujoco EXCLUDE REGEX "/mujoco/render[^/]*\\.cpp$")
+add_library(spacehil_mujoco STATIC ${_mujoco})
+target_link_libraries(spacehil_mujoco PUBLIC spacehil_runtime mujoco::mujoco PRIVATE spacehil_warnings)
 
-# Offscreen rendering (figure 7, videos): MuJoCo's renderer in a Mesa OSMesa software context,
-# PNG by libpng. Apart from io so that only what renders links OpenGL.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(PNG REQUIRED)
-add_library(spacehil_render STATIC spacehil/io/render.cpp)
-target_link_libraries(spacehil_render PUBLIC spacehil_io spacehil_core
+file(GLOB _render CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/spacehil/mujoco/render*.cpp)
+add_library(spacehil_render STATIC ${_render})
+target_link_libraries(spacehil_render PUBLIC spacehil_mujoco spacehil_io
   PRIVATE PkgConfig::OSMESA PNG::PNG spacehil_warnings)
 
-# Robots: the interface, the ideal robot, the MuJoCo virtual test-bed, the test-bed as an FRI
-# robot controller.
-file(GLOB_RECURSE SPACEHIL_ROBOT_SOURCES CONFIGURE_DEPENDS spacehil/robot/*.cpp)
-add_library(spacehil_robot STATIC ${SPACEHIL_ROBOT_SOURCES})
-target_link_libraries(spacehil_robot PUBLIC spacehil_io spacehil_fri spacehil_core PRIVATE spacehil_warnings)
+# KUKA FRI 1.15. The wire codec (our schema compiled by Debian's protoc, plus the SDK's checks)
+# is a library of its own so that the fuzz targets link only it and protobuf; the client robot,
+# the link and the controller emulation (the MuJoCo test-bed behind FRI) build on it.
+find_package(Protobuf REQUIRED)
+add_library(spacehil_fri_codec STATIC spacehil/fri/fri_1_15.proto spacehil/fri/fri_codec.cpp)
+protobuf_generate(TARGET spacehil_fri_codec LANGUAGE cpp IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+target_include_directories(spacehil_fri_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# SYSTEM: the generated header is not ours to keep warning-free; our code including it is.
+target_include_directories(spacehil_fri_codec SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(spacehil_fri_codec PUBLIC protobuf::libprotobuf)
+set_source_files_properties(spacehil/fri/fri_codec.cpp PROPERTIES
+  COMPILE_OPTIONS "$<TARGET_PROPERTY:spacehil_warnings,INTERFACE_COMPILE_OPTIONS>")
+target_compile_options(spacehil_fri_codec PRIVATE -O3)
 
-# Runtime: scenario defaults, the HIL loop, clocks.
-file(GLOB_RECURSE SPACEHIL_RUNTIME_SOURCES CONFIGURE_DEPENDS spacehil/runtime/*.cpp)
-add_library(spacehil_runtime STATIC ${SPACEHIL_RUNTIME_SOURCES})
-target_link_libraries(spacehil_runtime PUBLIC spacehil_robot spacehil_io spacehil_core
+spacehil_sources(_fri fri)
+list(FILTER _fri EXCLUDE REGEX "/fri/fri_codec\\.cpp$")
+add_library(spacehil_fri STATIC ${_fri})
+target_link_libraries(spacehil_fri PUBLIC spacehil_fri_codec spacehil_mujoco spacehil_runtime
   PRIVATE spacehil_warnings)
 
-# Validation (post-test, issue 4): trajectory approximation, the free-floating inverse-dynamics
-# simulation in MuJoCo, the joint-torque analysis, the validation file.
-file(GLOB_RECURSE SPACEHIL_VALIDATION_SOURCES CONFIGURE_DEPENDS spacehil/validation/*.cpp)
-add_library(spacehil_validation STATIC ${SPACEHIL_VALIDATION_SOURCES})
+# One experiment from a scenario: the robot it names, the loop, the HDF5 log.
+spacehil_sources(_experiment experiment)
+add_library(spacehil_experiment STATIC ${_experiment})
+target_link_libraries(spacehil_experiment PUBLIC spacehil_fri spacehil_mujoco spacehil_io
+  spacehil_runtime PRIVATE spacehil_warnings)
+
+# Post-test validation: trajectory approximation, the free-floating simulation in MuJoCo, the
+# joint-torque analysis, the validation file.
+spacehil_sources(_validation validation)
+add_library(spacehil_validation STATIC ${_validation})
 target_compile_definitions(spacehil_validation PRIVATE SPACEHIL_VERSION="${PROJECT_VERSION}")
-target_link_libraries(spacehil_validation PUBLIC spacehil_runtime spacehil_robot spacehil_io spacehil_core
+target_link_libraries(spacehil_validation PUBLIC spacehil_mujoco spacehil_io spacehil_runtime
   PRIVATE spacehil_warnings)
 target_compile_options(spacehil_validation PRIVATE -O3)

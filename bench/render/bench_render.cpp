@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <string>
 
-#include "spacehil/io/render.hpp"
+#include "spacehil/mujoco/render.hpp"
 #include "spacehil/model/builtin.hpp"
 
 namespace {
@@ -22,8 +22,8 @@ VectorJ config(int k) {
   return th;
 }
 
-io::RenderOptions options(int width, int height, bool shadows, bool reflections, int samples) {
-  io::RenderOptions o;
+mujoco::RenderOptions options(int width, int height, bool shadows, bool reflections, int samples) {
+  mujoco::RenderOptions o;
   o.width = width;
   o.height = height;
   o.shadows = shadows;
@@ -36,17 +36,17 @@ io::RenderOptions options(int width, int height, bool shadows, bool reflections,
 void BM_RenderTestbed(benchmark::State& state) {
   FixedBaseModel m;
   m.arm = builtin::iiwa14_paper();
-  io::SceneRenderer r(m, options(int(state.range(0)), int(state.range(1)), state.range(2) != 0,
+  mujoco::SceneRenderer r(m, options(int(state.range(0)), int(state.range(1)), state.range(2) != 0,
                                  state.range(3) != 0, int(state.range(4))));
   std::vector<Vector3d> pts;
   r.set_configuration(config(0));
   r.append_bounds(pts);
-  r.set_camera(io::fit_camera(pts, io::default_view(io::SceneKind::Testbed), 45.0,
+  r.set_camera(mujoco::fit_camera(pts, mujoco::default_view(mujoco::SceneKind::Testbed), 45.0,
                               double(state.range(0)) / double(state.range(1))));
   int k = 0;
   for (auto _ : state) {
     r.set_configuration(config(k++));
-    io::Image img = r.render("t = 1.00 s", "virtual test-bed: measured joints");
+    mujoco::Image img = r.render("t = 1.00 s", "virtual test-bed: measured joints");
     benchmark::DoNotOptimize(img.rgb.data());
   }
 }
@@ -68,19 +68,19 @@ BENCHMARK(BM_RenderTestbed)
     ->UseRealTime();
 
 void BM_RenderSatellite(benchmark::State& state) {
-  io::SceneRenderer r(builtin::paper_system(), options(640, 480, true, true, 4));
+  mujoco::SceneRenderer r(builtin::paper_system(), options(640, 480, true, true, 4));
   std::vector<Vector3d> pts;
   r.set_configuration(SatellitePose{}, config(0));
   r.append_bounds(pts);
   r.set_camera(
-      io::fit_camera(pts, io::default_view(io::SceneKind::Satellite), 45.0, 640.0 / 480.0));
+      mujoco::fit_camera(pts, mujoco::default_view(mujoco::SceneKind::Satellite), 45.0, 640.0 / 480.0));
   r.set_ghost(SatellitePose{});
   int k = 0;
   for (auto _ : state) {
     SatellitePose p;
     p.r_s_ine.x() = 0.001 * (k % 50);
     r.set_configuration(p, config(k++));
-    io::Image img = r.render("t = 1.00 s");
+    mujoco::Image img = r.render("t = 1.00 s");
     benchmark::DoNotOptimize(img.rgb.data());
   }
 }
@@ -89,14 +89,14 @@ BENCHMARK(BM_RenderSatellite)->Unit(benchmark::kMillisecond)->UseRealTime();
 void BM_WritePng640x480(benchmark::State& state) {
   FixedBaseModel m;
   m.arm = builtin::iiwa14_paper();
-  io::SceneRenderer r(m, options(640, 480, true, true, 4));
+  mujoco::SceneRenderer r(m, options(640, 480, true, true, 4));
   std::vector<Vector3d> pts;
   r.set_configuration(config(0));
   r.append_bounds(pts);
-  r.set_camera(io::fit_camera(pts, io::default_view(io::SceneKind::Testbed), 45.0, 640.0 / 480.0));
-  const io::Image img = r.render("t = 1.00 s");
+  r.set_camera(mujoco::fit_camera(pts, mujoco::default_view(mujoco::SceneKind::Testbed), 45.0, 640.0 / 480.0));
+  const mujoco::Image img = r.render("t = 1.00 s");
   const std::string path = "/tmp/spacehil_bench_render_" + std::to_string(::getpid()) + ".png";
-  for (auto _ : state) io::write_png(path, img);
+  for (auto _ : state) mujoco::write_png(path, img);
   std::remove(path.c_str());
 }
 BENCHMARK(BM_WritePng640x480)->Unit(benchmark::kMillisecond)->UseRealTime();

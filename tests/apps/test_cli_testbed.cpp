@@ -17,7 +17,7 @@
 #include <thread>
 #include <vector>
 
-#include "spacehil/robot/fri_link.hpp"
+#include "spacehil/fri/fri_link.hpp"
 #include "support/cli.hpp"
 #include "support/fake_fri_client.hpp"
 

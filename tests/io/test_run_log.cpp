@@ -28,7 +28,7 @@
 
 #include "spacehil/io/run_log.hpp"
 #include "spacehil/io/run_log_reader.hpp"
-#include "spacehil/io/spsc_queue.hpp"
+#include "spacehil/util/spsc_queue.hpp"
 #include "support/allocation_counter.hpp"
 
 using namespace spacehil;

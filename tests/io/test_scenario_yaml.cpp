@@ -14,7 +14,7 @@
 #include "spacehil/io/scenario_yaml.hpp"
 #include "spacehil/kinematics/kinematics.hpp"
 #include "spacehil/model/rotations.hpp"
-#include "spacehil/runtime/scenario.hpp"
+#include "spacehil/scenario/scenario.hpp"
 
 namespace spacehil {
 namespace {

@@ -16,7 +16,7 @@
 #include <sstream>
 #include <string>
 
-#include "spacehil/io/render.hpp"
+#include "spacehil/mujoco/render.hpp"
 #include "spacehil/model/builtin.hpp"
 #include "support/cli.hpp"
 
@@ -27,8 +27,8 @@ namespace fs = std::filesystem;
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 // Small frames keep the suite quick (OSMesa renders in software); one test uses 640x480.
-io::RenderOptions small(bool shadows = true) {
-  io::RenderOptions o;
+mujoco::RenderOptions small(bool shadows = true) {
+  mujoco::RenderOptions o;
   o.width = 160;
   o.height = 120;
   // The robot mask below compares frames with and without the robot: a shadow or a reflection
@@ -54,17 +54,17 @@ VectorJ theta_other() {
 }
 
 // Frames the robot over the given configurations, as `spacehil render` does.
-void frame(io::SceneRenderer& r, const std::vector<VectorJ>& configs) {
+void frame(mujoco::SceneRenderer& r, const std::vector<VectorJ>& configs) {
   std::vector<Vector3d> pts;
   for (const VectorJ& th : configs) {
     r.set_configuration(th);
     r.append_bounds(pts);
   }
-  r.set_camera(io::fit_camera(pts, io::default_view(io::SceneKind::Testbed), r.options().fovy_deg,
+  r.set_camera(mujoco::fit_camera(pts, mujoco::default_view(mujoco::SceneKind::Testbed), r.options().fovy_deg,
                               double(r.options().width) / r.options().height));
 }
 
-std::size_t differing_pixels(const io::Image& a, const io::Image& b, int threshold = 8) {
+std::size_t differing_pixels(const mujoco::Image& a, const mujoco::Image& b, int threshold = 8) {
   std::size_t n = 0;
   for (std::size_t p = 0; p + 2 < a.rgb.size(); p += 3) {
     int d = 0;
@@ -74,7 +74,7 @@ std::size_t differing_pixels(const io::Image& a, const io::Image& b, int thresho
   return n;
 }
 
-std::size_t distinct_colours(const io::Image& img) {
+std::size_t distinct_colours(const mujoco::Image& img) {
   std::set<std::uint32_t> c;
   for (std::size_t p = 0; p + 2 < img.rgb.size(); p += 3) {
     c.insert(std::uint32_t(img.rgb[p]) << 16 | std::uint32_t(img.rgb[p + 1]) << 8 | img.rgb[p + 2]);
@@ -101,10 +101,10 @@ class RemoveTempFiles : public testing::Environment {
     testing::AddGlobalTestEnvironment(new RemoveTempFiles);
 
 TEST(Render, TestbedFrameHasTheRequestedSizeAndShowsTheRobot) {
-  io::RenderOptions o;  // the paper's 640x480
-  io::SceneRenderer r(testbed_model(), o);
+  mujoco::RenderOptions o;  // the paper's 640x480
+  mujoco::SceneRenderer r(testbed_model(), o);
   frame(r, {theta0()});
-  const io::Image img = r.render("t = 0.0 s");
+  const mujoco::Image img = r.render("t = 0.0 s");
   ASSERT_EQ(img.width, 640);
   ASSERT_EQ(img.height, 480);
   ASSERT_EQ(img.rgb.size(), 640u * 480u * 3u);
@@ -112,8 +112,8 @@ TEST(Render, TestbedFrameHasTheRequestedSizeAndShowsTheRobot) {
   EXPECT_GT(distinct_colours(img), 500u);
   // The robot alone (no shadow) against the same scene without it: a framed arm covers a few
   // per cent of the frame, neither nothing nor everything.
-  io::SceneRenderer plain(testbed_model(), [] {
-    io::RenderOptions p;
+  mujoco::SceneRenderer plain(testbed_model(), [] {
+    mujoco::RenderOptions p;
     p.shadows = p.reflections = false;
     return p;
   }());
@@ -132,33 +132,33 @@ TEST(Render, TestbedFrameHasTheRequestedSizeAndShowsTheRobot) {
 }
 
 TEST(Render, SameConfigurationRendersIdenticallyDifferentOnesDiffer) {
-  io::SceneRenderer a(testbed_model(), small());
+  mujoco::SceneRenderer a(testbed_model(), small());
   frame(a, {theta0(), theta_other()});
   a.set_configuration(theta0());
-  const io::Image first = a.render("t = 1 s");
+  const mujoco::Image first = a.render("t = 1 s");
   a.set_configuration(theta_other());
-  const io::Image other = a.render("t = 1 s");
+  const mujoco::Image other = a.render("t = 1 s");
   a.set_configuration(theta0());
-  const io::Image again = a.render("t = 1 s");
+  const mujoco::Image again = a.render("t = 1 s");
   EXPECT_TRUE(first.rgb == again.rgb) << differing_pixels(first, again, 0) << " pixels changed";
   // A second renderer (its own OpenGL context) with the same camera gives the same pixels.
-  io::SceneRenderer b(testbed_model(), small());
+  mujoco::SceneRenderer b(testbed_model(), small());
   b.set_camera(a.camera());
   b.set_configuration(theta0());
   EXPECT_TRUE(b.render("t = 1 s").rgb == first.rgb);
   // A frame depends on its own camera only: the first frame after a camera change equals a
   // later one (MuJoCo places the headlight from the previous frame's camera unless told).
-  io::CameraView moved = a.camera();
+  mujoco::CameraView moved = a.camera();
   moved.azimuth_deg += 40.0;
   a.set_camera(moved);
-  const io::Image after_change = a.render("t = 1 s");
+  const mujoco::Image after_change = a.render("t = 1 s");
   EXPECT_TRUE(after_change.rgb == a.render("t = 1 s").rgb);
   a.set_camera(b.camera());
   EXPECT_TRUE(a.render("t = 1 s").rgb == first.rgb);
   // Moving the shoulder and elbow moves a good part of the arm.
   EXPECT_GT(differing_pixels(first, other), first.rgb.size() / 3 / 100);
   // The label is drawn at the top left, the caption at the bottom left: rows run top-down.
-  const io::Image bare = a.render(""), captioned = a.render("", "caption");
+  const mujoco::Image bare = a.render(""), captioned = a.render("", "caption");
   std::size_t label_top = 0, label_bottom = 0, caption_top = 0, caption_bottom = 0;
   for (int y = 0; y < bare.height; ++y) {
     for (int x = 0; x < bare.width; ++x) {
@@ -176,12 +176,12 @@ TEST(Render, SameConfigurationRendersIdenticallyDifferentOnesDiffer) {
 }
 
 TEST(Render, FramingKeepsTheRobotInsideTheImage) {
-  io::SceneRenderer r(testbed_model(), small(false));
+  mujoco::SceneRenderer r(testbed_model(), small(false));
   const std::vector<VectorJ> configs{theta0(), theta_other(), VectorJ::Zero(7)};
   frame(r, configs);
   for (const VectorJ& th : configs) {
     r.set_configuration(th);
-    const io::Image with = r.render(), without = r.render("", "", false);
+    const mujoco::Image with = r.render(), without = r.render("", "", false);
     int xmin = with.width, xmax = -1, ymin = with.height, ymax = -1;
     for (int y = 0; y < with.height; ++y) {
       for (int x = 0; x < with.width; ++x) {
@@ -204,7 +204,7 @@ TEST(Render, FramingKeepsTheRobotInsideTheImage) {
   }
   // The upright arm (theta = 0, 1.3 m tall) spans most of the frame height: the fit is tight.
   r.set_configuration(VectorJ::Zero(7));
-  const io::Image with = r.render(), without = r.render("", "", false);
+  const mujoco::Image with = r.render(), without = r.render("", "", false);
   int ymin = with.height, ymax = -1;
   for (int y = 0; y < with.height; ++y) {
     for (int x = 0; x < with.width; ++x) {
@@ -218,7 +218,7 @@ TEST(Render, FramingKeepsTheRobotInsideTheImage) {
 }
 
 TEST(Render, SatelliteSceneFollowsThePoseAndDrawsTheGhost) {
-  io::SceneRenderer r(builtin::paper_system(), small());
+  mujoco::SceneRenderer r(builtin::paper_system(), small());
   SatellitePose p0, p1;
   p1.r_s_ine = Vector3d(0.05, -0.03, 0.02);
   p1.R_ine_sat =
@@ -229,14 +229,14 @@ TEST(Render, SatelliteSceneFollowsThePoseAndDrawsTheGhost) {
     r.append_bounds(pts);
   }
   r.set_camera(
-      io::fit_camera(pts, io::default_view(io::SceneKind::Satellite), 45.0, 160.0 / 120.0));
+      mujoco::fit_camera(pts, mujoco::default_view(mujoco::SceneKind::Satellite), 45.0, 160.0 / 120.0));
   r.set_configuration(p0, theta0());
-  const io::Image at0 = r.render();
+  const mujoco::Image at0 = r.render();
   r.set_configuration(p1, theta0());
-  const io::Image at1 = r.render();
+  const mujoco::Image at1 = r.render();
   EXPECT_GT(differing_pixels(at0, at1), 160u * 120u / 50u);
   r.set_ghost(p0);
-  const io::Image ghost = r.render();
+  const mujoco::Image ghost = r.render();
   EXPECT_GT(differing_pixels(at1, ghost), 100u);
   // The ghost does not change the configuration drawn.
   r.clear_ghost();
@@ -245,11 +245,11 @@ TEST(Render, SatelliteSceneFollowsThePoseAndDrawsTheGhost) {
 }
 
 TEST(Render, PngIsReadBackExactlyByAnIndependentDecoder) {
-  io::SceneRenderer r(testbed_model(), small());
+  mujoco::SceneRenderer r(testbed_model(), small());
   frame(r, {theta0()});
-  const io::Image img = r.render("t = 0.0 s");
+  const mujoco::Image img = r.render("t = 0.0 s");
   const std::string path = temp_file("frame.png");
-  io::write_png(path, img);
+  mujoco::write_png(path, img);
   std::ifstream f(path, std::ios::binary);
   char magic[8] = {};
   f.read(magic, 8);
@@ -270,28 +270,28 @@ TEST(Render, PngIsReadBackExactlyByAnIndependentDecoder) {
 }
 
 TEST(Render, CompositeBlitPlacesAndClips) {
-  io::Image a(4, 3, 10), sheet(10, 5, 255);
-  io::blit(a, sheet, 2, 1);
+  mujoco::Image a(4, 3, 10), sheet(10, 5, 255);
+  mujoco::blit(a, sheet, 2, 1);
   EXPECT_EQ(sheet.pixel(2, 1)[0], 10);
   EXPECT_EQ(sheet.pixel(5, 3)[2], 10);
   EXPECT_EQ(sheet.pixel(6, 1)[0], 255);
   EXPECT_EQ(sheet.pixel(1, 1)[0], 255);
-  io::blit(a, sheet, 8, 3);  // clipped at the right and bottom edges, no overrun
+  mujoco::blit(a, sheet, 8, 3);  // clipped at the right and bottom edges, no overrun
   EXPECT_EQ(sheet.pixel(9, 4)[1], 10);
-  io::blit(a, sheet, -3, -2);
+  mujoco::blit(a, sheet, -3, -2);
   EXPECT_EQ(sheet.pixel(0, 0)[0], 10);
 }
 
 TEST(Render, ErrorsNameWhatIsWrong) {
-  io::RenderOptions bad;
+  mujoco::RenderOptions bad;
   bad.width = 0;
   try {
-    io::SceneRenderer r(testbed_model(), bad);
+    mujoco::SceneRenderer r(testbed_model(), bad);
     FAIL() << "no error for a 0-pixel image";
-  } catch (const io::RenderError& e) {
+  } catch (const mujoco::RenderError& e) {
     EXPECT_NE(std::string(e.what()).find("0x480"), std::string::npos) << e.what();
   }
-  io::SceneRenderer r(testbed_model(), small());
+  mujoco::SceneRenderer r(testbed_model(), small());
   EXPECT_THROW(r.set_configuration(VectorJ::Zero(6)), std::invalid_argument);
   VectorJ nan = theta0();
   nan[2] = std::numeric_limits<double>::quiet_NaN();
@@ -299,9 +299,9 @@ TEST(Render, ErrorsNameWhatIsWrong) {
   EXPECT_THROW(r.set_configuration(SatellitePose{}, theta0()), std::logic_error);
   EXPECT_THROW(r.set_ghost(SatellitePose{}), std::logic_error);
   try {
-    io::write_png("/nonexistent_dir/x.png", r.render());
+    mujoco::write_png("/nonexistent_dir/x.png", r.render());
     FAIL() << "no error for an unwritable file";
-  } catch (const io::RenderError& e) {
+  } catch (const mujoco::RenderError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent_dir/x.png"), std::string::npos) << e.what();
   }
 }

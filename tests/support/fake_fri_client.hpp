@@ -35,7 +35,7 @@
 #include <thread>
 #include <vector>
 
-#include "spacehil/io/fri/fri_codec.hpp"
+#include "spacehil/fri/fri_codec.hpp"
 
 namespace spacehil::test {
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "spacehil/io/fri/fri_codec.hpp"
+#include "spacehil/fri/fri_codec.hpp"
 
 namespace spacehil::test {
 

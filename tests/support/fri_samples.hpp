@@ -1,6 +1,6 @@
 #pragma once
 // FRI 1.15 messages for tests, benchmarks and the fuzz corpus, built through the protobuf API.
-#include "spacehil/io/fri/fri_codec.hpp"
+#include "spacehil/fri/fri_codec.hpp"
 
 namespace spacehil::test {
 

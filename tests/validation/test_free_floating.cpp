@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "spacehil/dynamics/momentum.hpp"
-#include "spacehil/io/mujoco_model.hpp"
+#include "spacehil/mujoco/mujoco_model.hpp"
 #include "spacehil/kinematics/kinematics.hpp"
 #include "spacehil/model/builtin.hpp"
 #include "spacehil/validation/free_floating.hpp"
@@ -38,9 +38,9 @@ class SineTrajectory final : public TrajectoryApproximation {
 TEST(FreeFloatingInverseDynamics, MujocoForwardDynamicsReturnsTheRequestedJointAccelerations) {
   const SystemModel model = builtin::paper_system();
   FreeFloatingInverseDynamics id(model);
-  io::MjcfOptions mo;
+  mujoco::MjcfOptions mo;
   mo.motors = false;
-  io::MujocoModel mj(model, mo);
+  mujoco::MujocoModel mj(model, mo);
   for (int trial = 0; trial < 50; ++trial) {
     const VectorJ th = test::random_joints(model.arm);
     const VectorJ dth = test::random_joint_velocities(7, 1.0);

@@ -37,7 +37,7 @@
 #include <thread>
 #include <vector>
 
-#include "spacehil/io/spsc_queue.hpp"
+#include "spacehil/util/spsc_queue.hpp"
 #include "spacehil/runtime/log_record.hpp"
 
 namespace spacehil::io {

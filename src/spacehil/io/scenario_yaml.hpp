@@ -58,7 +58,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "spacehil/runtime/scenario.hpp"
+#include "spacehil/scenario/scenario.hpp"
 
 namespace spacehil::io {
 

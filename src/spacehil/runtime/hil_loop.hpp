@@ -18,8 +18,8 @@
 #include "spacehil/plant/model_plant.hpp"
 #include "spacehil/robot/robot_interface.hpp"
 #include "spacehil/runtime/log_record.hpp"
-#include "spacehil/runtime/scenario.hpp"
-#include "spacehil/runtime/timing.hpp"
+#include "spacehil/scenario/scenario.hpp"
+#include "spacehil/util/sample_stats.hpp"
 
 namespace spacehil {
 

@@ -7,7 +7,7 @@
 #include "spacehil/dynamics/integrators.hpp"
 #include "spacehil/dynamics/momentum.hpp"
 #include "spacehil/dynamics/rigid_body_dynamics.hpp"
-#include "spacehil/io/mujoco_model.hpp"
+#include "spacehil/mujoco/mujoco_model.hpp"
 #include "spacehil/kinematics/kinematics.hpp"
 #include "spacehil/model/rotations.hpp"
 
@@ -71,13 +71,13 @@ FreeFloatingSimResult simulate_free_floating(const SystemModel& model,
   if (!(t1 > t0)) throw std::invalid_argument("free-floating simulation: empty time span");
   const auto steps = static_cast<Eigen::Index>(std::floor((t1 - t0) / h + 1e-9));
 
-  io::MjcfOptions mo;
+  mujoco::MjcfOptions mo;
   mo.motors = false;
   mo.joint_limits = false;  // the model plant has no end stops either
   mo.visual_geoms = false;
   mo.timestep = h;
   mo.model_name = "spacehil_validation_free_floating";
-  io::MujocoModel mj(model, mo);
+  mujoco::MujocoModel mj(model, mo);
   mjModel* m = mj.model();
   mjData* d = mj.data();
   const int nq = m->nq, nv = m->nv;

@@ -5,7 +5,7 @@
 #include <stdexcept>
 
 #include "spacehil/dynamics/rigid_body_dynamics.hpp"
-#include "spacehil/io/mujoco_model.hpp"
+#include "spacehil/mujoco/mujoco_model.hpp"
 #include "spacehil/model/data.hpp"
 
 namespace spacehil::validation {
@@ -35,12 +35,12 @@ TorqueAnalysis analyse_torques(const FixedBaseModel& model, const TrajectoryAppr
     throw std::invalid_argument("torque analysis: one loop period per sample expected");
   if (trajectory.n() != n) throw std::invalid_argument("torque analysis: trajectory and model joint counts differ");
 
-  io::MjcfOptions mo;
+  mujoco::MjcfOptions mo;
   mo.motors = false;
   mo.joint_limits = false;
   mo.visual_geoms = false;
   mo.model_name = "spacehil_validation_fixed_base";
-  io::MujocoModel mj(model, mo);
+  mujoco::MujocoModel mj(model, mo);
   Data data(model);
 
   TorqueAnalysis a;

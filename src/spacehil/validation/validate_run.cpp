@@ -12,7 +12,7 @@
 
 #include "spacehil/io/scenario_yaml.hpp"
 #include "spacehil/model/rotations.hpp"
-#include "spacehil/robot/mujoco_testbed.hpp"
+#include "spacehil/mujoco/testbed.hpp"
 
 namespace spacehil::validation {
 namespace {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "spacehil/io/run_log_reader.hpp"
-#include "spacehil/runtime/scenario.hpp"
+#include "spacehil/scenario/scenario.hpp"
 #include "spacehil/validation/free_floating.hpp"
 #include "spacehil/validation/torque_analysis.hpp"
 

@@ -1,0 +1,244 @@
+#include "spacehil/mujoco/mjcf.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <sstream>
+
+namespace spacehil::mujoco {
+namespace {
+
+std::string num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string vec3(const Vector3d& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
+
+// Unit quaternion (w x y z) of a rotation matrix, w >= 0.
+std::string quat(const Matrix3d& R) {
+  Eigen::Quaterniond q(R);
+  q.normalize();
+  if (q.w() < 0.0) q.coeffs() *= -1.0;
+  return num(q.w()) + " " + num(q.x()) + " " + num(q.y()) + " " + num(q.z());
+}
+
+// Attributes of <inertial> after pos and mass. MuJoCo 2.2.2 diagonalises a `fullinertia` with an
+// eigen solver that stops at about 1e-8 relative (a link tensor of the iiwa came back changed by
+// up to 9e-8 of its size), so by default we diagonalise it ourselves to machine precision
+// (Eigen's iterative solver) and write the principal frame (quat) and moments (diaginertia);
+// MuJoCo then only normalises the quaternion.
+std::string inertia_attributes(const Matrix3d& I, bool full) {
+  const Matrix3d S = 0.5 * (I + I.transpose());
+  if (full) {
+    // MJCF fullinertia order: Ixx Iyy Izz Ixy Ixz Iyz.
+    return "fullinertia=\"" + num(S(0, 0)) + " " + num(S(1, 1)) + " " + num(S(2, 2)) + " " +
+           num(S(0, 1)) + " " + num(S(0, 2)) + " " + num(S(1, 2)) + "\"";
+  }
+  const Eigen::SelfAdjointEigenSolver<Matrix3d> es(S);
+  Matrix3d V = es.eigenvectors();
+  if (V.determinant() < 0.0) V.col(2) *= -1.0;
+  const Vector3d l = es.eigenvalues();
+  return "quat=\"" + quat(V) + "\" diaginertia=\"" + vec3(l) + "\"";
+}
+
+// Keeps names unique within one MJCF namespace (bodies, joints, sites, actuators).
+class NameSet {
+ public:
+  std::string unique(const std::string& raw, const std::string& fallback) {
+    const std::string base = sanitize_mjcf_name(raw, fallback);
+    std::string name = base;
+    for (int k = 2; used_.count(name) != 0; ++k) name = base + "_" + std::to_string(k);
+    used_.insert(name);
+    return name;
+  }
+
+ private:
+  std::set<std::string> used_;
+};
+
+MjcfNames make_names(const Arm& arm, bool floating) {
+  MjcfNames names;
+  NameSet bodies, joints, sites, actuators;
+  if (floating) {
+    names.satellite_body = bodies.unique("satellite", "satellite");
+    names.free_joint = joints.unique("satellite_free", "satellite_free");
+  }
+  names.base_body = bodies.unique("arm_base", "arm_base");
+  for (int i = 0; i < arm.n; ++i) {
+    const Link& L = arm.links[i];
+    names.link_bodies.push_back(bodies.unique(L.name, "link_" + std::to_string(i + 1)));
+    names.joints.push_back(joints.unique(L.joint_name, "joint_" + std::to_string(i + 1)));
+  }
+  names.ee_site = sites.unique("ee", "ee");
+  for (int i = 0; i < arm.n; ++i)
+    names.motors.push_back(actuators.unique("motor_" + names.joints[i], "motor"));
+  return names;
+}
+
+std::string indent(int depth) { return std::string(2 * static_cast<std::size_t>(depth), ' '); }
+
+const char* kVisualGeom = R"( contype="0" conaffinity="0" group="1")";
+
+// Capsule from the link origin to the next frame on the chain (next joint or end effector).
+void link_geom(std::ostringstream& os, int depth, const Vector3d& to) {
+  const double radius = 0.045;
+  if (to.norm() < 1e-6) {
+    os << indent(depth) << "<geom type=\"sphere\" size=\"" << num(radius) << "\"" << kVisualGeom
+       << " rgba=\"0.9 0.5 0.1 1\"/>\n";
+    return;
+  }
+  os << indent(depth) << "<geom type=\"capsule\" fromto=\"0 0 0 " << vec3(to) << "\" size=\""
+     << num(radius) << "\"" << kVisualGeom << " rgba=\"0.9 0.5 0.1 1\"/>\n";
+}
+
+// Box whose inertia about its centre matches the principal moments of I for `mass`
+// (clamped where the moments are not those of a box).
+void satellite_geom(std::ostringstream& os, int depth, double mass, const Matrix3d& I) {
+  const Eigen::SelfAdjointEigenSolver<Matrix3d> es(0.5 * (I + I.transpose()));
+  const Vector3d l = es.eigenvalues();
+  Matrix3d V = es.eigenvectors();
+  if (V.determinant() < 0.0) V.col(2) *= -1.0;
+  Vector3d half;
+  for (int k = 0; k < 3; ++k) {
+    const double a2 = 1.5 * (l.sum() - 2.0 * l[k]) / std::max(mass, 1e-9);
+    half[k] = std::sqrt(std::max(a2, 1e-4));
+  }
+  os << indent(depth) << "<geom type=\"box\" size=\"" << vec3(half) << "\" quat=\"" << quat(V)
+     << "\"" << kVisualGeom << " rgba=\"0.75 0.75 0.8 1\"/>\n";
+}
+
+void write_header(std::ostringstream& os, const std::string& name, const Vector3d& gravity,
+                  const MjcfOptions& opt) {
+  os << "<mujoco model=\"" << name << "\">\n";
+  os << "  <compiler angle=\"radian\" inertiafromgeom=\"false\" balanceinertia=\"false\" "
+        "boundmass=\"0\" boundinertia=\"0\" settotalmass=\"-1\" fusestatic=\"false\"/>\n";
+  os << "  <option timestep=\"" << num(opt.timestep) << "\" gravity=\"" << vec3(gravity)
+     << "\" integrator=\"" << opt.integrator << "\">\n";
+  os << "    <flag contact=\"disable\"/>\n";
+  os << "  </option>\n";
+  os << "  <worldbody>\n";
+  if (opt.visual_geoms) {
+    os << "    <light name=\"sun\" pos=\"0 0 5\" dir=\"0 0 -1\" directional=\"true\"/>\n";
+  }
+}
+
+// Arm-base body and the serial chain below it, starting at `depth`.
+void write_arm(std::ostringstream& os, int depth, const Arm& arm, const MjcfNames& names,
+               const Vector3d& base_pos, const Matrix3d& base_R, const MjcfOptions& opt) {
+  os << indent(depth) << "<body name=\"" << names.base_body << "\" pos=\"" << vec3(base_pos)
+     << "\" quat=\"" << quat(base_R) << "\">\n";
+  if (opt.visual_geoms && arm.n > 0)
+    link_geom(os, depth + 1, arm.links[0].p_parent_link);
+  for (int i = 0; i < arm.n; ++i) {
+    const Link& L = arm.links[i];
+    const int d = depth + 1 + i;
+    os << indent(d) << "<body name=\"" << names.link_bodies[i] << "\" pos=\""
+       << vec3(L.p_parent_link) << "\" quat=\"" << quat(L.R_parent_link) << "\">\n";
+    os << indent(d + 1) << "<joint name=\"" << names.joints[i]
+       << "\" type=\"hinge\" pos=\"0 0 0\" axis=\"0 0 1\" damping=\"0\" armature=\"0\" "
+          "frictionloss=\"0\" stiffness=\"0\"";
+    const JointLimits& lim = L.limits;
+    if (opt.joint_limits && std::isfinite(lim.position_min) && std::isfinite(lim.position_max)) {
+      os << " limited=\"true\" range=\"" << num(lim.position_min) << " " << num(lim.position_max)
+         << "\"";
+    } else {
+      os << " limited=\"false\"";
+    }
+    os << "/>\n";
+    os << indent(d + 1) << "<inertial pos=\"" << vec3(L.inertia.com_F) << "\" mass=\""
+       << num(L.inertia.mass) << "\" " << inertia_attributes(L.inertia.I_com_F, opt.full_inertia)
+       << "/>\n";
+    if (opt.visual_geoms) {
+      const Vector3d to = (i + 1 < arm.n) ? Vector3d(arm.links[i + 1].p_parent_link)
+                                          : Vector3d(arm.p_last_ee);
+      link_geom(os, d + 1, to);
+    }
+  }
+  const int d_ee = depth + arm.n + 1;
+  os << indent(d_ee) << "<site name=\"" << names.ee_site << "\" pos=\"" << vec3(arm.p_last_ee)
+     << "\" quat=\"" << quat(arm.R_last_ee) << "\" size=\"0.01\"/>\n";
+  for (int i = arm.n - 1; i >= 0; --i) os << indent(depth + 1 + i) << "</body>\n";
+  os << indent(depth) << "</body>\n";
+}
+
+void write_footer(std::ostringstream& os, const Arm& arm, const MjcfNames& names,
+                  const MjcfOptions& opt) {
+  os << "  </worldbody>\n";
+  if (opt.motors && arm.n > 0) {
+    os << "  <actuator>\n";
+    for (int i = 0; i < arm.n; ++i) {
+      const double t = arm.links[i].limits.torque_max;
+      os << "    <motor name=\"" << names.motors[i] << "\" joint=\"" << names.joints[i]
+         << "\" gear=\"1\"";
+      if (opt.motor_torque_limits && std::isfinite(t)) {
+        os << " ctrllimited=\"true\" ctrlrange=\"" << num(-t) << " " << num(t) << "\"";
+      } else {
+        os << " ctrllimited=\"false\"";
+      }
+      os << "/>\n";
+    }
+    os << "  </actuator>\n";
+  }
+  os << "</mujoco>\n";
+}
+
+std::string model_name(const Arm& arm, const MjcfOptions& opt, const char* fallback) {
+  return sanitize_mjcf_name(opt.model_name.empty() ? arm.name : opt.model_name, fallback);
+}
+
+}  // namespace
+
+std::string sanitize_mjcf_name(const std::string& name, const std::string& fallback) {
+  std::string out;
+  out.reserve(name.size());
+  for (const char c : name) {
+    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '.' || c == '-';
+    out.push_back(ok ? c : '_');
+  }
+  // Collapse runs of '_' left by replaced characters and trim them at the ends.
+  std::string collapsed;
+  for (const char c : out) {
+    if (c == '_' && !collapsed.empty() && collapsed.back() == '_') continue;
+    collapsed.push_back(c);
+  }
+  while (!collapsed.empty() && collapsed.back() == '_') collapsed.pop_back();
+  while (!collapsed.empty() && collapsed.front() == '_') collapsed.erase(collapsed.begin());
+  return collapsed.empty() ? fallback : collapsed;
+}
+
+MjcfNames mjcf_names(const SystemModel& model) { return make_names(model.arm, true); }
+MjcfNames mjcf_names(const FixedBaseModel& model) { return make_names(model.arm, false); }
+
+std::string mjcf_from_model(const SystemModel& model, const MjcfOptions& opt) {
+  validate(model);
+  const MjcfNames names = mjcf_names(model);
+  const Satellite& s = model.satellite;
+  std::ostringstream os;
+  write_header(os, model_name(model.arm, opt, "spacehil_system"), model.gravity_ine, opt);
+  os << "    <body name=\"" << names.satellite_body << "\" pos=\"0 0 0\">\n";
+  os << "      <freejoint name=\"" << names.free_joint << "\"/>\n";
+  os << "      <inertial pos=\"0 0 0\" mass=\"" << num(s.mass) << "\" "
+     << inertia_attributes(s.I_com_sat, opt.full_inertia) << "/>\n";
+  if (opt.visual_geoms) satellite_geom(os, 3, s.mass, s.I_com_sat);
+  write_arm(os, 3, model.arm, names, s.r_q_sat, s.R_sat_base, opt);
+  os << "    </body>\n";
+  write_footer(os, model.arm, names, opt);
+  return os.str();
+}
+
+std::string mjcf_from_model(const FixedBaseModel& model, const MjcfOptions& opt) {
+  validate(model);
+  const MjcfNames names = mjcf_names(model);
+  std::ostringstream os;
+  write_header(os, model_name(model.arm, opt, "spacehil_arm"), model.gravity_ine, opt);
+  write_arm(os, 2, model.arm, names, model.r_base_ine, model.R_ine_base, opt);
+  write_footer(os, model.arm, names, opt);
+  return os.str();
+}
+
+}  // namespace spacehil::mujoco

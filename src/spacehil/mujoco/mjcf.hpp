@@ -1,0 +1,68 @@
+#pragma once
+// MJCF (MuJoCo XML) export of our models, for the MuJoCo cross-check and for MuJoCo-based
+// simulation and rendering. The generated model carries exactly our mass properties (no
+// balancing, bounding or geometry-derived inertia), so both engines compute with the same
+// numbers; every number is written with 17 significant digits.
+//
+// Layout of the generated model (what spacehil::mujoco::MujocoModel relies on):
+//   floating (SystemModel):
+//     worldbody
+//       body <satellite>  free joint; body frame = Pi_sat, origin at the satellite CoM;
+//                         inertial pos 0, I_com_sat (as principal quat + diaginertia)
+//         body <arm base> pos r_q_sat, quat(R_sat_base); no joint, no mass
+//           body <link 1> pos/quat = (p_parent_link, R_parent_link); hinge axis 0 0 1 at the
+//                         body origin; inertial pos com_F, I_com_F (principal axes)
+//             body <link 2> ... (nested serially)
+//               site <ee> at (p_last_ee, R_last_ee) in the last link
+//     qpos = [r_s_ine; quat(R_ine_sat) (w,x,y,z); theta_m], qvel = [v_s; R_ine_sat^T omega_s;
+//     dtheta_m] (MuJoCo's free-joint convention, see mujoco_model.hpp).
+//   fixed base (FixedBaseModel): the same without the satellite; the arm-base body sits in the
+//     world at (r_base_ine, R_ine_base); qpos = theta_m, qvel = dtheta_m.
+// Contacts are disabled, joints carry no damping, armature, friction or stiffness, and joint
+// limits are off unless asked for (they would add constraint forces at the range ends).
+#include <string>
+#include <vector>
+
+#include "spacehil/model/model.hpp"
+
+namespace spacehil::mujoco {
+
+struct MjcfOptions {
+  double timestep = 0.001;              // s, <option timestep>
+  std::string integrator = "RK4";      // Euler | RK4 | implicit
+  bool joint_limits = false;           // write finite position limits as joint ranges
+  bool motors = true;                  // one motor actuator (gear 1) per joint
+  bool motor_torque_limits = false;    // ctrlrange = +-torque_max where finite
+  bool visual_geoms = true;            // massless, collision-free geoms for rendering
+  // Inertia tensors as `fullinertia` (MuJoCo diagonalises them, to only ~1e-8 relative in
+  // 2.2.2) instead of the default: principal frame `quat` + `diaginertia` computed here to
+  // machine precision, so MuJoCo's compiled tensors equal ours to ~1e-16.
+  bool full_inertia = false;
+  std::string model_name;              // empty: the arm's name
+};
+
+// Names of the generated elements (sanitised model names; see sanitize_mjcf_name).
+struct MjcfNames {
+  std::string satellite_body;  // empty for the fixed-base model
+  std::string free_joint;      // empty for the fixed-base model
+  std::string base_body;
+  std::string ee_site;
+  std::vector<std::string> link_bodies;
+  std::vector<std::string> joints;
+  std::vector<std::string> motors;  // empty without motors
+};
+
+// Names generated for a model (the same function mjcf_from_model uses).
+MjcfNames mjcf_names(const SystemModel& model);
+MjcfNames mjcf_names(const FixedBaseModel& model);
+
+// MJCF text of the free-floating system (gravity = model.gravity_ine).
+std::string mjcf_from_model(const SystemModel& model, const MjcfOptions& options = {});
+// MJCF text of the fixed-base arm (base at R_ine_base / r_base_ine, gravity = gravity_ine).
+std::string mjcf_from_model(const FixedBaseModel& model, const MjcfOptions& options = {});
+
+// Keeps [A-Za-z0-9_.-], replaces every other character by '_'; an empty result becomes
+// `fallback`.
+std::string sanitize_mjcf_name(const std::string& name, const std::string& fallback);
+
+}  // namespace spacehil::mujoco

@@ -1,0 +1,422 @@
+#include "spacehil/mujoco/testbed.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "spacehil/dynamics/rigid_body_dynamics.hpp"
+#include "spacehil/runtime/log_record.hpp"
+
+namespace spacehil {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("MujocoTestbed: " + what);
+}
+
+// Options are checked before MuJoCo sees them (the FixedBaseModel is built in the initialiser
+// list, so this runs first).
+FixedBaseModel testbed_model(const Arm& arm, const TestbedOptions& o) {
+  require(std::isfinite(o.physics_step) && o.physics_step > 0.0, "physics_step must be > 0");
+  require(std::isfinite(o.servo_stiffness) && o.servo_stiffness > 0.0,
+          "servo_stiffness must be > 0");
+  require(std::isfinite(o.servo_damping_ratio) && o.servo_damping_ratio >= 0.0,
+          "servo_damping_ratio must be >= 0");
+  require(std::isfinite(o.encoder_noise_std) && o.encoder_noise_std >= 0.0,
+          "encoder_noise_std must be >= 0");
+  require(std::isfinite(o.encoder_resolution) && o.encoder_resolution >= 0.0,
+          "encoder_resolution must be >= 0");
+  require(std::isfinite(o.torque_noise_std) && o.torque_noise_std >= 0.0,
+          "torque_noise_std must be >= 0");
+  FixedBaseModel m;
+  m.arm = arm;
+  m.R_ine_base = o.R_world_base;
+  m.r_base_ine.setZero();
+  m.gravity_ine = o.gravity_world;
+  validate(m);  // ModelError on a non-rotation mount, non-finite gravity, bad arm
+  return m;
+}
+
+mujoco::MjcfOptions testbed_mjcf_options(const TestbedOptions& o) {
+  mujoco::MjcfOptions mo;
+  mo.timestep = o.physics_step;
+  mo.integrator = "RK4";
+  mo.joint_limits = true;          // MuJoCo's limit constraints = the mechanical end stops
+  mo.motors = true;                // ctrl = motor torque (gear 1)
+  mo.motor_torque_limits = false;  // the servo clips; MuJoCo must not hide a missed clip
+  mo.visual_geoms = false;
+  mo.model_name = "spacehil_testbed";
+  return mo;
+}
+
+}  // namespace
+
+JointFriction iiwa14_friction() {
+  JointFriction f;
+  f.viscous.resize(7);
+  f.coulomb.resize(7);
+  f.viscous << 0.24150, 0.37328, 0.11025, 0.1, 0.1, 0.12484, 0.1;
+  f.coulomb << 0.31909, 0.18130, 0.07302, 0.17671, 0.03463, 0.13391, 0.08710;
+  return f;
+}
+
+std::uint32_t TestbedEvents::log_flags() const {
+  std::uint32_t f = kFaultNone;
+  if (velocity_clipped_mask != 0) f |= kFaultVelocityLimited;
+  if (joint_limit_mask != 0) f |= kFaultJointLimitMargin;
+  return f;
+}
+
+MujocoTestbed::MujocoTestbed(const Arm& arm, const VectorJ& theta_initial,
+                             const TestbedOptions& options, std::uint64_t seed,
+                             const MujocoTestbedSettings& settings)
+    : model_(testbed_model(arm, options)),
+      options_(options),
+      mj_(model_, testbed_mjcf_options(options)),
+      data_(model_),
+      servo_inertia_(settings.servo_inertia),
+      rng_(seed) {
+  if (!options.friction) {
+    init(theta_initial, nullptr);
+  } else if (settings.friction) {
+    init(theta_initial, &*settings.friction);
+  } else {
+    require(arm.n == 7, "friction data exist for the 7-joint iiwa 14 only; pass "
+                        "MujocoTestbedSettings::friction");
+    const JointFriction f = iiwa14_friction();
+    init(theta_initial, &f);
+  }
+}
+
+void MujocoTestbed::init(const VectorJ& theta0, const JointFriction* friction) {
+  n_ = model_.arm.n;
+  h_ = options_.physics_step;
+  omega_n_ = std::sqrt(options_.servo_stiffness / kReferenceInertia);
+  zeta_ = options_.servo_damping_ratio;
+  require(theta0.size() == n_, "theta_initial has " + std::to_string(theta0.size()) +
+                                   " entries, the arm " + std::to_string(n_) + " joints");
+  require(theta0.allFinite(), "theta_initial has non-finite entries");
+
+  const mjModel* m = mj_.model();
+  if (mj_.n() != n_ || m->nu != n_) throw std::runtime_error("MujocoTestbed: MuJoCo layout");
+  for (int i = 0; i < n_; ++i) {
+    if (m->actuator_trnid[2 * i] != i || m->actuator_gear[6 * i] != 1.0) {
+      throw std::runtime_error("MujocoTestbed: motor " + std::to_string(i) +
+                               " does not drive joint " + std::to_string(i) + " with gear 1");
+    }
+  }
+
+  // End stops: MuJoCo's default limit constraint (solref time constant 0.02 s) lets a joint at
+  // speed sink deg into its stop; a stiffer one, 4 physics steps (>= MuJoCo's advised 2).
+  mjModel* mm = mj_.model();
+  for (int i = 0; i < n_; ++i) {
+    mm->jnt_solref[mjNREF * i] = std::max(kEndStopTimeConstant, 4.0 * h_);
+    mm->jnt_solref[mjNREF * i + 1] = 1.0;
+  }
+
+  soft_min_.resize(n_);
+  soft_max_.resize(n_);
+  velocity_max_.resize(n_);
+  torque_max_.resize(n_);
+  for (int i = 0; i < n_; ++i) {
+    const JointLimits& L = model_.arm.links[i].limits;
+    soft_min_[i] = std::isfinite(L.position_min) ? L.position_min + kSoftLimitMargin : -kInf;
+    soft_max_[i] = std::isfinite(L.position_max) ? L.position_max - kSoftLimitMargin : kInf;
+    require(soft_min_[i] <= soft_max_[i], "joint " + std::to_string(i + 1) +
+                                              " range is narrower than twice the soft margin");
+    require(theta0[i] >= soft_min_[i] && theta0[i] <= soft_max_[i],
+            "theta_initial[" + std::to_string(i) + "] = " + std::to_string(theta0[i]) +
+                " rad is outside the joint range (less the soft-limit margin)");
+    velocity_max_[i] = options_.velocity_limits ? L.velocity_max : kInf;
+    torque_max_[i] = options_.torque_limits ? L.torque_max : kInf;
+  }
+
+  friction_on_ = friction != nullptr;
+  friction_b_ = VectorJ::Zero(n_);
+  friction_s_ = VectorJ::Zero(n_);
+  if (friction_on_) {
+    require(friction->viscous.size() == n_ && friction->coulomb.size() == n_,
+            "JointFriction must have one viscous and one static value per joint");
+    require((friction->viscous.array() >= 0.0).all() && (friction->coulomb.array() >= 0.0).all(),
+            "friction coefficients must be >= 0");
+    friction_b_ = friction->viscous;
+    friction_s_ = friction->coulomb;
+  }
+
+  theta_cmd_ = theta0;
+  dtheta_cmd_ = VectorJ::Zero(n_);
+  theta_target_ = theta0;
+  K_p_ = VectorJ::Zero(n_);
+  K_d_ = VectorJ::Zero(n_);
+  M_ = MatrixJJ::Identity(n_, n_);
+  A_ = MatrixJJ::Identity(n_, n_);
+  llt_.compute(A_);  // sizes the factorisation's storage (inline anyway)
+  accel_ref_ = VectorJ::Zero(n_);
+  nle_ = VectorJ::Zero(n_);
+  f0_ = VectorJ::Zero(n_);
+  dfdv_ = VectorJ::Zero(n_);
+  dv_ = VectorJ::Zero(n_);
+  tau_gravity_ = VectorJ::Zero(n_);
+  tau_motor_ = VectorJ::Zero(n_);
+  tau_friction_ = VectorJ::Zero(n_);
+  tau_transmitted_ = VectorJ::Zero(n_);
+  tau_sensed_ = VectorJ::Zero(n_);
+  sample_.theta_measured = VectorJ::Zero(n_);
+  sample_.theta_commanded = VectorJ::Zero(n_);
+  sample_.tau_measured = VectorJ::Zero(n_);
+  error_.reserve(256);
+
+  mj_.clear_inputs();
+  mj_.set_state(theta0, VectorJ::Zero(n_));
+  mj_.forward();
+  evaluate_servo(h_);
+  tau_sensed_ = tau_transmitted_;  // nothing has moved yet: the hold torque
+  sample_measurement();
+}
+
+VectorJ MujocoTestbed::theta_true() const {
+  return Eigen::Map<const Eigen::VectorXd>(mj_.data()->qpos, n_);
+}
+
+VectorJ MujocoTestbed::dtheta_true() const {
+  return Eigen::Map<const Eigen::VectorXd>(mj_.data()->qvel, n_);
+}
+
+void MujocoTestbed::set_error(const char* fmt, int a, int b) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, fmt, a, b);
+  error_.assign(buf);  // within the reserved capacity: no allocation
+}
+
+void MujocoTestbed::evaluate_servo(double h) {
+  mjData* d = mj_.data();
+  const Eigen::Map<const Eigen::VectorXd> theta(d->qpos, n_);
+  const Eigen::Map<const Eigen::VectorXd> dtheta(d->qvel, n_);
+  const VectorJ th = theta, dth = dtheta;
+  crba(model_, data_, th);
+  M_ = data_.M;
+  const double w2 = omega_n_ * omega_n_, c = 2.0 * zeta_ * omega_n_;
+  for (int i = 0; i < n_; ++i) {
+    K_p_[i] = w2 * M_(i, i);
+    K_d_[i] = c * M_(i, i);
+  }
+  if (friction_on_) {
+    nonlinear_effects(model_, data_, th, dth);
+    nle_ = data_.nle;
+  }
+  gravity_torques(model_, data_, th);
+  tau_gravity_ = data_.tau;
+
+  // Reference acceleration of the servo, omega_n^2 e + 2 zeta omega_n de/dt, per joint.
+  std::uint32_t saturated = 0, held = 0;
+  for (int i = 0; i < n_; ++i) {
+    // A joint whose setpoint sits at a soft limit with the command pointing outwards is held
+    // there with zero commanded velocity.
+    double w = dtheta_cmd_[i];
+    if ((theta_cmd_[i] >= soft_max_[i] && w > 0.0) || (theta_cmd_[i] <= soft_min_[i] && w < 0.0)) {
+      w = 0.0;
+      held |= 1u << i;
+    }
+    accel_ref_[i] = w2 * (theta_cmd_[i] - th[i]) + c * (w - dth[i]);
+  }
+  if (servo_inertia_ == ServoInertia::Matrix) {
+    tau_motor_.noalias() = M_ * accel_ref_;
+  } else {
+    tau_motor_ = M_.diagonal().cwiseProduct(accel_ref_);
+  }
+  tau_motor_ += tau_gravity_;
+  for (int i = 0; i < n_; ++i) {
+    if (tau_motor_[i] > torque_max_[i]) {
+      tau_motor_[i] = torque_max_[i];
+      saturated |= 1u << i;
+    } else if (tau_motor_[i] < -torque_max_[i]) {
+      tau_motor_[i] = -torque_max_[i];
+      saturated |= 1u << i;
+    }
+  }
+
+  // Friction, linearly implicit over the step: the friction of the velocity the step ends with.
+  if (friction_on_) {
+    for (int i = 0; i < n_; ++i) {
+      const double eps = kFrictionSmoothing, th_v = std::tanh(dth[i] / eps);
+      f0_[i] = friction_b_[i] * dth[i] + friction_s_[i] * th_v;
+      dfdv_[i] = friction_b_[i] + friction_s_[i] / eps * (1.0 - th_v * th_v);
+    }
+    A_ = M_;
+    A_.diagonal() += h * dfdv_;
+    llt_.compute(A_);
+    dv_ = h * (tau_motor_ - nle_ - f0_);
+    llt_.solveInPlace(dv_);
+    tau_friction_ = f0_ + dfdv_.cwiseProduct(dv_);
+  } else {
+    tau_friction_.setZero();
+  }
+  tau_transmitted_ = tau_motor_ - tau_friction_;
+  for (int i = 0; i < n_; ++i) {
+    d->ctrl[i] = tau_motor_[i];
+    d->qfrc_applied[i] = -tau_friction_[i];
+  }
+  events_.torque_saturated_mask = saturated;
+  joint_limit_mask_step_ = held;
+  servo_valid_ = true;
+  servo_h_ = h;
+}
+
+void MujocoTestbed::step(double h) {
+  if (!servo_valid_ || h != servo_h_) evaluate_servo(h);
+  if (events_.torque_saturated_mask != 0) ++events_.torque_saturated_steps;
+  events_.joint_limit_mask = joint_limit_mask_step_;
+  if (joint_limit_mask_step_ != 0) {
+    ++events_.joint_limit_steps;
+    events_.joint_limit_ever_mask |= joint_limit_mask_step_;
+  }
+  mjModel* m = mj_.model();
+  if (h != h_) {
+    m->opt.timestep = h;
+    mj_step(m, mj_.data());
+    m->opt.timestep = h_;
+  } else {
+    mj_step(m, mj_.data());
+  }
+  ++steps_;
+  for (int i = 0; i < n_; ++i) {
+    const double before = theta_cmd_[i];
+    theta_cmd_[i] += dtheta_cmd_[i] * h;
+    // Position input: stop exactly at the target (it lies inside the soft limits).
+    if (position_mode_ && (theta_target_[i] - before) * (theta_target_[i] - theta_cmd_[i]) <= 0.0) {
+      theta_cmd_[i] = theta_target_[i];
+      dtheta_cmd_[i] = 0.0;
+    }
+    if (theta_cmd_[i] > soft_max_[i]) theta_cmd_[i] = soft_max_[i];
+    if (theta_cmd_[i] < soft_min_[i]) theta_cmd_[i] = soft_min_[i];
+  }
+  servo_valid_ = false;
+}
+
+void MujocoTestbed::advance(double dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt)) return;
+  const double k = std::floor(dt / h_ + 1e-9);
+  const long steps = static_cast<long>(k);
+  tau_sensed_.setZero();
+  for (long s = 0; s < steps; ++s) {
+    step(h_);
+    tau_sensed_ += (h_ / dt) * tau_transmitted_;  // each step's torque, held over the step
+  }
+  const double rest = dt - k * h_;
+  if (rest > 1e-9 * h_) {
+    step(rest);
+    tau_sensed_ += (rest / dt) * tau_transmitted_;
+  }
+  t_ += dt;
+  mj_kinematics(mj_.model(), mj_.data());  // site pose of the new state (mj_step leaves stages)
+  evaluate_servo(h_);  // the torque applied from now on (until the next command)
+  sample_measurement();
+}
+
+void MujocoTestbed::sample_measurement() {
+  const mjData* d = mj_.data();
+  sample_.t = t_;
+  const double sn = options_.encoder_noise_std, res = options_.encoder_resolution;
+  const double st = options_.torque_noise_std;
+  for (int i = 0; i < n_; ++i) {
+    double th = d->qpos[i];
+    if (sn > 0.0) th += sn * normal_(rng_);
+    if (res > 0.0) th = res * std::nearbyint(th / res);
+    sample_.theta_measured[i] = th;
+    double tau = tau_sensed_[i];
+    if (st > 0.0) tau += st * normal_(rng_);
+    sample_.tau_measured[i] = tau;
+  }
+  Matrix3d R_world_site;
+  Vector3d r_site_world;
+  mj_.site_pose(mj_.ee_site(), R_world_site, r_site_world);
+  const Matrix3d& R_wb = model_.R_ine_base;
+  sample_.R_base_flange = R_wb.transpose() * R_world_site;
+  sample_.r_flange_base = R_wb.transpose() * (r_site_world - model_.r_base_ine);
+}
+
+RobotStatus MujocoTestbed::read(RobotState& state) {
+  state.t = sample_.t;
+  state.theta_measured = sample_.theta_measured;
+  state.theta_commanded = theta_cmd_;
+  state.tau_measured = sample_.tau_measured;
+  state.R_base_flange = sample_.R_base_flange;
+  state.r_flange_base = sample_.r_flange_base;
+  return RobotStatus::Ok;
+}
+
+RobotStatus MujocoTestbed::reject(const char* fmt, int a, int b) {
+  ++events_.rejected_writes;
+  set_error(fmt, a, b);
+  return RobotStatus::Fault;
+}
+
+RobotStatus MujocoTestbed::write(const RobotCommand& command) {
+  const VectorJ& w = command.dtheta_desired;
+  if (stopped_) return reject("stopped: commands are ignored after stop()");
+  if (w.size() != n_)
+    return reject("command has %d joint velocities, the robot %d joints", static_cast<int>(w.size()), n_);
+  if (!w.allFinite()) {
+    ++events_.rejected_writes;
+    dtheta_cmd_.setZero();  // hold: the setpoint stops where it is
+    servo_valid_ = false;
+    set_error("non-finite joint velocity command: holding position");
+    return RobotStatus::Fault;
+  }
+  position_mode_ = false;
+  std::uint32_t clipped = 0;
+  for (int i = 0; i < n_; ++i) dtheta_cmd_[i] = clip_velocity(i, w[i], clipped);
+  events_.velocity_clipped_mask = clipped;
+  if (clipped != 0) ++events_.velocity_clipped_writes;
+  servo_valid_ = false;
+  return RobotStatus::Ok;
+}
+
+double MujocoTestbed::clip_velocity(int i, double v, std::uint32_t& clipped) const {
+  if (v > velocity_max_[i] || v < -velocity_max_[i]) {
+    clipped |= 1u << i;
+    return v > 0.0 ? velocity_max_[i] : -velocity_max_[i];
+  }
+  return v;
+}
+
+RobotStatus MujocoTestbed::write_position(const VectorJ& target, double interpolation_time) {
+  if (stopped_) return reject("stopped: commands are ignored after stop()");
+  if (target.size() != n_)
+    return reject("position setpoint has %d joints, the robot %d", static_cast<int>(target.size()), n_);
+  if (!target.allFinite() || !std::isfinite(interpolation_time) || !(interpolation_time > 0.0))
+    return reject("non-finite position setpoint or interpolation time <= 0: ignored");
+  std::uint32_t clipped = 0, held = 0;
+  for (int i = 0; i < n_; ++i) {
+    const double q = std::clamp(target[i], soft_min_[i], soft_max_[i]);
+    if (q != target[i]) held |= 1u << i;
+    theta_target_[i] = q;
+    dtheta_cmd_[i] = clip_velocity(i, (q - theta_cmd_[i]) / interpolation_time, clipped);
+  }
+  position_mode_ = true;
+  events_.velocity_clipped_mask = clipped;
+  if (clipped != 0) ++events_.velocity_clipped_writes;
+  if (held != 0) {
+    events_.joint_limit_mask = held;
+    events_.joint_limit_ever_mask |= held;
+  }
+  servo_valid_ = false;
+  return RobotStatus::Ok;
+}
+
+void MujocoTestbed::stop() {
+  const mjData* d = mj_.data();
+  for (int i = 0; i < n_; ++i) {
+    theta_cmd_[i] = std::min(std::max(d->qpos[i], soft_min_[i]), soft_max_[i]);
+  }
+  dtheta_cmd_.setZero();
+  position_mode_ = false;
+  stopped_ = true;
+  servo_valid_ = false;
+}
+
+}  // namespace spacehil

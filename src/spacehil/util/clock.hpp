@@ -1,0 +1,36 @@
+#pragma once
+// The clocks of the robot links and the loop: CLOCK_MONOTONIC seconds for deadlines and
+// latencies, CLOCK_REALTIME seconds for time stamps, and an absolute monotonic sleep: one
+// definition for the FRI link, client and controller and for the loop's pacing.
+#include <cerrno>
+#include <cmath>
+#include <ctime>
+
+namespace spacehil {
+
+inline double monotonic_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+inline double realtime_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Sleeps until the absolute CLOCK_MONOTONIC time t [s] (restarted after a signal).
+inline void sleep_until_monotonic(double t) {
+  timespec ts;
+  ts.tv_sec = static_cast<time_t>(std::floor(t));
+  ts.tv_nsec = static_cast<long>((t - std::floor(t)) * 1e9);
+  if (ts.tv_nsec >= 1000000000L) {
+    ++ts.tv_sec;
+    ts.tv_nsec -= 1000000000L;
+  }
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+}  // namespace spacehil
