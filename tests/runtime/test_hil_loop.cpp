@@ -41,7 +41,7 @@ struct LoopRun {
   std::vector<LogRecord> log;
 };
 
-LoopRun run(const Scenario& sc, RobotInterface& robot) {
+LoopRun run(const Scenario& sc, SimulatedRobot& robot) {
   LoopRun r;
   r.log.reserve(static_cast<std::size_t>(sc.duration / sc.control_period) + 10);
   LoopOptions opt;
@@ -49,8 +49,8 @@ LoopRun run(const Scenario& sc, RobotInterface& robot) {
     r.log.push_back(rec);
     return true;
   };
-  HilLoop loop(sc, robot, opt);
-  r.summary = loop.run();
+  SimulatedTimePacer pacer(robot);
+  r.summary = run_hil_loop(sc, robot, pacer, opt);
   return r;
 }
 

@@ -1,9 +1,11 @@
 #include "spacehil/experiment/make_robot.hpp"
 
+#include <cmath>
+#include <sstream>
 #include <stdexcept>
 
-#include "spacehil/robot/ideal_robot.hpp"
 #include "spacehil/mujoco/testbed.hpp"
+#include "spacehil/robot/ideal_robot.hpp"
 
 namespace spacehil {
 
@@ -17,6 +19,40 @@ std::unique_ptr<SimulatedRobot> make_simulated_robot(const Arm& arm, const Vecto
       return std::make_unique<MujocoTestbed>(arm, theta_initial, options, seed);
   }
   throw std::invalid_argument("make_simulated_robot: unknown TestbedKind");
+}
+
+RobotSpec parse_robot_spec(const std::string& text) {
+  RobotSpec spec;
+  spec.text = text;
+  spec.fri = !text.empty() && text != "testbed";
+  if (spec.fri) spec.endpoint = parse_fri_robot_spec(text);
+  return spec;
+}
+
+RobotUnderTest make_robot(const Scenario& sc, const RobotSpec& spec, bool realtime,
+                          const volatile bool* interrupt) {
+  RobotUnderTest r;
+  if (!spec.fri) {
+    auto sim = make_simulated_robot(sc.system.arm, sc.theta_initial, sc.testbed, sc.seed);
+    r.simulated = sim.get();
+    r.robot = std::move(sim);
+  } else {
+    // The robot's messages pace the loop, so its period is the FRI answer period.
+    if (std::abs(sc.control_period - sc.fri.answer_period()) > 1e-12) {
+      std::ostringstream os;
+      os << sc.source << ": control_period_s (" << sc.control_period
+         << " s) must equal fri.send_period_ms x fri.receive_multiplier (" << sc.fri.send_period_ms
+         << " ms x " << sc.fri.receive_multiplier
+         << ") with --robot fri: the robot's messages pace the loop";
+      throw std::invalid_argument(os.str());
+    }
+    auto fri = std::make_unique<FriRobot>(sc.system.arm, sc.fri, spec.endpoint);
+    fri->set_interrupt(interrupt);
+    r.fri = fri.get();
+    r.robot = std::move(fri);
+  }
+  r.pacer = make_pacer(r.simulated, realtime);
+  return r;
 }
 
 }  // namespace spacehil

@@ -1,6 +1,7 @@
 #include "spacehil/fri/fri_controller.hpp"
 
 #include "spacehil/util/clock.hpp"
+#include "spacehil/util/realtime.hpp"
 
 #include <sched.h>
 #include <sys/mman.h>
@@ -607,23 +608,14 @@ FriRunSummary run_fri_controller(FriController& c, const FriRunOptions& o, const
   sched_param old_param{};
   sched_getparam(0, &old_param);
   if (o.realtime_priority) {
-    sched_param sp{};
-    sp.sched_priority = 80;
-    const bool fifo = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
-    const int fifo_errno = errno;
-    const bool locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-    s.realtime_scheduling = fifo && locked;
-    if (!fifo) s.scheduling_note = std::string("SCHED_FIFO refused (") + std::strerror(fifo_errno) + ")";
-    if (!locked) s.scheduling_note += std::string(s.scheduling_note.empty() ? "" : "; ") + "mlockall refused";
+    const RealtimeScheduling rt = request_realtime_scheduling();
+    s.realtime_scheduling = rt.obtained();
+    if (!rt.fifo) s.scheduling_note = std::string("SCHED_FIFO refused (") + std::strerror(rt.fifo_errno) + ")";
+    if (!rt.locked) s.scheduling_note += std::string(s.scheduling_note.empty() ? "" : "; ") + "mlockall refused";
   }
   if (o.bare_loop_cycles > 0) {
     LogHistogram bare;
-    double wake = monotonic_seconds();
-    for (int i = 0; i < o.bare_loop_cycles; ++i) {
-      wake += period;
-      sleep_until_monotonic(wake);
-      bare.add(monotonic_seconds() - wake);
-    }
+    measure_sleep_lateness(period, o.bare_loop_cycles, bare);
     s.bare_p50 = bare.percentile(0.5);
     s.bare_p99 = bare.percentile(0.99);
     s.bare_max = bare.max();

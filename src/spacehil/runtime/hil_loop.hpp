@@ -7,17 +7,19 @@
 //   5. desired joint velocities by the control law (eq. 11);
 //   6. send them to the robot.
 // Steps 2-5 run on preallocated state: no heap, no I/O, no locks. Logging goes through a sink
-// the caller provides (the HDF5 writer's lock-free queue).
+// the caller provides (the HDF5 writer's lock-free queue). How time passes between cycles is a
+// Pacer's business and faults are a robot decorator's (runtime/pacing.hpp, fault_injection.hpp):
+// run_hil_loop() puts the three together as a scenario asks.
 #include <atomic>
 #include <cstdint>
 #include <functional>
-#include <random>
 #include <string>
 
 #include "spacehil/control/controller.hpp"
 #include "spacehil/plant/model_plant.hpp"
 #include "spacehil/robot/robot_interface.hpp"
 #include "spacehil/runtime/log_record.hpp"
+#include "spacehil/runtime/pacing.hpp"
 #include "spacehil/scenario/scenario.hpp"
 #include "spacehil/util/sample_stats.hpp"
 
@@ -49,8 +51,8 @@ struct RunSummary {
 };
 
 struct LoopOptions {
+  // Ask for SCHED_FIFO and locked memory before the run (how the loop is paced is the pacer's).
   bool realtime = false;
-  int bare_loop_cycles = 1000;  // real time: length of the bare reference loop (0: none)
   // Fraction done, stored each cycle (relaxed) for a display thread to read: the loop itself
   // does no I/O.
   std::atomic<double>* progress = nullptr;
@@ -60,35 +62,51 @@ struct LoopOptions {
   const volatile bool* interrupt = nullptr;
 };
 
+// Cycles of a run of `duration` at `period` (cycle 0 .. cycles, both ends measured).
+std::uint64_t loop_cycles(double duration, double period);
+
 class HilLoop {
  public:
-  HilLoop(const Scenario& scenario, RobotInterface& robot, LoopOptions options);
-  // Runs the whole experiment. For a SimulatedRobot the loop advances it (as fast as possible,
-  // or paced by the wall clock with --realtime); a real robot paces itself: its read() blocks
-  // until the next measurement, and the loop never sleeps (realtime then only asks for
-  // SCHED_FIFO and locked memory).
+  // The loop at `period` on `robot`, paced by `pacer`; scenario: the model, the law, the
+  // initial satellite pose, the desired pose, duration and log decimation.
+  HilLoop(const Scenario& scenario, double period, RobotInterface& robot, Pacer& pacer,
+          LoopOptions options);
+  // Runs the whole experiment; the robot is stopped however it ends.
   RunSummary run();
 
  private:
-  void apply_command(const VectorJ& dtheta, std::uint32_t& faults);
+  bool read_robot();           // step 1
+  bool update_plant(double dt);  // steps 2-4
+  void compute_control();      // step 5
+  std::uint32_t send_command();  // step 6; the cycle's fault flags
+  void log_cycle(double dt, double compute, std::uint32_t faults);
+  bool interrupted() const { return opt_.interrupt != nullptr && *opt_.interrupt; }
+  void end(RunStatus status, std::string message);
+  void summarise(double wall_start);
 
   const Scenario& sc_;
+  double period_;
+  std::uint64_t cycles_;
   RobotInterface& robot_;
-  SimulatedRobot* sim_;
+  Pacer& pacer_;
   LoopOptions opt_;
   ModelPlant plant_;
   DynamicJacobianController controller_;
   ControllerOutput ctrl_;
   RobotState state_;
   RobotCommand command_;
-  std::mt19937_64 rng_;
-  // Fault injection: commands wait in a ring of delay slots.
-  std::vector<VectorJ> delay_ring_;
-  std::vector<std::int64_t> delay_due_;
+  LogRecord record_;
+  Vector3d Theta_ee_desired_ine_;
+  double t_robot_start_ = 0.0;
   std::uint64_t cycle_ = 0;
   RunSummary summary_;
   SampleStats compute_;
-  SampleStats lateness_;
 };
+
+// The scenario's experiment on `robot`: its faults injected between the loop and the robot
+// (fault_injection.hpp), its loop period (the paper profile runs at 40 Hz), real-time scheduling
+// if asked for, paced by `pacer` (make_pacer()).
+RunSummary run_hil_loop(const Scenario& scenario, RobotInterface& robot, Pacer& pacer,
+                        const LoopOptions& options);
 
 }  // namespace spacehil

@@ -5,7 +5,10 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "spacehil/control/controller.hpp"
 #include "spacehil/model/types.hpp"
+#include "spacehil/plant/model_plant.hpp"
+#include "spacehil/robot/robot_interface.hpp"
 
 namespace spacehil {
 
@@ -58,5 +61,22 @@ struct LogRecord {
 };
 
 static_assert(std::is_trivially_copyable_v<LogRecord>);
+
+// What the loop itself knows of one cycle (not the robot, the plant or the law).
+struct CycleInfo {
+  std::uint64_t cycle = 0;
+  double t = 0.0;                  // since the robot's first time stamp [s]
+  double period = 0.0;             // since the previous measurement [s]
+  double compute_time = 0.0;       // steps 2-5 [s]
+  double wake_lateness = 0.0;      // the latest wake-up's lateness [s]
+  std::uint32_t faults = 0;        // FaultFlags
+  std::uint32_t deadline_misses = 0;
+};
+
+// One record from one cycle's parts: the robot's state (step 1), the model plant's output
+// (steps 2-4), the law's output (step 5) and the desired pose.
+void fill_log_record(const CycleInfo& cycle, const RobotState& state, const ModelPlantOutput& plant,
+                     const ControllerOutput& control, const Vector3d& r_ee_desired_ine,
+                     const Vector3d& Theta_ee_desired_ine, LogRecord& record);
 
 }  // namespace spacehil

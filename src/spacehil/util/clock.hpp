@@ -33,4 +33,17 @@ inline void sleep_until_monotonic(double t) {
   }
 }
 
+// The machine's own wake-up jitter: `cycles` absolute-deadline sleeps at `period` with no work
+// in between, each one's lateness added to `stats` (any type with add(double)). Loops measure it
+// just before their run, to judge their own lateness against.
+template <class Stats>
+void measure_sleep_lateness(double period, int cycles, Stats& stats) {
+  double wake = monotonic_seconds();
+  for (int i = 0; i < cycles; ++i) {
+    wake += period;
+    sleep_until_monotonic(wake);
+    stats.add(monotonic_seconds() - wake);
+  }
+}
+
 }  // namespace spacehil

@@ -1,0 +1,111 @@
+#include "spacehil/experiment/run_experiment.hpp"
+
+#include <filesystem>
+
+#include "spacehil/io/run_log.hpp"
+#include "spacehil/io/scenario_yaml.hpp"
+
+namespace spacehil {
+namespace {
+
+io::RunLogAttributes log_attributes(const Scenario& sc, const ExperimentOptions& o,
+                                    const RobotUnderTest& r) {
+  io::RunLogAttributes attrs;
+  attrs.scenario_name = sc.name;
+  attrs.scenario_yaml = io::scenario_to_yaml(sc);
+  attrs.strings["robot"] = sc.robot;
+  attrs.strings["testbed"] = r.robot->name();
+  attrs.strings["scenario_source"] = sc.source;
+  attrs.numbers["control_period"] = sc.control_period;
+  attrs.numbers["duration"] = sc.duration;
+  attrs.numbers["seed"] = static_cast<double>(sc.seed);
+  attrs.numbers["realtime"] = o.realtime ? 1.0 : 0.0;
+  attrs.strings["robot_link"] = o.robot.fri ? o.robot.text : "simulated";
+  if (r.fri != nullptr) {
+    attrs.numbers["fri_send_period_ms"] = sc.fri.send_period_ms;
+    attrs.numbers["fri_receive_multiplier"] = sc.fri.receive_multiplier;
+    attrs.numbers["fri_client_port"] = r.fri->local_port();
+  }
+  return attrs;
+}
+
+}  // namespace
+
+std::map<std::string, double> summary_attributes(const RunSummary& s, const FriStats* fri) {
+  std::map<std::string, double> m{
+      {"final_position_error", s.final_position_error},
+      {"final_orientation_error", s.final_orientation_error},
+      {"satellite_drift", s.satellite_drift},
+      {"satellite_rotation", s.satellite_rotation},
+      {"compute_p50", s.compute_p50},
+      {"compute_p99", s.compute_p99},
+      {"compute_max", s.compute_max},
+      {"lateness_p99", s.lateness_p99},
+      {"bare_lateness_p99", s.bare_lateness_p99},
+      {"deadline_misses", static_cast<double>(s.deadline_misses)},
+      {"cycles", static_cast<double>(s.cycles)},
+      {"status", static_cast<double>(static_cast<int>(s.status))},
+  };
+  if (fri != nullptr) {
+    const FriStats& st = *fri;
+    m["fri_monitoring_received"] = static_cast<double>(st.monitoring_received);
+    m["fri_commands_sent"] = static_cast<double>(st.commands_sent);
+    m["fri_foreign_dropped"] = static_cast<double>(st.foreign_dropped);
+    m["fri_invalid_dropped"] = static_cast<double>(st.invalid_dropped);
+    m["fri_stale_skipped"] = static_cast<double>(st.stale_skipped);
+    m["fri_answers_without_write"] = static_cast<double>(st.answers_without_write);
+    m["fri_send_errors"] = static_cast<double>(st.send_errors);
+    m["fri_states_visited"] = static_cast<double>(st.states_visited);
+    m["fri_velocity_clamped"] = static_cast<double>(st.velocity_clamped);
+    m["fri_position_clamped"] = static_cast<double>(st.position_clamped);
+    static const char* q_names[] = {"poor", "fair", "good", "excellent"};
+    for (std::size_t q = 0; q < 4; ++q)
+      m[std::string("fri_commanding_quality_") + q_names[q]] =
+          static_cast<double>(st.commanding_quality[q]);
+  }
+  return m;
+}
+
+ExperimentResult run_experiment(const Scenario& sc, const ExperimentOptions& o) {
+  std::error_code ec;
+  std::filesystem::create_directories(sc.output.directory, ec);
+  if (ec)
+    throw ExperimentSetupError("cannot create output directory '" + sc.output.directory +
+                               "': " + ec.message());
+  ExperimentResult res;
+  res.log_path = (std::filesystem::path(sc.output.directory) / (sc.name + ".h5")).string();
+
+  RobotUnderTest robot;
+  if (o.robot.fri) {
+    try {
+      robot = make_robot(sc, o.robot, o.realtime, o.interrupt);
+    } catch (const std::invalid_argument& e) {
+      throw ExperimentSetupError(e.what());
+    } catch (const std::runtime_error& e) {
+      throw ExperimentSetupError(e.what());
+    }
+  } else {
+    robot = make_robot(sc, o.robot, o.realtime, o.interrupt);
+  }
+  res.robot_name = robot.robot->name();
+
+  io::RunLogWriter log(res.log_path, sc.system.arm.n, log_attributes(sc, o, robot));
+  if (!log.healthy())
+    throw ExperimentSetupError("cannot write the log '" + res.log_path + "': " + log.error());
+
+  LoopOptions lo;
+  lo.realtime = o.realtime;
+  lo.interrupt = o.interrupt;
+  lo.progress = o.progress;
+  lo.log = [&log](const LogRecord& r) { return log.push(r); };
+  res.summary = run_hil_loop(sc, *robot.robot, *robot.pacer, lo);
+
+  if (robot.fri != nullptr) res.fri = robot.fri->stats();
+  res.log_ok = log.close(summary_attributes(res.summary, res.fri ? &*res.fri : nullptr));
+  res.log_records_written = log.written();
+  res.log_records_dropped = log.dropped();
+  if (!res.log_ok) res.log_error = log.error();
+  return res;
+}
+
+}  // namespace spacehil

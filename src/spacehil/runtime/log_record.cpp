@@ -1,0 +1,49 @@
+#include "spacehil/runtime/log_record.hpp"
+
+#include "spacehil/model/rotations.hpp"
+
+namespace spacehil {
+namespace {
+
+void copy3(Vec3Array& dst, const Vector3d& v) { dst = {v.x(), v.y(), v.z()}; }
+void copyj(JointArray& dst, const VectorJ& v) {
+  for (int i = 0; i < v.size(); ++i) dst[static_cast<std::size_t>(i)] = v[i];
+}
+
+}  // namespace
+
+void fill_log_record(const CycleInfo& c, const RobotState& state, const ModelPlantOutput& po,
+                     const ControllerOutput& ctrl, const Vector3d& r_ee_desired_ine,
+                     const Vector3d& Theta_ee_desired_ine, LogRecord& rec) {
+  rec.cycle = c.cycle;
+  rec.t = c.t;
+  rec.t_robot = state.t;
+  rec.period = c.period;
+  rec.compute_time = c.compute_time;
+  rec.wake_lateness = c.wake_lateness;
+  rec.faults = c.faults;
+  rec.deadline_misses = c.deadline_misses;
+  copyj(rec.theta_measured, state.theta_measured);
+  copyj(rec.theta_commanded, state.theta_commanded);
+  copyj(rec.dtheta_estimated, po.dtheta_estimated);
+  copyj(rec.dtheta_desired, ctrl.dtheta_desired);
+  copyj(rec.tau_measured, state.tau_measured);
+  copy3(rec.r_s_ine, po.satellite.r_s_ine);
+  copy3(rec.Theta_s_ine, euler_zyx_from_matrix(po.satellite.R_ine_sat));
+  rec.q_ine_sat = {po.q_ine_sat.w(), po.q_ine_sat.x(), po.q_ine_sat.y(), po.q_ine_sat.z()};
+  copy3(rec.v_s_ine, po.v_s_ine);
+  copy3(rec.omega_s_ine, po.omega_s_ine);
+  copy3(rec.r_ee_ine, po.r_ee_ine);
+  copy3(rec.Theta_ee_ine, euler_zyx_from_matrix(po.R_ine_ee));
+  copy3(rec.r_ee_base, state.r_flange_base);
+  copy3(rec.Theta_ee_base, euler_zyx_from_matrix(state.R_base_flange));
+  copy3(rec.r_ee_desired_ine, r_ee_desired_ine);
+  copy3(rec.Theta_ee_desired_ine, Theta_ee_desired_ine);
+  for (int i = 0; i < 6; ++i) rec.error[static_cast<std::size_t>(i)] = ctrl.error[i];
+  rec.manipulability = ctrl.manipulability;
+  rec.sigma_min = ctrl.sigma_min;
+  rec.damping = ctrl.damping;
+  rec.velocity_scale = ctrl.velocity_scale;
+}
+
+}  // namespace spacehil
