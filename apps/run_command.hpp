@@ -22,7 +22,7 @@ struct RunCommandOptions {
   std::optional<double> duration;  // s, overrides the scenario's
   bool quiet = false;
   // "" or "testbed": the scenario's simulated test-bed; "fri[:HOST[:PORT]]": a robot controller
-  // over KUKA FRI (robot/fri_robot.hpp), with the scenario's `fri:` options.
+  // over KUKA FRI (fri/fri_robot.hpp), with the scenario's `fri:` options.
   std::string robot;
 };
 

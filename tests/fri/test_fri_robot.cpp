@@ -1,4 +1,4 @@
-// The FRI client (robot/fri_robot.hpp) against a fake controller in this file: a UDP socket on
+// The FRI client (fri/fri_robot.hpp) against a fake controller in this file: a UDP socket on
 // loopback that plays a scripted session with the codec, in its own thread, and records every
 // answer. Expectations come from the facts sheet (shared/reference/kuka_fri_protocol.md): what
 // the client sends in each state (§7), the counters and the receive multiplier (§8), the

@@ -1,4 +1,4 @@
-// Offscreen rendering (io/render): image size, content (the robot's pixels measured by rendering
+// Offscreen rendering (mujoco/render): image size, content (the robot's pixels measured by rendering
 // with and without it), determinism, sensitivity to the configuration, the framing, the
 // satellite's ghost, PNG files read back by an independent decoder (Pillow under Debian's
 // /usr/bin/python3), and errors.

@@ -1,6 +1,6 @@
 #pragma once
 // Scenario files (YAML). Every key is optional; a missing key takes the value of the paper's
-// experiment (runtime/scenario.hpp, paper_scenario_default()). The whole file is validated before
+// experiment (scenario/scenario.hpp, paper_scenario_default()). The whole file is validated before
 // anything moves; the first problem found throws ScenarioError naming the file, the line, the key
 // path (e.g. `controller.K_v[2]`) and what is wrong.
 //

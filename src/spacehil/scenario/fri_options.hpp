@@ -1,5 +1,5 @@
 #pragma once
-// Options of the KUKA FRI client (robot/fri_robot.hpp), as a scenario gives them (the `fri:`
+// Options of the KUKA FRI client (fri/fri_robot.hpp), as a scenario gives them (the `fri:`
 // section of a scenario file; io/scenario_yaml.hpp). Plain data: no sockets here.
 #include <numbers>
 #include <string>
