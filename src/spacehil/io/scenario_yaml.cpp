@@ -287,6 +287,12 @@ struct Reader {
     return n.Scalar();
   }
 
+  std::string nonempty_string(const YAML::Node& n, const std::string& path) const {
+    std::string s = string(n, path);
+    if (s.empty()) fail(n, path, "must not be empty");
+    return s;
+  }
+
   // One of `names` (exact spelling), returning its index.
   int choice(const YAML::Node& n, const std::string& path,
              const std::vector<std::string>& names) const {
@@ -370,6 +376,10 @@ struct Reader {
   }
 };
 
+// A Reader member that reads and checks one value, e.g. &Reader::positive.
+template <class T>
+using Value = T (Reader::*)(const YAML::Node&, const std::string&) const;
+
 // A mapping of the schema: checks its keys (unknown, duplicate, non-scalar) on construction.
 class Section {
  public:
@@ -406,6 +416,15 @@ class Section {
   }
   const YAML::Node& node() const { return node_; }
   const std::string& path() const { return path_; }
+  const Reader& reader() const { return rd_; }
+
+  // The value of `key`, or an undefined node when it is not given (messages then have no line).
+  YAML::Node get(const std::string& key) const { return has(key) ? at(key) : YAML::Node(); }
+  // The mapping under `key`; not given, it reads as empty: all defaults.
+  Section section(const std::string& key) const { return Section(rd_, get(key), key_path(key)); }
+  [[noreturn]] void fail(const std::string& key, const std::string& reason) const {
+    rd_.fail(get(key), key_path(key), reason);
+  }
 
   // At most one of `keys`; returns the one given or "" for none.
   std::string one_of(const std::vector<std::string>& keys) const {
@@ -425,6 +444,22 @@ class Section {
   void read(const std::string& key, F&& f) const {
     if (has(key)) f(at(key), key_path(key));
   }
+  template <class T>
+  void read(const std::string& key, Value<T> value, T& out) const {
+    if (has(key)) out = (rd_.*value)(at(key), key_path(key));
+  }
+  void read_int(const std::string& key, long long min_value, int& out) const {
+    if (has(key)) out = static_cast<int>(rd_.integer(at(key), key_path(key), min_value));
+  }
+  // One of the spellings in `options`, stored as its value.
+  template <class E>
+  void read_choice(const std::string& key, const std::vector<std::pair<std::string, E>>& options,
+                   E& out) const {
+    if (!has(key)) return;
+    std::vector<std::string> names;
+    for (const auto& o : options) names.push_back(o.first);
+    out = options[static_cast<std::size_t>(rd_.choice(at(key), key_path(key), names))].second;
+  }
 
  private:
   const Reader& rd_;
@@ -433,10 +468,27 @@ class Section {
   std::map<std::string, YAML::Node> values_;
 };
 
+// A quantity that may be given in either of two units (x_deg or x_rad, x_ms or x_s; both is an
+// error): read with `value` and converted to SI into `out`. Returns the key given, "" for none.
+std::string read_in_units(const Section& s, const std::string& key_a, double to_si_a,
+                          const std::string& key_b, double to_si_b, Value<double> value,
+                          double& out) {
+  const std::string k = s.one_of({key_a, key_b});
+  if (!k.empty())
+    out = (s.reader().*value)(s.at(k), s.key_path(k)) * (k == key_a ? to_si_a : to_si_b);
+  return k;
+}
+
+// An angle as stem_deg or stem_rad, in radians.
+std::string read_angle(const Section& s, const std::string& stem, Value<double> value,
+                       double& out) {
+  return read_in_units(s, stem + "_deg", kDeg, stem + "_rad", 1.0, value, out);
+}
+
 // Rotation given as ZYX Euler angles in deg or rad, a matrix, or (optionally) an axis-angle.
-bool read_rotation(const Reader& rd, const Section& s, const std::string& deg_key,
-                   const std::string& rad_key, const std::string& matrix_key,
-                   const std::string& axis_angle_key, Matrix3d& R) {
+bool read_rotation(const Section& s, const std::string& deg_key, const std::string& rad_key,
+                   const std::string& matrix_key, const std::string& axis_angle_key, Matrix3d& R) {
+  const Reader& rd = s.reader();
   std::vector<std::string> keys = {deg_key, rad_key, matrix_key};
   if (!axis_angle_key.empty()) keys.push_back(axis_angle_key);
   const std::string k = s.one_of(keys);
@@ -453,22 +505,13 @@ bool read_rotation(const Reader& rd, const Section& s, const std::string& deg_ke
     const Section aa(rd, n, path);
     if (!aa.has("axis")) rd.fail(n, path, "needs 'axis' (3 numbers)");
     const Vector3d axis = rd.vec3(aa.at("axis"), aa.key_path("axis"));
-    if (!(axis.norm() > 1e-12)) rd.fail(aa.at("axis"), aa.key_path("axis"), "must not be zero");
-    const std::string ak = aa.one_of({"angle_deg", "angle_rad"});
-    if (ak.empty()) rd.fail(n, path, "needs 'angle_deg' or 'angle_rad'");
-    double angle = rd.number(aa.at(ak), aa.key_path(ak));
-    if (ak == "angle_deg") angle *= kDeg;
+    if (!(axis.norm() > 1e-12)) aa.fail("axis", "must not be zero");
+    double angle = 0.0;
+    if (read_angle(aa, "angle", &Reader::number, angle).empty())
+      rd.fail(n, path, "needs 'angle_deg' or 'angle_rad'");
     R = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
   }
   return true;
-}
-
-// Angle key in two spellings (x_deg, x_rad), >= 0.
-void read_angle_nonneg(const Reader& rd, const Section& s, const std::string& stem, double& out) {
-  const std::string k = s.one_of({stem + "_deg", stem + "_rad"});
-  if (k.empty()) return;
-  const double v = rd.nonnegative(s.at(k), s.key_path(k));
-  out = (k == stem + "_deg") ? v * kDeg : v;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -517,25 +560,27 @@ std::string fixed(double x, int precision) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// The sections of a scenario file. parse reads and checks them one after another in the order of
+// the schema (scenario_yaml.hpp), each section's keys (unknown, duplicate) before its values;
+// that order decides which of several problems is reported.
 
-Scenario parse(const YAML::Node& root, const std::string& source) {
-  Reader rd{source};
-  const Section top(rd, root, "");
-  // ---- Defaults: the paper's experiment, with this file's labels.
+// The paper's experiment, with this file's labels.
+Scenario labelled_default(const std::string& source) {
   Scenario sc = paper_scenario_default();
   sc.name = std::filesystem::path(source).stem().string();
   if (sc.name.empty()) sc.name = "scenario";
   sc.description.clear();
   sc.source = source;
+  return sc;
+}
 
-  // ---- Labels and the robot.
-  top.read("name", [&](const YAML::Node& n, const std::string& p) {
-    sc.name = rd.string(n, p);
-    if (sc.name.empty()) rd.fail(n, p, "must not be empty");
-  });
-  top.read("description", [&](const YAML::Node& n, const std::string& p) {
-    sc.description = rd.string(n, p);
-  });
+void read_labels(const Section& top, Scenario& sc) {
+  top.read("name", &Reader::nonempty_string, sc.name);
+  top.read("description", &Reader::string, sc.description);
+}
+
+void read_robot(const Section& top, Scenario& sc) {
+  const Reader& rd = top.reader();
   sc.robot = builtin::kIiwa14Paper;
   top.read("robot", [&](const YAML::Node& n, const std::string& p) {
     sc.robot = rd.string(n, p);
@@ -547,59 +592,65 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
   try {
     sc.system.arm = robot_by_name(sc.robot);
   } catch (const ModelError& e) {
-    rd.fail(top.has("robot") ? top.at("robot") : root, "robot", e.what());
+    rd.fail(top.has("robot") ? top.at("robot") : top.node(), "robot", e.what());
   }
+}
+
+void read_satellite(const Section& s, Satellite& sat) {
+  const Reader& rd = s.reader();
+  s.read("mass_kg", &Reader::positive, sat.mass);
+  s.read("inertia_kgm2", [&](const YAML::Node& n, const std::string& p) {
+    if (n.IsSequence() && n.size() == 3 && n[0].IsScalar()) {
+      sat.I_com_sat = rd.vec3(n, p).asDiagonal();
+    } else if (n.IsSequence() && n.size() == 3) {
+      sat.I_com_sat = rd.mat3(n, p);
+    } else {
+      rd.fail(
+          n, p,
+          "must be the 3 principal moments [Ixx, Iyy, Izz] or a 3x3 matrix, got " + rd.describe(n));
+    }
+    try {
+      validate(RigidBodyInertia{sat.mass, Vector3d::Zero(), sat.I_com_sat}, "satellite");
+    } catch (const ModelError& e) {
+      std::string m = e.what();
+      const std::string prefix = "satellite: ";
+      if (m.rfind(prefix, 0) == 0) m = m.substr(prefix.size());
+      rd.fail(n, p, m);
+    }
+  });
+  s.read("r_q_m", &Reader::vec3, sat.r_q_sat);
+  read_rotation(s, "mount_rotation_deg", "mount_rotation_rad", "mount_rotation_matrix",
+                "mount_axis_angle", sat.R_sat_base);
+}
+
+// initial.theta_*: one angle per joint of the robot; returns the key given ("" for none).
+std::string read_joint_angles(const Section& s, const YAML::Node& root, Scenario& sc) {
+  const Reader& rd = s.reader();
   const Arm& arm = sc.system.arm;
-
-  // ---- satellite
-  {
-    const Section s(rd, top.has("satellite") ? top.at("satellite") : YAML::Node(), "satellite");
-    Satellite& sat = sc.system.satellite;
-    s.read("mass_kg", [&](const YAML::Node& n, const std::string& p) { sat.mass = rd.positive(n, p); });
-    s.read("inertia_kgm2", [&](const YAML::Node& n, const std::string& p) {
-      if (n.IsSequence() && n.size() == 3 && n[0].IsScalar()) {
-        sat.I_com_sat = rd.vec3(n, p).asDiagonal();
-      } else if (n.IsSequence() && n.size() == 3) {
-        sat.I_com_sat = rd.mat3(n, p);
-      } else {
-        rd.fail(n, p,
-                "must be the 3 principal moments [Ixx, Iyy, Izz] or a 3x3 matrix, got " +
-                    rd.describe(n));
-      }
-      try {
-        validate(RigidBodyInertia{sat.mass, Vector3d::Zero(), sat.I_com_sat}, "satellite");
-      } catch (const ModelError& e) {
-        std::string m = e.what();
-        const std::string prefix = "satellite: ";
-        if (m.rfind(prefix, 0) == 0) m = m.substr(prefix.size());
-        rd.fail(n, p, m);
-      }
-    });
-    s.read("r_q_m", [&](const YAML::Node& n, const std::string& p) { sat.r_q_sat = rd.vec3(n, p); });
-    read_rotation(rd, s, "mount_rotation_deg", "mount_rotation_rad", "mount_rotation_matrix",
-                  "mount_axis_angle", sat.R_sat_base);
-  }
-
-  // ---- initial
-  const Section init(rd, top.has("initial") ? top.at("initial") : YAML::Node(), "initial");
-  const std::string theta_key = init.one_of({"theta_deg", "theta_rad"});
+  const std::string theta_key = s.one_of({"theta_deg", "theta_rad"});
   if (theta_key.empty()) {
     if (sc.robot != builtin::kIiwa14Paper)
-      rd.fail(init.node().IsDefined() ? init.node() : root, "initial.theta_deg",
+      rd.fail(s.node().IsDefined() ? s.node() : root, "initial.theta_deg",
               "is required for robot '" + sc.robot +
                   "' (the paper's joint angles are given for robot 'iiwa14'); give theta_deg or "
                   "theta_rad");
-  } else {
-    const YAML::Node& n = init.at(theta_key);
-    const std::string p = init.key_path(theta_key);
-    rd.need_sequence(n, p, static_cast<std::size_t>(arm.n),
-                     "one angle per joint of robot '" + sc.robot + "'");
-    const double scale = theta_key == "theta_deg" ? kDeg : 1.0;
-    sc.theta_initial.resize(arm.n);
-    for (int i = 0; i < arm.n; ++i)
-      sc.theta_initial[i] = rd.number(n[i], p + "[" + std::to_string(i) + "]") * scale;
+    return theta_key;
   }
-  // Joint limits (the default too, in case the robot's limits are narrower).
+  const YAML::Node& n = s.at(theta_key);
+  const std::string p = s.key_path(theta_key);
+  rd.need_sequence(n, p, static_cast<std::size_t>(arm.n),
+                   "one angle per joint of robot '" + sc.robot + "'");
+  const double scale = theta_key == "theta_deg" ? kDeg : 1.0;
+  sc.theta_initial.resize(arm.n);
+  for (int i = 0; i < arm.n; ++i)
+    sc.theta_initial[i] = rd.number(n[i], p + "[" + std::to_string(i) + "]") * scale;
+  return theta_key;
+}
+
+// Joint limits (the default too, in case the robot's limits are narrower), in the unit the file
+// used.
+void check_joint_limits(const Section& s, const std::string& theta_key, const Scenario& sc) {
+  const Arm& arm = sc.system.arm;
   for (int i = 0; i < arm.n; ++i) {
     const JointLimits& lim = arm.links[i].limits;
     const double th = sc.theta_initial[i];
@@ -607,248 +658,208 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
       const bool deg = theta_key != "theta_rad";
       const double u = deg ? 1.0 / kDeg : 1.0;
       const std::string unit = deg ? " deg" : " rad";
-      const std::string key = (theta_key.empty() ? std::string("initial.theta_deg")
-                                                 : init.key_path(theta_key)) +
-                              "[" + std::to_string(i) + "]";
-      const YAML::Node n = theta_key.empty() ? YAML::Node() : init.at(theta_key)[i];
-      rd.fail(n, key,
-              short_num(th * u) + unit + " is outside the limits of joint " +
-                  std::to_string(i + 1) + " ('" + arm.links[i].joint_name + "'): [" +
-                  short_num(lim.position_min * u) + ", " + short_num(lim.position_max * u) + "]" +
-                  unit);
+      const std::string key =
+          (theta_key.empty() ? std::string("initial.theta_deg") : s.key_path(theta_key)) + "[" +
+          std::to_string(i) + "]";
+      const YAML::Node n = theta_key.empty() ? YAML::Node() : s.at(theta_key)[i];
+      s.reader().fail(n, key,
+                      short_num(th * u) + unit + " is outside the limits of joint " +
+                          std::to_string(i + 1) + " ('" + arm.links[i].joint_name + "'): [" +
+                          short_num(lim.position_min * u) + ", " + short_num(lim.position_max * u) +
+                          "]" + unit);
     }
   }
-  init.read("r_s_m", [&](const YAML::Node& n, const std::string& p) {
-    sc.satellite_initial.r_s_ine = rd.vec3(n, p);
+}
+
+void read_initial(const Section& s, const YAML::Node& root, Scenario& sc) {
+  const std::string theta_key = read_joint_angles(s, root, sc);
+  check_joint_limits(s, theta_key, sc);
+  s.read("r_s_m", &Reader::vec3, sc.satellite_initial.r_s_ine);
+  read_rotation(s, "Theta_s_deg", "Theta_s_rad", "R_s_matrix", "", sc.satellite_initial.R_ine_sat);
+}
+
+void read_desired(const Section& s, Scenario& sc) {
+  s.read("r_ee_m", &Reader::vec3, sc.r_ee_desired_ine);
+  read_rotation(s, "Theta_ee_deg", "Theta_ee_rad", "R_ee_matrix", "", sc.R_ine_ee_desired);
+}
+
+// Workspace: at t = 0 the desired position must be within the arm's reach of its shoulder.
+void check_workspace(const Section& desired, const Scenario& sc) {
+  const Reach r = arm_reach(sc.system.arm);
+  const SatellitePose& ps = sc.satellite_initial;
+  const Satellite& sat = sc.system.satellite;
+  const Vector3d shoulder_ine =
+      ps.r_s_ine + ps.R_ine_sat * (sat.r_q_sat + sat.R_sat_base * r.shoulder_base);
+  const double dist = (sc.r_ee_desired_ine - shoulder_ine).norm();
+  if (dist > r.reach) {
+    desired.fail(
+        "r_ee_m",
+        vec_text(sc.r_ee_desired_ine, 4) + " m is out of the workspace: " + fixed(dist, 4) +
+            " m from the shoulder of robot '" + sc.robot + "' (at " + vec_text(shoulder_ine, 4) +
+            " m in the inertial frame at t = 0), but the arm reaches at most " + fixed(r.reach, 4) +
+            " m (sum of the link offsets from the shoulder to the end effector)");
+  }
+}
+
+void read_controller(const Section& s, ControllerOptions& c) {
+  const Reader& rd = s.reader();
+  s.read("K_v", &Reader::gains, c.K_v);
+  s.read("K_omega", &Reader::gains, c.K_omega);
+  s.read("K_i_v", &Reader::gains, c.K_i_v);
+  s.read("K_i_omega", &Reader::gains, c.K_i_omega);
+  s.read("K_d_v", &Reader::gains, c.K_d_v);
+  s.read("K_d_omega", &Reader::gains, c.K_d_omega);
+  s.read_choice("orientation_error",
+                {{"euler_zyx", OrientationError::EulerZyx},
+                 {"rotation_matrix", OrientationError::RotationMatrix}},
+                c.orientation_error);
+  s.read_choice("pseudo_inverse",
+                {{"exact", PseudoInverse::Exact}, {"damped", PseudoInverse::Damped}},
+                c.pseudo_inverse);
+  s.read("dls_epsilon", &Reader::positive, c.dls_epsilon);
+  s.read("dls_lambda_max", &Reader::nonnegative, c.dls_lambda_max);
+  s.read("velocity_limit_fraction", [&](const YAML::Node& n, const std::string& p) {
+    c.velocity_limit_fraction = rd.positive(n, p);
+    if (c.velocity_limit_fraction > 1.0)
+      rd.fail(n, p,
+              "must lie in (0, 1] (a fraction of the data-sheet joint speed), got " +
+                  num(c.velocity_limit_fraction));
   });
-  read_rotation(rd, init, "Theta_s_deg", "Theta_s_rad", "R_s_matrix", "",
-                sc.satellite_initial.R_ine_sat);
+  read_angle(s, "joint_limit_margin", &Reader::nonnegative, c.joint_limit_margin);
+  s.read("integral_limit", &Reader::positive, c.integral_limit);
+}
 
-  // ---- desired
-  const Section des(rd, top.has("desired") ? top.at("desired") : YAML::Node(), "desired");
-  des.read("r_ee_m", [&](const YAML::Node& n, const std::string& p) {
-    sc.r_ee_desired_ine = rd.vec3(n, p);
+void read_plant(const Section& s, PlantOptions& p) {
+  s.read("derivative_cutoff_hz", &Reader::nonnegative, p.derivative_cutoff_hz);
+  s.read_int("integration_substeps", 1, p.integration_substeps);
+}
+
+void read_testbed(const Section& s, TestbedOptions& t) {
+  s.read_choice("kind", {{"ideal", TestbedKind::Ideal}, {"mujoco", TestbedKind::Mujoco}}, t.kind);
+  s.read("physics_step_s", &Reader::positive, t.physics_step);
+  s.read("servo_stiffness", &Reader::positive, t.servo_stiffness);
+  s.read("servo_damping_ratio", &Reader::positive, t.servo_damping_ratio);
+  s.read("torque_limits", &Reader::boolean, t.torque_limits);
+  s.read("velocity_limits", &Reader::boolean, t.velocity_limits);
+  s.read("friction", &Reader::boolean, t.friction);
+  read_angle(s, "encoder_noise_std", &Reader::nonnegative, t.encoder_noise_std);
+  read_angle(s, "encoder_resolution", &Reader::nonnegative, t.encoder_resolution);
+  s.read("torque_noise_std_Nm", &Reader::nonnegative, t.torque_noise_std);
+  s.read("gravity_m_s2", &Reader::vec3, t.gravity_world);
+  read_rotation(s, "base_rotation_deg", "base_rotation_rad", "base_rotation_matrix", "",
+                t.R_world_base);
+}
+
+// The KUKA FRI client (scenario/fri_options.hpp).
+void read_fri(const Section& s, FriOptions& f) {
+  const Reader& rd = s.reader();
+  s.read("send_period_ms", [&](const YAML::Node& n, const std::string& p) {
+    f.send_period_ms = static_cast<int>(rd.integer(n, p, 1));
+    // Sunrise's FRIConfiguration takes 1-100 ms in practice (facts sheet §9); allow up to 1 s.
+    if (f.send_period_ms > 1000)
+      rd.fail(n, p, "must be <= 1000 ms, got " + std::to_string(f.send_period_ms));
   });
-  read_rotation(rd, des, "Theta_ee_deg", "Theta_ee_rad", "R_ee_matrix", "", sc.R_ine_ee_desired);
-  {
-    // Workspace: at t = 0 the desired position must be within the arm's reach of its shoulder.
-    const Reach r = arm_reach(arm);
-    const SatellitePose& ps = sc.satellite_initial;
-    const Satellite& sat = sc.system.satellite;
-    const Vector3d shoulder_ine =
-        ps.r_s_ine + ps.R_ine_sat * (sat.r_q_sat + sat.R_sat_base * r.shoulder_base);
-    const double dist = (sc.r_ee_desired_ine - shoulder_ine).norm();
-    if (dist > r.reach) {
-      rd.fail(des.has("r_ee_m") ? des.at("r_ee_m") : YAML::Node(), "desired.r_ee_m",
-              vec_text(sc.r_ee_desired_ine, 4) + " m is out of the workspace: " +
-                  fixed(dist, 4) + " m from the shoulder of robot '" + sc.robot + "' (at " +
-                  vec_text(shoulder_ine, 4) +
-                  " m in the inertial frame at t = 0), but the arm reaches at most " +
-                  fixed(r.reach, 4) + " m (sum of the link offsets from the shoulder to the end "
-                  "effector)");
-    }
-  }
-
-  // ---- controller
-  {
-    const Section s(rd, top.has("controller") ? top.at("controller") : YAML::Node(),
-                    "controller");
-    ControllerOptions& c = sc.controller;
-    s.read("K_v", [&](const YAML::Node& n, const std::string& p) { c.K_v = rd.gains(n, p); });
-    s.read("K_omega", [&](const YAML::Node& n, const std::string& p) { c.K_omega = rd.gains(n, p); });
-    s.read("K_i_v", [&](const YAML::Node& n, const std::string& p) { c.K_i_v = rd.gains(n, p); });
-    s.read("K_i_omega",
-           [&](const YAML::Node& n, const std::string& p) { c.K_i_omega = rd.gains(n, p); });
-    s.read("K_d_v", [&](const YAML::Node& n, const std::string& p) { c.K_d_v = rd.gains(n, p); });
-    s.read("K_d_omega",
-           [&](const YAML::Node& n, const std::string& p) { c.K_d_omega = rd.gains(n, p); });
-    s.read("orientation_error", [&](const YAML::Node& n, const std::string& p) {
-      c.orientation_error = rd.choice(n, p, {"euler_zyx", "rotation_matrix"}) == 0
-                                ? OrientationError::EulerZyx
-                                : OrientationError::RotationMatrix;
-    });
-    s.read("pseudo_inverse", [&](const YAML::Node& n, const std::string& p) {
-      c.pseudo_inverse =
-          rd.choice(n, p, {"exact", "damped"}) == 0 ? PseudoInverse::Exact : PseudoInverse::Damped;
-    });
-    s.read("dls_epsilon",
-           [&](const YAML::Node& n, const std::string& p) { c.dls_epsilon = rd.positive(n, p); });
-    s.read("dls_lambda_max", [&](const YAML::Node& n, const std::string& p) {
-      c.dls_lambda_max = rd.nonnegative(n, p);
-    });
-    s.read("velocity_limit_fraction", [&](const YAML::Node& n, const std::string& p) {
-      c.velocity_limit_fraction = rd.positive(n, p);
-      if (c.velocity_limit_fraction > 1.0)
-        rd.fail(n, p,
-                "must lie in (0, 1] (a fraction of the data-sheet joint speed), got " +
-                    num(c.velocity_limit_fraction));
-    });
-    read_angle_nonneg(rd, s, "joint_limit_margin", c.joint_limit_margin);
-    s.read("integral_limit",
-           [&](const YAML::Node& n, const std::string& p) { c.integral_limit = rd.positive(n, p); });
-  }
-
-  // ---- plant
-  const Section plant(rd, top.has("plant") ? top.at("plant") : YAML::Node(), "plant");
-  plant.read("derivative_cutoff_hz", [&](const YAML::Node& n, const std::string& p) {
-    sc.plant.derivative_cutoff_hz = rd.nonnegative(n, p);
+  s.read_int("receive_multiplier", 1, f.receive_multiplier);
+  s.read("client_port", [&](const YAML::Node& n, const std::string& p) {
+    f.client_port = static_cast<int>(rd.integer(n, p, 1));
+    if (f.client_port > 65535)
+      rd.fail(n, p, "is a UDP port and must be <= 65535, got " + std::to_string(f.client_port));
   });
-  plant.read("integration_substeps", [&](const YAML::Node& n, const std::string& p) {
-    sc.plant.integration_substeps = static_cast<int>(rd.integer(n, p, 1));
-  });
+  // Default: five send periods ("a few", facts sheet §10).
+  f.receive_timeout = 5e-3 * f.send_period_ms;
+  const std::string timeout_key = read_in_units(s, "receive_timeout_ms", 1e-3, "receive_timeout_s",
+                                                1.0, &Reader::positive, f.receive_timeout);
+  if (!timeout_key.empty() && f.receive_timeout <= 1e-3 * f.send_period_ms)
+    s.fail(timeout_key, "must be longer than the send period (" + std::to_string(f.send_period_ms) +
+                            " ms), or every gap between two messages is a timeout; got " +
+                            num(1e3 * f.receive_timeout) + " ms");
+  s.read("connect_timeout_s", &Reader::positive, f.connect_timeout);
+  read_angle(s, "max_step", &Reader::positive, f.max_step);
+  read_angle(s, "joint_limit_margin", &Reader::nonnegative, f.joint_limit_margin);
+}
 
-  // ---- testbed
-  const Section tb(rd, top.has("testbed") ? top.at("testbed") : YAML::Node(), "testbed");
-  {
-    TestbedOptions& t = sc.testbed;
-    tb.read("kind", [&](const YAML::Node& n, const std::string& p) {
-      t.kind = rd.choice(n, p, {"ideal", "mujoco"}) == 0 ? TestbedKind::Ideal : TestbedKind::Mujoco;
-    });
-    tb.read("physics_step_s",
-            [&](const YAML::Node& n, const std::string& p) { t.physics_step = rd.positive(n, p); });
-    tb.read("servo_stiffness",
-            [&](const YAML::Node& n, const std::string& p) { t.servo_stiffness = rd.positive(n, p); });
-    tb.read("servo_damping_ratio", [&](const YAML::Node& n, const std::string& p) {
-      t.servo_damping_ratio = rd.positive(n, p);
-    });
-    tb.read("torque_limits",
-            [&](const YAML::Node& n, const std::string& p) { t.torque_limits = rd.boolean(n, p); });
-    tb.read("velocity_limits",
-            [&](const YAML::Node& n, const std::string& p) { t.velocity_limits = rd.boolean(n, p); });
-    tb.read("friction",
-            [&](const YAML::Node& n, const std::string& p) { t.friction = rd.boolean(n, p); });
-    read_angle_nonneg(rd, tb, "encoder_noise_std", t.encoder_noise_std);
-    read_angle_nonneg(rd, tb, "encoder_resolution", t.encoder_resolution);
-    tb.read("torque_noise_std_Nm", [&](const YAML::Node& n, const std::string& p) {
-      t.torque_noise_std = rd.nonnegative(n, p);
-    });
-    tb.read("gravity_m_s2",
-            [&](const YAML::Node& n, const std::string& p) { t.gravity_world = rd.vec3(n, p); });
-    read_rotation(rd, tb, "base_rotation_deg", "base_rotation_rad", "base_rotation_matrix", "",
-                  t.R_world_base);
+void read_faults(const Section& s, FaultOptions& f) {
+  s.read_choice("profile", {{"none", FaultProfile::None}, {"paper", FaultProfile::Paper}},
+                f.profile);
+  s.read_int("command_delay_cycles", 0, f.command_delay_cycles);
+  s.read_int("command_delay_jitter_cycles", 0, f.command_delay_jitter_cycles);
+  s.read("drop_probability", &Reader::probability, f.drop_probability);
+  s.read("long_iteration_probability", &Reader::probability, f.long_iteration_probability);
+  s.read("long_iteration_min_s", &Reader::positive, f.long_iteration_min);
+  s.read("long_iteration_max_s", &Reader::positive, f.long_iteration_max);
+  if (f.long_iteration_max < f.long_iteration_min) {
+    s.fail(s.has("long_iteration_max_s") ? "long_iteration_max_s" : "long_iteration_min_s",
+           "long_iteration_max_s (" + num(f.long_iteration_max) +
+               " s) must not be shorter than long_iteration_min_s (" + num(f.long_iteration_min) +
+               " s)");
   }
+}
 
-  // ---- fri: the KUKA FRI client (robot/fri_options.hpp)
-  const Section fr(rd, top.has("fri") ? top.at("fri") : YAML::Node(), "fri");
-  {
-    FriOptions& f = sc.fri;
-    fr.read("send_period_ms", [&](const YAML::Node& n, const std::string& p) {
-      f.send_period_ms = static_cast<int>(rd.integer(n, p, 1));
-      // Sunrise's FRIConfiguration takes 1-100 ms in practice (facts sheet §9); allow up to 1 s.
-      if (f.send_period_ms > 1000) rd.fail(n, p, "must be <= 1000 ms, got " + std::to_string(f.send_period_ms));
-    });
-    fr.read("receive_multiplier", [&](const YAML::Node& n, const std::string& p) {
-      f.receive_multiplier = static_cast<int>(rd.integer(n, p, 1));
-    });
-    fr.read("client_port", [&](const YAML::Node& n, const std::string& p) {
-      f.client_port = static_cast<int>(rd.integer(n, p, 1));
-      if (f.client_port > 65535) rd.fail(n, p, "is a UDP port and must be <= 65535, got " + std::to_string(f.client_port));
-    });
-    // Default: five send periods ("a few", facts sheet §10).
-    f.receive_timeout = 5e-3 * f.send_period_ms;
-    const std::string timeout_key = fr.one_of({"receive_timeout_ms", "receive_timeout_s"});
-    if (!timeout_key.empty()) {
-      const YAML::Node& n = fr.at(timeout_key);
-      const std::string p = fr.key_path(timeout_key);
-      const double x = rd.positive(n, p);
-      f.receive_timeout = timeout_key == "receive_timeout_ms" ? 1e-3 * x : x;
-      if (f.receive_timeout <= 1e-3 * f.send_period_ms)
-        rd.fail(n, p,
-                "must be longer than the send period (" + std::to_string(f.send_period_ms) +
-                    " ms), or every gap between two messages is a timeout; got " +
-                    num(1e3 * f.receive_timeout) + " ms");
-    }
-    fr.read("connect_timeout_s",
-            [&](const YAML::Node& n, const std::string& p) { f.connect_timeout = rd.positive(n, p); });
-    const std::string step_key = fr.one_of({"max_step_deg", "max_step_rad"});
-    if (!step_key.empty())
-      f.max_step = rd.positive(fr.at(step_key), fr.key_path(step_key)) * (step_key == "max_step_deg" ? kDeg : 1.0);
-    read_angle_nonneg(rd, fr, "joint_limit_margin", f.joint_limit_margin);
-  }
+void read_output(const Section& s, OutputOptions& o) {
+  s.read("directory", &Reader::nonempty_string, o.directory);
+  s.read_int("log_every", 1, o.log_every);
+}
 
-  // ---- faults
-  const Section fl(rd, top.has("faults") ? top.at("faults") : YAML::Node(), "faults");
-  {
-    FaultOptions& f = sc.faults;
-    fl.read("profile", [&](const YAML::Node& n, const std::string& p) {
-      f.profile = rd.choice(n, p, {"none", "paper"}) == 0 ? FaultProfile::None : FaultProfile::Paper;
-    });
-    fl.read("command_delay_cycles", [&](const YAML::Node& n, const std::string& p) {
-      f.command_delay_cycles = static_cast<int>(rd.integer(n, p, 0));
-    });
-    fl.read("command_delay_jitter_cycles", [&](const YAML::Node& n, const std::string& p) {
-      f.command_delay_jitter_cycles = static_cast<int>(rd.integer(n, p, 0));
-    });
-    fl.read("drop_probability",
-            [&](const YAML::Node& n, const std::string& p) { f.drop_probability = rd.probability(n, p); });
-    fl.read("long_iteration_probability", [&](const YAML::Node& n, const std::string& p) {
-      f.long_iteration_probability = rd.probability(n, p);
-    });
-    fl.read("long_iteration_min_s", [&](const YAML::Node& n, const std::string& p) {
-      f.long_iteration_min = rd.positive(n, p);
-    });
-    fl.read("long_iteration_max_s", [&](const YAML::Node& n, const std::string& p) {
-      f.long_iteration_max = rd.positive(n, p);
-    });
-    if (f.long_iteration_max < f.long_iteration_min) {
-      const std::string k = fl.has("long_iteration_max_s") ? "long_iteration_max_s"
-                                                            : "long_iteration_min_s";
-      rd.fail(fl.has(k) ? fl.at(k) : YAML::Node(), "faults." + k,
-              "long_iteration_max_s (" + num(f.long_iteration_max) +
-                  " s) must not be shorter than long_iteration_min_s (" +
-                  num(f.long_iteration_min) + " s)");
-    }
-  }
+void read_timing(const Section& top, Scenario& sc) {
+  top.read("duration_s", &Reader::positive, sc.duration);
+  top.read("control_period_s", &Reader::positive, sc.control_period);
+  top.read("seed", &Reader::unsigned64, sc.seed);
+}
 
-  // ---- output
-  {
-    const Section s(rd, top.has("output") ? top.at("output") : YAML::Node(), "output");
-    s.read("directory", [&](const YAML::Node& n, const std::string& p) {
-      sc.output.directory = rd.string(n, p);
-      if (sc.output.directory.empty()) rd.fail(n, p, "must not be empty");
-    });
-    s.read("log_every", [&](const YAML::Node& n, const std::string& p) {
-      sc.output.log_every = static_cast<int>(rd.integer(n, p, 1));
-    });
-  }
-
-  // ---- timing and seed
-  top.read("duration_s",
-           [&](const YAML::Node& n, const std::string& p) { sc.duration = rd.positive(n, p); });
-  top.read("control_period_s", [&](const YAML::Node& n, const std::string& p) {
-    sc.control_period = rd.positive(n, p);
-  });
-  top.read("seed", [&](const YAML::Node& n, const std::string& p) { sc.seed = rd.unsigned64(n, p); });
-
-  // ---- Cross-checks between sections.
+// Values that are each valid alone but not together; reported at the key the file gave.
+void check_cross_section(const Section& top, const Section& plant, const Section& testbed,
+                         const Scenario& sc) {
   if (sc.control_period > sc.duration) {
-    const std::string k = top.has("control_period_s") ? "control_period_s" : "duration_s";
-    rd.fail(top.has(k) ? top.at(k) : YAML::Node(), k,
-            "the control period (" + num(sc.control_period) +
-                " s) is longer than the duration (" + num(sc.duration) + " s)");
+    top.fail(top.has("control_period_s") ? "control_period_s" : "duration_s",
+             "the control period (" + num(sc.control_period) + " s) is longer than the duration (" +
+                 num(sc.duration) + " s)");
   }
   if (sc.testbed.kind == TestbedKind::Mujoco && sc.testbed.physics_step > sc.control_period) {
-    rd.fail(tb.has("physics_step_s") ? tb.at("physics_step_s") : YAML::Node(),
-            "testbed.physics_step_s",
-            "the MuJoCo step (" + num(sc.testbed.physics_step) +
-                " s) must not be longer than the control period (" + num(sc.control_period) +
-                " s)");
+    testbed.fail("physics_step_s", "the MuJoCo step (" + num(sc.testbed.physics_step) +
+                                       " s) must not be longer than the control period (" +
+                                       num(sc.control_period) + " s)");
   }
   const double nyquist = 0.5 / sc.control_period;
   if (sc.plant.derivative_cutoff_hz >= nyquist) {
-    rd.fail(plant.has("derivative_cutoff_hz") ? plant.at("derivative_cutoff_hz") : YAML::Node(),
-            "plant.derivative_cutoff_hz",
-            num(sc.plant.derivative_cutoff_hz) +
-                " Hz must be below the Nyquist frequency of the control loop, " + num(nyquist) +
-                " Hz (0 turns the filter off)");
+    plant.fail("derivative_cutoff_hz",
+               num(sc.plant.derivative_cutoff_hz) +
+                   " Hz must be below the Nyquist frequency of the control loop, " + num(nyquist) +
+                   " Hz (0 turns the filter off)");
   }
+}
 
+// A backstop for whatever the checks above let through; no file position is known here.
+void check_system(const Reader& rd, const SystemModel& system) {
   try {
-    validate(sc.system);
+    validate(system);
   } catch (const ModelError& e) {
     const std::string m = e.what();
     rd.fail(YAML::Node(), m.rfind("satellite", 0) == 0 ? "satellite" : "robot", m);
   }
+}
+
+Scenario parse(const YAML::Node& root, const std::string& source) {
+  Reader rd{source};
+  const Section top(rd, root, "");
+  Scenario sc = labelled_default(source);
+  read_labels(top, sc);
+  read_robot(top, sc);
+  read_satellite(top.section("satellite"), sc.system.satellite);
+  read_initial(top.section("initial"), root, sc);
+  const Section desired = top.section("desired");
+  read_desired(desired, sc);
+  check_workspace(desired, sc);
+  read_controller(top.section("controller"), sc.controller);
+  const Section plant = top.section("plant");
+  read_plant(plant, sc.plant);
+  const Section testbed = top.section("testbed");
+  read_testbed(testbed, sc.testbed);
+  read_fri(top.section("fri"), sc.fri);
+  read_faults(top.section("faults"), sc.faults);
+  read_output(top.section("output"), sc.output);
+  read_timing(top, sc);
+  check_cross_section(top, plant, testbed, sc);
+  check_system(rd, sc.system);
   return sc;
 }
 
