@@ -2,7 +2,6 @@
 // `spacehil model`: model quantities of the satellite-manipulator system (paper section 2,
 // eqs. 1-12) at one configuration, printed as one JSON object.
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 #include <ostream>
 #include <stdexcept>
 #include <string>
@@ -21,7 +20,7 @@ struct ModelCommandOptions {
   std::string robot = "iiwa14";
   // Scenario source: today only the built-in one, the paper's satellite and initial state
   // (section 4.2). `--scenario FILE` (YAML, a later issue) goes here: it will replace those
-  // defaults (see base_setup() in model_command.cpp) and the options below override it.
+  // defaults (see io::default_model_report_request()) and the options below override it.
   std::string theta_deg, theta_rad;          // theta_m
   std::string r_s;                           // r_s in Pi_ine [m]
   std::string Theta_s_deg, Theta_s_rad;      // ZYX Euler angles of Pi_sat in Pi_ine
@@ -36,11 +35,8 @@ struct ModelCommandOptions {
 // `opts` must outlive the parse.
 CLI::App* add_model_command(CLI::App& app, ModelCommandOptions& opts, std::ostream& out);
 
-// The full report (all keys, in the order documented in README.md). Throws UsageError for bad
-// input, other exceptions for unexpected failures.
-nlohmann::ordered_json model_report(const ModelCommandOptions& opts);
-
-// Report, reduced to --only, dumped (indented with --pretty) with a trailing newline.
+// The report (io::model_report), reduced to --only, dumped (indented with --pretty) with a
+// trailing newline. Throws UsageError for bad input, other exceptions for unexpected failures.
 void run_model_command(const ModelCommandOptions& opts, std::ostream& out);
 
 }  // namespace spacehil::app
