@@ -43,19 +43,6 @@ add_library(spacehil_warnings INTERFACE)
 target_compile_options(spacehil_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
   -Wno-sign-conversion)
 
-# Source of the shared reference data (tests only; the product never reads it).
-# First existing of: $SPACEHIL_SHARED_DIR, ../shared next to the checkout, /work/shared.
-set(_shared_default "")
-foreach(_candidate "$ENV{SPACEHIL_SHARED_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/../shared" "/work/shared")
-  if(_candidate AND EXISTS "${_candidate}/reference" AND NOT _shared_default)
-    set(_shared_default "${_candidate}")
-  endif()
-endforeach()
-set(SPACEHIL_SHARED_DIR "${_shared_default}" CACHE PATH "shared/ folder with reference inputs for tests")
-if(NOT SPACEHIL_SHARED_DIR)
-  message(WARNING "shared/ reference folder not found: tests that read it will fail")
-endif()
-
 add_subdirectory(src)
 add_subdirectory(apps)
 if(SPACEHIL_BUILD_TESTS)

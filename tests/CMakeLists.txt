@@ -11,7 +11,7 @@ foreach(module util model kinematics dynamics control plant scenario robot runti
     target_link_libraries(test_${module} PRIVATE spacehil_experiment spacehil_validation
       GTest::gtest_main GTest::gtest)
     target_compile_definitions(test_${module} PRIVATE
-      SPACEHIL_SHARED_DIR="${SPACEHIL_SHARED_DIR}"
+      SPACEHIL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
       SPACEHIL_CLI="$<TARGET_FILE:spacehil>")
     add_dependencies(test_${module} spacehil)
     gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60)

@@ -25,9 +25,9 @@ namespace {
 
 using io::arm_from_urdf_file;
 using io::arm_from_urdf_string;
-using test::shared_path;
+using test::test_data_path;
 
-const std::string kIiwaFile = shared_path("external/lbr_iiwa14.urdf");
+const std::string kIiwaFile = test_data_path("lbr_iiwa14.urdf");
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -5,8 +5,8 @@
 
 namespace spacehil::test {
 
-std::string shared_path(const std::string& relative) {
-  return std::string(SPACEHIL_SHARED_DIR) + "/" + relative;
+std::string test_data_path(const std::string& relative) {
+  return std::string(SPACEHIL_TEST_DATA_DIR) + "/" + relative;
 }
 
 std::mt19937_64& rng() {

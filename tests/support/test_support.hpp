@@ -1,5 +1,5 @@
 #pragma once
-// Shared helpers of the test executables: random states, reference-data paths, comparisons.
+// Shared helpers of the test executables: random states, test-data paths, comparisons.
 #include <random>
 #include <string>
 
@@ -7,8 +7,8 @@
 
 namespace spacehil::test {
 
-// Path below ../shared (reference inputs; tests only).
-std::string shared_path(const std::string& relative);
+// Path below tests/data (inputs written outside this project; see tests/data/README.md).
+std::string test_data_path(const std::string& relative);
 
 // Reproducible random generator per test.
 std::mt19937_64& rng();
