@@ -30,3 +30,8 @@ add_test(NAME report.python COMMAND ${SPACEHIL_PYTHON} -m unittest -v test_repor
   WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/report)
 set_tests_properties(report.python PROPERTIES TIMEOUT 300
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;SPACEHIL_CLI=$<TARGET_FILE:spacehil>;SPACEHIL_PYTHON=${SPACEHIL_PYTHON};MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
+
+# No tracked file may name a folder of one particular machine (scripts/check-no-machine-paths).
+add_test(NAME repo.no_machine_paths COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-no-machine-paths
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(repo.no_machine_paths PROPERTIES SKIP_RETURN_CODE 77)

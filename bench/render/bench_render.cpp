@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "spacehil/mujoco/render.hpp"
@@ -95,7 +96,9 @@ void BM_WritePng640x480(benchmark::State& state) {
   r.append_bounds(pts);
   r.set_camera(mujoco::fit_camera(pts, mujoco::default_view(mujoco::SceneKind::Testbed), 45.0, 640.0 / 480.0));
   const mujoco::Image img = r.render("t = 1.00 s");
-  const std::string path = "/tmp/spacehil_bench_render_" + std::to_string(::getpid()) + ".png";
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("spacehil_bench_render_" + std::to_string(::getpid()) + ".png"))
+                               .string();
   for (auto _ : state) mujoco::write_png(path, img);
   std::remove(path.c_str());
 }

@@ -153,7 +153,7 @@ TEST(CliExport, GarbageFileExitsWith2AndNamesIt) {
 TEST(CliExport, BadCommandLinesExitWith2) {
   const std::string log = make_log("export_args.h5", 10);
   EXPECT_EQ(run_cli("export '" + log + "'").exit_code, 2);  // --csv missing
-  EXPECT_EQ(run_cli("export --csv /tmp/x").exit_code, 2);   // file missing
+  EXPECT_EQ(run_cli("export --csv '" + (temp_dir() / "x").string() + "'").exit_code, 2);  // file missing
   EXPECT_EQ(run_cli("export '" + log + "' --csv ''").exit_code, 2);
   // An output "directory" that is a file.
   const CliRun r = run_cli("export '" + log + "' --csv '" + log + "'");
