@@ -11,7 +11,7 @@ foreach(module util model kinematics dynamics control plant scenario robot runti
     target_link_libraries(test_${module} PRIVATE spacehil_experiment spacehil_validation
       GTest::gtest_main GTest::gtest)
     target_compile_definitions(test_${module} PRIVATE
-      SPACEHIL_SHARED_DIR="${SPACEHIL_SHARED_DIR}"
+      SPACEHIL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
       SPACEHIL_CLI="$<TARGET_FILE:spacehil>")
     add_dependencies(test_${module} spacehil)
     gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60)
@@ -33,3 +33,8 @@ set_tests_properties(report.python PROPERTIES TIMEOUT 300
 
 # The architecture's one rule (docs/architecture.md): every include points down the data flow.
 add_test(NAME repo.layers COMMAND ${SPACEHIL_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check-layers)
+
+# No tracked file may name a folder of one particular machine (scripts/check-no-machine-paths).
+add_test(NAME repo.no_machine_paths COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-no-machine-paths
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(repo.no_machine_paths PROPERTIES SKIP_RETURN_CODE 77)
