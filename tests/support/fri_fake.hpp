@@ -1,5 +1,5 @@
 #pragma once
-// Pieces of a fake FRI robot controller for the tests (tests/robot/test_fri_robot.cpp,
+// Pieces of a fake FRI robot controller for the tests (tests/fri/test_fri_robot.cpp,
 // tests/apps/test_cli_fri.cpp): a loopback UDP socket and monitoring messages built with the
 // codec from a few numbers.
 #include <array>

@@ -9,7 +9,7 @@
 //
 // Allocation: messages are reused between calls; protobuf keeps the storage of sub-messages,
 // repeated fields and strings on Clear(), so a warmed-up decode/encode of messages of the same
-// shape does not touch the heap (tests/io/test_fri_codec.cpp counts it). Two things still
+// shape does not touch the heap (tests/fri/test_fri_codec.cpp counts it). Two things still
 // allocate: a string or repeated field that grows beyond what it held before, and unknown
 // length-delimited fields (protobuf keeps each in a new std::string; a 1.15 controller sends
 // none). Unknown varint/fixed fields reuse the unknown-field vector once it has grown.

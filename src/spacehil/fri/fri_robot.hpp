@@ -32,7 +32,7 @@
 // FriStats::answers_without_write. Loss on the wire itself is the test-bed's to inject.
 //
 // After construction read() and write() do not allocate, throw or lock
-// (tests/robot/test_fri_robot.cpp counts heap allocations).
+// (tests/fri/test_fri_robot.cpp counts heap allocations).
 #include <netinet/in.h>
 
 #include <array>
