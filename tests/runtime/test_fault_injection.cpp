@@ -1,13 +1,18 @@
 // The loop's parts on their own: the fault-injecting robot decorator against a robot that
-// records what reaches it, and the pacers against the clock and the simulated time they pass.
+// records what reaches it, the pacers against the clock and the simulated time they pass, and
+// the whole loop's heap use per cycle.
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <vector>
 
+#include "spacehil/robot/ideal_robot.hpp"
 #include "spacehil/runtime/fault_injection.hpp"
+#include "spacehil/runtime/hil_loop.hpp"
 #include "spacehil/runtime/log_record.hpp"
 #include "spacehil/runtime/pacing.hpp"
 #include "spacehil/util/clock.hpp"
+#include "support/allocation_counter.hpp"
 
 using namespace spacehil;
 
@@ -169,4 +174,43 @@ TEST(Pacing, MakePacerPicksByTheRobotItIsGiven) {
   EXPECT_NE(dynamic_cast<SimulatedTimePacer*>(make_pacer(&robot, false).get()), nullptr);
   EXPECT_NE(dynamic_cast<WallClockPacer*>(make_pacer(&robot, true).get()), nullptr);
   EXPECT_NE(dynamic_cast<RobotPacedPacer*>(make_pacer(nullptr, true).get()), nullptr);
+}
+
+namespace {
+Scenario short_ideal_run(double duration) {
+  Scenario sc = paper_scenario_default();
+  sc.testbed.kind = TestbedKind::Ideal;
+  sc.duration = duration;
+  sc.faults.drop_probability = 0.05;
+  sc.faults.command_delay_jitter_cycles = 2;
+  sc.faults.long_iteration_probability = 0.01;
+  return sc;
+}
+
+long allocations_of_run(double duration) {
+  const Scenario sc = short_ideal_run(duration);
+  IdealRobot robot(sc.system.arm, sc.theta_initial);
+  SimulatedTimePacer pacer(robot);
+  std::vector<LogRecord> log;
+  log.reserve(4000);
+  LoopOptions opt;
+  opt.log = [&log](const LogRecord& r) {
+    log.push_back(r);
+    return true;
+  };
+  RunSummary s;
+  const long n = test::heap_allocations_during([&] { s = run_hil_loop(sc, robot, pacer, opt); });
+  EXPECT_EQ(s.status, RunStatus::Completed) << s.message;
+  EXPECT_GT(s.dropped_commands, 0u);
+  return n;
+}
+}  // namespace
+
+TEST(HilLoopAllocations, TheCyclesAllocateNothing) {
+  ASSERT_TRUE(test::allocation_counter_works());
+  // Set-up allocates (workspaces, statistics, the delay ring); the cycles must not: a run three
+  // times as long allocates exactly as often.
+  const long one = allocations_of_run(1.0), three = allocations_of_run(3.0);
+  std::cout << "[ measure  ] heap allocations: 1 s run " << one << ", 3 s run " << three << "\n";
+  EXPECT_EQ(one, three);
 }
