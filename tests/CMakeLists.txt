@@ -1,18 +1,25 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The helpers every test executable shares, compiled once. The allocation counter interposes
+# malloc, so it is an object library: linked into each executable, not picked from an archive.
+add_library(spacehil_test_support STATIC support/test_support.cpp support/cli.cpp
+  support/fri_samples.cpp support/fri_fake.cpp)
+target_include_directories(spacehil_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(spacehil_test_support PUBLIC spacehil_experiment spacehil_validation
+  GTest::gtest)
+target_compile_definitions(spacehil_test_support PUBLIC
+  SPACEHIL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+  SPACEHIL_CLI="$<TARGET_FILE:spacehil>")
+add_library(spacehil_allocation_counter OBJECT support/allocation_counter.cpp)
+target_include_directories(spacehil_allocation_counter PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
 # One test executable per module; files are picked up from tests/<module>/.
 foreach(module util model kinematics dynamics control plant scenario robot runtime io mujoco fri experiment validation render apps)
   file(GLOB _sources CONFIGURE_DEPENDS ${module}/*.cpp)
   if(_sources)
-    add_executable(test_${module} ${_sources} support/test_support.cpp support/allocation_counter.cpp
-      support/cli.cpp support/fri_samples.cpp support/fri_fake.cpp)
-    target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(test_${module} PRIVATE spacehil_experiment spacehil_validation
-      GTest::gtest_main GTest::gtest)
-    target_compile_definitions(test_${module} PRIVATE
-      SPACEHIL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
-      SPACEHIL_CLI="$<TARGET_FILE:spacehil>")
+    add_executable(test_${module} ${_sources} $<TARGET_OBJECTS:spacehil_allocation_counter>)
+    target_link_libraries(test_${module} PRIVATE spacehil_test_support GTest::gtest_main)
     add_dependencies(test_${module} spacehil)
     gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60)
   endif()
