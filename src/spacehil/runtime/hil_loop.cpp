@@ -43,8 +43,7 @@ HilLoop::HilLoop(const Scenario& scenario, double period, RobotInterface& robot,
       robot_(robot), pacer_(pacer), opt_(std::move(options)),
       plant_(scenario.system, scenario.plant),
       controller_(scenario.system.arm, scenario.controller),
-      Theta_ee_desired_ine_(euler_zyx_from_matrix(scenario.R_ine_ee_desired)),
-      compute_(static_cast<std::size_t>(cycles_) + 2) {
+      Theta_ee_desired_ine_(euler_zyx_from_matrix(scenario.R_ine_ee_desired)) {
   command_.dtheta_desired.setZero(scenario.system.arm.n);
   ctrl_.dtheta_desired.setZero(scenario.system.arm.n);
   pacer_.prepare(period_, cycles_);

@@ -21,7 +21,7 @@
 #include "spacehil/runtime/log_record.hpp"
 #include "spacehil/runtime/pacing.hpp"
 #include "spacehil/scenario/scenario.hpp"
-#include "spacehil/util/sample_stats.hpp"
+#include "spacehil/util/log_histogram.hpp"
 
 namespace spacehil {
 
@@ -38,6 +38,8 @@ struct RunSummary {
   double final_orientation_error = 0.0;  // rad (angle of R_des R_act^T)
   double satellite_drift = 0.0;          // m, |r_s(end) - r_s(0)|
   double satellite_rotation = 0.0;       // rad, angle of R_s(end) R_s(0)^T
+  // Percentiles from bounded histograms (util/log_histogram.hpp): within +2 % of the exact
+  // nearest-rank value; the maxima are exact.
   double compute_p50 = 0.0, compute_p99 = 0.0, compute_max = 0.0;  // s, steps 2-5
   double lateness_p50 = 0.0, lateness_p99 = 0.0, lateness_max = 0.0;  // s, real time only
   // A bare clock_nanosleep loop at the same period, run just before the experiment (real time
@@ -100,7 +102,7 @@ class HilLoop {
   double t_robot_start_ = 0.0;
   std::uint64_t cycle_ = 0;
   RunSummary summary_;
-  SampleStats compute_;
+  LogHistogram compute_{kLoopTimingResolution};  // bounded: runs of any length cost the same
 };
 
 // The scenario's experiment on `robot`: its faults injected between the loop and the robot

@@ -7,14 +7,11 @@ namespace spacehil {
 WallClockPacer::WallClockPacer(SimulatedRobot& robot, int bare_loop_cycles)
     : robot_(robot), bare_loop_cycles_(bare_loop_cycles) {}
 
-void WallClockPacer::prepare(double period, std::uint64_t cycles) {
-  period_ = period;
-  lateness_ = SampleStats(static_cast<std::size_t>(cycles) + 2);
-}
+void WallClockPacer::prepare(double period, std::uint64_t) { period_ = period; }
 
 void WallClockPacer::calibrate() {
   if (bare_loop_cycles_ <= 0) return;
-  SampleStats bare(static_cast<std::size_t>(bare_loop_cycles_));
+  LogHistogram bare(kLoopTimingResolution);
   measure_sleep_lateness(period_, bare_loop_cycles_, bare);
   bare_.bare_lateness_p50 = bare.percentile(0.5);
   bare_.bare_lateness_p99 = bare.percentile(0.99);

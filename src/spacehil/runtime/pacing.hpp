@@ -12,9 +12,13 @@
 #include <memory>
 
 #include "spacehil/robot/robot_interface.hpp"
-#include "spacehil/util/sample_stats.hpp"
+#include "spacehil/util/log_histogram.hpp"
 
 namespace spacehil {
+
+// Loop timings are kept in histograms whose first bin ends at 1 ns: the loop's compute time is
+// around a microsecond.
+inline constexpr double kLoopTimingResolution = 1e-9;  // s
 
 struct PacingStats {
   // How late the loop woke after each sleep [s] (wall clock only).
@@ -27,7 +31,7 @@ struct PacingStats {
 class Pacer {
  public:
   virtual ~Pacer() = default;
-  // Before the run, outside the cycles (may allocate): the loop's period and cycle count.
+  // Before the run, outside the cycles: the loop's period and cycle count.
   virtual void prepare(double period, std::uint64_t cycles) = 0;
   // Once before the robot's first read (the wall clock measures its bare sleep loop here).
   virtual void calibrate() {}
@@ -78,7 +82,7 @@ class WallClockPacer final : public Pacer {
   double stalled_ = 0.0;
   double last_lateness_ = 0.0;
   std::uint64_t deadline_misses_ = 0;
-  SampleStats lateness_{0};
+  LogHistogram lateness_{kLoopTimingResolution};
   PacingStats bare_;
 };
 

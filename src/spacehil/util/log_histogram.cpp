@@ -6,19 +6,23 @@
 namespace spacehil {
 namespace {
 
-constexpr double kBinBase = 1e-6;     // s, upper edge of the first bin
-constexpr double kBinGrowth = 1.02;   // 2 % per bin
-constexpr int kBins = 1200;           // up to 1e-6 * 1.02^1200 = 2e4 s
+constexpr double kBinGrowth = 1.02;  // 2 % per bin
+constexpr double kTop = 2e4;         // s, upper edge of the last bin
+
+int bin_count(double base) {
+  return static_cast<int>(std::ceil(std::log(kTop / base) / std::log(kBinGrowth))) + 1;
+}
 
 }  // namespace
 
-LogHistogram::LogHistogram() : bins_(kBins, 0) {}
+LogHistogram::LogHistogram(double first_bin_edge)
+    : base_(first_bin_edge), bins_(static_cast<std::size_t>(bin_count(first_bin_edge)), 0) {}
 
 void LogHistogram::add(double x) {
   if (!(x >= 0.0)) x = 0.0;
   int k = 0;
-  if (x > kBinBase) k = static_cast<int>(std::ceil(std::log(x / kBinBase) / std::log(kBinGrowth)));
-  k = std::clamp(k, 0, kBins - 1);
+  if (x > base_) k = static_cast<int>(std::ceil(std::log(x / base_) / std::log(kBinGrowth)));
+  k = std::clamp(k, 0, static_cast<int>(bins_.size()) - 1);
   ++bins_[static_cast<std::size_t>(k)];
   ++count_;
   max_ = std::max(max_, x);
@@ -28,9 +32,12 @@ double LogHistogram::percentile(double q) const {
   if (count_ == 0) return 0.0;
   const auto rank = static_cast<std::uint64_t>(std::max(1.0, std::ceil(q * static_cast<double>(count_))));
   std::uint64_t seen = 0;
-  for (int k = 0; k < kBins; ++k) {
+  for (int k = 0; k < static_cast<int>(bins_.size()); ++k) {
     seen += bins_[static_cast<std::size_t>(k)];
-    if (seen >= rank) return std::min(max_, kBinBase * std::pow(kBinGrowth, k));
+    // The last bin also holds everything beyond it: there only the maximum is known.
+    if (seen >= rank)
+      return k + 1 == static_cast<int>(bins_.size()) ? max_
+                                                      : std::min(max_, base_ * std::pow(kBinGrowth, k));
   }
   return max_;
 }
