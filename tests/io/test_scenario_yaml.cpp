@@ -12,9 +12,11 @@
 #include <vector>
 
 #include "spacehil/io/scenario_yaml.hpp"
+#include "spacehil/io/urdf.hpp"
 #include "spacehil/kinematics/kinematics.hpp"
 #include "spacehil/model/rotations.hpp"
 #include "spacehil/scenario/scenario.hpp"
+#include "support/test_support.hpp"
 
 namespace spacehil {
 namespace {
@@ -59,7 +61,7 @@ struct Diff {
     }
   }
   void num(const std::string& name, double a, double b) {
-    if (!(std::fabs(a - b) <= tol)) {
+    if (!(a == b || std::fabs(a - b) <= tol)) {  // a == b: equal infinite limits
       std::ostringstream os;
       os.precision(17);
       os << name << ": " << a << " vs " << b;
@@ -89,9 +91,21 @@ std::vector<std::string> differences(const Scenario& a, const Scenario& b, doubl
   const Arm &aa = a.system.arm, &ab = b.system.arm;
   d.same("arm.name", aa.name, ab.name);
   d.same("arm.n", aa.n, ab.n);
+  d.same("arm.controller_joint_sign", aa.controller_joint_sign, ab.controller_joint_sign);
+  const ArmSource &xa = a.arm_source, &xb = b.arm_source;
+  d.same("arm_source.kind", xa.kind, xb.kind);
+  d.same("arm_source.urdf_text", xa.urdf_text, xb.urdf_text);
+  d.same("arm_source.base_link", xa.base_link, xb.base_link);
+  d.same("arm_source.tip_link", xa.tip_link, xb.tip_link);
+  d.same("arm_source.controller_joint_sign", xa.controller_joint_sign, xb.controller_joint_sign);
   if (aa.n == ab.n) {
     for (int i = 0; i < aa.n; ++i) {
       const std::string li = "arm.links[" + std::to_string(i) + "].";
+      d.same(li + "name", aa.links[i].name, ab.links[i].name);
+      d.same(li + "joint_name", aa.links[i].joint_name, ab.links[i].joint_name);
+      d.mat(li + "com_F", aa.links[i].inertia.com_F, ab.links[i].inertia.com_F);
+      d.num(li + "position_min", aa.links[i].limits.position_min, ab.links[i].limits.position_min);
+      d.num(li + "torque_max", aa.links[i].limits.torque_max, ab.links[i].limits.torque_max);
       d.mat(li + "p_parent_link", aa.links[i].p_parent_link, ab.links[i].p_parent_link);
       d.mat(li + "R_parent_link", aa.links[i].R_parent_link, ab.links[i].R_parent_link);
       d.num(li + "mass", aa.links[i].inertia.mass, ab.links[i].inertia.mass);
@@ -100,6 +114,7 @@ std::vector<std::string> differences(const Scenario& a, const Scenario& b, doubl
       d.num(li + "velocity_max", aa.links[i].limits.velocity_max, ab.links[i].limits.velocity_max);
     }
     d.mat("arm.p_last_ee", aa.p_last_ee, ab.p_last_ee);
+    d.mat("arm.R_last_ee", aa.R_last_ee, ab.R_last_ee);
   }
   d.mat("theta_initial", a.theta_initial, b.theta_initial);
   d.mat("satellite_initial.r_s_ine", a.satellite_initial.r_s_ine, b.satellite_initial.r_s_ine);
@@ -664,6 +679,279 @@ TEST(ScenarioYamlErrors, FileErrorsNameTheFileAndLine) {
     EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
   }
   fs::remove_all(dir);
+}
+
+// ---- Robots from files ----------------------------------------------------------------------
+
+// A scenario file in a fresh temporary folder, removed with the object.
+struct TempScenario {
+  fs::path dir;
+  explicit TempScenario(const std::string& tag)
+      : dir(fs::temp_directory_path() /
+            ("spacehil_file_arm_" + tag + "_" +
+             std::to_string(::testing::UnitTest::GetInstance()->random_seed()))) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~TempScenario() { fs::remove_all(dir); }
+  fs::path write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir / name) << text;
+    return dir / name;
+  }
+};
+
+const std::string kIiwaTheta = "initial:\n  theta_deg: [0, 30, 0, -60, 0, 30, 0]\n";
+
+void expect_same_arm(const Arm& a, const Arm& b) {
+  ASSERT_EQ(a.n, b.n);
+  for (int i = 0; i < a.n; ++i) {
+    const Link &x = a.links[i], &y = b.links[i];
+    EXPECT_EQ(x.name, y.name);
+    EXPECT_EQ(x.joint_name, y.joint_name);
+    EXPECT_EQ(x.R_parent_link, y.R_parent_link) << i;
+    EXPECT_EQ(x.p_parent_link, y.p_parent_link) << i;
+    EXPECT_EQ(x.inertia.mass, y.inertia.mass) << i;
+    EXPECT_EQ(x.inertia.com_F, y.inertia.com_F) << i;
+    EXPECT_EQ(x.inertia.I_com_F, y.inertia.I_com_F) << i;
+    EXPECT_EQ(x.limits.position_min, y.limits.position_min) << i;
+    EXPECT_EQ(x.limits.position_max, y.limits.position_max) << i;
+    EXPECT_EQ(x.limits.velocity_max, y.limits.velocity_max) << i;
+    EXPECT_EQ(x.limits.torque_max, y.limits.torque_max) << i;
+  }
+  EXPECT_EQ(a.R_last_ee, b.R_last_ee);
+  EXPECT_EQ(a.p_last_ee, b.p_last_ee);
+  EXPECT_EQ(a.controller_joint_sign, b.controller_joint_sign);
+}
+
+TEST(ScenarioYamlFileRobots, IiwaUrdfFileIsTheBuiltInIiwa14Urdf) {
+  const Arm builtin_arm = io::iiwa14_urdf();
+  const std::string data = test::test_data_path("lbr_iiwa14.urdf");
+  // Relative to the scenario's folder (here: a scenario named in tests/io next to tests/data),
+  // and absolute.
+  const std::string here = (fs::path(data).parent_path().parent_path() / "io" / "s.yaml").string();
+  for (const std::string& path : {std::string("../data/lbr_iiwa14.urdf"), data}) {
+    const Scenario s = load_scenario_string(
+        "robot: {urdf: " + path + ", base_link: link_0, tip_link: link_ee}\n" + kIiwaTheta, here);
+    EXPECT_EQ(s.arm_source.kind, ArmSourceKind::Urdf);
+    EXPECT_EQ(s.robot, "iiwa14");  // the URDF's robot name
+    expect_same_arm(s.system.arm, builtin_arm);
+    EXPECT_EQ(s.arm_source.urdf_text, std::string(io::iiwa14_urdf_text()));
+  }
+}
+
+// Shortest text that reads back as the same double.
+std::string exact(double x) {
+  std::ostringstream os;
+  os.precision(17);
+  os << x;
+  return os.str();
+}
+
+// A 3-link planar arm (joints about z, links along x) as a URDF and as a DH table.
+std::string planar_urdf() {
+  std::string s = "<robot name=\"planar3\">\n  <link name=\"base\"/>\n";
+  const double l[3] = {0.5, 0.4, 0.3}, m[3] = {3, 2, 1};
+  const char* parent = "base";
+  const std::string names[3] = {"l1", "l2", "l3"};
+  for (int i = 0; i < 3; ++i) {
+    const double x = i == 0 ? 0.0 : l[i - 1];
+    s += "  <joint name=\"j" + std::to_string(i + 1) + "\" type=\"revolute\"><parent link=\"" +
+         parent + "\"/><child link=\"" + names[i] + "\"/><origin xyz=\"" + exact(x) +
+         " 0 0\"/><axis xyz=\"0 0 1\"/><limit lower=\"-3\" upper=\"3\" velocity=\"2\" "
+         "effort=\"50\"/></joint>\n";
+    const double izz = m[i] * l[i] * l[i] / 12.0;
+    s += "  <link name=\"" + names[i] + "\"><inertial><origin xyz=\"" + exact(l[i] / 2) +
+         " 0 0\"/><mass value=\"" + exact(m[i]) +
+         "\"/><inertia ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"" + exact(izz) +
+         "\" iyz=\"0\" izz=\"" + exact(izz + 0.001) + "\"/></inertial></link>\n";
+    parent = names[i].c_str();
+  }
+  return s +
+         "  <joint name=\"tool\" type=\"fixed\"><parent link=\"l3\"/><child link=\"ee\"/>"
+         "<origin xyz=\"0.3 0 0\"/></joint>\n  <link name=\"ee\"/>\n</robot>\n";
+}
+
+const std::string kPlanarDh = R"(robot:
+  name: planar3_dh
+  dh:
+    convention: standard
+    inertia_frame: dh_link
+    rows:
+      - {a_m: 0.5, alpha_deg: 0, d_m: 0, mass_kg: 3, com_m: [-0.25, 0, 0],
+         inertia_kgm2: [0.001, 0.0625, 0.0635], position_limits_rad: [-3, 3],
+         velocity_limit_rad_s: 2, torque_limit_Nm: 50}
+      - {a_m: 0.4, alpha_rad: 0, d_m: 0, mass_kg: 2, com_m: [-0.2, 0, 0],
+         inertia_kgm2: [0.001, 0.02666666666666667, 0.02766666666666667, 0, 0, 0],
+         position_limits_deg: [-171.88733853924697, 171.88733853924697],
+         velocity_limit_deg_s: 114.59155902616465, torque_limit_Nm: 50}
+      - {a_m: 0.3, alpha_deg: 0, d_m: 0, theta_offset_deg: 0, mass_kg: 1, com_m: [-0.15, 0, 0],
+         inertia_kgm2: [[0.001, 0, 0], [0, 0.0075, 0], [0, 0, 0.0085]],
+         position_limits_rad: [-3, 3], velocity_limit_rad_s: 2, torque_limit_Nm: 50}
+initial:
+  theta_deg: [10, 20, 30]
+desired:
+  r_ee_m: [0.1, 0.2, 0.3]
+testbed:
+  kind: ideal
+)";
+
+TEST(ScenarioYamlFileRobots, DhTableAndUrdfOfOnePlanarArmAgree) {
+  const TempScenario t("planar");
+  t.write("planar3.urdf", planar_urdf());
+  const Scenario u = load_scenario_file(
+      t.write("u.yaml",
+              "robot: {urdf: planar3.urdf, base_link: base, tip_link: ee}\n"
+              "initial:\n  theta_deg: [10, 20, 30]\ndesired:\n  r_ee_m: [0.1, 0.2, 0.3]\n")
+          .string());
+  const Scenario d = load_scenario_file(t.write("d.yaml", kPlanarDh).string());
+  EXPECT_EQ(d.arm_source.kind, ArmSourceKind::Dh);
+  EXPECT_EQ(d.robot, "planar3_dh");
+  EXPECT_EQ(u.robot, "planar3");
+  const Arm &a = u.system.arm, &b = d.system.arm;
+  ASSERT_EQ(a.n, 3);
+  ASSERT_EQ(b.n, 3);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT((a.links[i].p_parent_link - b.links[i].p_parent_link).norm(), 1e-15) << i;
+    EXPECT_LT((a.links[i].R_parent_link - b.links[i].R_parent_link).norm(), 1e-15) << i;
+    EXPECT_NEAR(a.links[i].inertia.mass, b.links[i].inertia.mass, 1e-15) << i;
+    EXPECT_LT((a.links[i].inertia.com_F - b.links[i].inertia.com_F).norm(), 1e-15) << i;
+    EXPECT_LT((a.links[i].inertia.I_com_F - b.links[i].inertia.I_com_F).norm(), 1e-15) << i;
+    EXPECT_NEAR(a.links[i].limits.position_max, b.links[i].limits.position_max, 1e-14) << i;
+    EXPECT_NEAR(a.links[i].limits.velocity_max, b.links[i].limits.velocity_max, 1e-14) << i;
+    EXPECT_EQ(a.links[i].limits.torque_max, b.links[i].limits.torque_max) << i;
+  }
+  EXPECT_LT((a.p_last_ee - b.p_last_ee).norm(), 1e-15);
+}
+
+TEST(ScenarioYamlFileRobots, RoundTripNeedsNoFile) {
+  const TempScenario t("round_trip");
+  t.write("planar3.urdf", planar_urdf());
+  const Scenario u = load_scenario_file(
+      t.write("u.yaml",
+              "robot: {urdf: planar3.urdf, base_link: base, tip_link: ee, "
+              "controller_joint_sign: [1, -1, 1]}\n"
+              "initial:\n  theta_deg: [10, 20, 30]\ndesired:\n  r_ee_m: [0.1, 0.2, 0.3]\n")
+          .string());
+  EXPECT_EQ(u.system.arm.controller_joint_sign[1], -1.0);
+  const Scenario d = load_scenario_file(t.write("d.yaml", kPlanarDh).string());
+  const std::string iiwa = "robot: {urdf: " + test::test_data_path("lbr_iiwa14.urdf") +
+                           ", base_link: link_0, tip_link: link_ee, name: my_iiwa}\n" + kIiwaTheta;
+  const Scenario k = load_scenario_string(iiwa, "iiwa_file.yaml");
+  const std::string u_yaml = scenario_to_yaml(u), d_yaml = scenario_to_yaml(d);
+  fs::remove_all(t.dir);  // the written scenarios must not need the URDF any more
+  expect_round_trip(u, "URDF arm");
+  expect_round_trip(d, "DH arm");
+  expect_round_trip(k, "iiwa URDF file");
+  EXPECT_EQ(u_yaml.find("planar3.urdf"), std::string::npos) << u_yaml;
+  EXPECT_NE(u_yaml.find("urdf_text: |"), std::string::npos) << "not a readable block:\n" << u_yaml;
+  EXPECT_NE(scenario_to_yaml(k).find("urdf_text: |"), std::string::npos);
+  EXPECT_EQ(k.robot, "my_iiwa");
+  // A URDF a literal block cannot carry exactly (trailing blanks, CR LF) goes quoted.
+  std::string crlf = planar_urdf();
+  crlf.replace(crlf.find('\n'), 1, " \r\n");
+  Scenario q = u;
+  q.arm_source.urdf_text = crlf;
+  const Scenario back = load_scenario_string(scenario_to_yaml(q), "q.yaml");
+  EXPECT_EQ(back.arm_source.urdf_text, crlf);
+  EXPECT_NE(d_yaml.find("alpha_rad"), std::string::npos);
+}
+
+// The error names the source, its line and the key.
+void expect_error_at(const std::string& yaml, const std::string& key, int line,
+                     const std::vector<std::string>& reasons,
+                     const std::string& source = "dir/bad.yaml") {
+  expect_error(yaml, key, reasons, source);
+  try {
+    (void)load_scenario_string(yaml, source);
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.line(), line) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind(source + ":" + std::to_string(line) + ":", 0), 0u)
+        << e.what();
+  }
+}
+
+// A one-joint DH arm with `row`.
+std::string dh_with_row(const std::string& row) {
+  std::string s = "robot:\n  dh:\n    convention: standard\n    inertia_frame: joint\n    rows:\n";
+  s += "      - " + row + "\n";
+  return s + "initial:\n  theta_deg: [0]\n";
+}
+
+const std::string kRow =
+    "{a_m: 0.3, alpha_deg: 0, d_m: 0, mass_kg: 1, com_m: [0.1, 0, 0], inertia_kgm2: [1, 1, 1]";
+
+TEST(ScenarioYamlErrors, FileRobots) {
+  const std::string data = test::test_data_path("lbr_iiwa14.urdf");
+  expect_error_at("name: x\nrobot: {urdf: nowhere.urdf, base_link: a, tip_link: b}\n", "robot.urdf",
+                  2, {"cannot open the URDF file", "dir/nowhere.urdf"});
+  expect_error_at("robot:\n  urdf: " + data + "\n  base_link: link_9\n  tip_link: link_ee\n",
+                  "robot.base_link", 3, {"base link 'link_9' not found"});
+  expect_error_at("robot:\n  urdf: " + data + "\n  base_link: link_0\n  tip_link: link_x\n",
+                  "robot.tip_link", 4, {"tip link 'link_x' not found"});
+  expect_error_at("robot:\n  urdf: " + data + "\n  tip_link: link_ee\n", "robot.base_link", 2,
+                  {"is required"});
+  expect_error_at("robot:\n  urdf_text: \"<robot name='r'>\"\n  base_link: a\n  tip_link: b\n",
+                  "robot.urdf_text", 2, {"malformed URDF"});
+  expect_error_at("robot:\n  name: r\n", "robot", 2, {"needs one of: urdf"});
+  expect_error_at("robot:\n  urdf: a.urdf\n  dh: {}\n", "robot.dh", 3,
+                  {"conflicts with robot.urdf"});
+  expect_error_at("robot: [iiwa14]\n", "robot", 1, {"built-in robot name or a mapping"});
+  // Sign maps: entries and count.
+  expect_error_at("robot:\n  urdf: " + data +
+                      "\n  base_link: link_0\n  tip_link: link_ee\n  controller_joint_sign: "
+                      "[1, 1, 1, 0.5, 1, 1, 1]\n" +
+                      kIiwaTheta,
+                  "robot.controller_joint_sign[3]", 5, {"must be +1 or -1", "0.5"});
+  expect_error_at("robot:\n  urdf: " + data +
+                      "\n  base_link: link_0\n  tip_link: link_ee\n  controller_joint_sign: "
+                      "[1, 1, 1]\n" +
+                      kIiwaTheta,
+                  "robot.controller_joint_sign", 5, {"must have 7 entries", "got 3"});
+  // DH tables.
+  expect_error_at(dh_with_row("{a_m: 0.3, alpha_deg: 0, d_m: 0, com_m: [0, 0, 0], "
+                              "inertia_kgm2: [1, 1, 1]}"),
+                  "robot.dh.rows[0].mass_kg", 6, {"is required", "mass"});
+  expect_error_at(dh_with_row("{a_m: 0.3, d_m: 0, mass_kg: 1, com_m: [0, 0, 0], "
+                              "inertia_kgm2: [1, 1, 1]}"),
+                  "robot.dh.rows[0].alpha_deg", 6, {"is required", "alpha_rad"});
+  expect_error_at(dh_with_row(kRow + ", inertia_kgm2: [1, 1, 1]}"), "robot.dh.rows[0].inertia_kgm2",
+                  6, {"duplicate key"});
+  expect_error_at(dh_with_row("{a_m: 0.3, alpha_deg: 0, d_m: 0, mass_kg: 1, com_m: [0, 0, 0],\n"
+                              "         inertia_kgm2: [1, 1, 5]}"),
+                  "robot.dh.rows[0].inertia_kgm2", 7, {"triangle inequality"});
+  expect_error_at(dh_with_row("{a_m: 0.3, alpha_deg: 0, d_m: 0, mass_kg: 1, com_m: [0, 0, 0], "
+                              "inertia_kgm2: [1, 1, 1, 0, 0, 2]}"),
+                  "robot.dh.rows[0].inertia_kgm2", 6, {"positive definite"});
+  expect_error_at(dh_with_row(kRow + ", position_limits_deg: [90, -90]}"),
+                  "robot.dh.rows[0].position_limits_deg", 6,
+                  {"lower limit 90 must be below the upper limit -90"});
+  expect_error_at(dh_with_row(kRow + ", velocity_limit_deg_s: 0}"),
+                  "robot.dh.rows[0].velocity_limit_deg_s", 6, {"must be positive"});
+  expect_error_at(dh_with_row(kRow + ", masss_kg: 1}"), "robot.dh.rows[0].masss_kg", 6,
+                  {"unknown key", "'mass_kg'"});
+  expect_error_at("robot:\n  dh:\n    inertia_frame: joint\n    rows: []\n", "robot.dh.convention",
+                  3, {"is required", "standard or modified"});
+  expect_error_at("robot:\n  dh:\n    convention: craig\n    inertia_frame: joint\n    rows: []\n",
+                  "robot.dh.convention", 3, {"unknown value 'craig'", "standard, modified"});
+  expect_error_at(
+      "robot:\n  dh:\n    convention: modified\n    inertia_frame: joint\n    rows: []\n",
+      "robot.dh.rows", 5, {"1..10 rows"});
+  expect_error_at(dh_with_row(kRow + "}")
+                      .replace(dh_with_row(kRow + "}").find("initial"), std::string::npos,
+                               "initial:\n  theta_deg: [0, 0]\n"),
+                  "initial.theta_deg", 8, {"must have 1 entries", "dh_arm"});
+  // A file arm named like a built-in one still needs its initial joints.
+  expect_error(
+      "robot:\n  name: iiwa14\n  urdf: " + data + "\n  base_link: link_0\n  tip_link: link_ee\n",
+      "initial.theta_deg", {"is required for robot 'iiwa14'"}, "dir/bad.yaml");
+  // The MuJoCo test-bed's friction is the iiwa's.
+  expect_error_at(dh_with_row(kRow + "}") +
+                      "desired:\n  r_ee_m: [0.3, 0, 0]\n"
+                      "testbed:\n  kind: mujoco\n  friction: true\n",
+                  "testbed.friction", 13, {"7-joint iiwa 14 only", "1 joints", "friction: false"});
+  EXPECT_NO_THROW(load_scenario_string(
+      dh_with_row(kRow + "}") + "desired:\n  r_ee_m: [0.3, 0, 0]\ntestbed:\n  kind: mujoco\n",
+      "ok.yaml"));
 }
 
 }  // namespace

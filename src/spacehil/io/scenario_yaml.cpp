@@ -16,7 +16,9 @@
 #include <vector>
 
 #include "spacehil/io/robots.hpp"
+#include "spacehil/io/urdf.hpp"
 #include "spacehil/model/builtin.hpp"
+#include "spacehil/model/dh.hpp"
 #include "spacehil/model/error.hpp"
 #include "spacehil/model/rotations.hpp"
 
@@ -88,12 +90,21 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
         "gravity_m_s2", "base_rotation_deg", "base_rotation_rad", "base_rotation_matrix"}},
       {"fri",
        {"send_period_ms", "receive_multiplier", "client_port", "receive_timeout_ms",
-        "receive_timeout_s", "connect_timeout_s", "max_step_deg", "max_step_rad", "joint_limit_margin_deg",
-        "joint_limit_margin_rad"}},
+        "receive_timeout_s", "connect_timeout_s", "max_step_deg", "max_step_rad",
+        "joint_limit_margin_deg", "joint_limit_margin_rad"}},
       {"faults",
        {"profile", "command_delay_cycles", "command_delay_jitter_cycles", "drop_probability",
         "long_iteration_probability", "long_iteration_min_s", "long_iteration_max_s"}},
       {"output", {"directory", "log_every"}},
+      // A file arm (robot: {...}); rows of the DH table share one schema.
+      {"robot",
+       {"name", "urdf", "urdf_text", "base_link", "tip_link", "dh", "controller_joint_sign"}},
+      {"robot.dh", {"convention", "inertia_frame", "rows", "flange_to_ee"}},
+      {"robot.dh.rows[]",
+       {"a_m", "alpha_deg", "alpha_rad", "d_m", "theta_offset_deg", "theta_offset_rad", "mass_kg",
+        "com_m", "inertia_kgm2", "position_limits_deg", "position_limits_rad",
+        "velocity_limit_deg_s", "velocity_limit_rad_s", "torque_limit_Nm"}},
+      {"robot.dh.flange_to_ee", {"p_m", "rotation_deg", "rotation_rad", "rotation_matrix"}},
   };
   return s;
 }
@@ -341,6 +352,37 @@ struct Reader {
     return M;
   }
 
+  // An inertia tensor about the CoM of `body` (whose mass and CoM are known): principal moments
+  // [Ixx, Iyy, Izz], a 3x3 matrix, or the six tensor entries [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (as
+  // URDF's ixy, ixz, iyz: entries, not negated products). It must be a physical body's.
+  Matrix3d inertia_tensor(const YAML::Node& n, const std::string& path,
+                          RigidBodyInertia body) const {
+    Matrix3d& I = body.I_com_F;
+    if (n.IsSequence() && n.size() == 3 && n[0].IsScalar()) {
+      I = vec3(n, path).asDiagonal();
+    } else if (n.IsSequence() && n.size() == 3) {
+      I = mat3(n, path);
+    } else if (n.IsSequence() && n.size() == 6) {
+      double e[6];
+      for (int i = 0; i < 6; ++i) e[i] = number(n[i], path + "[" + std::to_string(i) + "]");
+      I << e[0], e[3], e[4], e[3], e[1], e[5], e[4], e[5], e[2];
+    } else {
+      fail(n, path,
+           "must be the 3 principal moments [Ixx, Iyy, Izz] or a 3x3 matrix (or the 6 entries "
+           "[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]), got " +
+               describe(n));
+    }
+    try {
+      validate(body, "body");
+    } catch (const ModelError& e) {
+      std::string m = e.what();
+      const std::string prefix = "body: ";
+      if (m.rfind(prefix, 0) == 0) m = m.substr(prefix.size());
+      fail(n, path, m);
+    }
+    return I;
+  }
+
   // A gain: one number for all three axes or [3]; every entry >= 0.
   Vector3d gains(const YAML::Node& n, const std::string& path) const {
     Vector3d v;
@@ -384,12 +426,15 @@ using Value = T (Reader::*)(const YAML::Node&, const std::string&) const;
 class Section {
  public:
   Section(const Reader& rd, const YAML::Node& node, std::string path)
+      : Section(rd, node, path, path) {}
+  // `schema`: the name of its keys in schema() when it is not the path (list entries).
+  Section(const Reader& rd, const YAML::Node& node, std::string path, const std::string& schema)
       : rd_(rd), node_(node), path_(std::move(path)) {
     if (!node.IsDefined() || node.IsNull()) return;  // absent or empty: all defaults
     if (!node.IsMap())
       rd.fail(node, path_.empty() ? "<document>" : path_,
               "must be a mapping of keys, got " + rd.describe(node));
-    const auto& known = known_keys(path_);
+    const auto& known = known_keys(schema);
     for (auto it = node.begin(); it != node.end(); ++it) {
       if (!it->first.IsScalar())
         rd.fail(it->first, path_.empty() ? "<document>" : path_, "keys must be plain names");
@@ -397,7 +442,7 @@ class Section {
       const std::string full = key_path(key);
       if (std::find(known.begin(), known.end(), key) == known.end()) {
         std::string msg = "unknown key";
-        const std::string s = suggestion(path_, key);
+        const std::string s = suggestion(schema, key);
         if (!s.empty())
           msg += "; did you mean " + s + "?";
         else
@@ -437,6 +482,12 @@ class Section {
       given = k;
     }
     return given;
+  }
+
+  // The value of a key that must be given; `what` says what it is.
+  const YAML::Node& required(const std::string& key, const std::string& what) const {
+    if (!has(key)) rd_.fail(node_, key_path(key), "is required (" + what + ")");
+    return at(key);
   }
 
   // Convenience readers: assign only when the key is present.
@@ -579,10 +630,188 @@ void read_labels(const Section& top, Scenario& sc) {
   top.read("description", &Reader::string, sc.description);
 }
 
+// ---- robot: a built-in name, or an arm from a URDF or a DH table --------------------------
+
+// Numbers given for a table entry (x_deg or x_rad, ...), required: in SI.
+double required_in_units(const Section& s, const std::string& key_a, double to_si_a,
+                         const std::string& key_b, double to_si_b, Value<double> value,
+                         const std::string& what) {
+  double x = 0.0;
+  if (read_in_units(s, key_a, to_si_a, key_b, to_si_b, value, x).empty())
+    s.reader().fail(s.node(), s.key_path(key_a), "is required (" + what + "; or " + key_b + ")");
+  return x;
+}
+
+JointLimits read_dh_limits(const Section& r) {
+  const Reader& rd = r.reader();
+  JointLimits lim;
+  const std::string k = r.one_of({"position_limits_deg", "position_limits_rad"});
+  if (!k.empty()) {
+    const YAML::Node& n = r.at(k);
+    const std::string p = r.key_path(k);
+    rd.need_sequence(n, p, 2, "[lower, upper]");
+    const double lower = rd.number(n[0], p + "[0]"), upper = rd.number(n[1], p + "[1]");
+    if (!(lower < upper))
+      rd.fail(n, p,
+              "the lower limit " + short_num(lower) + " must be below the upper limit " +
+                  short_num(upper) + " ([lower, upper])");
+    const double u = k == "position_limits_deg" ? kDeg : 1.0;
+    lim.position_min = lower * u;
+    lim.position_max = upper * u;
+  }
+  read_in_units(r, "velocity_limit_deg_s", kDeg, "velocity_limit_rad_s", 1.0, &Reader::positive,
+                lim.velocity_max);
+  r.read("torque_limit_Nm", &Reader::positive, lim.torque_max);
+  return lim;
+}
+
+// One row of robot.dh.rows: geometry, mass properties (in the table's inertia frame), limits.
+void read_dh_row(const Section& r, DhArmSpec& spec) {
+  const Reader& rd = r.reader();
+  DhRow row;
+  row.a = rd.number(r.required("a_m", "the DH link length a in m"), r.key_path("a_m"));
+  row.alpha = required_in_units(r, "alpha_deg", kDeg, "alpha_rad", 1.0, &Reader::number,
+                                "the DH link twist alpha in deg");
+  row.d = rd.number(r.required("d_m", "the DH link offset d in m"), r.key_path("d_m"));
+  read_angle(r, "theta_offset", &Reader::number, row.theta_offset);
+  RigidBodyInertia body;
+  body.mass = rd.positive(r.required("mass_kg", "the link's mass"), r.key_path("mass_kg"));
+  body.com_F = rd.vec3(r.required("com_m", "the link's centre of mass in the inertia frame"),
+                       r.key_path("com_m"));
+  body.I_com_F = rd.inertia_tensor(
+      r.required("inertia_kgm2", "the link's inertia tensor about its centre of mass"),
+      r.key_path("inertia_kgm2"), body);
+  spec.rows.push_back(row);
+  spec.inertias.push_back(body);
+  spec.limits.push_back(read_dh_limits(r));
+}
+
+DhArmSpec read_dh(const Section& s) {
+  const Reader& rd = s.reader();
+  DhArmSpec spec;
+  s.required("convention", "standard or modified");
+  s.read_choice("convention",
+                {{"standard", DhConvention::Standard}, {"modified", DhConvention::Modified}},
+                spec.convention);
+  s.required("inertia_frame", "dh_link or joint: the frame com_m and inertia_kgm2 are in");
+  s.read_choice("inertia_frame",
+                {{"dh_link", InertiaFrame::DhLinkFrame}, {"joint", InertiaFrame::JointFrame}},
+                spec.inertia_frame);
+  const YAML::Node& rows = s.required("rows", "one mapping per joint");
+  const std::string rows_path = s.key_path("rows");
+  if (!rows.IsSequence() || rows.size() == 0 || rows.size() > kMaxJoints)
+    rd.fail(rows, rows_path,
+            "must be a list of 1.." + std::to_string(kMaxJoints) +
+                " rows (one mapping per joint), got " + rd.describe(rows));
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    read_dh_row(Section(rd, rows[i], rows_path + "[" + std::to_string(i) + "]", "robot.dh.rows[]"),
+                spec);
+  const Section ee = s.section("flange_to_ee");
+  ee.read("p_m", &Reader::vec3, spec.p_flange_ee);
+  read_rotation(ee, "rotation_deg", "rotation_rad", "rotation_matrix", "", spec.R_flange_ee);
+  return spec;
+}
+
+// The key of robot: a URDF problem is about (urdf.cpp's messages name the link they miss).
+std::string urdf_error_key(const std::string& message, const ArmSource& src) {
+  if (message.find("base link '" + src.base_link + "' not found") != std::string::npos)
+    return "base_link";
+  if (message.find("tip link '" + src.tip_link + "'") != std::string::npos) return "tip_link";
+  return "";
+}
+
+Arm read_urdf_robot(const Section& s, const std::string& key, ArmSource& src) {
+  const Reader& rd = s.reader();
+  src.kind = ArmSourceKind::Urdf;
+  src.base_link = rd.nonempty_string(s.required("base_link", "the URDF link the arm is fixed to"),
+                                     s.key_path("base_link"));
+  src.tip_link = rd.nonempty_string(
+      s.required("tip_link", "the URDF link that is the end effector"), s.key_path("tip_link"));
+  std::string where = rd.source + ": robot.urdf_text";
+  if (key == "urdf") {
+    // Relative to the scenario file's folder, so a scenario and its robot move together.
+    const std::filesystem::path given = rd.nonempty_string(s.at(key), s.key_path(key));
+    const std::filesystem::path path =
+        given.is_absolute() ? given : std::filesystem::path(rd.source).parent_path() / given;
+    where = path.lexically_normal().string();
+    std::ifstream in(path, std::ios::binary);
+    if (!in) s.fail(key, "cannot open the URDF file '" + where + "'");
+    std::ostringstream os;
+    os << in.rdbuf();
+    if (in.bad()) s.fail(key, "cannot read the URDF file '" + where + "'");
+    src.urdf_text = os.str();
+  } else {
+    src.urdf_text = rd.string(s.at(key), s.key_path(key));
+  }
+  try {
+    return arm_from_urdf_string(src.urdf_text, src.base_link, src.tip_link, where);
+  } catch (const ModelError& e) {
+    const std::string k = urdf_error_key(e.what(), src);
+    s.fail(k.empty() ? key : k, e.what());
+  }
+}
+
+// controller_joint_sign: one +1 or -1 per joint; all +1 when not given.
+void read_joint_signs(const Section& s, Arm& arm, ArmSource& src) {
+  const Reader& rd = s.reader();
+  src.controller_joint_sign.assign(static_cast<std::size_t>(arm.n), 1.0);
+  s.read("controller_joint_sign", [&](const YAML::Node& n, const std::string& p) {
+    rd.need_sequence(n, p, static_cast<std::size_t>(arm.n),
+                     "one +1 or -1 per joint of the " + std::to_string(arm.n) + "-joint arm");
+    for (int i = 0; i < arm.n; ++i) {
+      const std::string pi = p + "[" + std::to_string(i) + "]";
+      const double x = rd.number(n[i], pi);
+      if (x != 1.0 && x != -1.0) rd.fail(n[i], pi, "must be +1 or -1, got " + num(x));
+      src.controller_joint_sign[static_cast<std::size_t>(i)] = x;
+    }
+  });
+  for (int i = 0; i < arm.n; ++i)
+    arm.controller_joint_sign[static_cast<std::size_t>(i)] =
+        src.controller_joint_sign[static_cast<std::size_t>(i)];
+}
+
+// robot: {urdf | urdf_text: ..., base_link, tip_link} or {dh: {...}}, with name and
+// controller_joint_sign.
+void read_file_robot(const Section& s, Scenario& sc) {
+  const Reader& rd = s.reader();
+  ArmSource& src = sc.arm_source;
+  const std::string key = s.one_of({"urdf", "urdf_text", "dh"});
+  if (key.empty())
+    rd.fail(s.node(), s.path(),
+            "needs one of: urdf (a URDF file), urdf_text (a URDF document), dh (a DH table)");
+  std::string name;
+  s.read("name", &Reader::nonempty_string, name);
+  Arm arm;
+  if (key == "dh") {
+    for (const char* k : {"base_link", "tip_link"})
+      if (s.has(k)) s.fail(k, "belongs to a URDF robot (urdf or urdf_text), not to robot.dh");
+    src.kind = ArmSourceKind::Dh;
+    src.dh = read_dh(s.section("dh"));
+    src.dh.name = name.empty() ? "dh_arm" : name;
+    try {
+      arm = arm_from_dh(src.dh);
+    } catch (const ModelError& e) {
+      s.fail("dh", e.what());
+    }
+  } else {
+    arm = read_urdf_robot(s, key, src);
+  }
+  read_joint_signs(s, arm, src);
+  sc.robot = name.empty() ? arm.name : name;
+  if (sc.robot.empty()) s.fail("name", "is required (the URDF's robot has no name)");
+  sc.system.arm = std::move(arm);
+}
+
 void read_robot(const Section& top, Scenario& sc) {
   const Reader& rd = top.reader();
   sc.robot = builtin::kIiwa14Paper;
+  sc.arm_source = ArmSource{};
+  if (top.get("robot").IsMap()) return read_file_robot(top.section("robot"), sc);
   top.read("robot", [&](const YAML::Node& n, const std::string& p) {
+    if (n.IsSequence())
+      rd.fail(n, p,
+              "must be a built-in robot name or a mapping (robot: {urdf: ...} or {dh: ...}), got " +
+                  rd.describe(n));
     sc.robot = rd.string(n, p);
     const auto names = robot_names();
     if (std::find(names.begin(), names.end(), sc.robot) == names.end()) {
@@ -600,23 +829,7 @@ void read_satellite(const Section& s, Satellite& sat) {
   const Reader& rd = s.reader();
   s.read("mass_kg", &Reader::positive, sat.mass);
   s.read("inertia_kgm2", [&](const YAML::Node& n, const std::string& p) {
-    if (n.IsSequence() && n.size() == 3 && n[0].IsScalar()) {
-      sat.I_com_sat = rd.vec3(n, p).asDiagonal();
-    } else if (n.IsSequence() && n.size() == 3) {
-      sat.I_com_sat = rd.mat3(n, p);
-    } else {
-      rd.fail(
-          n, p,
-          "must be the 3 principal moments [Ixx, Iyy, Izz] or a 3x3 matrix, got " + rd.describe(n));
-    }
-    try {
-      validate(RigidBodyInertia{sat.mass, Vector3d::Zero(), sat.I_com_sat}, "satellite");
-    } catch (const ModelError& e) {
-      std::string m = e.what();
-      const std::string prefix = "satellite: ";
-      if (m.rfind(prefix, 0) == 0) m = m.substr(prefix.size());
-      rd.fail(n, p, m);
-    }
+    sat.I_com_sat = rd.inertia_tensor(n, p, {sat.mass, Vector3d::Zero(), Matrix3d::Zero()});
   });
   s.read("r_q_m", &Reader::vec3, sat.r_q_sat);
   read_rotation(s, "mount_rotation_deg", "mount_rotation_rad", "mount_rotation_matrix",
@@ -629,7 +842,7 @@ std::string read_joint_angles(const Section& s, const YAML::Node& root, Scenario
   const Arm& arm = sc.system.arm;
   const std::string theta_key = s.one_of({"theta_deg", "theta_rad"});
   if (theta_key.empty()) {
-    if (sc.robot != builtin::kIiwa14Paper)
+    if (sc.arm_source.kind != ArmSourceKind::Builtin || sc.robot != builtin::kIiwa14Paper)
       rd.fail(s.node().IsDefined() ? s.node() : root, "initial.theta_deg",
               "is required for robot '" + sc.robot +
                   "' (the paper's joint angles are given for robot 'iiwa14'); give theta_deg or "
@@ -819,6 +1032,12 @@ void check_cross_section(const Section& top, const Section& plant, const Section
                                        " s) must not be longer than the control period (" +
                                        num(sc.control_period) + " s)");
   }
+  // The test-bed's friction is the iiwa 14's identification (mujoco/testbed.cpp).
+  if (sc.testbed.kind == TestbedKind::Mujoco && sc.testbed.friction && sc.system.arm.n != 7) {
+    testbed.fail("friction", "friction data exist for the 7-joint iiwa 14 only, robot '" +
+                                 sc.robot + "' has " + std::to_string(sc.system.arm.n) +
+                                 " joints; set testbed.friction: false");
+  }
   const double nyquist = 0.5 / sc.control_period;
   if (sc.plant.derivative_cutoff_hz >= nyquist) {
     plant.fail("derivative_cutoff_hz",
@@ -900,6 +1119,81 @@ std::string m3(const Matrix3d& M) {
 }
 const char* b(bool x) { return x ? "true" : "false"; }
 
+// A text (a URDF document) as a YAML literal block indented by `indent` when it reads back
+// exactly so, the log stays readable; otherwise quoted on one line.
+std::string text_value(const std::string& t, const std::string& indent) {
+  // Clip chomping keeps exactly one final newline; lines of blanks, trailing blanks, leading
+  // blanks on the first line and control characters do not survive a literal block.
+  bool literal =
+      t.size() >= 2 && t.back() == '\n' && t[t.size() - 2] != '\n' && t[0] != ' ' && t[0] != '\t';
+  for (std::size_t i = 0; literal && i < t.size(); ++i) {
+    const auto c = static_cast<unsigned char>(t[i]);
+    if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7f) literal = false;
+    if (c == '\n' && i > 0 && (t[i - 1] == ' ' || t[i - 1] == '\t')) literal = false;
+  }
+  if (!literal) return quoted(t);
+  std::string out = "|\n";
+  std::size_t start = 0;
+  while (start < t.size()) {
+    const std::size_t end = t.find('\n', start);
+    if (end > start) out += indent;
+    out += t.substr(start, end - start + 1);
+    start = end + 1;
+  }
+  out.pop_back();  // the caller ends the line
+  return out;
+}
+
+// robot: a built-in name, or the whole description of a file arm (the URDF text itself, the DH
+// table in SI units), which loads again without the files it came from.
+void write_robot(std::ostringstream& o, const Scenario& s) {
+  const ArmSource& a = s.arm_source;
+  if (a.kind == ArmSourceKind::Builtin) {
+    o << "robot: " << quoted(s.robot) << "\n";
+    return;
+  }
+  o << "robot:\n";
+  o << "  name: " << quoted(s.robot) << "\n";
+  if (a.kind == ArmSourceKind::Urdf) {
+    o << "  base_link: " << quoted(a.base_link) << "\n";
+    o << "  tip_link: " << quoted(a.tip_link) << "\n";
+    o << "  urdf_text: " << text_value(a.urdf_text, "    ") << "\n";
+  } else {
+    const DhArmSpec& d = a.dh;
+    o << "  dh:\n";
+    o << "    convention: " << (d.convention == DhConvention::Standard ? "standard" : "modified")
+      << "\n";
+    o << "    inertia_frame: "
+      << (d.inertia_frame == InertiaFrame::DhLinkFrame ? "dh_link" : "joint") << "\n";
+    o << "    rows:\n";
+    for (std::size_t i = 0; i < d.rows.size(); ++i) {
+      const DhRow& r = d.rows[i];
+      const RigidBodyInertia& in = d.inertias[i];
+      o << "      - a_m: " << num(r.a) << "\n";
+      o << "        alpha_rad: " << num(r.alpha) << "\n";
+      o << "        d_m: " << num(r.d) << "\n";
+      o << "        theta_offset_rad: " << num(r.theta_offset) << "\n";
+      o << "        mass_kg: " << num(in.mass) << "\n";
+      o << "        com_m: " << v3(in.com_F) << "\n";
+      o << "        inertia_kgm2: " << m3(in.I_com_F) << "\n";
+      const JointLimits lim = i < d.limits.size() ? d.limits[i] : JointLimits{};
+      if (std::isfinite(lim.position_min) && std::isfinite(lim.position_max))
+        o << "        position_limits_rad: [" << num(lim.position_min) << ", "
+          << num(lim.position_max) << "]\n";
+      if (std::isfinite(lim.velocity_max))
+        o << "        velocity_limit_rad_s: " << num(lim.velocity_max) << "\n";
+      if (std::isfinite(lim.torque_max))
+        o << "        torque_limit_Nm: " << num(lim.torque_max) << "\n";
+    }
+    o << "    flange_to_ee:\n";
+    o << "      p_m: " << v3(d.p_flange_ee) << "\n";
+    o << "      rotation_matrix: " << m3(d.R_flange_ee) << "\n";
+  }
+  o << "  controller_joint_sign: "
+    << num_list(a.controller_joint_sign.data(), static_cast<int>(a.controller_joint_sign.size()))
+    << "\n";
+}
+
 }  // namespace
 
 ScenarioError::ScenarioError(std::string source, int line, int column, std::string key,
@@ -942,7 +1236,7 @@ std::string scenario_to_yaml(const Scenario& s) {
   o << "# source: " << (s.source.empty() ? "<unknown>" : s.source) << "\n";
   o << "name: " << quoted(s.name) << "\n";
   o << "description: " << quoted(s.description) << "\n";
-  o << "robot: " << quoted(s.robot) << "\n";
+  write_robot(o, s);
   o << "satellite:\n";
   o << "  mass_kg: " << num(sat.mass) << "\n";
   o << "  inertia_kgm2: " << m3(sat.I_com_sat) << "\n";

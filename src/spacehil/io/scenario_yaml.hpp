@@ -7,7 +7,29 @@
 // Schema (SI units and radians, degrees only in keys ending in _deg / _deg_s):
 //
 //   name: string                       description: string
-//   robot: iiwa14 | iiwa14_urdf        (io::robot_names())
+//   robot: iiwa14 | iiwa14_urdf        (a built-in robot, io::robot_names())
+//   | robot:                           (an arm from a URDF file)
+//       urdf: PATH                     (relative to the scenario file's folder, or absolute)
+//       | urdf_text: string            (the URDF document itself; what scenario_to_yaml writes)
+//       base_link: name    tip_link: name    (the chain; io/urdf.hpp's rules)
+//       name: string                   (the robot's label; default: the URDF's robot name)
+//       controller_joint_sign: [n] of +1 | -1   (Arm::controller_joint_sign; default all +1)
+//   | robot:                           (an arm from a DH table, model/dh.hpp)
+//       dh:
+//         convention: standard | modified           (required)
+//         inertia_frame: dh_link | joint             (required; the frame com_m and
+//                                                    inertia_kgm2 are in, InertiaFrame)
+//         rows:                        (one mapping per joint, 1..kMaxJoints)
+//           - a_m, d_m: number    alpha_deg | alpha_rad: number   (required)
+//             theta_offset_deg | theta_offset_rad (0)
+//             mass_kg: > 0    com_m: [3]    (required)
+//             inertia_kgm2: [Ixx, Iyy, Izz] | [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] | 3x3   (required;
+//                           about the CoM, tensor entries, physical)
+//             position_limits_deg | position_limits_rad: [lower, upper], lower < upper
+//             velocity_limit_deg_s | velocity_limit_rad_s: > 0    torque_limit_Nm: > 0
+//                           (limits not given: unlimited)
+//         flange_to_ee: {p_m: [3], rotation_deg | rotation_rad: [3] (ZYX) | rotation_matrix}
+//       name: string (default dh_arm)    controller_joint_sign: as above
 //   satellite:
 //     mass_kg: > 0
 //     inertia_kgm2: [Ixx, Iyy, Izz] | 3x3   (about the CoM, satellite axes; physical)
@@ -50,11 +72,13 @@
 //   output: {directory: non-empty string, log_every: int >= 1}
 //   duration_s: > 0    control_period_s: > 0, <= duration_s    seed: int >= 0
 //
-// Any key given in two forms (theta_deg and theta_rad, ...) is an error. Labels are not taken
+// Any key given in two forms (theta_deg and theta_rad, ...) is an error. The MuJoCo test-bed's
+// friction exists for 7-joint arms only (the iiwa 14's identification). Labels are not taken
 // from the paper: a missing `name` is the file's stem (of source_name for strings), a missing
 // `description` is empty. The paper's joint angles are in robot "iiwa14"'s convention, so for any
-// other robot initial.theta_* is required. The desired pose is checked against the arm's reach
-// from its shoulder at t = 0 (see arm_reach in scenario_yaml.cpp).
+// other robot (a file arm too, whatever its name) initial.theta_* is required. The desired pose
+// is checked against the arm's reach from its shoulder at t = 0 (see arm_reach in
+// scenario_yaml.cpp).
 #include <stdexcept>
 #include <string>
 
@@ -84,7 +108,8 @@ Scenario load_scenario_string(const std::string& yaml, const std::string& source
 
 // The complete scenario as YAML (every key, radians and rotation matrices, shortest round-trip
 // numbers): load_scenario_string(scenario_to_yaml(s)) reproduces s exactly, except `source`
-// (written as a comment). The arm is written by name (Scenario::robot), not its parameters.
+// (written as a comment). A built-in arm is written by name, a file arm whole (its URDF text
+// under urdf_text, or its DH table in radians), so the text needs none of the scenario's files.
 std::string scenario_to_yaml(const Scenario& scenario);
 
 }  // namespace spacehil::io

@@ -3,9 +3,11 @@
 // SI units and radians; the YAML file may use degrees in keys that say so.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "spacehil/control/controller.hpp"
 #include "spacehil/model/data.hpp"
+#include "spacehil/model/dh.hpp"
 #include "spacehil/model/model.hpp"
 #include "spacehil/plant/model_plant.hpp"
 #include "spacehil/scenario/fri_options.hpp"
@@ -30,13 +32,34 @@ struct OutputOptions {
   int log_every = 1;  // log every k-th cycle
 };
 
+// Where the arm of a scenario comes from. A file arm keeps its whole description (the URDF text,
+// not its path; the DH table in SI units), so that a scenario written out (every run log holds
+// one) loads again without the files it was first read from.
+enum class ArmSourceKind {
+  Builtin,  // Scenario::robot is one of io::robot_names()
+  Urdf,     // the chain base_link -> tip_link of urdf_text
+  Dh,       // dh
+};
+
+struct ArmSource {
+  ArmSourceKind kind = ArmSourceKind::Builtin;
+  std::string urdf_text;
+  std::string base_link, tip_link;
+  DhArmSpec dh;
+  // One +1/-1 per joint (Arm::controller_joint_sign); file arms only, empty: all +1.
+  std::vector<double> controller_joint_sign;
+};
+
 struct Scenario {
   std::string name = "paper";
   std::string description;
   std::string source;  // file it came from ("<builtin>" for the embedded default)
 
-  SystemModel system;  // satellite + arm (robot by name) + mounting; gravity zero
+  SystemModel system;  // satellite + arm (built from arm_source) + mounting; gravity zero
+  // The robot's name: a built-in robot, or the label of a file arm (its URDF robot name or the
+  // name the scenario gives it).
   std::string robot = "iiwa14";
+  ArmSource arm_source;
 
   // Initial state (the satellite starts at rest, total momentum zero).
   VectorJ theta_initial;
