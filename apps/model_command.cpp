@@ -8,6 +8,7 @@
 
 #include "spacehil/io/model_report.hpp"
 #include "spacehil/io/robots.hpp"
+#include "spacehil/io/scenario_yaml.hpp"
 #include "spacehil/model/error.hpp"
 
 namespace spacehil::app {
@@ -85,11 +86,20 @@ VectorJ parse_joints(const std::string& option, const std::string& text, const A
 io::ModelReportRequest model_request(const ModelCommandOptions& o) {
   io::ModelReportRequest q;
   Arm arm;
-  try {
-    q = io::default_model_report_request(o.robot);
-    arm = io::robot_by_name(o.robot);
-  } catch (const ModelError& e) {
-    throw UsageError(std::string("--robot: ") + e.what());
+  if (!o.scenario.empty()) {
+    try {
+      q = io::model_report_request(io::load_scenario_file(o.scenario));
+    } catch (const io::ScenarioError& e) {
+      throw UsageError(std::string("--scenario: ") + e.what());
+    }
+    arm = q.system->arm;
+  } else {
+    try {
+      q = io::default_model_report_request(o.robot);
+      arm = io::robot_by_name(o.robot);
+    } catch (const ModelError& e) {
+      throw UsageError(std::string("--robot: ") + e.what());
+    }
   }
   if (!o.theta_deg.empty()) {
     q.theta_m_deg = parse_joints("--theta-deg", o.theta_deg, arm, 1.0);
@@ -171,11 +181,14 @@ CLI::App* add_model_command(CLI::App& app, ModelCommandOptions& o, std::ostream&
       "object; without options: the paper's scenario at its initial configuration");
   std::string robots;
   for (const auto& name : io::robot_names()) robots += (robots.empty() ? "" : ", ") + name;
-  cmd->add_option("--robot", o.robot, "built-in robot (" + robots + ")")
-      ->capture_default_str()
-      ->type_name("NAME");
-  // (--scenario FILE: YAML scenario files, a later issue; see
-  // io::default_model_report_request().)
+  auto* robot = cmd->add_option("--robot", o.robot, "built-in robot (" + robots + ")")
+                    ->capture_default_str()
+                    ->type_name("NAME");
+  cmd->add_option("--scenario", o.scenario,
+                  "scenario file (YAML): its robot, satellite, mounting and initial state instead "
+                  "of the robot on the paper's satellite; the options below override the state")
+      ->type_name("FILE")
+      ->excludes(robot);
   add_deg_rad(cmd, "A1,...,An", "--theta-deg", o.theta_deg,
               "joint angles theta_m, comma-separated [deg] (default: the paper's initial "
               "configuration)",

@@ -18,9 +18,9 @@ class UsageError : public std::runtime_error {
 // Raw option values as typed; empty string = not given. Lists are comma-separated.
 struct ModelCommandOptions {
   std::string robot = "iiwa14";
-  // Scenario source: today only the built-in one, the paper's satellite and initial state
-  // (section 4.2). `--scenario FILE` (YAML, a later issue) goes here: it will replace those
-  // defaults (see io::default_model_report_request()) and the options below override it.
+  // A scenario file: its system and initial state replace the robot on the paper's satellite
+  // (io::model_report_request()); the options below override them.
+  std::string scenario;
   std::string theta_deg, theta_rad;          // theta_m
   std::string r_s;                           // r_s in Pi_ine [m]
   std::string Theta_s_deg, Theta_s_rad;      // ZYX Euler angles of Pi_sat in Pi_ine

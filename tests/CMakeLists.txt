@@ -6,7 +6,7 @@ foreach(module util model kinematics dynamics control plant scenario robot runti
   file(GLOB _sources CONFIGURE_DEPENDS ${module}/*.cpp)
   if(_sources)
     add_executable(test_${module} ${_sources} support/test_support.cpp support/allocation_counter.cpp
-      support/cli.cpp support/fri_samples.cpp support/fri_fake.cpp)
+      support/cli.cpp support/fri_samples.cpp support/fri_fake.cpp support/planar_arm.cpp)
     target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(test_${module} PRIVATE spacehil_experiment spacehil_validation
       GTest::gtest_main GTest::gtest)

@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -22,6 +23,7 @@
 #include "spacehil/io/json.hpp"
 #include "spacehil/model/builtin.hpp"
 #include "spacehil/model/rotations.hpp"
+#include "support/planar_arm.hpp"
 
 namespace {
 
@@ -335,4 +337,114 @@ TEST(CliModel, BadInputExitsWithCode2NamingTheOption) {
     EXPECT_NE(r.err.find(c.option), std::string::npos) << c.args << ": " << r.err;
     EXPECT_NE(r.err.find(c.also), std::string::npos) << c.args << ": " << r.err;
   }
+}
+
+// ---- --scenario: the system and state of a scenario file ------------------------------------
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The planar arm's scenarios (URDF and DH) in a fresh temporary folder.
+struct PlanarScenarios {
+  fs::path dir = fs::temp_directory_path() / "spacehil_cli_model_scenario";
+  fs::path urdf, dh;
+  PlanarScenarios() {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::ofstream(dir / "planar3.urdf") << spacehil::test::planar3_urdf();
+    urdf = dir / "urdf.yaml";
+    dh = dir / "dh.yaml";
+    std::ofstream(urdf) << spacehil::test::planar3_urdf_scenario("planar3.urdf");
+    std::ofstream(dh) << spacehil::test::planar3_dh_scenario();
+  }
+  ~PlanarScenarios() { fs::remove_all(dir); }
+};
+
+// Joint-space mass matrix of the planar arm on a fixed base, from its definition
+// M = sum_k m_k Jv_k^T Jv_k + Izz_k 1_k 1_k^T (links along x, joints about z).
+MatrixXd planar_mass_matrix(const std::vector<double>& theta) {
+  using spacehil::test::kPlanar3Length;
+  using spacehil::test::kPlanar3Mass;
+  MatrixXd M = MatrixXd::Zero(3, 3);
+  for (int k = 0; k < 3; ++k) {
+    // Joint origins and the CoM of link k in the base plane.
+    std::vector<Eigen::Vector2d> o(3);
+    Eigen::Vector2d p = Eigen::Vector2d::Zero();
+    double angle = 0.0;
+    for (int j = 0; j <= k; ++j) {
+      o[j] = p;
+      angle += theta[j];
+      const Eigen::Vector2d e(std::cos(angle), std::sin(angle));
+      p += (j == k ? 0.5 : 1.0) * kPlanar3Length[j] * e;
+    }
+    MatrixXd Jv = MatrixXd::Zero(2, 3);
+    for (int j = 0; j <= k; ++j) Jv.col(j) << -(p - o[j]).y(), (p - o[j]).x();  // z x (p - o_j)
+    const double izz = kPlanar3Mass[k] * kPlanar3Length[k] * kPlanar3Length[k] / 12.0 +
+                       spacehil::test::kPlanar3ExtraIzz;
+    VectorXd ones = VectorXd::Zero(3);
+    ones.head(k + 1).setOnes();
+    M += kPlanar3Mass[k] * Jv.transpose() * Jv + izz * ones * ones.transpose();
+  }
+  return M;
+}
+
+}  // namespace
+
+TEST(CliModel, ScenarioArmAsUrdfAndAsDhTableGiveTheClosedForm) {
+  const PlanarScenarios files;
+  const json u = model("--scenario " + files.urdf.string());
+  const json d = model("--scenario " + files.dh.string());
+  EXPECT_EQ(u.at("robot"), "planar3");
+  EXPECT_EQ(d.at("robot"), "planar3_dh");
+  EXPECT_EQ(d.at("theta_m_source").get<std::string>().find("scenario"), 0u);
+  for (const char* key : {"r_ee_ine", "R_ine_ee", "r_ee_base", "R_base_ee", "J_s", "J_m", "H2",
+                          "H3", "J_d", "M", "C_qv", "G_fixed_base"}) {
+    const MatrixXd a = mat(u, key), b = mat(d, key);
+    ASSERT_EQ(a.rows(), b.rows()) << key;
+    ASSERT_EQ(a.cols(), b.cols()) << key;
+    EXPECT_LE(max_abs(a - b), 1e-12 * std::fmax(1.0, max_abs(b))) << key << "\n" << a << "\n" << b;
+  }
+  // Closed form at the scenario's initial joints (10, 20, 30 deg).
+  const std::vector<double> theta = to_rad({10.0, 20.0, 30.0});
+  const double* l = spacehil::test::kPlanar3Length;
+  const double a1 = theta[0], a12 = a1 + theta[1], a123 = a12 + theta[2];
+  const Eigen::Vector3d r(l[0] * std::cos(a1) + l[1] * std::cos(a12) + l[2] * std::cos(a123),
+                          l[0] * std::sin(a1) + l[1] * std::sin(a12) + l[2] * std::sin(a123), 0.0);
+  for (const json* j : {&u, &d}) {
+    EXPECT_LE(max_abs(mat(*j, "r_ee_base") - r), 1e-15) << mat(*j, "r_ee_base");
+    EXPECT_LE(max_abs(mat(*j, "R_base_ee") - spacehil::rot_z(a123)), 1e-15);
+    const MatrixXd M = mat(*j, "M_m");
+    EXPECT_LE(max_abs(M - planar_mass_matrix(theta)), 1e-12) << M;
+    // The scenario's satellite (the paper's 100 kg) carries the 6 kg arm.
+    EXPECT_NEAR(mat(*j, "M")(0, 0), 106.0, 1e-12);
+  }
+}
+
+TEST(CliModel, OptionsOverrideTheScenario) {
+  const PlanarScenarios files;
+  const std::string sc = "--scenario " + files.dh.string();
+  const json at_zero = model(sc + " --theta-deg=0,0,0 --only r_ee_base,r_ee_ine,theta_m_source");
+  EXPECT_LE(max_abs(mat(at_zero, "r_ee_base") - Eigen::Vector3d(1.2, 0, 0)), 1e-15);
+  EXPECT_EQ(at_zero.at("theta_m_source"), "--theta-deg");
+  const json moved = model(sc + " --theta-deg=0,0,0 --r-s 0.1,0,0 --only r_ee_ine");
+  EXPECT_LE(max_abs(mat(moved, "r_ee_ine") - mat(at_zero, "r_ee_ine") - Eigen::Vector3d(0.1, 0, 0)),
+            1e-15);
+  // A 3-joint arm takes three angles; --robot and --scenario exclude each other; a bad file is
+  // named with its line.
+  for (const auto& [args, words] : std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {sc + " --theta-deg=0,0,0,0,0,0,0", {"--theta-deg", "3"}},
+           {sc + " --robot iiwa14", {"--robot", "--scenario"}},
+           {"--scenario " + (files.dir / "missing.yaml").string(), {"--scenario", "missing.yaml"}},
+       }) {
+    const CliRun r = run_cli("model " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    for (const std::string& w : words) EXPECT_NE(r.err.find(w), std::string::npos) << r.err;
+  }
+  std::ofstream(files.dir / "bad.yaml") << "robot:\n  urdf: planar3.urdf\n  base_link: nope\n"
+                                           "  tip_link: ee\n";
+  const CliRun bad = run_cli("model --scenario " + (files.dir / "bad.yaml").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.yaml:3:"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("robot.base_link"), std::string::npos) << bad.err;
 }

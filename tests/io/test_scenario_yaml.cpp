@@ -16,6 +16,7 @@
 #include "spacehil/kinematics/kinematics.hpp"
 #include "spacehil/model/rotations.hpp"
 #include "spacehil/scenario/scenario.hpp"
+#include "support/planar_arm.hpp"
 #include "support/test_support.hpp"
 
 namespace spacehil {
@@ -739,71 +740,14 @@ TEST(ScenarioYamlFileRobots, IiwaUrdfFileIsTheBuiltInIiwa14Urdf) {
   }
 }
 
-// Shortest text that reads back as the same double.
-std::string exact(double x) {
-  std::ostringstream os;
-  os.precision(17);
-  os << x;
-  return os.str();
-}
-
-// A 3-link planar arm (joints about z, links along x) as a URDF and as a DH table.
-std::string planar_urdf() {
-  std::string s = "<robot name=\"planar3\">\n  <link name=\"base\"/>\n";
-  const double l[3] = {0.5, 0.4, 0.3}, m[3] = {3, 2, 1};
-  const char* parent = "base";
-  const std::string names[3] = {"l1", "l2", "l3"};
-  for (int i = 0; i < 3; ++i) {
-    const double x = i == 0 ? 0.0 : l[i - 1];
-    s += "  <joint name=\"j" + std::to_string(i + 1) + "\" type=\"revolute\"><parent link=\"" +
-         parent + "\"/><child link=\"" + names[i] + "\"/><origin xyz=\"" + exact(x) +
-         " 0 0\"/><axis xyz=\"0 0 1\"/><limit lower=\"-3\" upper=\"3\" velocity=\"2\" "
-         "effort=\"50\"/></joint>\n";
-    const double izz = m[i] * l[i] * l[i] / 12.0;
-    s += "  <link name=\"" + names[i] + "\"><inertial><origin xyz=\"" + exact(l[i] / 2) +
-         " 0 0\"/><mass value=\"" + exact(m[i]) +
-         "\"/><inertia ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"" + exact(izz) +
-         "\" iyz=\"0\" izz=\"" + exact(izz + 0.001) + "\"/></inertial></link>\n";
-    parent = names[i].c_str();
-  }
-  return s +
-         "  <joint name=\"tool\" type=\"fixed\"><parent link=\"l3\"/><child link=\"ee\"/>"
-         "<origin xyz=\"0.3 0 0\"/></joint>\n  <link name=\"ee\"/>\n</robot>\n";
-}
-
-const std::string kPlanarDh = R"(robot:
-  name: planar3_dh
-  dh:
-    convention: standard
-    inertia_frame: dh_link
-    rows:
-      - {a_m: 0.5, alpha_deg: 0, d_m: 0, mass_kg: 3, com_m: [-0.25, 0, 0],
-         inertia_kgm2: [0.001, 0.0625, 0.0635], position_limits_rad: [-3, 3],
-         velocity_limit_rad_s: 2, torque_limit_Nm: 50}
-      - {a_m: 0.4, alpha_rad: 0, d_m: 0, mass_kg: 2, com_m: [-0.2, 0, 0],
-         inertia_kgm2: [0.001, 0.02666666666666667, 0.02766666666666667, 0, 0, 0],
-         position_limits_deg: [-171.88733853924697, 171.88733853924697],
-         velocity_limit_deg_s: 114.59155902616465, torque_limit_Nm: 50}
-      - {a_m: 0.3, alpha_deg: 0, d_m: 0, theta_offset_deg: 0, mass_kg: 1, com_m: [-0.15, 0, 0],
-         inertia_kgm2: [[0.001, 0, 0], [0, 0.0075, 0], [0, 0, 0.0085]],
-         position_limits_rad: [-3, 3], velocity_limit_rad_s: 2, torque_limit_Nm: 50}
-initial:
-  theta_deg: [10, 20, 30]
-desired:
-  r_ee_m: [0.1, 0.2, 0.3]
-testbed:
-  kind: ideal
-)";
-
 TEST(ScenarioYamlFileRobots, DhTableAndUrdfOfOnePlanarArmAgree) {
   const TempScenario t("planar");
-  t.write("planar3.urdf", planar_urdf());
+  t.write("planar3.urdf", test::planar3_urdf());
   const Scenario u = load_scenario_file(
       t.write("u.yaml",
-              "robot: {urdf: planar3.urdf, base_link: base, tip_link: ee}\n"
-              "initial:\n  theta_deg: [10, 20, 30]\ndesired:\n  r_ee_m: [0.1, 0.2, 0.3]\n")
+              test::planar3_urdf_scenario("planar3.urdf"))
           .string());
-  const Scenario d = load_scenario_file(t.write("d.yaml", kPlanarDh).string());
+  const Scenario d = load_scenario_file(t.write("d.yaml", test::planar3_dh_scenario()).string());
   EXPECT_EQ(d.arm_source.kind, ArmSourceKind::Dh);
   EXPECT_EQ(d.robot, "planar3_dh");
   EXPECT_EQ(u.robot, "planar3");
@@ -825,7 +769,7 @@ TEST(ScenarioYamlFileRobots, DhTableAndUrdfOfOnePlanarArmAgree) {
 
 TEST(ScenarioYamlFileRobots, RoundTripNeedsNoFile) {
   const TempScenario t("round_trip");
-  t.write("planar3.urdf", planar_urdf());
+  t.write("planar3.urdf", test::planar3_urdf());
   const Scenario u = load_scenario_file(
       t.write("u.yaml",
               "robot: {urdf: planar3.urdf, base_link: base, tip_link: ee, "
@@ -833,7 +777,7 @@ TEST(ScenarioYamlFileRobots, RoundTripNeedsNoFile) {
               "initial:\n  theta_deg: [10, 20, 30]\ndesired:\n  r_ee_m: [0.1, 0.2, 0.3]\n")
           .string());
   EXPECT_EQ(u.system.arm.controller_joint_sign[1], -1.0);
-  const Scenario d = load_scenario_file(t.write("d.yaml", kPlanarDh).string());
+  const Scenario d = load_scenario_file(t.write("d.yaml", test::planar3_dh_scenario()).string());
   const std::string iiwa = "robot: {urdf: " + test::test_data_path("lbr_iiwa14.urdf") +
                            ", base_link: link_0, tip_link: link_ee, name: my_iiwa}\n" + kIiwaTheta;
   const Scenario k = load_scenario_string(iiwa, "iiwa_file.yaml");
@@ -847,7 +791,7 @@ TEST(ScenarioYamlFileRobots, RoundTripNeedsNoFile) {
   EXPECT_NE(scenario_to_yaml(k).find("urdf_text: |"), std::string::npos);
   EXPECT_EQ(k.robot, "my_iiwa");
   // A URDF a literal block cannot carry exactly (trailing blanks, CR LF) goes quoted.
-  std::string crlf = planar_urdf();
+  std::string crlf = test::planar3_urdf();
   crlf.replace(crlf.find('\n'), 1, " \r\n");
   Scenario q = u;
   q.arm_source.urdf_text = crlf;

@@ -104,6 +104,18 @@ ModelReportRequest default_model_report_request(const std::string& robot) {
   return q;
 }
 
+ModelReportRequest model_report_request(const Scenario& scenario) {
+  ModelReportRequest q;
+  q.robot = scenario.robot;
+  q.system = scenario.system;
+  q.theta_m = scenario.theta_initial;
+  q.theta_m_source = "scenario " + scenario.source + " (initial)";
+  q.dtheta_m = VectorJ::Zero(scenario.system.arm.n);
+  q.r_s_ine = scenario.satellite_initial.r_s_ine;
+  q.Theta_s_ine = euler_zyx_from_matrix(scenario.satellite_initial.R_ine_sat);
+  return q;
+}
+
 void check_joint_limits(const std::string& name, const Arm& arm, const VectorJ& theta_m,
                         AngleUnit unit) {
   constexpr double tol = 1e-12;  // rad: the limits are themselves converted from deg
@@ -124,8 +136,12 @@ void check_joint_limits(const std::string& name, const Arm& arm, const VectorJ& 
 
 ojson model_report(const ModelReportRequest& request) {
   SystemModel model;
-  model.arm = robot_by_name(request.robot);
-  model.satellite = builtin::paper_satellite();
+  if (request.system) {
+    model = *request.system;
+  } else {
+    model.arm = robot_by_name(request.robot);
+    model.satellite = builtin::paper_satellite();
+  }
   model.gravity_ine.setZero();
   validate(model);
   const Arm& arm = model.arm;

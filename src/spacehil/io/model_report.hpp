@@ -9,6 +9,7 @@
 
 #include "spacehil/model/model.hpp"
 #include "spacehil/model/types.hpp"
+#include "spacehil/scenario/scenario.hpp"
 
 namespace spacehil::io {
 
@@ -22,7 +23,10 @@ class ModelReportError : public std::invalid_argument {
 
 // The state to report, SI units and radians. The *_source strings are reported as they are.
 struct ModelReportRequest {
-  std::string robot = "iiwa14";  // a built-in robot (io::robot_names())
+  std::string robot = "iiwa14";  // a built-in robot (io::robot_names()), or the label of `system`
+  // Satellite, mounting and arm; none: the built-in `robot` on the paper's satellite. Gravity is
+  // taken as zero either way (the free-floating system in orbit).
+  std::optional<SystemModel> system;
   VectorJ theta_m;               // one per joint, inside the joint limits
   std::string theta_m_source;
   // The same angles in deg as the caller has them (e.g. as typed), reported as they are, so
@@ -41,10 +45,12 @@ struct ModelReportRequest {
 // origin, aligned with Pi_ine, carrying `robot` at the paper's initial configuration (section
 // 4.2), everything at rest. The paper's angles follow its Table 1 (the built-in iiwa14); for
 // another 7-joint model they are mapped through controller_joint_sign to the same physical pose,
-// for another number of joints they are zero. This is where `--scenario FILE` (YAML, a later
-// issue) plugs in: it fills the same request from the file. Throws ModelError for an unknown
-// robot.
+// for another number of joints they are zero. Throws ModelError for an unknown robot.
 ModelReportRequest default_model_report_request(const std::string& robot);
+
+// The state a scenario starts from: its system (arm, satellite, mounting), initial joint angles
+// and satellite pose, everything at rest (`spacehil model --scenario FILE`).
+ModelReportRequest model_report_request(const Scenario& scenario);
 
 enum class AngleUnit { rad, deg };
 
