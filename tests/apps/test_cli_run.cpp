@@ -10,6 +10,7 @@
 #include <string>
 
 #include "spacehil/io/run_log_reader.hpp"
+#include "spacehil/io/scenario_yaml.hpp"
 #include "support/cli.hpp"
 
 namespace fs = std::filesystem;
@@ -96,4 +97,40 @@ TEST(CliRun, CtrlCStopsSafelyAndLeavesAClosedLog) {
   EXPECT_TRUE(log.complete);  // closed cleanly by the run, not only flushed
   EXPECT_GT(log.records, 200u);
   EXPECT_LT(log.records, 10000u);
+}
+
+TEST(CliRun, FileArmScenarioConvergesAndItsLogStandsAlone) {
+  const fs::path out = temp_dir("file_arm");
+  const fs::path scenario = repo_root() / "scenarios/file_arm.yaml";
+  const Result r = sh(scenario.string() + " --out " + out.string() + " --duration 3 --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const spacehil::io::RunLog log = spacehil::io::read_run_log((out / "file_arm.h5").string());
+  EXPECT_TRUE(log.complete);
+  EXPECT_EQ(log.n_joints, 6);
+  EXPECT_EQ(log.records, 3001u);
+  // Position and orientation error fall every second, to below a fifth in 3 s (exp(-3) = 0.05
+  // for K = 1 on the ideal test-bed).
+  const Eigen::MatrixXd& e = log.array("error");
+  for (int part : {0, 3}) {
+    double previous = e.row(0).segment(part, 3).norm();
+    ASSERT_GT(previous, 0.05) << part;  // the target is not where the arm starts
+    for (int row = 1000; row <= 3000; row += 1000) {
+      const double now = e.row(row).segment(part, 3).norm();
+      EXPECT_LT(now, 0.7 * previous) << "error part " << part << " at row " << row;
+      previous = now;
+    }
+    EXPECT_LT(previous, 0.2 * e.row(0).segment(part, 3).norm()) << part;
+  }
+  // The log's scenario needs no URDF file: it loads with the arm embedded.
+  const spacehil::Scenario original = spacehil::io::load_scenario_file(scenario.string());
+  const spacehil::Scenario logged =
+      spacehil::io::load_scenario_string(log.scenario_yaml, (out / "elsewhere.yaml").string());
+  EXPECT_EQ(logged.arm_source.kind, spacehil::ArmSourceKind::Urdf);
+  EXPECT_EQ(logged.arm_source.urdf_text, original.arm_source.urdf_text);
+  ASSERT_EQ(logged.system.arm.n, 6);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(logged.system.arm.links[i].p_parent_link, original.system.arm.links[i].p_parent_link);
+    EXPECT_EQ(logged.system.arm.links[i].inertia.I_com_F,
+              original.system.arm.links[i].inertia.I_com_F);
+  }
 }

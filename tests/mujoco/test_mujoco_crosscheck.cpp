@@ -7,11 +7,13 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <string>
 
 #include "spacehil/dynamics/momentum.hpp"
 #include "spacehil/dynamics/rigid_body_dynamics.hpp"
+#include "spacehil/io/scenario_yaml.hpp"
 #include "spacehil/mujoco/mjcf.hpp"
 #include "spacehil/mujoco/mujoco_model.hpp"
 #include "spacehil/kinematics/kinematics.hpp"
@@ -75,6 +77,17 @@ SystemModel mounted_system_in_gravity() {
   return model;
 }
 
+// The 6-joint arm of the shipped example scenarios/file_arm.yaml (a URDF file), mounted and in
+// gravity as above: a file arm whose joint axes are not all z.
+SystemModel file_arm_system() {
+  std::filesystem::path root(__FILE__);
+  if (root.is_relative()) root = std::filesystem::current_path() / root;
+  root = root.parent_path().parent_path().parent_path();
+  SystemModel model = mounted_system_in_gravity();
+  model.arm = io::load_scenario_file((root / "scenarios/file_arm.yaml").string()).system.arm;
+  return model;
+}
+
 FixedBaseModel fixed_arm() {
   FixedBaseModel model;
   model.arm = builtin::iiwa14_paper();
@@ -92,7 +105,8 @@ Matrix3d mujoco_body_inertia(const mjModel* m, int body) {
 }
 
 TEST(MuJoCoCrossCheck, MjcfCarriesOurMassPropertiesExactly) {
-  for (const SystemModel& model : {builtin::paper_system(), mounted_system_in_gravity()}) {
+  for (const SystemModel& model :
+       {builtin::paper_system(), mounted_system_in_gravity(), file_arm_system()}) {
     MujocoModel mj(model);
     const mjModel* m = mj.model();
     ASSERT_TRUE(mj.floating());
@@ -201,7 +215,10 @@ class MuJoCoFloatingCrossCheck : public ::testing::TestWithParam<int> {};
 
 TEST_P(MuJoCoFloatingCrossCheck, AgreesWithOurAlgorithms) {
   const bool mounted = GetParam() == 1;
-  const SystemModel model = mounted ? mounted_system_in_gravity() : builtin::paper_system();
+  const bool file_arm = GetParam() == 2;
+  const SystemModel model = file_arm  ? file_arm_system()
+                            : mounted ? mounted_system_in_gravity()
+                                      : builtin::paper_system();
   const int n = model.arm.n, nv = model.nv();
   MujocoModel mj(model);
   const mjModel* m = mj.model();
@@ -209,8 +226,9 @@ TEST_P(MuJoCoFloatingCrossCheck, AgreesWithOurAlgorithms) {
   const int site = mj.ee_site();
   const int sat_body = mj.id(mjOBJ_BODY, mujoco::mjcf_names(model).satellite_body);
   Data data(model);
-  ErrorLog log(mounted ? "satellite + iiwa14, mount r_q=(0.35,-0.2,0.6) rotated, gravity"
-                       : "paper_system() (zero gravity, r_q = 0, base Ry(90 deg))");
+  ErrorLog log(file_arm  ? "satellite + URDF arm of scenarios/file_arm.yaml, mounted, gravity"
+               : mounted ? "satellite + iiwa14, mount r_q=(0.35,-0.2,0.6) rotated, gravity"
+                         : "paper_system() (zero gravity, r_q = 0, base Ry(90 deg))");
 
   double worst_cond = 0.0;
   for (int s = 0; s < kStates; ++s) {
@@ -277,10 +295,11 @@ TEST_P(MuJoCoFloatingCrossCheck, AgreesWithOurAlgorithms) {
   std::printf("[MuJoCo cross-check] largest cond(M) over the states: %.3e\n", worst_cond);
 }
 
-INSTANTIATE_TEST_SUITE_P(Systems, MuJoCoFloatingCrossCheck, ::testing::Values(0, 1),
+INSTANTIATE_TEST_SUITE_P(Systems, MuJoCoFloatingCrossCheck, ::testing::Values(0, 1, 2),
                          [](const auto& info) {
-                           return info.param == 0 ? std::string("PaperSystem")
-                                                  : std::string("MountedInGravity");
+                           return info.param == 0   ? std::string("PaperSystem")
+                                  : info.param == 1 ? std::string("MountedInGravity")
+                                                    : std::string("FileArmInGravity");
                          });
 
 TEST(MuJoCoCrossCheck, FixedBaseArmInGravity) {
