@@ -347,7 +347,11 @@ namespace fs = std::filesystem;
 
 // The planar arm's scenarios (URDF and DH) in a fresh temporary folder.
 struct PlanarScenarios {
-  fs::path dir = fs::temp_directory_path() / "spacehil_cli_model_scenario";
+  // One folder per process and test: ctest runs the tests of this file in parallel processes,
+  // and other checkouts' tests may run on the same machine.
+  fs::path dir = fs::temp_directory_path() /
+                 ("spacehil_cli_model_scenario_" + std::to_string(::getpid()) + "_" +
+                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
   fs::path urdf, dh;
   PlanarScenarios() {
     fs::remove_all(dir);

@@ -1,6 +1,7 @@
 // `spacehil run` end to end through the built binary: exit codes, the log it writes (read
 // back with the run-log reader), determinism, bad input named.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <sys/wait.h>
 
@@ -31,7 +32,8 @@ Result sh(const std::string& args) {
 fs::path repo_root() { return fs::path(__FILE__).parent_path().parent_path().parent_path(); }
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("spacehil_cli_run_" + name);
+  const fs::path d =
+      fs::temp_directory_path() / ("spacehil_cli_run_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

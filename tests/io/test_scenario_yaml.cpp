@@ -2,6 +2,7 @@
 // exactly, every shipped scenario loads, and every class of mistake gives a ScenarioError that
 // names the file, the key path and the reason.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -689,7 +690,7 @@ struct TempScenario {
   fs::path dir;
   explicit TempScenario(const std::string& tag)
       : dir(fs::temp_directory_path() /
-            ("spacehil_file_arm_" + tag + "_" +
+            ("spacehil_file_arm_" + tag + "_" + std::to_string(::getpid()) + "_" +
              std::to_string(::testing::UnitTest::GetInstance()->random_seed()))) {
     fs::remove_all(dir);
     fs::create_directories(dir);
