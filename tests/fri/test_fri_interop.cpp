@@ -28,6 +28,9 @@ TEST(FriInterop, ClientRobotDrivesTheTestbedController) {
   FriOptions fo;
   fo.client_port = 0;
   fo.connect_timeout = 3.0;
+  // What is tested is the interplay, not the timeout: a 5 ms stall of this shared machine under
+  // a parallel ctest must not end the session (the README's advice for shared VMs).
+  fo.receive_timeout = 0.1;
   FriRobot client(arm, fo, FriEndpoint{});
   fri::FriControllerOptions co;
   co.client_port = client.local_port();
