@@ -941,6 +941,68 @@ TEST(RunLogCsv, ExportHasTheColumnsUnitsAndValues) {
   EXPECT_EQ(attrs.find("scenario_yaml"), std::string::npos);
 }
 
+TEST(RunLogWriter, CompressedLogReadsBitForBitLikeAnUncompressedOne) {
+  const std::string plain = temp_path("plain.h5"), packed = temp_path("packed.h5");
+  constexpr std::size_t kRecords = 6000;
+  for (const auto& [path, level] : {std::pair{plain, 0}, std::pair{packed, 1}}) {
+    RunLogOptions o;
+    o.deflate_level = level;
+    RunLogWriter w(path, 7, test_attributes(), o);
+    ASSERT_TRUE(w.healthy()) << w.error();
+    for (std::size_t i = 0; i < kRecords; ++i)
+      while (!w.push(synthetic_record(i))) std::this_thread::yield();
+    ASSERT_TRUE(w.close()) << w.error();
+  }
+  // The filters are really on the datasets of the compressed file, and off in the other.
+  auto filters = [](const std::string& path) {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t d = H5Dopen2(f, "theta_measured", H5P_DEFAULT);
+    const hid_t p = H5Dget_create_plist(d);
+    std::vector<H5Z_filter_t> ids;
+    for (int i = 0; i < H5Pget_nfilters(p); ++i) {
+      unsigned flags = 0;
+      std::size_t nelem = 0;
+      ids.push_back(H5Pget_filter2(p, static_cast<unsigned>(i), &flags, &nelem, nullptr, 0,
+                                   nullptr, nullptr));
+    }
+    H5Pclose(p);
+    H5Dclose(d);
+    H5Fclose(f);
+    return ids;
+  };
+  EXPECT_TRUE(filters(plain).empty());
+  EXPECT_EQ(filters(packed), (std::vector<H5Z_filter_t>{H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE}));
+  const RunLog a = read_run_log(plain), b = read_run_log(packed);
+  ASSERT_EQ(a.records, kRecords);
+  ASSERT_EQ(b.records, kRecords);
+  for (const LogField& f : log_fields()) {
+    if (a.scalars.count(f.name)) {
+      const std::vector<double>& x = a.scalar(f.name);
+      const std::vector<double>& y = b.scalar(f.name);
+      ASSERT_EQ(x.size(), y.size()) << f.name;
+      EXPECT_EQ(std::memcmp(x.data(), y.data(), sizeof(double) * x.size()), 0) << f.name;
+      continue;
+    }
+    const Eigen::MatrixXd& x = a.array(f.name);
+    const Eigen::MatrixXd& y = b.array(f.name);
+    ASSERT_EQ(x.rows(), y.rows()) << f.name;
+    ASSERT_EQ(x.cols(), y.cols()) << f.name;
+    EXPECT_EQ(std::memcmp(x.data(), y.data(), sizeof(double) * static_cast<std::size_t>(x.size())),
+              0)
+        << f.name;
+  }
+  EXPECT_EQ(count_mismatches(b, 7, kRecords), 0);
+  const auto plain_size = fs::file_size(plain), packed_size = fs::file_size(packed);
+  std::cout << "[ measure  ] " << kRecords << " synthetic records: " << plain_size
+            << " B uncompressed, " << packed_size << " B with shuffle + deflate 1\n";
+  EXPECT_LT(packed_size, plain_size);
+  if (h5py_available()) {
+    const Command c = run_h5py(packed, 7, kRecords, true);
+    EXPECT_EQ(c.exit_code, 0) << c.out;
+    EXPECT_EQ(c.out, "OK 6000\n");
+  }
+}
+
 // ============================== h5py ==============================
 
 TEST(RunLogH5py, IndependentReaderSeesTheSameFile) {

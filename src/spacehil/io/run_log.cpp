@@ -323,6 +323,9 @@ RunLogWriter::RunLogWriter(std::string path, int n_joints, const RunLogAttribute
         "RunLogWriter: flush_interval, poll_interval, chunk_records and batch_records must be "
         "positive");
   }
+  if (options.deflate_level < 0 || options.deflate_level > 9)
+    throw std::invalid_argument("RunLogWriter: deflate_level must be 0 (none) to 9, not " +
+                                std::to_string(options.deflate_level));
   datasets_.assign(kFields.size(), -1);
   batch_.resize(options.batch_records);
   column_buffer_.assign(options.batch_records * kMaxFieldColumns * sizeof(double), 0);
@@ -402,6 +405,12 @@ void RunLogWriter::create_file(const RunLogAttributes& attributes) {
     Id space(H5Screate_simple(rank, dims, max_dims));
     Id dcpl(H5Pcreate(H5P_DATASET_CREATE));
     bool created = space.ok() && dcpl.ok() && H5Pset_chunk(dcpl.get(), rank, chunk) >= 0;
+    if (created && options_.deflate_level > 0) {
+      // Shuffle first: it groups the bytes of equal significance, which is what lets deflate
+      // pack slowly varying float64 columns.
+      created = H5Pset_shuffle(dcpl.get()) >= 0 &&
+                H5Pset_deflate(dcpl.get(), static_cast<unsigned>(options_.deflate_level)) >= 0;
+    }
     if (created) {
       // Rows extended but never written read as "no data".
       const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -3,7 +3,8 @@
 //
 // The control loop hands each LogRecord to RunLogWriter::push(): a copy into a preallocated
 // lock-free SPSC queue, nothing else (no allocation, lock, system call or exception). A writer
-// thread drains the queue into chunked, extendible HDF5 datasets and flushes the file at least
+// thread drains the queue into chunked, extendible HDF5 datasets (shuffle + deflate, which h5py and MATLAB read
+// transparently) and flushes the file at least
 // every `flush_interval` seconds, so a crash, Ctrl-C or SIGKILL leaves a readable file holding
 // everything up to the last flush.
 //
@@ -105,6 +106,10 @@ struct RunLogOptions {
   std::size_t queue_capacity = std::size_t{1} << 16;  // records; rounded up to a power of two
   double flush_interval = 0.5;                       // s; at most this long between flushes
   std::size_t chunk_records = 1024;                  // HDF5 chunk length (rows)
+  // Shuffle + deflate (zlib) on every dataset, the filters every HDF5 reader has (h5py,
+  // MATLAB's h5read); 0: stored uncompressed. Level 1 packs nearly as well as 9 on these
+  // columns for a fraction of the CPU (docs/performance.md).
+  int deflate_level = 1;
   std::size_t batch_records = 8192;  // the writer writes (and flushes) at least this often
   double poll_interval = 0.002;      // s; the writer's sleep when the queue is empty
 };
