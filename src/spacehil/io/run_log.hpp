@@ -3,10 +3,10 @@
 //
 // The control loop hands each LogRecord to RunLogWriter::push(): a copy into a preallocated
 // lock-free SPSC queue, nothing else (no allocation, lock, system call or exception). A writer
-// thread drains the queue into chunked, extendible HDF5 datasets (shuffle + deflate, which h5py and MATLAB read
-// transparently) and flushes the file at least
-// every `flush_interval` seconds, so a crash, Ctrl-C or SIGKILL leaves a readable file holding
-// everything up to the last flush.
+// thread drains the queue into chunked, extendible HDF5 datasets (shuffle + deflate, which
+// h5py and MATLAB read transparently) and flushes the file at least every `flush_interval`
+// seconds, so a crash, Ctrl-C or SIGKILL leaves a readable file holding everything up to the
+// last flush.
 //
 // File layout (HDF5 1.10 format, written in SWMR mode; see docs in run_log.cpp):
 //   /<field>        one dataset per LogRecord field, named exactly like the field:
