@@ -161,6 +161,7 @@ std::string run_run_command(const RunCommandOptions& opts, std::ostream& out, st
   }
   eo.realtime = opts.realtime;
   eo.interrupt = &g_interrupted;
+  eo.warn = [&err](const std::string& w) { err << "spacehil: warning: " << w << "\n"; };
   // Progress bar on a terminal, drawn by its own thread: the loop only stores a fraction.
   const bool tty = !opts.quiet && isatty(STDERR_FILENO);
   std::atomic<double> progress{0.0};

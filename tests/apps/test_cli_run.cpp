@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <sys/mount.h>
 #include <sys/wait.h>
 
 #include <array>
@@ -135,4 +136,44 @@ TEST(CliRun, FileArmScenarioConvergesAndItsLogStandsAlone) {
     EXPECT_EQ(logged.system.arm.links[i].inertia.I_com_F,
               original.system.arm.links[i].inertia.I_com_F);
   }
+}
+
+namespace {
+// A tmpfs of `size` mounted on a fresh folder for the test's life; skipped where mounting is
+// not permitted (not root).
+struct SmallFileSystem {
+  fs::path dir;
+  bool mounted = false;
+  explicit SmallFileSystem(const std::string& size) : dir(temp_dir("small_fs_" + size)) {
+    mounted = ::mount("tmpfs", dir.c_str(), "tmpfs", 0, ("size=" + size).c_str()) == 0;
+  }
+  ~SmallFileSystem() {
+    if (mounted) ::umount(dir.c_str());
+    fs::remove_all(dir);
+  }
+};
+}  // namespace
+
+TEST(CliRun, ALogThatCannotFitIsRefusedBeforeAnythingMovesAndOneThatMayNotIsWarnedOf) {
+  {
+    const SmallFileSystem small("2m");
+    if (!small.mounted) GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
+    // The paper's 20 s log: 20001 records, 13.8 MB before compression.
+    const spacehil::test::CliRun r =
+        spacehil::test::run_cli("run --quiet --out " + small.dir.string());
+    EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+    EXPECT_NE(r.err.find("not enough space"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("13.8 MB"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(" MB free"), std::string::npos) << r.err;
+    EXPECT_TRUE(fs::is_empty(small.dir)) << "no log, no run";
+  }
+  // 10 MB: less than the uncompressed bound, more than the compressed log needs.
+  const SmallFileSystem medium("10m");
+  const spacehil::test::CliRun r =
+      spacehil::test::run_cli("run --quiet --out " + medium.dir.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: the log may not fit"), std::string::npos) << r.err;
+  const spacehil::io::RunLog log = spacehil::io::read_run_log((medium.dir / "paper.h5").string());
+  EXPECT_TRUE(log.complete);
+  EXPECT_EQ(log.records, 20001u);
 }

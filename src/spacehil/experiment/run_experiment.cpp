@@ -1,12 +1,26 @@
 #include "spacehil/experiment/run_experiment.hpp"
 
+#include <sys/statvfs.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <iomanip>
+#include <sstream>
 
 #include "spacehil/io/run_log.hpp"
 #include "spacehil/io/scenario_yaml.hpp"
+#include "spacehil/runtime/fault_injection.hpp"
 
 namespace spacehil {
 namespace {
+
+std::string megabytes(std::uint64_t bytes) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(1) << static_cast<double>(bytes) / 1e6 << " MB";
+  return os.str();
+}
 
 io::RunLogAttributes log_attributes(const Scenario& sc, const ExperimentOptions& o,
                                     const RobotUnderTest& r) {
@@ -66,6 +80,27 @@ std::map<std::string, double> summary_attributes(const RunSummary& s, const FriS
   return m;
 }
 
+LogSpace check_log_space(const Scenario& sc) {
+  LogSpace s;
+  const double period = fault_schedule(sc.faults, sc.control_period).loop_period;
+  s.records = loop_cycles(sc.duration, period) /
+                  static_cast<std::uint64_t>(std::max(1, sc.output.log_every)) + 1;
+  s.estimated_bytes = s.records * io::log_record_bytes(sc.system.arm.n);
+  struct statvfs fs {};
+  if (::statvfs(sc.output.directory.c_str(), &fs) != 0)
+    throw ExperimentSetupError("cannot ask the file system of '" + sc.output.directory +
+                               "' for its free space: " + std::strerror(errno));
+  s.free_bytes = static_cast<std::uint64_t>(fs.f_bavail) * fs.f_frsize;
+  const std::string sizes = "the log of " + std::to_string(s.records) + " records takes up to " +
+                            megabytes(s.estimated_bytes) + " (about half compressed), and '" +
+                            sc.output.directory + "' has " + megabytes(s.free_bytes) + " free";
+  if (s.free_bytes < s.estimated_bytes / 2)
+    throw ExperimentSetupError("not enough space for the run's log: " + sizes +
+                               "; free space, shorten duration_s or set output.log_every");
+  if (s.free_bytes < s.estimated_bytes) s.warning = "the log may not fit: " + sizes;
+  return s;
+}
+
 ExperimentResult run_experiment(const Scenario& sc, const ExperimentOptions& o) {
   std::error_code ec;
   std::filesystem::create_directories(sc.output.directory, ec);
@@ -73,6 +108,8 @@ ExperimentResult run_experiment(const Scenario& sc, const ExperimentOptions& o) 
     throw ExperimentSetupError("cannot create output directory '" + sc.output.directory +
                                "': " + ec.message());
   ExperimentResult res;
+  res.log_space = check_log_space(sc);
+  if (!res.log_space.warning.empty() && o.warn) o.warn(res.log_space.warning);
   res.log_path = (std::filesystem::path(sc.output.directory) / (sc.name + ".h5")).string();
 
   RobotUnderTest robot;

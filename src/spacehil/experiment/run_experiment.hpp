@@ -5,6 +5,7 @@
 // campaign, a script or the CLI calls; printing and exit codes stay with the caller.
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -24,15 +25,31 @@ class ExperimentSetupError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The log a run will write, against the free space where it goes.
+struct LogSpace {
+  std::uint64_t records = 0;          // logged cycles planned (duration, period, log_every)
+  std::uint64_t estimated_bytes = 0;  // uncompressed: an upper bound (compressed: about half)
+  std::uint64_t free_bytes = 0;       // available to this user on the output's file system
+  std::string warning;                // non-empty: the log may not fit
+};
+
+// Estimates the planned run's log (output.directory must exist) and refuses the run, with
+// ExperimentSetupError naming both sizes, when not even half of the upper bound fits (a
+// compressed log of the paper's run takes 52 % of it); warns when the whole bound does not.
+LogSpace check_log_space(const Scenario& sc);
+
 struct ExperimentOptions {
   RobotSpec robot;        // default: the scenario's simulated test-bed
   bool realtime = false;  // pace a simulated robot by the wall clock; SCHED_FIFO when permitted
   std::atomic<double>* progress = nullptr;  // fraction done, for a display thread
   const volatile bool* interrupt = nullptr;  // set (e.g. by SIGINT): stop safely, close the log
+  // Told before the robot moves when the log may not fit (LogSpace::warning).
+  std::function<void(const std::string&)> warn;
 };
 
 struct ExperimentResult {
   RunSummary summary;
+  LogSpace log_space;      // as checked before the run
   std::string log_path;    // <output.directory>/<scenario name>.h5
   std::string robot_name;  // RobotInterface::name()
   std::optional<FriStats> fri;  // FRI runs: the session's statistics

@@ -230,6 +230,15 @@ int log_field_columns(const LogField& field, int n_joints) {
   return field.columns == 0 ? n_joints : field.columns;
 }
 
+std::size_t log_record_bytes(int n_joints) {
+  std::size_t bytes = 0;
+  for (const LogField& f : log_fields()) {
+    const std::size_t element = f.type == LogFieldType::UInt32 ? 4 : 8;
+    bytes += element * static_cast<std::size_t>(log_field_columns(f, n_joints));
+  }
+  return bytes;
+}
+
 namespace {
 std::vector<std::string> split_commas(const char* text) {
   std::vector<std::string> out;

@@ -65,6 +65,9 @@ std::span<const LogField> log_fields();
 const LogField* find_log_field(const std::string& name);
 // Columns of the field's dataset for an n-joint arm.
 int log_field_columns(const LogField& field, int n_joints);
+// Bytes of one record in the file before compression (the sum over the datasets' rows): an
+// upper bound of a log's size per record, apart from a few kB of metadata.
+std::size_t log_record_bytes(int n_joints);
 // Column labels (1..n for joint arrays; empty for scalars).
 std::vector<std::string> log_field_column_labels(const LogField& field, int n_joints);
 // Unit of one column (0-based) of the field.
