@@ -19,6 +19,7 @@
 #include "spacehil/io/scenario_yaml.hpp"
 #include "spacehil/util/clock.hpp"
 #include "spacehil/fri/fri_controller.hpp"
+#include "spacehil/fri/robot_application_console.hpp"
 #include "spacehil/mujoco/testbed.hpp"
 
 namespace spacehil::app {
@@ -59,61 +60,6 @@ fri::OperationMode operation_mode(const std::string& s) {
   if (s == "T2") return fri::TEST_MODE_2;
   if (s == "AUT") return fri::AUTOMATIC_MODE;
   throw UsageError("--operation-mode must be T1, T2 or AUT, not '" + s + "'");
-}
-
-// One command line of the robot application (stdin or the control socket). Returns the reply.
-std::string apply_command(const std::string& line, fri::FriController& c, std::atomic<bool>& quit) {
-  std::istringstream is(line);
-  std::string word, arg;
-  is >> word >> arg;
-  if (word.empty()) return "";
-  if (word == "start") {
-    c.request_overlay_start();
-    return "ok: overlay start requested";
-  }
-  if (word == "stop") {
-    c.request_overlay_stop();
-    return "ok: overlay stop requested";
-  }
-  if (word == "safety-stop") {
-    int level = 0;
-    if (!arg.empty() && !(arg == "0" || arg == "1" || arg == "2"))
-      return "error: safety-stop takes 0, 1 or 2 (SAFETY_STOP_LEVEL_0..2), not '" + arg + "'";
-    if (!arg.empty()) level = arg[0] - '0';
-    c.request_safety_stop(static_cast<fri::SafetyState>(fri::SAFETY_STOP_LEVEL_0 + level));
-    return "ok: safety stop level " + std::to_string(level);
-  }
-  if (word == "release") {
-    c.request_safety_release();
-    return "ok: safety stop release requested";
-  }
-  if (word == "quit") {
-    quit.store(true);
-    return "ok: closing the session";
-  }
-  if (word == "status") {
-    const fri::FriCounters& k = c.counters();
-    std::ostringstream os;
-    os << "state " << state_name(k.state.load()) << " quality " << quality_name(k.quality.load())
-       << " safety " << k.safety.load() << " seq " << k.sequence.load() << " answers "
-       << k.answers.load() << " on_time " << k.on_time.load();
-    return os.str();
-  }
-  return "error: unknown command '" + word + "' (start, stop, safety-stop [0|1|2], release, quit, status)";
-}
-
-int open_control_socket(int port) {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) < 0) {
-    const std::string why = std::strerror(errno);
-    if (fd >= 0) ::close(fd);
-    throw UsageError("cannot bind the control port 127.0.0.1:" + std::to_string(port) + ": " + why);
-  }
-  return fd;
 }
 
 }  // namespace
@@ -253,7 +199,12 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
   } catch (const std::runtime_error& e) {
     throw UsageError(e.what());  // the port is in use or cannot be bound
   }
-  const int control_fd = o.control_port ? open_control_socket(*o.control_port) : -1;
+  int control_fd = -1;
+  try {
+    if (o.control_port) control_fd = fri::open_control_socket(*o.control_port);
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());
+  }
 
   const bool tty = !o.quiet && isatty(STDERR_FILENO);
   err << "spacehil testbed: FRI 1.15 controller on UDP port " << controller->local_port()
@@ -288,7 +239,7 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
           socklen_t len = sizeof from;
           const ssize_t n = ::recvfrom(control_fd, buf, sizeof buf - 1, 0, reinterpret_cast<sockaddr*>(&from), &len);
           if (n <= 0) continue;
-          const std::string reply = apply_command(std::string(buf, static_cast<std::size_t>(n)), *controller, quit) + "\n";
+          const std::string reply = fri::apply_application_command(std::string(buf, static_cast<std::size_t>(n)), *controller, quit) + "\n";
           ::sendto(control_fd, reply.data(), reply.size(), 0, reinterpret_cast<sockaddr*>(&from), len);
         } else {
           char buf[256];
@@ -299,7 +250,7 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
           }
           stdin_line.append(buf, static_cast<std::size_t>(n));
           for (std::size_t pos; (pos = stdin_line.find('\n')) != std::string::npos;) {
-            const std::string reply = apply_command(stdin_line.substr(0, pos), *controller, quit);
+            const std::string reply = fri::apply_application_command(stdin_line.substr(0, pos), *controller, quit);
             stdin_line.erase(0, pos + 1);
             if (!reply.empty() && !o.quiet) err << (tty ? "\r\033[K" : "") << "testbed: " << reply << "\n";
           }
