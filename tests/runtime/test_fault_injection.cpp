@@ -138,7 +138,7 @@ TEST(FaultInjection, SameSeedSameFaultsOtherSeedOtherFaults) {
 TEST(Pacing, SimulatedTimeAdvancesTheRobotByThePeriodAndByStalls) {
   RecordingRobot robot;
   SimulatedTimePacer pacer(robot);
-  pacer.prepare(0.002, 10);
+  pacer.set_period(0.002);
   pacer.start();
   for (int i = 0; i < 10; ++i) pacer.wait();
   pacer.stall(0.05);
@@ -150,16 +150,20 @@ TEST(Pacing, WallClockSleepsToAbsoluteDeadlinesAndAStallMovesTheNextOne) {
   RecordingRobot robot;
   WallClockPacer pacer(robot, 0);
   const double period = 0.005;
-  pacer.prepare(period, 20);
+  pacer.set_period(period);
   pacer.start();
   const double t0 = monotonic_seconds();
   for (int i = 0; i < 10; ++i) pacer.wait();
   const double t10 = monotonic_seconds();
   // Absolute deadlines: ten waits end no earlier than ten periods after the start.
   EXPECT_GE(t10 - t0, 10 * period - 1e-4);
+  // The next deadline lies one period plus the stall after the previous one, which the tenth
+  // wait overshot by its lateness (or which was re-anchored to its wake-up when later than
+  // a period).
+  const double late10 = pacer.last_lateness();
   pacer.stall(0.03);
   pacer.wait();
-  EXPECT_GE(monotonic_seconds() - t10, 0.03 + period - 1e-3 - pacer.last_lateness());
+  EXPECT_GE(monotonic_seconds() - t10, period + 0.03 - (late10 > period ? 0.0 : late10) - 1e-4);
   // The simulated robot got the same time: ten periods, then one period plus the stall.
   ASSERT_EQ(robot.advanced.size(), 11u);
   EXPECT_DOUBLE_EQ(robot.advanced.back(), period + 0.03);

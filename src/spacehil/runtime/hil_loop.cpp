@@ -46,7 +46,7 @@ HilLoop::HilLoop(const Scenario& scenario, double period, RobotInterface& robot,
       Theta_ee_desired_ine_(euler_zyx_from_matrix(scenario.R_ine_ee_desired)) {
   command_.dtheta_desired.setZero(scenario.system.arm.n);
   ctrl_.dtheta_desired.setZero(scenario.system.arm.n);
-  pacer_.prepare(period_, cycles_);
+  pacer_.set_period(period_);
 }
 
 RunSummary HilLoop::run() {

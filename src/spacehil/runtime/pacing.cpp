@@ -7,8 +7,6 @@ namespace spacehil {
 WallClockPacer::WallClockPacer(SimulatedRobot& robot, int bare_loop_cycles)
     : robot_(robot), bare_loop_cycles_(bare_loop_cycles) {}
 
-void WallClockPacer::prepare(double period, std::uint64_t) { period_ = period; }
-
 void WallClockPacer::calibrate() {
   if (bare_loop_cycles_ <= 0) return;
   LogHistogram bare(kLoopTimingResolution);

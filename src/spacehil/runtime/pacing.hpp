@@ -31,8 +31,8 @@ struct PacingStats {
 class Pacer {
  public:
   virtual ~Pacer() = default;
-  // Before the run, outside the cycles: the loop's period and cycle count.
-  virtual void prepare(double period, std::uint64_t cycles) = 0;
+  // Before the run: the loop's period.
+  virtual void set_period(double period) = 0;
   // Once before the robot's first read (the wall clock measures its bare sleep loop here).
   virtual void calibrate() {}
   // Just before the first cycle.
@@ -50,7 +50,7 @@ class Pacer {
 class SimulatedTimePacer final : public Pacer {
  public:
   explicit SimulatedTimePacer(SimulatedRobot& robot) : robot_(robot) {}
-  void prepare(double period, std::uint64_t) override { period_ = period; }
+  void set_period(double period) override { period_ = period; }
   void wait() override { robot_.advance(period_); }
   void stall(double dt) override { robot_.advance(dt); }
 
@@ -63,7 +63,7 @@ class WallClockPacer final : public Pacer {
  public:
   // bare_loop_cycles: length of the reference sleep loop measured by calibrate() (0: none).
   WallClockPacer(SimulatedRobot& robot, int bare_loop_cycles);
-  void prepare(double period, std::uint64_t cycles) override;
+  void set_period(double period) override { period_ = period; }
   void calibrate() override;
   void start() override;
   void wait() override;
@@ -88,7 +88,7 @@ class WallClockPacer final : public Pacer {
 
 class RobotPacedPacer final : public Pacer {
  public:
-  void prepare(double, std::uint64_t) override {}
+  void set_period(double) override {}
   void wait() override {}
   void stall(double) override {}
 };
