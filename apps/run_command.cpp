@@ -169,15 +169,20 @@ std::string run_run_command(const RunCommandOptions& opts, std::ostream& out, st
   ProgressBar bar(tty ? &progress : nullptr, err);
 
   g_interrupted = false;
-  auto* previous = std::signal(SIGINT, on_sigint);
+  // Ctrl-C stops the loop safely for as long as the experiment runs, however it ends.
+  struct SigintScope {
+    void (*previous)(int) = std::signal(SIGINT, on_sigint);
+    ~SigintScope() { std::signal(SIGINT, previous); }
+  };
   ExperimentResult r;
-  try {
-    r = run_experiment(sc, eo);
-  } catch (const ExperimentSetupError& e) {
-    std::signal(SIGINT, previous);
-    throw UsageError(e.what());
+  {
+    const SigintScope sigint;
+    try {
+      r = run_experiment(sc, eo);
+    } catch (const ExperimentSetupError& e) {
+      throw UsageError(e.what());
+    }
   }
-  std::signal(SIGINT, previous);
   bar.finish();
   print_summary(sc, opts, r, out);
   if (!r.log_ok) err << "spacehil: warning: the log had an error: " << r.log_error << "\n";
