@@ -17,7 +17,7 @@ void BM_ForwardKinematics(benchmark::State& st) {
   for (auto _ : st) {
     const auto& x = s.next(k);
     forward_kinematics(s.model, d, x.pose, x.theta);
-    benchmark::DoNotOptimize(d.r_ee_ine);
+    benchmark::DoNotOptimize(d.ee[0].r_ee_ine);
   }
 }
 BENCHMARK(BM_ForwardKinematics);
@@ -30,7 +30,7 @@ void BM_ModelPlantQuantities(benchmark::State& st) {
   for (auto _ : st) {
     const auto& x = s.next(k);
     compute_model_plant(s.model, d, x.pose, x.theta);
-    benchmark::DoNotOptimize(d.J_d);
+    benchmark::DoNotOptimize(d.ee[0].J_d);
   }
 }
 BENCHMARK(BM_ModelPlantQuantities);

@@ -33,7 +33,7 @@ void BM_ModelPlantIteration(benchmark::State& st) {
     theta += ((k++ / 4000) % 2 ? -1.0 : 1.0) * step;
     plant.update(theta, 0.001);
     const ModelPlantOutput& po = plant.output();
-    ctrl.update(po.J_d_ine, po.r_ee_ine, po.R_ine_ee, theta, sc.r_ee_desired_ine, R_des, 0.001, out);
+    ctrl.update(po.ee[0].J_d, po.ee[0].r_ee_ine, po.ee[0].R_ine_ee, theta, sc.r_ee_desired_ine, R_des, 0.001, out);
     benchmark::DoNotOptimize(out.dtheta_desired);
   }
 }
@@ -49,7 +49,7 @@ void BM_ControllerOnly(benchmark::State& st) {
   const Matrix3d R_des = matrix_from_euler_zyx(sc.Theta_ee_desired_ine);
   compute_model_plant(s.model, d, s.states[0].pose, s.states[0].theta);
   for (auto _ : st) {
-    ctrl.update(d.J_d, d.r_ee_ine, d.R_ine_ee, s.states[0].theta, sc.r_ee_desired_ine, R_des, 0.001, out);
+    ctrl.update(d.ee[0].J_d, d.ee[0].r_ee_ine, d.ee[0].R_ine_ee, s.states[0].theta, sc.r_ee_desired_ine, R_des, 0.001, out);
     benchmark::DoNotOptimize(out.dtheta_desired);
   }
 }
@@ -60,7 +60,7 @@ void BM_JacobiSvd6x7(benchmark::State& st) {
   BenchStates s;
   Data d(s.model);
   compute_model_plant(s.model, d, s.states[0].pose, s.states[0].theta);
-  const Eigen::Matrix<double, 6, 7> J = d.J_d;
+  const Eigen::Matrix<double, 6, 7> J = d.ee[0].J_d;
   for (auto _ : st) {
     Eigen::JacobiSVD<Eigen::Matrix<double, 6, 7>> svd(J);
     benchmark::DoNotOptimize(svd.singularValues());

@@ -36,9 +36,9 @@ TEST(Controller, SmallestSingularValueTracksTheSvdAlongATrajectory) {
     q += dq * 0.001;
     q[5] = 0.3 * std::cos(0.002 * k);
     compute_model_plant(m, d, SatellitePose{}, q);
-    ctrl.update(d.J_d, d.r_ee_ine, d.R_ine_ee, q, d.r_ee_ine + Vector3d(0.01, 0, 0), d.R_ine_ee,
+    ctrl.update(d.ee[0].J_d, d.ee[0].r_ee_ine, d.ee[0].R_ine_ee, q, d.ee[0].r_ee_ine + Vector3d(0.01, 0, 0), d.ee[0].R_ine_ee,
                 0.001, out);
-    const Eigen::VectorXd s = singular_values(d.J_d);
+    const Eigen::VectorXd s = singular_values(d.ee[0].J_d);
     worst = std::max(worst, std::fabs(out.sigma_min - s(s.size() - 1)) / s(0));
     EXPECT_NEAR(out.manipulability, s.prod(), 1e-9 * std::max(1.0, s.prod()));
   }
@@ -60,10 +60,10 @@ TEST(Controller, ExactLawIsThePseudoInverseAndDampingEngagesNearSingularities) {
     const VectorJ q = test::random_joints(m.arm);
     compute_model_plant(m, d, SatellitePose{}, q);
     DynamicJacobianController ctrl(m.arm, opt);
-    const Vector3d r_des = d.r_ee_ine + test::random_vector3(0.05);
-    const Matrix3d R_des = matrix_from_euler_zyx(test::random_vector3(0.1)) * d.R_ine_ee;
-    ctrl.update(d.J_d, d.r_ee_ine, d.R_ine_ee, q, r_des, R_des, 0.001, out);
-    const Eigen::MatrixXd pinv = Eigen::MatrixXd(d.J_d).completeOrthogonalDecomposition().pseudoInverse();
+    const Vector3d r_des = d.ee[0].r_ee_ine + test::random_vector3(0.05);
+    const Matrix3d R_des = matrix_from_euler_zyx(test::random_vector3(0.1)) * d.ee[0].R_ine_ee;
+    ctrl.update(d.ee[0].J_d, d.ee[0].r_ee_ine, d.ee[0].R_ine_ee, q, r_des, R_des, 0.001, out);
+    const Eigen::MatrixXd pinv = Eigen::MatrixXd(d.ee[0].J_d).completeOrthogonalDecomposition().pseudoInverse();
     const Eigen::VectorXd expected = pinv * Eigen::VectorXd(out.twist_desired);
     EXPECT_LT((Eigen::VectorXd(out.dtheta_desired) - expected).norm(), 1e-8 * (1 + expected.norm()));
   }
@@ -76,9 +76,9 @@ TEST(Controller, ExactLawIsThePseudoInverseAndDampingEngagesNearSingularities) {
   q[1] = 0.5;
   q[3] = 1e-4;
   compute_model_plant(m, d, SatellitePose{}, q);
-  damped.update(d.J_d, d.r_ee_ine, d.R_ine_ee, q, d.r_ee_ine + Vector3d(0.01, 0.01, 0.01),
-                d.R_ine_ee, 0.001, out);
-  const Eigen::VectorXd s = singular_values(d.J_d);
+  damped.update(d.ee[0].J_d, d.ee[0].r_ee_ine, d.ee[0].R_ine_ee, q, d.ee[0].r_ee_ine + Vector3d(0.01, 0.01, 0.01),
+                d.ee[0].R_ine_ee, 0.001, out);
+  const Eigen::VectorXd s = singular_values(d.ee[0].J_d);
   EXPECT_LT(s(s.size() - 1), opt.dls_epsilon);
   const double r = s(s.size() - 1) / opt.dls_epsilon;
   EXPECT_NEAR(out.damping, std::sqrt(1 - r * r) * opt.dls_lambda_max, 1e-6);
@@ -99,17 +99,17 @@ TEST(Controller, VelocityScalingKeepsDirectionAndNonFiniteInputStops) {
   DynamicJacobianController a(m.arm, free_opt), b(m.arm, lim_opt);
   ControllerOutput oa, ob;
   const Matrix3d R_des = matrix_from_euler_zyx(sc.Theta_ee_desired_ine);
-  a.update(d.J_d, d.r_ee_ine, d.R_ine_ee, sc.theta_initial, sc.r_ee_desired_ine, R_des, 0.001, oa);
-  b.update(d.J_d, d.r_ee_ine, d.R_ine_ee, sc.theta_initial, sc.r_ee_desired_ine, R_des, 0.001, ob);
+  a.update(d.ee[0].J_d, d.ee[0].r_ee_ine, d.ee[0].R_ine_ee, sc.theta_initial, sc.r_ee_desired_ine, R_des, 0.001, oa);
+  b.update(d.ee[0].J_d, d.ee[0].r_ee_ine, d.ee[0].R_ine_ee, sc.theta_initial, sc.r_ee_desired_ine, R_des, 0.001, ob);
   EXPECT_TRUE(ob.velocity_limited);
   EXPECT_LT((ob.dtheta_desired - oa.dtheta_desired * ob.velocity_scale).norm(), 1e-12);
   double worst_ratio = 0;
   for (int i = 0; i < 7; ++i)
     worst_ratio = std::max(worst_ratio, std::fabs(ob.dtheta_desired[i]) / m.arm.links[i].limits.velocity_max);
   EXPECT_NEAR(worst_ratio, 0.5, 1e-12);  // the binding joint sits exactly at its scaled limit
-  Matrix6J J = d.J_d;
+  Matrix6J J = d.ee[0].J_d;
   J(2, 3) = std::nan("");
-  b.update(J, d.r_ee_ine, d.R_ine_ee, sc.theta_initial, sc.r_ee_desired_ine, R_des, 0.001, ob);
+  b.update(J, d.ee[0].r_ee_ine, d.ee[0].R_ine_ee, sc.theta_initial, sc.r_ee_desired_ine, R_des, 0.001, ob);
   EXPECT_FALSE(ob.valid);
   EXPECT_TRUE(ob.dtheta_desired.isZero());
 }
@@ -128,11 +128,11 @@ TEST(Controller, IntegralActionRemovesAConstantDisturbance) {
     opt.joint_limit_margin = 0.0;
     DynamicJacobianController c(m.arm, opt);
     ControllerOutput o;
-    Vector3d r = d.r_ee_ine;
+    Vector3d r = d.ee[0].r_ee_ine;
     const Vector3d r_des = r + Vector3d(0.01, 0, 0);
     for (int k = 0; k < 20000; ++k) {
-      c.update(d.J_d, r, d.R_ine_ee, sc.theta_initial, r_des, d.R_ine_ee, 0.001, o);
-      const Vector6d twist = d.J_d * o.dtheta_desired;  // the arm delivers the commanded twist
+      c.update(d.ee[0].J_d, r, d.ee[0].R_ine_ee, sc.theta_initial, r_des, d.ee[0].R_ine_ee, 0.001, o);
+      const Vector6d twist = d.ee[0].J_d * o.dtheta_desired;  // the arm delivers the commanded twist
       r += (twist.head<3>() - Vector3d(0.002, 0, 0)) * 0.001;
     }
     return (r_des - r).x();

@@ -115,8 +115,8 @@ std::vector<std::string> differences(const Scenario& a, const Scenario& b, doubl
       d.num(li + "position_max", aa.links[i].limits.position_max, ab.links[i].limits.position_max);
       d.num(li + "velocity_max", aa.links[i].limits.velocity_max, ab.links[i].limits.velocity_max);
     }
-    d.mat("arm.p_last_ee", aa.p_last_ee, ab.p_last_ee);
-    d.mat("arm.R_last_ee", aa.R_last_ee, ab.R_last_ee);
+    d.mat("arm.end_effectors[0].p_link_ee", aa.end_effectors[0].p_link_ee, ab.end_effectors[0].p_link_ee);
+    d.mat("arm.end_effectors[0].R_link_ee", aa.end_effectors[0].R_link_ee, ab.end_effectors[0].R_link_ee);
   }
   d.mat("theta_initial", a.theta_initial, b.theta_initial);
   d.mat("satellite_initial.r_s_ine", a.satellite_initial.r_s_ine, b.satellite_initial.r_s_ine);
@@ -419,9 +419,9 @@ void start_to_target(const Scenario& s, double& distance, double& rotation, doub
   Data data(s.system);
   forward_kinematics(s.system, data, s.satellite_initial, s.theta_initial);
   compute_jacobians(data);
-  distance = (s.r_ee_desired_ine - data.r_ee_ine).norm();
-  rotation = Eigen::AngleAxisd(data.R_ine_ee.transpose() * s.R_ine_ee_desired).angle();
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Eigen::MatrixXd(data.J_m));
+  distance = (s.r_ee_desired_ine - data.ee[0].r_ee_ine).norm();
+  rotation = Eigen::AngleAxisd(data.ee[0].R_ine_ee.transpose() * s.R_ine_ee_desired).angle();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Eigen::MatrixXd(data.ee[0].J_m));
   sigma_min = svd.singularValues()(svd.singularValues().size() - 1);
 }
 
@@ -720,8 +720,8 @@ void expect_same_arm(const Arm& a, const Arm& b) {
     EXPECT_EQ(x.limits.velocity_max, y.limits.velocity_max) << i;
     EXPECT_EQ(x.limits.torque_max, y.limits.torque_max) << i;
   }
-  EXPECT_EQ(a.R_last_ee, b.R_last_ee);
-  EXPECT_EQ(a.p_last_ee, b.p_last_ee);
+  EXPECT_EQ(a.end_effectors[0].R_link_ee, b.end_effectors[0].R_link_ee);
+  EXPECT_EQ(a.end_effectors[0].p_link_ee, b.end_effectors[0].p_link_ee);
   EXPECT_EQ(a.controller_joint_sign, b.controller_joint_sign);
 }
 
@@ -765,7 +765,7 @@ TEST(ScenarioYamlFileRobots, DhTableAndUrdfOfOnePlanarArmAgree) {
     EXPECT_NEAR(a.links[i].limits.velocity_max, b.links[i].limits.velocity_max, 1e-14) << i;
     EXPECT_EQ(a.links[i].limits.torque_max, b.links[i].limits.torque_max) << i;
   }
-  EXPECT_LT((a.p_last_ee - b.p_last_ee).norm(), 1e-15);
+  EXPECT_LT((a.end_effectors[0].p_link_ee - b.end_effectors[0].p_link_ee).norm(), 1e-15);
 }
 
 TEST(ScenarioYamlFileRobots, RoundTripNeedsNoFile) {
@@ -880,7 +880,7 @@ TEST(ScenarioYamlErrors, FileRobots) {
                   "robot.dh.convention", 3, {"unknown value 'craig'", "standard, modified"});
   expect_error_at(
       "robot:\n  dh:\n    convention: modified\n    inertia_frame: joint\n    rows: []\n",
-      "robot.dh.rows", 5, {"1..10 rows"});
+      "robot.dh.rows", 5, {"1..20 rows"});
   expect_error_at(dh_with_row(kRow + "}")
                       .replace(dh_with_row(kRow + "}").find("initial"), std::string::npos,
                                "initial:\n  theta_deg: [0, 0]\n"),

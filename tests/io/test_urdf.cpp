@@ -77,11 +77,11 @@ TEST(Urdf, Iiwa14FlangeMatchesPaperDhWithKukaJointSigns) {
     const VectorJ q = test::random_joints(urdf_arm);
     forward_kinematics(mu, du, q);
     forward_kinematics(md, dd, VectorJ(S.cwiseProduct(q)));
-    max_pos = std::max(max_pos, (du.r_ee_ine - dd.r_ee_ine).norm());
-    max_rot = std::max(max_rot, (du.R_ine_ee - dd.R_ine_ee * Rz180).norm());
+    max_pos = std::max(max_pos, (du.ee[0].r_ee_ine - dd.ee[0].r_ee_ine).norm());
+    max_rot = std::max(max_rot, (du.ee[0].R_ine_ee - dd.ee[0].R_ine_ee * Rz180).norm());
     // Without the sign map the two models disagree: the comparison can fail.
     forward_kinematics(md, dd, q);
-    min_pos_unsigned = std::min(min_pos_unsigned, (du.r_ee_ine - dd.r_ee_ine).norm());
+    min_pos_unsigned = std::min(min_pos_unsigned, (du.ee[0].r_ee_ine - dd.ee[0].r_ee_ine).norm());
   }
   std::cout << "[ iiwa14 URDF vs DH ] max flange position error " << max_pos
             << " m, max |R_urdf - R_dh Rz(180)|_F " << max_rot << "\n";
@@ -92,8 +92,8 @@ TEST(Urdf, Iiwa14FlangeMatchesPaperDhWithKukaJointSigns) {
   // And the flange frame is not the DH flange frame itself.
   forward_kinematics(mu, du, VectorJ::Zero(7));
   forward_kinematics(md, dd, VectorJ::Zero(7));
-  EXPECT_GT((du.R_ine_ee - dd.R_ine_ee).norm(), 1.0);
-  EXPECT_NEAR(du.r_ee_ine.z(), 0.36 + 0.42 + 0.40 + 0.126, 1e-12);
+  EXPECT_GT((du.ee[0].R_ine_ee - dd.ee[0].R_ine_ee).norm(), 1.0);
+  EXPECT_NEAR(du.ee[0].r_ee_ine.z(), 0.36 + 0.42 + 0.40 + 0.126, 1e-12);
 }
 
 TEST(Urdf, Iiwa14AgreesWithIndependentUrdfKinematicsAndInertials) {
@@ -111,8 +111,8 @@ TEST(Urdf, Iiwa14AgreesWithIndependentUrdfKinematicsAndInertials) {
     urdf_fk(*model->getLink("link_0"), Eigen::Isometry3d::Identity(), qm, T);
     forward_kinematics(fb, d, q);
     const Eigen::Isometry3d& Tee = T.at("link_ee");
-    max_frame = std::max(max_frame, (d.r_ee_ine - Tee.translation()).norm());
-    max_frame = std::max(max_frame, (d.R_ine_ee - Tee.linear()).norm());
+    max_frame = std::max(max_frame, (d.ee[0].r_ee_ine - Tee.translation()).norm());
+    max_frame = std::max(max_frame, (d.ee[0].R_ine_ee - Tee.linear()).norm());
     for (int i = 0; i < arm.n; ++i) {
       const Link& L = arm.links[i];
       const Eigen::Isometry3d& Tc = T.at(L.name);
@@ -204,8 +204,8 @@ TEST(Urdf, EmbeddedBuiltinEqualsTheFile) {
       EXPECT_EQ(x->controller_joint_sign[i], b.controller_joint_sign[i]);
     }
   }
-  EXPECT_EQ(a.R_last_ee, b.R_last_ee);
-  EXPECT_EQ(a.p_last_ee, b.p_last_ee);
+  EXPECT_EQ(a.end_effectors[0].R_link_ee, b.end_effectors[0].R_link_ee);
+  EXPECT_EQ(a.end_effectors[0].p_link_ee, b.end_effectors[0].p_link_ee);
   const auto names = io::robot_names();
   EXPECT_NE(std::find(names.begin(), names.end(), "iiwa14_urdf"), names.end());
   for (const auto& note : a.notes) std::cout << "[ iiwa14_urdf note ] " << note << "\n";
@@ -301,8 +301,8 @@ TEST(Urdf, TwoLinkForwardKinematicsByHand) {
       const Matrix3d R2 = Rmid * rpy(0.1, 0.2, 0.3) * about(a2, q2);
       const Vector3d p2 = pmid + Rmid * Vector3d(0, 0.2, 0);
       const Vector3d ptool = p2 + R2 * Vector3d(0.1, 0, 0);
-      max_err = std::max(max_err, (d.r_ee_ine - ptool).norm());
-      max_err = std::max(max_err, (d.R_ine_ee - R2).norm());
+      max_err = std::max(max_err, (d.ee[0].r_ee_ine - ptool).norm());
+      max_err = std::max(max_err, (d.ee[0].R_ine_ee - R2).norm());
       // Joint axes in the world and joint origins.
       max_err = std::max(max_err, (d.R_ine_link[0].col(2) - Vector3d(0, 0, s1)).norm());
       max_err = std::max(max_err, (d.R_ine_link[1].col(2) - R2 * a2).norm());
@@ -380,7 +380,7 @@ TEST(Urdf, SubChainAndBaseOffset) {
                 .norm(),
             1e-15);
   // The tip frame l2 is L_1 rotated back from the axis alignment.
-  EXPECT_LT((arm.links[0].R_parent_link * arm.R_last_ee - R).norm(), 1e-15);
+  EXPECT_LT((arm.links[0].R_parent_link * arm.end_effectors[0].R_link_ee - R).norm(), 1e-15);
 }
 
 // ---- Error cases ----

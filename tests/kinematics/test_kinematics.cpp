@@ -30,7 +30,7 @@ struct EePose {
 EePose ee_pose(const SystemModel& m, const SatellitePose& pose, const VectorJ& q) {
   Data d(m);
   forward_kinematics(m, d, pose, q);
-  return {d.r_ee_ine, d.R_ine_ee};
+  return {d.ee[0].r_ee_ine, d.ee[0].R_ine_ee};
 }
 
 // Twist [v; omega] from central differences of two poses 2h apart.
@@ -47,17 +47,17 @@ TEST(PaperScenario, InitialEndEffectorPoseMatchesThePaper) {
   const auto sc = builtin::paper_scenario();
   Data d(m);
   forward_kinematics(m, d, SatellitePose{}, sc.theta_initial);
-  const Vector3d Theta = euler_zyx_from_matrix(d.R_ine_ee);
-  const double pos_err = (d.r_ee_ine - sc.r_ee_initial_stated_ine).norm();
+  const Vector3d Theta = euler_zyx_from_matrix(d.ee[0].R_ine_ee);
+  const double pos_err = (d.ee[0].r_ee_ine - sc.r_ee_initial_stated_ine).norm();
   const Matrix3d R_stated = matrix_from_euler_zyx(sc.Theta_ee_initial_stated_ine);
-  const double ang_err = rotation_vector(R_stated.transpose() * d.R_ine_ee).norm();
-  std::cout << "initial EE pose: r_ee_ine = " << d.r_ee_ine.transpose()
+  const double ang_err = rotation_vector(R_stated.transpose() * d.ee[0].R_ine_ee).norm();
+  std::cout << "initial EE pose: r_ee_ine = " << d.ee[0].r_ee_ine.transpose()
             << " m, Theta_ee = " << (Theta / kDeg).transpose() << " deg; vs paper "
             << pos_err * 1e3 << " mm, " << ang_err / kDeg << " deg\n";
   EXPECT_LT(pos_err, 0.012);
   EXPECT_LT(ang_err, 7.0 * kDeg);
   // Independently checked numbers of the reference file (DH flange, +90 deg about y, r_q = 0).
-  EXPECT_LT((d.r_ee_ine - Vector3d(1.0567, 0.1630, 0.3280)).norm(), 1e-4);
+  EXPECT_LT((d.ee[0].r_ee_ine - Vector3d(1.0567, 0.1630, 0.3280)).norm(), 1e-4);
   EXPECT_LT((Theta - Vector3d(-91.27, -38.38, -92.26) * kDeg).cwiseAbs().maxCoeff(), 0.01 * kDeg);
   // Flange in the robot base frame, as the robot itself would report it.
   Matrix3d R_base_ee;
@@ -103,7 +103,7 @@ TEST(Jacobians, JmAndJsMatchFiniteDifferences) {
       qp[j] += h;
       qm[j] -= h;
       const Vector6d t = fd_twist(ee_pose(m, pose, qp), ee_pose(m, pose, qm), h);
-      worst_m = std::max(worst_m, (t - d.J_m.col(j)).cwiseAbs().maxCoeff());
+      worst_m = std::max(worst_m, (t - d.ee[0].J_m.col(j)).cwiseAbs().maxCoeff());
     }
     for (int k2 = 0; k2 < 6; ++k2) {
       // Base twist [v_s; omega_s]: translate the CoM, or rotate about it in inertial axes.
@@ -116,7 +116,7 @@ TEST(Jacobians, JmAndJsMatchFiniteDifferences) {
         pm.R_ine_sat = exp_so3(-Vector3d::Unit(k2 - 3) * h) * pose.R_ine_sat;
       }
       const Vector6d t = fd_twist(ee_pose(m, pp, q), ee_pose(m, pm, q), h);
-      worst_s = std::max(worst_s, (t - d.J_s.col(k2)).cwiseAbs().maxCoeff());
+      worst_s = std::max(worst_s, (t - d.ee[0].J_s.col(k2)).cwiseAbs().maxCoeff());
     }
   }
   std::cout << "worst |J - FD|: J_m " << worst_m << ", J_s " << worst_s << "\n";
@@ -190,8 +190,8 @@ TEST(DynamicJacobian, Eq7VelocityConservesMomentumAndJdGivesTheTwist) {
     // P = L = 0 for the eq. 7 base velocity, measured independently body by body.
     worst_mom = std::max(worst_mom, momentum_by_bodies(m, pose, q, base, qd).cwiseAbs().maxCoeff());
     // Eq. 8 equals eq. 5 with the eq. 7 base velocity.
-    const Vector6d twist_eq5 = d.J_s * base + d.J_m * qd;
-    worst_twist = std::max(worst_twist, (d.J_d * qd - twist_eq5).cwiseAbs().maxCoeff());
+    const Vector6d twist_eq5 = d.ee[0].J_s * base + d.ee[0].J_m * qd;
+    worst_twist = std::max(worst_twist, (d.ee[0].J_d * qd - twist_eq5).cwiseAbs().maxCoeff());
     // And equals the finite-difference EE twist of the momentum-conserving motion: integrate
     // (theta, satellite pose) over +-h with RK4 on eq. 7 (joint rates constant).
     auto advance = [&](double hh) {
@@ -222,7 +222,7 @@ TEST(DynamicJacobian, Eq7VelocityConservesMomentumAndJdGivesTheTwist) {
     };
     const double h = 1e-4;
     const Vector6d t = fd_twist(advance(h), advance(-h), h);
-    worst_fd = std::max(worst_fd, (t - d.J_d * qd).cwiseAbs().maxCoeff());
+    worst_fd = std::max(worst_fd, (t - d.ee[0].J_d * qd).cwiseAbs().maxCoeff());
   }
   std::cout << "worst: |[P;L]| " << worst_mom << ", |J_d qd - eq5| " << worst_twist
             << ", |J_d qd - FD| " << worst_fd << "\n";
@@ -238,12 +238,12 @@ TEST(DynamicJacobian, PaperLawAtTheInitialConfiguration) {
   const auto sc = builtin::paper_scenario();
   Data d(m);
   compute_model_plant(m, d, SatellitePose{}, sc.theta_initial);
-  const Vector3d Theta = euler_zyx_from_matrix(d.R_ine_ee);
+  const Vector3d Theta = euler_zyx_from_matrix(d.ee[0].R_ine_ee);
   Vector6d v_des;
-  v_des << sc.r_ee_desired_ine - d.r_ee_ine,
+  v_des << sc.r_ee_desired_ine - d.ee[0].r_ee_ine,
       T_Theta_inverse(Theta) * (sc.Theta_ee_desired_ine - Theta);  // eq. 10
   const Eigen::Matrix<double, 7, 6> pinv =
-      Eigen::MatrixXd(d.J_d).completeOrthogonalDecomposition().pseudoInverse();
+      Eigen::MatrixXd(d.ee[0].J_d).completeOrthogonalDecomposition().pseudoInverse();
   const Eigen::Matrix<double, 7, 1> qd_deg = pinv * v_des / kDeg;  // eq. 11
   Eigen::Matrix<double, 7, 1> expected;
   expected << -278, 7, -191, 102, 97, 251, 201;

@@ -60,8 +60,8 @@ TEST(DhModel, StandardConventionMatchesTextbookProduct) {
       const DhRow& r = spec.rows[i];
       T = T * Rz(q[i] + r.theta_offset) * Tz(r.d) * Tx(r.a) * Rx(r.alpha);
     }
-    EXPECT_LT((d.r_ee_ine - T.translation()).norm(), 1e-13);
-    EXPECT_LT((d.R_ine_ee - T.linear()).norm(), 1e-13);
+    EXPECT_LT((d.ee[0].r_ee_ine - T.translation()).norm(), 1e-13);
+    EXPECT_LT((d.ee[0].R_ine_ee - T.linear()).norm(), 1e-13);
   }
 }
 
@@ -80,7 +80,7 @@ TEST(DhModel, ModifiedConventionMatchesTextbookProduct) {
       // Modified DH: the link frame is the DH frame itself, so every link origin must agree.
       EXPECT_LT((d.r_link_ine[i] - T.translation()).norm(), 1e-13);
     }
-    EXPECT_LT((d.r_ee_ine - T.translation()).norm(), 1e-13);
+    EXPECT_LT((d.ee[0].r_ee_ine - T.translation()).norm(), 1e-13);
   }
 }
 

@@ -273,16 +273,16 @@ TEST_P(MuJoCoFloatingCrossCheck, AgreesWithOurAlgorithms) {
     nonlinear_effects(model, data, pose, theta, q_v);
     log.add("bias C q_v + G (nle vs qfrc_bias)", dense(data.nle), dense(bias_mj));
     compute_model_plant(model, data, pose, theta);
-    log.add("ee position (fk vs site_xpos)", dense(data.r_ee_ine), dense(r_ee_mj));
-    log.add("ee rotation (fk vs site_xmat)", dense(data.R_ine_ee), dense(R_ee_mj));
-    log.add("J_s (vs mj_jacSite cols 0..5)", dense(data.J_s), dense(J_mj.leftCols<6>()));
-    log.add("J_m (vs mj_jacSite cols 6..)", dense(data.J_m), dense(J_mj.rightCols(n)));
+    log.add("ee position (fk vs site_xpos)", dense(data.ee[0].r_ee_ine), dense(r_ee_mj));
+    log.add("ee rotation (fk vs site_xmat)", dense(data.ee[0].R_ine_ee), dense(R_ee_mj));
+    log.add("J_s (vs mj_jacSite cols 0..5)", dense(data.ee[0].J_s), dense(J_mj.leftCols<6>()));
+    log.add("J_m (vs mj_jacSite cols 6..)", dense(data.ee[0].J_m), dense(J_mj.rightCols(n)));
     log.add("H2 (vs M_mj[0:6,0:6])", dense(data.H2), dense(M_mj.topLeftCorner<6, 6>()));
     log.add("H3 (vs M_mj[0:6,6:])", dense(data.H3), dense(M_mj.topRightCorner(6, n)));
     const Matrix6d M_s = M_mj.topLeftCorner<6, 6>();
     const Eigen::MatrixXd J_d_mj =
         J_mj.rightCols(n) - J_mj.leftCols<6>() * M_s.llt().solve(M_mj.topRightCorner(6, n));
-    log.add("J_d (vs J_m - J_s M_s^-1 M_sm, MuJoCo)", dense(data.J_d), J_d_mj);
+    log.add("J_d (vs J_m - J_s M_s^-1 M_sm, MuJoCo)", dense(data.ee[0].J_d), J_d_mj);
     Vector6d PL_mj;
     PL_mj << P_mj, L_mj;
     log.add("momentum [P; L] (vs mj_subtreeVel)", dense(momentum(data, q_v)), dense(PL_mj));
@@ -352,9 +352,9 @@ TEST(MuJoCoCrossCheck, FixedBaseArmInGravity) {
     log.add("bias C dq + G (nle vs qfrc_bias)", dense(data.nle.head(n)), dense(bias_mj));
     forward_kinematics(model, data, theta);
     compute_jacobians(data);
-    log.add("ee position (fk vs site_xpos)", dense(data.r_ee_ine), dense(r_ee_mj));
-    log.add("ee rotation (fk vs site_xmat)", dense(data.R_ine_ee), dense(R_ee_mj));
-    log.add("J_m (vs mj_jacSite)", dense(data.J_m), dense(J_mj));
+    log.add("ee position (fk vs site_xpos)", dense(data.ee[0].r_ee_ine), dense(r_ee_mj));
+    log.add("ee rotation (fk vs site_xmat)", dense(data.ee[0].R_ine_ee), dense(R_ee_mj));
+    log.add("J_m (vs mj_jacSite)", dense(data.ee[0].J_m), dense(J_mj));
     forward_dynamics(model, data, theta, dtheta, tau);
     log.add("forward dynamics ddtheta (vs qacc)", dense(data.qdd.head(n)), dense(qdd_mj));
     rnea(model, data, theta, dtheta, ddtheta);

@@ -137,7 +137,7 @@ TEST(MujocoTestbed, VelocityStepTransientMatchesTheServoDesign) {
   arm.links[0].inertia.mass = 2.0;
   arm.links[0].inertia.com_F = Vector3d(0.2, 0.0, 0.0);
   arm.links[0].inertia.I_com_F = Vector3d(0.01, 0.01, 0.01).asDiagonal();
-  arm.p_last_ee = Vector3d(0.4, 0.0, 0.0);
+  make_serial(arm, Matrix3d::Identity(), Vector3d(0.4, 0.0, 0.0));
   TestbedOptions o;
   VectorJ q0 = VectorJ::Zero(1);
   MujocoTestbed tb(arm, q0, o, 1);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "spacehil/model/error.hpp"
 #include "spacehil/model/rotations.hpp"
 
 namespace spacehil {
@@ -33,14 +34,74 @@ Vector6d pose_error(const Vector3d& r_des, const Matrix3d& R_des, const Vector3d
 DynamicJacobianController::DynamicJacobianController(const Arm& arm,
                                                      const ControllerOptions& options)
     : arm_(arm), options_(options) {
+  if (options_.task_n_ee < 1 || options_.task_n_ee > arm.n_ee)
+    throw ModelError("controller: the task drives " + std::to_string(options_.task_n_ee) +
+                     " end effectors, the arm has " + std::to_string(arm.n_ee));
+  for (int t = 0; t < options_.task_n_ee; ++t) {
+    const int e = options_.task_ee[static_cast<std::size_t>(t)];
+    if (e < 0 || e >= arm.n_ee)
+      throw ModelError("controller: task end effector " + std::to_string(e) +
+                       " is not one of the arm's " + std::to_string(arm.n_ee));
+    for (int u = 0; u < t; ++u)
+      if (options_.task_ee[static_cast<std::size_t>(u)] == e)
+        throw ModelError("controller: task names end effector '" + arm.end_effectors[e].name +
+                         "' twice");
+  }
+  J_task_.setZero(6 * options_.task_n_ee, arm.n);
+  v_min_task_.setZero(6 * options_.task_n_ee);
+  for (Matrix3d& R : R_des_cached_) R.setZero();
   reset();
 }
 
 void DynamicJacobianController::reset() {
-  integral_.setZero();
-  previous_error_.setZero();
+  for (Vector6d& v : integral_) v.setZero();
+  for (Vector6d& v : previous_error_) v.setZero();
   has_previous_ = false;
   v_min_.setZero();
+  v_min_task_.setZero();
+}
+
+bool DynamicJacobianController::begin(const VectorJ& theta_m, double dt, ControllerOutput& out) {
+  out.dtheta_desired.setZero(arm_.n);
+  out.velocity_scale = 1.0;
+  out.velocity_limited = false;
+  out.joint_limit_active = false;
+  out.damping = 0.0;
+  out.valid = theta_m.allFinite() && std::isfinite(dt) && dt > 0.0;
+  return out.valid;
+}
+
+// Eq. 10 with the PI/PID extensions the paper's discussion asks for, for task slot `slot`.
+Vector6d DynamicJacobianController::task_twist(int slot, const Vector3d& r_ee_ine,
+                                               const Matrix3d& R_ine_ee, const Vector3d& r_des,
+                                               const Matrix3d& R_des, double dt,
+                                               ControllerOutput& out) {
+  const auto k = static_cast<std::size_t>(slot);
+  if (R_des != R_des_cached_[k]) {
+    R_des_cached_[k] = R_des;
+    Theta_des_cached_[k] = euler_zyx_from_matrix(R_des);
+  }
+  const Vector6d error = pose_error(r_des, R_des, Theta_des_cached_[k], r_ee_ine, R_ine_ee,
+                                    options_.orientation_error);
+  Vector6d& integral = integral_[k];
+  integral += error * dt;
+  integral = integral.cwiseMax(-options_.integral_limit).cwiseMin(options_.integral_limit);
+  const Vector6d derivative = has_previous_ ? Vector6d((error - previous_error_[k]) / dt)
+                                            : Vector6d::Zero();
+  previous_error_[k] = error;
+  Vector6d K_p, K_i, K_d;
+  K_p << options_.K_v, options_.K_omega;
+  K_i << options_.K_i_v, options_.K_i_omega;
+  K_d << options_.K_d_v, options_.K_d_omega;
+  const Vector6d twist =
+      K_p.cwiseProduct(error) + K_i.cwiseProduct(integral) + K_d.cwiseProduct(derivative);
+  out.task_error[k] = error;
+  out.task_twist_desired[k] = twist;
+  if (slot == 0) {
+    out.error = error;
+    out.twist_desired = twist;
+  }
+  return twist;
 }
 
 void DynamicJacobianController::update(const Matrix6J& J_d, const Vector3d& r_ee_ine,
@@ -48,74 +109,92 @@ void DynamicJacobianController::update(const Matrix6J& J_d, const Vector3d& r_ee
                                        const Vector3d& r_ee_des_ine,
                                        const Matrix3d& R_ine_ee_des, double dt,
                                        ControllerOutput& out) {
-  const int n = arm_.n;
-  out.dtheta_desired.setZero(n);
-  out.velocity_scale = 1.0;
-  out.velocity_limited = false;
-  out.joint_limit_active = false;
-  out.damping = 0.0;
-  out.valid = J_d.allFinite() && r_ee_ine.allFinite() && R_ine_ee.allFinite() &&
-              theta_m.allFinite() && std::isfinite(dt) && dt > 0.0;
+  if (!begin(theta_m, dt, out)) return;
+  out.valid = J_d.allFinite() && r_ee_ine.allFinite() && R_ine_ee.allFinite();
   if (!out.valid) return;
-
-  // Eq. 10 with the PI/PID extensions the paper's discussion asks for.
-  if (R_ine_ee_des != R_des_cached_) {
-    R_des_cached_ = R_ine_ee_des;
-    Theta_des_cached_ = euler_zyx_from_matrix(R_ine_ee_des);
-  }
-  out.error = pose_error(r_ee_des_ine, R_ine_ee_des, Theta_des_cached_, r_ee_ine, R_ine_ee,
-                         options_.orientation_error);
-  integral_ += out.error * dt;
-  integral_ = integral_.cwiseMax(-options_.integral_limit).cwiseMin(options_.integral_limit);
-  const Vector6d derivative = has_previous_ ? Vector6d((out.error - previous_error_) / dt)
-                                            : Vector6d::Zero();
-  previous_error_ = out.error;
+  const Vector6d twist = task_twist(0, r_ee_ine, R_ine_ee, r_ee_des_ine, R_ine_ee_des, dt, out);
   has_previous_ = true;
-  Vector6d K_p, K_i, K_d;
-  K_p << options_.K_v, options_.K_omega;
-  K_i << options_.K_i_v, options_.K_i_omega;
-  K_d << options_.K_d_v, options_.K_d_omega;
-  out.twist_desired = K_p.cwiseProduct(out.error) + K_i.cwiseProduct(integral_) +
-                      K_d.cwiseProduct(derivative);
+  if (options_.active_joints == ~0u) {
+    solve<Matrix6J, Vector6d, Matrix6d>(J_d, twist, v_min_, theta_m, out);
+  } else {
+    Matrix6J J = J_d;
+    for (int j = 0; j < arm_.n; ++j)
+      if (!(options_.active_joints >> j & 1u)) J.col(j).setZero();
+    solve<Matrix6J, Vector6d, Matrix6d>(J, twist, v_min_, theta_m, out);
+  }
+}
 
-  // Eq. 9 through A = J J^T (6x6): the same solve gives the manipulability and, by inverse
-  // iteration warm-started from the last cycle, the smallest singular value (no SVD).
-  Matrix6d A;
-  A.noalias() = J_d * J_d.transpose();
-  Eigen::LLT<Matrix6d> llt(A);  // fails only at an exact singularity
+void DynamicJacobianController::update(
+    const std::array<EndEffectorState, kMaxEndEffectors>& ee, const VectorJ& theta_m,
+    const std::array<EndEffectorTarget, kMaxEndEffectors>& targets, double dt,
+    ControllerOutput& out) {
+  const int n_task = options_.task_n_ee;
+  if (n_task == 1) {
+    const auto e = static_cast<std::size_t>(options_.task_ee[0]);
+    update(ee[e].J_d, ee[e].r_ee_ine, ee[e].R_ine_ee, theta_m, targets[e].r_ee_des_ine,
+           targets[e].R_ine_ee_des, dt, out);
+    return;
+  }
+  if (!begin(theta_m, dt, out)) return;
+  VectorT twist(6 * n_task);
+  for (int t = 0; t < n_task; ++t) {
+    const auto e = static_cast<std::size_t>(options_.task_ee[static_cast<std::size_t>(t)]);
+    out.valid = out.valid && ee[e].J_d.allFinite() && ee[e].r_ee_ine.allFinite() &&
+                ee[e].R_ine_ee.allFinite();
+    if (!out.valid) return;
+    twist.segment<6>(6 * t) = task_twist(t, ee[e].r_ee_ine, ee[e].R_ine_ee,
+                                          targets[e].r_ee_des_ine, targets[e].R_ine_ee_des, dt,
+                                          out);
+    J_task_.middleRows<6>(6 * t) = ee[e].J_d;
+  }
+  has_previous_ = true;
+  for (int j = 0; j < arm_.n; ++j)
+    if (!(options_.active_joints >> j & 1u)) J_task_.col(j).setZero();
+  solve<MatrixTJ, VectorT, MatrixTT>(J_task_, twist, v_min_task_, theta_m, out);
+}
+
+// Eq. 9 through A = J J^T: the same solve gives the manipulability and, by inverse iteration
+// warm-started from the last cycle, the smallest singular value (no SVD). Then the joint-limit
+// margin and the velocity limits.
+template <class MatJ, class Vec, class MatA>
+void DynamicJacobianController::solve(const MatJ& J, const Vec& twist, Vec& v_min,
+                                      const VectorJ& theta_m, ControllerOutput& out) {
+  const int n = arm_.n;
+  MatA A;
+  A.noalias() = J * J.transpose();
+  Eigen::LLT<MatA> llt(A);  // fails only at an exact singularity
   const bool regular = llt.info() == Eigen::Success;
-  const double sqrt_det = regular ? Eigen::Matrix<double, 6, 1>(llt.matrixLLT().diagonal()).prod() : 0.0;
-  out.manipulability = sqrt_det;  // sqrt(det(J J^T)) = prod(diag(L))
-  if (v_min_.isZero() || !v_min_.allFinite()) {
-    Eigen::SelfAdjointEigenSolver<Matrix6d> es(A);  // first cycle only: a full solve
-    v_min_ = es.eigenvectors().col(0);
+  out.manipulability = regular ? llt.matrixLLT().diagonal().prod() : 0.0;  // prod(diag(L))
+  if (v_min.isZero() || !v_min.allFinite()) {
+    Eigen::SelfAdjointEigenSolver<MatA> es(A);  // first cycle only: a full solve
+    v_min = es.eigenvectors().col(0);
   }
   double lambda_min = 0.0;
   if (regular) {
     for (int it = 0; it < 2; ++it) {
-      Vector6d w = llt.solve(v_min_);
+      Vec w = llt.solve(v_min);
       const double norm = w.norm();
       if (!(norm > 0.0) || !std::isfinite(norm)) break;
-      v_min_ = w / norm;
+      v_min = w / norm;
     }
-    lambda_min = v_min_.dot(A * v_min_);  // Rayleigh quotient
+    lambda_min = v_min.dot(A * v_min);  // Rayleigh quotient
   }
   out.sigma_min = std::sqrt(std::max(0.0, lambda_min));
 
-  Vector6d y;
+  Vec y;
   if ((options_.pseudo_inverse == PseudoInverse::Damped && out.sigma_min < options_.dls_epsilon) ||
       !regular) {
     const double r = std::min(1.0, out.sigma_min / options_.dls_epsilon);
     const double lambda2 = (1.0 - r * r) * options_.dls_lambda_max * options_.dls_lambda_max;
     out.damping = std::sqrt(lambda2);
-    Matrix6d Ad = A;
+    MatA Ad = A;
     Ad.diagonal().array() += lambda2;
-    y = Eigen::LLT<Matrix6d>(Ad).solve(out.twist_desired);
+    y = Eigen::LLT<MatA>(Ad).solve(twist);
   } else {
-    y = llt.solve(out.twist_desired);
+    y = llt.solve(twist);
   }
   VectorJ qd(n);
-  qd.noalias() = J_d.transpose() * y;
+  qd.noalias() = J.transpose() * y;
 
   // Joint-limit margin: slow a joint moving towards its limit, linearly to zero at the limit.
   for (int i = 0; i < n; ++i) {

@@ -1,6 +1,9 @@
 #pragma once
 // The outer loop of the paper's cascade (eqs. 9-11): end-effector pose error in the inertial
 // frame -> desired end-effector twist -> desired joint velocities through the Dynamic Jacobian.
+#include <array>
+#include <cstdint>
+
 #include "spacehil/model/data.hpp"
 
 namespace spacehil {
@@ -36,13 +39,28 @@ struct ControllerOptions {
   // towards the limit is scaled down linearly to zero at the limit (that joint only, so the
   // others keep moving; applied before the velocity scaling).
   double joint_limit_margin = 5.0 * 3.14159265358979323846 / 180.0;  // rad
+  // The task: which end effectors the law drives (indices into the arm's end effectors; more
+  // than one gives the stacked task, eq. 9 with the stacked J_d) and which joints it may move
+  // (bit j set: joint j moves; the others hold still, e.g. the arm that is not active).
+  int task_n_ee = 1;
+  std::array<int, kMaxEndEffectors> task_ee{0, 1, 2, 3};
+  std::uint32_t active_joints = ~0u;
+};
+
+// Desired pose of one end effector, inertial frame.
+struct EndEffectorTarget {
+  Vector3d r_ee_des_ine = Vector3d::Zero();
+  Matrix3d R_ine_ee_des = Matrix3d::Identity();
 };
 
 struct ControllerOutput {
   VectorJ dtheta_desired;         // rad/s, after limits
+  // Of the task's first end effector (the others in task_error / task_twist_desired):
   Vector6d error;                 // [r_des - r_act; orientation error (rad, inertial axes)]
   Vector6d twist_desired;         // [v_ee_des; omega_ee_des] (eq. 10 with PI/PID terms)
-  double manipulability = 0.0;    // sqrt(det(J_d J_d^T))
+  std::array<Vector6d, kMaxEndEffectors> task_error{};
+  std::array<Vector6d, kMaxEndEffectors> task_twist_desired{};
+  double manipulability = 0.0;    // sqrt(det(J_d J_d^T)) of the (stacked) task Jacobian
   double sigma_min = 0.0;         // smallest singular value of J_d
   double damping = 0.0;           // lambda used this cycle
   double velocity_scale = 1.0;    // <= 1: factor applied to respect the velocity limits
@@ -55,25 +73,42 @@ struct ControllerOutput {
 // the smallest-singular-vector iteration). Preallocated; update() never allocates or throws.
 class DynamicJacobianController {
  public:
+  // Throws ModelError when the task names an end effector the arm does not have.
   DynamicJacobianController(const Arm& arm, const ControllerOptions& options);
   void reset();
-  // One control step (eq. 11): the Dynamic Jacobian J_d (eq. 8) and the end-effector pose
+  // One control step (eq. 11) for one end effector: its Dynamic Jacobian J_d (eq. 8) and pose
   // (eq. 12), both in the inertial frame, the measured joints (joint-limit avoidance), the
   // desired pose and the period dt. Non-finite input gives zero velocities and valid = false.
   void update(const Matrix6J& J_d, const Vector3d& r_ee_ine, const Matrix3d& R_ine_ee,
               const VectorJ& theta_m, const Vector3d& r_ee_des_ine, const Matrix3d& R_ine_ee_des,
               double dt, ControllerOutput& out);
+  // The same for the task of the options: ee[e] and targets[e] are indexed by the arm's end
+  // effectors (inertial frame); J_d of those the task drives are stacked.
+  void update(const std::array<EndEffectorState, kMaxEndEffectors>& ee, const VectorJ& theta_m,
+              const std::array<EndEffectorTarget, kMaxEndEffectors>& targets, double dt,
+              ControllerOutput& out);
   const ControllerOptions& options() const { return options_; }
 
  private:
+  bool begin(const VectorJ& theta_m, double dt, ControllerOutput& out);
+  Vector6d task_twist(int slot, const Vector3d& r_ee_ine, const Matrix3d& R_ine_ee,
+                      const Vector3d& r_des, const Matrix3d& R_des, double dt,
+                      ControllerOutput& out);
+  template <class MatJ, class Vec, class MatA>
+  void solve(const MatJ& J, const Vec& twist, Vec& v_min, const VectorJ& theta_m,
+             ControllerOutput& out);
+
   const Arm& arm_;
   ControllerOptions options_;
-  Vector6d integral_;
-  Vector6d previous_error_;
+  std::array<Vector6d, kMaxEndEffectors> integral_{};
+  std::array<Vector6d, kMaxEndEffectors> previous_error_{};
   bool has_previous_ = false;
-  Vector6d v_min_;  // warm start: last smallest eigenvector of J J^T
-  Matrix3d R_des_cached_ = Matrix3d::Zero();  // the desired pose rarely changes: its Euler
-  Vector3d Theta_des_cached_ = Vector3d::Zero();  // angles are computed once per change
+  Vector6d v_min_;   // warm start: last smallest eigenvector of J J^T (one end effector)
+  VectorT v_min_task_;  // the same for a stacked task
+  MatrixTJ J_task_;     // stacked task Jacobian (preallocated)
+  // The desired pose rarely changes: its Euler angles are computed once per change.
+  std::array<Matrix3d, kMaxEndEffectors> R_des_cached_{};
+  std::array<Vector3d, kMaxEndEffectors> Theta_des_cached_{};
 };
 
 // Pose error of eq. 10 / its rotation-matrix variant, [position; orientation] in inertial axes.

@@ -4,24 +4,63 @@
 #include "spacehil/model/rotations.hpp"
 
 namespace spacehil {
+namespace {
+
+// Adds body b (mass m, CoM c, inertia I_c about c, inertial axes) to body a: the combined
+// CoM and the inertia about it (parallel-axis theorem on both).
+void merge_body(double& m_a, Vector3d& c_a, Matrix3d& I_a, double m_b, const Vector3d& c_b,
+                const Matrix3d& I_b) {
+  const double m = m_a + m_b;
+  const Vector3d c = (m_a * c_a + m_b * c_b) / m;
+  auto shift = [](double mass, const Vector3d& d) {
+    Matrix3d S = -mass * d * d.transpose();
+    S.diagonal().array() += mass * d.squaredNorm();
+    return S;
+  };
+  I_a = I_a + shift(m_a, c_a - c) + I_b + shift(m_b, c_b - c);
+  m_a = m;
+  c_a = c;
+}
+
+}  // namespace
 
 void update_mass_distribution(const Arm& arm, const Satellite* satellite, Data& d) {
   const int n = arm.n;
+  for (int i = 0; i < n; ++i) {
+    const RigidBodyInertia& b = arm.links[i].inertia;
+    const Matrix3d& R = d.R_ine_link[i];
+    d.m_link[i] = b.mass;
+    d.r_com_ine[i] = d.r_link_ine[i] + R * b.com_F;
+    d.I_com_ine[i] = R * b.I_com_F * R.transpose();
+  }
+  for (int k = 0; k < d.n_ee; ++k) {
+    const Payload& p = d.payload[k];
+    if (!p.attached) continue;
+    const Matrix3d& R = d.ee[k].R_ine_ee;
+    const int i = d.ee_link[k];
+    merge_body(d.m_link[i], d.r_com_ine[i], d.I_com_ine[i], p.inertia.mass,
+               d.ee[k].r_ee_ine + R * p.inertia.com_F, R * p.inertia.I_com_F * R.transpose());
+  }
+  for (int i = 0; i < n; ++i) {
+    const double m = d.m_link[i];
+    const Vector3d c = d.r_com_ine[i] - d.r_ref_ine;
+    // Parallel-axis theorem: I_o = I_c + m (|c|^2 1 - c c^T).
+    Matrix3d& I_o = d.I_sub[i];
+    I_o = d.I_com_ine[i] - m * c * c.transpose();
+    I_o.diagonal().array() += m * c.squaredNorm();
+    d.m_sub[i] = m;
+    d.h_sub[i] = m * c;
+  }
   d.m_sub[n] = 0.0;
   d.h_sub[n].setZero();
   d.I_sub[n].setZero();
+  // Children after parents: one backward sweep accumulates every subtree into its parent, and
+  // the roots into index n (all links).
   for (int i = n - 1; i >= 0; --i) {
-    const RigidBodyInertia& b = arm.links[i].inertia;
-    const Matrix3d& R = d.R_ine_link[i];
-    d.r_com_ine[i] = d.r_link_ine[i] + R * b.com_F;
-    d.I_com_ine[i] = R * b.I_com_F * R.transpose();
-    const Vector3d c = d.r_com_ine[i] - d.r_ref_ine;
-    // Parallel-axis theorem: I_o = I_c + m (|c|^2 1 - c c^T).
-    Matrix3d I_o = d.I_com_ine[i] - b.mass * c * c.transpose();
-    I_o.diagonal().array() += b.mass * c.squaredNorm();
-    d.m_sub[i] = d.m_sub[i + 1] + b.mass;
-    d.h_sub[i] = d.h_sub[i + 1] + b.mass * c;
-    d.I_sub[i] = d.I_sub[i + 1] + I_o;
+    const int p = arm.links[i].parent < 0 ? n : arm.links[i].parent;
+    d.m_sub[p] += d.m_sub[i];
+    d.h_sub[p] += d.h_sub[i];
+    d.I_sub[p] += d.I_sub[i];
   }
   if (satellite != nullptr) {
     d.I_sat_ine = d.sat.R_ine_sat * satellite->I_com_sat * d.sat.R_ine_sat.transpose();
@@ -30,14 +69,15 @@ void update_mass_distribution(const Arm& arm, const Satellite* satellite, Data& 
 
 void compute_momentum_blocks(const SystemModel& model, Data& d) {
   update_mass_distribution(model.arm, &model.satellite, d);
-  const double m_tot = model.satellite.mass + d.m_sub[0];
-  const Vector3d& h = d.h_sub[0];  // satellite CoM is the reference point: adds nothing
+  const int n = d.n;
+  const double m_tot = model.satellite.mass + d.m_sub[n];
+  const Vector3d& h = d.h_sub[n];  // satellite CoM is the reference point: adds nothing
   d.H2.topLeftCorner<3, 3>() = m_tot * Matrix3d::Identity();
   d.H2.topRightCorner<3, 3>() = -skew(h);
   d.H2.bottomLeftCorner<3, 3>() = skew(h);
-  d.H2.bottomRightCorner<3, 3>() = d.I_sat_ine + d.I_sub[0];
-  // Column j: momentum of links j..n-1 turning about joint j's axis at unit rate.
-  for (int j = 0; j < d.n; ++j) {
+  d.H2.bottomRightCorner<3, 3>() = d.I_sat_ine + d.I_sub[n];
+  // Column j: momentum of the subtree moved by joint j at unit rate (eq. 6).
+  for (int j = 0; j < n; ++j) {
     const Vector3d z = d.S_joint[j].head<3>();
     const Vector3d v_o = d.S_joint[j].tail<3>();
     d.H3.col(j).head<3>() = d.m_sub[j] * v_o - d.h_sub[j].cross(z);  // P
@@ -48,7 +88,7 @@ void compute_momentum_blocks(const SystemModel& model, Data& d) {
 void compute_momentum_matrices(const SystemModel& model, Data& d) {
   compute_momentum_blocks(model, d);
   d.m_total = d.H2(0, 0);
-  d.c_sys = d.h_sub[0] / d.m_total;
+  d.c_sys = d.h_sub[d.n] / d.m_total;
   // Parallel-axis theorem back to the system CoM: I_c = I_rs - m (|c|^2 1 - c c^T).
   Matrix3d I_c = d.H2.bottomRightCorner<3, 3>() + d.m_total * d.c_sys * d.c_sys.transpose();
   I_c.diagonal().array() -= d.m_total * d.c_sys.squaredNorm();
@@ -56,14 +96,17 @@ void compute_momentum_matrices(const SystemModel& model, Data& d) {
 }
 
 void compute_dynamic_jacobian(Data& d) {
-  const Vector3d r = d.r_ee_ine - d.sat.r_s_ine;
-  for (int j = 0; j < d.n; ++j) {
-    d.H2inv_H3.col(j) = solve_H2(d, d.H3.col(j));
-    const Vector3d X_v = d.H2inv_H3.col(j).head<3>();
-    const Vector3d X_w = d.H2inv_H3.col(j).tail<3>();
-    // J_s X = [X_v + X_w x r; X_w].
-    d.J_d.col(j).head<3>() = d.J_m.col(j).head<3>() - X_v - X_w.cross(r);
-    d.J_d.col(j).tail<3>() = d.J_m.col(j).tail<3>() - X_w;
+  for (int j = 0; j < d.n; ++j) d.H2inv_H3.col(j) = solve_H2(d, d.H3.col(j));
+  for (int k = 0; k < d.n_ee; ++k) {
+    EndEffectorState& e = d.ee[k];
+    const Vector3d r = e.r_ee_ine - d.sat.r_s_ine;
+    for (int j = 0; j < d.n; ++j) {
+      const Vector3d X_v = d.H2inv_H3.col(j).head<3>();
+      const Vector3d X_w = d.H2inv_H3.col(j).tail<3>();
+      // J_s X = [X_v + X_w x r; X_w].
+      e.J_d.col(j).head<3>() = e.J_m.col(j).head<3>() - X_v - X_w.cross(r);
+      e.J_d.col(j).tail<3>() = e.J_m.col(j).tail<3>() - X_w;
+    }
   }
 }
 

@@ -31,42 +31,49 @@ inline Vector6d body_force(double m, const Vector3d& c, const Matrix3d& I_c, con
 }
 
 // Joint-space part of the CRBA, shared by both models. offset: row/col of joint 0 in M.
+// M_ij = S_i . (composite momentum of subtree j at unit rate of joint j) when joint i supports
+// body j, else 0 (joints on different branches do not couple).
 void crba_joints(Data& d, int offset) {
   for (int j = 0; j < d.n; ++j) {
     const Vector6d& s_j = joint_motion(d, j);
     const Vector3d z = s_j.head<3>(), v_o = s_j.tail<3>();
     const Vector3d L = d.I_sub[j] * z + d.h_sub[j].cross(v_o);
     const Vector3d P = d.m_sub[j] * v_o - d.h_sub[j].cross(z);
+    const std::uint32_t ancestors = d.support[j];
     for (int i = 0; i <= j; ++i) {
-      const Vector6d& s_i = joint_motion(d, i);
-      const double Mij = s_i.head<3>().dot(L) + s_i.tail<3>().dot(P);
+      double Mij = 0.0;
+      if (ancestors >> i & 1u) {
+        const Vector6d& s_i = joint_motion(d, i);
+        Mij = s_i.head<3>().dot(L) + s_i.tail<3>().dot(P);
+      }
       d.M(offset + i, offset + j) = Mij;
       d.M(offset + j, offset + i) = Mij;
     }
   }
 }
 
-// RNEA over the arm given the base link's spatial velocity and acceleration (gravity folded
-// into A_base). Writes data.tau[offset + i] and leaves the total force on the base in f_base.
+// RNEA over the tree given the base's spatial velocity and acceleration (gravity folded into
+// A_base). Writes data.tau[offset + i] and leaves the total force on the base in f[0].
 template <class VecQd, class VecQdd>
 void rnea_joints(const Arm& arm, Data& d, const Vector6d& V_base, const Vector6d& A_base,
                  const VecQd& qd, const VecQdd& qdd, int offset) {
-  Vector6d V = V_base, A = A_base;
+  d.V[0] = V_base;
+  d.A[0] = A_base;
   for (int i = 0; i < arm.n; ++i) {
+    const int p = arm.links[i].parent + 1;  // 0: the base
     const Vector6d& s = joint_motion(d, i);
-    V += s * qd[i];
-    A += s * qdd[i] + cross_motion(V, s * qd[i]);
-    d.V[i + 1] = V;
-    d.A[i + 1] = A;
-    d.f[i + 1] = body_force(arm.links[i].inertia.mass, d.r_com_ine[i] - d.r_ref_ine,
-                            d.I_com_ine[i], V, A);
+    const Vector6d v_joint = s * qd[i];
+    d.V[i + 1] = d.V[p] + v_joint;
+    d.A[i + 1] = d.A[p] + s * qdd[i] + cross_motion(d.V[i + 1], v_joint);
+    d.f[i + 1] = body_force(d.m_link[i], d.r_com_ine[i] - d.r_ref_ine, d.I_com_ine[i],
+                            d.V[i + 1], d.A[i + 1]);
   }
-  Vector6d F = Vector6d::Zero();
+  d.f[0].setZero();
   for (int i = arm.n - 1; i >= 0; --i) {
-    F += d.f[i + 1];
-    d.tau[offset + i] = joint_motion(d, i).dot(F);
+    d.tau[offset + i] = joint_motion(d, i).dot(d.f[i + 1]);
+    d.f[arm.links[i].parent + 1] += d.f[i + 1];
   }
-  d.f[0] = F;  // force the arm exerts through its base, before adding the satellite's own
+  // f[0]: force the arm exerts through its base, before adding the satellite's own
 }
 
 void rnea_floating(const SystemModel& model, Data& d, const VectorV& q_v, const VectorV& dq_v) {
@@ -81,8 +88,6 @@ void rnea_floating(const SystemModel& model, Data& d, const VectorV& q_v, const 
   const Vector6d f_sat =
       body_force(model.satellite.mass, Vector3d::Zero(), d.I_sat_ine, V0, A0);
   const Vector6d F = d.f[0] + f_sat;
-  d.V[0] = V0;
-  d.A[0] = A0;
   d.tau.head<3>() = F.tail<3>();  // F_s
   d.tau.segment<3>(3) = F.head<3>();  // tau_s about the CoM
 }
@@ -171,24 +176,24 @@ double kinetic_energy(const SystemModel& model, const Data& d, const VectorV& q_
   const Vector3d w_s = q_v.segment<3>(3);
   double T = 0.5 * model.satellite.mass * q_v.head<3>().squaredNorm() +
              0.5 * w_s.dot(d.I_sat_ine * w_s);
-  Vector3d w = w_s;
-  Vector3d v_o = q_v.head<3>();  // velocity field of the moving body at r_ref
+  // Body velocities as spatial vectors about r_ref (omega; velocity field at r_ref), summed
+  // from the base outwards along each branch.
+  std::array<Vector6d, kMaxJoints> V;
+  Vector6d V_sat;
+  V_sat << w_s, q_v.head<3>();
   for (int i = 0; i < d.n; ++i) {
-    const Vector3d z = d.R_ine_link[i].col(2);
-    const double qd = q_v[6 + i];
-    w += z * qd;
-    v_o += (d.r_link_ine[i] - d.r_ref_ine).cross(z) * qd;
-    const Vector3d v_c = v_o + w.cross(d.r_com_ine[i] - d.r_ref_ine);
-    T += 0.5 * model.arm.links[i].inertia.mass * v_c.squaredNorm() +
-         0.5 * w.dot(d.I_com_ine[i] * w);
+    const int p = model.arm.links[i].parent;
+    V[i] = (p < 0 ? V_sat : V[p]) + d.S_joint[i] * q_v[6 + i];
+    const Vector3d w = V[i].head<3>();
+    const Vector3d v_c = V[i].tail<3>() + w.cross(d.r_com_ine[i] - d.r_ref_ine);
+    T += 0.5 * d.m_link[i] * v_c.squaredNorm() + 0.5 * w.dot(d.I_com_ine[i] * w);
   }
   return T;
 }
 
 double potential_energy(const SystemModel& model, const Data& d) {
   double U = -model.satellite.mass * model.gravity_ine.dot(d.sat.r_s_ine);
-  for (int i = 0; i < d.n; ++i)
-    U -= model.arm.links[i].inertia.mass * model.gravity_ine.dot(d.r_com_ine[i]);
+  for (int i = 0; i < d.n; ++i) U -= d.m_link[i] * model.gravity_ine.dot(d.r_com_ine[i]);
   return U;
 }
 

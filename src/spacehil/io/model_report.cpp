@@ -160,7 +160,7 @@ ojson model_report(const ModelReportRequest& request) {
   Matrix3d R_base_ee;
   Vector3d r_ee_base;
   ee_in_base(d, R_base_ee, r_ee_base);
-  const Vector3d Theta_ee = euler_zyx_from_matrix(d.R_ine_ee);
+  const Vector3d Theta_ee = euler_zyx_from_matrix(d.ee[0].R_ine_ee);
 
   const bool velocity_given = request.v_s_omega_s.has_value();
   const Vector6d v_s_omega_s =
@@ -169,7 +169,7 @@ ojson model_report(const ModelReportRequest& request) {
   q_v << v_s_omega_s, dtheta;
   const Vector6d P_L = momentum(d, q_v);  // eq. 6
 
-  const Matrix6d JJt = d.J_d * d.J_d.transpose();
+  const Matrix6d JJt = d.ee[0].J_d * d.ee[0].J_d.transpose();
   const double manipulability = std::sqrt(std::fmax(0.0, JJt.determinant()));
 
   // ---- Equation of motion (eq. 4), free floating, zero gravity ----
@@ -200,17 +200,51 @@ ojson model_report(const ModelReportRequest& request) {
   r["dtheta_m_rad_s"] = J(dtheta);
   r["r_s_ine"] = J(pose.r_s_ine);
   r["Theta_s_ine_deg"] = J(request.Theta_s_ine_deg.value_or(request.Theta_s_ine / kDeg));
-  r["r_ee_ine"] = J(d.r_ee_ine);
-  r["R_ine_ee"] = J(d.R_ine_ee);
+  r["r_ee_ine"] = J(d.ee[0].r_ee_ine);
+  r["R_ine_ee"] = J(d.ee[0].R_ine_ee);
   r["Theta_ee_ine_deg"] = J(Theta_ee / kDeg);
   r["r_ee_base"] = J(r_ee_base);
   r["R_base_ee"] = J(R_base_ee);
   r["T_Theta_inverse"] = J(T_Theta_inverse(Theta_ee));
-  r["J_s"] = J(d.J_s);
-  r["J_m"] = J(d.J_m);
+  r["J_s"] = J(d.ee[0].J_s);
+  r["J_m"] = J(d.ee[0].J_m);
   r["H2"] = J(d.H2);
   r["H3"] = J(d.H3);
-  r["J_d"] = J(d.J_d);
+  r["J_d"] = J(d.ee[0].J_d);
+  // The tree and every end effector (the keys above are those of end effector 0).
+  {
+    ojson parents = ojson::array(), types = ojson::array(), joints = ojson::array();
+    for (int i = 0; i < n; ++i) {
+      parents.push_back(arm.links[i].parent);
+      types.push_back(arm.links[i].type == JointType::Prismatic ? "prismatic" : "revolute");
+      joints.push_back(arm.links[i].joint_name);
+    }
+    r["joint_names"] = joints;
+    r["joint_types"] = types;
+    r["link_parents"] = parents;
+    ojson ees = ojson::array();
+    for (int k = 0; k < arm.n_ee; ++k) {
+      const EndEffectorState& e = d.ee[k];
+      Matrix3d R_be;
+      Vector3d r_be;
+      ee_in_base(d, R_be, r_be, k);
+      ojson o;
+      o["name"] = arm.end_effectors[k].name;
+      o["link"] = arm.links[arm.end_effectors[k].link].name;
+      o["r_ee_ine"] = J(e.r_ee_ine);
+      o["R_ine_ee"] = J(e.R_ine_ee);
+      o["Theta_ee_ine_deg"] = J(Vector3d(euler_zyx_from_matrix(e.R_ine_ee) / kDeg));
+      o["r_ee_base"] = J(r_be);
+      o["R_base_ee"] = J(R_be);
+      o["J_s"] = J(e.J_s);
+      o["J_m"] = J(e.J_m);
+      o["J_d"] = J(e.J_d);
+      const Matrix6d A = e.J_d * e.J_d.transpose();
+      o["manipulability"] = std::sqrt(std::fmax(0.0, A.determinant()));
+      ees.push_back(o);
+    }
+    r["end_effectors"] = ees;
+  }
   r["v_s_omega_s_source"] = velocity_given ? request.v_s_omega_s_source : "eq. 7 (zero momentum)";
   r["v_s_omega_s"] = J(v_s_omega_s);
   r["P_L"] = J(P_L);

@@ -575,22 +575,33 @@ struct Reach {
   int first_moving_link = 0;  // links from here on contribute their offsets
 };
 
-Reach arm_reach(const Arm& arm) {
+// Along the chain from the base to end effector `ee` (the other branches do not move it).
+Reach arm_reach(const Arm& arm, int ee = 0) {
+  std::vector<int> path;  // base outwards
+  for (int i = arm.end_effectors[ee].link; i >= 0; i = arm.links[i].parent)
+    path.insert(path.begin(), i);
   Reach r;
   // The first link's origin lies on joint 1's axis: fixed in the base frame.
-  r.shoulder_base = arm.links[0].p_parent_link;
+  const Link& first = arm.links[path[0]];
+  r.shoulder_base = first.p_parent_link;
   r.first_moving_link = 1;
   // If link 2's origin lies on joint 1's axis too (the iiwa's joint 2 at 0.36 m), it is fixed
   // as well: the shoulder.
-  if (arm.n > 1) {
-    const Vector3d& p = arm.links[1].p_parent_link;
+  if (path.size() > 1 && first.type == JointType::Revolute) {
+    const Vector3d& p = arm.links[path[1]].p_parent_link;
     if (std::hypot(p.x(), p.y()) <= 1e-9 * (1.0 + p.norm())) {
-      r.shoulder_base += arm.links[0].R_parent_link * p;
+      r.shoulder_base += first.R_parent_link * p;
       r.first_moving_link = 2;
     }
   }
-  for (int i = r.first_moving_link; i < arm.n; ++i) r.reach += arm.links[i].p_parent_link.norm();
-  r.reach += arm.p_last_ee.norm();
+  for (std::size_t k = static_cast<std::size_t>(r.first_moving_link); k < path.size(); ++k)
+    r.reach += arm.links[path[k]].p_parent_link.norm();
+  r.reach += arm.end_effectors[ee].p_link_ee.norm();
+  for (const int i : path) {
+    if (arm.links[i].type != JointType::Prismatic) continue;
+    const JointLimits& lim = arm.links[i].limits;
+    r.reach += std::max(std::fabs(lim.position_min), std::fabs(lim.position_max));  // inf if free
+  }
   return r;
 }
 

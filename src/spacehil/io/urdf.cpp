@@ -195,27 +195,237 @@ void collect_body(const urdf::Link& link, const Frame& T_body_link,
   }
 }
 
+urdf::ModelInterfaceSharedPtr parse(const std::string& xml, const UrdfError& fail) {
+  urdf::ModelInterfaceSharedPtr model;
+  std::lock_guard<std::mutex> lock(parse_mutex());
+  CaptureUrdfdomLog capture;
+  try {
+    model = urdf::parseURDF(xml);
+  } catch (const std::exception& e) {
+    capture.errors.push_back(e.what());
+    model.reset();
+  }
+  if (!model || !capture.errors.empty()) {
+    std::string why;
+    for (const auto& e : capture.errors) why += (why.empty() ? "" : "; ") + e;
+    if (why.empty()) why = "urdfdom could not parse it";
+    fail("malformed URDF: " + why);
+  }
+  return model;
+}
+
+// Limits of a moving joint from its <limit> (revolute and prismatic need one; continuous:
+// unlimited position).
+JointLimits joint_limits(const urdf::Joint& j, const UrdfError& fail) {
+  JointLimits lim;
+  if (j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::PRISMATIC) {
+    if (!j.limits) fail(joint_type_name(j.type) + " joint '" + j.name + "' has no <limit>");
+    if (!(j.limits->lower < j.limits->upper))
+      fail("joint '" + j.name + "': lower limit " + fmt(j.limits->lower) +
+           " must be below upper limit " + fmt(j.limits->upper));
+    lim.position_min = j.limits->lower;
+    lim.position_max = j.limits->upper;
+  }
+  if (j.limits) {
+    if (!(j.limits->velocity > 0.0))
+      fail("joint '" + j.name + "': velocity limit must be positive, got " +
+           fmt(j.limits->velocity));
+    if (!(j.limits->effort > 0.0))
+      fail("joint '" + j.name + "': effort limit must be positive, got " + fmt(j.limits->effort));
+    lim.velocity_max = j.limits->velocity;
+    lim.torque_max = j.limits->effort;
+  }
+  return lim;
+}
+
+// ---- Whole trees (the spacecraft as root) ----
+
+// One rigid body of a tree: URDF links joined by fixed joints, their frames in the body frame,
+// and the moving joints that leave it (with the frame of their parent link in the body frame).
+struct TreeBody {
+  std::vector<std::string> links;
+  std::vector<Frame> T_body_links;
+  std::vector<RigidBodyInertia> parts;  // in the body frame
+  std::vector<std::pair<const urdf::Joint*, Frame>> exits;
+};
+
+void collect_tree_body(const urdf::Link& link, const Frame& T_body_link, TreeBody& body,
+                       const UrdfError& fail) {
+  body.links.push_back(link.name);
+  body.T_body_links.push_back(T_body_link);
+  if (link.inertial) {
+    const RigidBodyInertia b = link_inertia(link, fail);
+    body.parts.push_back({b.mass, T_body_link.R * b.com_F + T_body_link.p,
+                          T_body_link.R * b.I_com_F * T_body_link.R.transpose()});
+  }
+  for (const auto& j : link.child_joints) {
+    const auto child = std::find_if(link.child_links.begin(), link.child_links.end(),
+                                    [&](const auto& c) { return c->name == j->child_link_name; });
+    if (child == link.child_links.end()) fail("joint '" + j->name + "': child link not found");
+    if (!finite_pose(j->parent_to_joint_origin_transform))
+      fail("joint '" + j->name + "': origin has non-finite entries");
+    switch (j->type) {
+      case urdf::Joint::FIXED:
+        collect_tree_body(**child,
+                          T_body_link * frame_from_pose(j->parent_to_joint_origin_transform), body,
+                          fail);
+        break;
+      case urdf::Joint::REVOLUTE:
+      case urdf::Joint::CONTINUOUS:
+      case urdf::Joint::PRISMATIC:
+        if (j->mimic)
+          fail("joint '" + j->name + "' mimics joint '" + j->mimic->joint_name +
+               "'; coupled joints are not supported");
+        body.exits.emplace_back(j.get(), T_body_link);
+        break;
+      default:
+        fail("joint '" + j->name + "' is " + joint_type_name(j->type) +
+             "; only revolute, continuous, prismatic and fixed joints are supported");
+    }
+  }
+}
+
+struct TreeBuilder {
+  const urdf::ModelInterface& model;
+  const UrdfError& fail;
+  Arm& arm;
+  std::vector<std::string>& notes;
+  std::map<std::string, std::pair<int, Frame>> frame_of_link;  // link -> (body, T_body_link)
+  std::vector<std::string> realigned;
+
+  void record(const TreeBody& body, int index) {
+    for (std::size_t k = 0; k < body.links.size(); ++k) {
+      frame_of_link[body.links[k]] = {index, body.T_body_links[k]};
+      if (k > 0 || index < 0)
+        arm.frames.push_back({body.links[k], index, body.T_body_links[k].R, body.T_body_links[k].p});
+    }
+  }
+
+  // The moving joints leaving `body` (link index `index`, -1: the spacecraft), depth first.
+  void add_children(const TreeBody& body, int index) {
+    for (const auto& [j, T_body_parent] : body.exits) {
+      if (arm.n == kMaxJoints)
+        fail("more than " + std::to_string(kMaxJoints) + " moving joints (at joint '" + j->name +
+             "'); at most " + std::to_string(kMaxJoints) + " are supported");
+      const Vector3d axis_raw(j->axis.x, j->axis.y, j->axis.z);
+      if (!axis_raw.allFinite() || !(axis_raw.norm() > 1e-9))
+        fail("joint '" + j->name + "': axis must be a finite non-zero vector");
+      const Matrix3d R_align = align_z_to(axis_raw.normalized());
+      if (!R_align.isIdentity(1e-15)) realigned.push_back(j->name);
+      const Frame T_body_Li = T_body_parent * frame_from_pose(j->parent_to_joint_origin_transform) *
+                              Frame{R_align, Vector3d::Zero()};
+      const int i = arm.n++;
+      Link& L = arm.links[i];
+      L.name = j->child_link_name;
+      L.joint_name = j->name;
+      L.type = j->type == urdf::Joint::PRISMATIC ? JointType::Prismatic : JointType::Revolute;
+      L.parent = index;
+      L.R_parent_link = T_body_Li.R;
+      L.p_parent_link = T_body_Li.p;
+      L.limits = joint_limits(*j, fail);
+      TreeBody child;
+      collect_tree_body(*model.getLink(j->child_link_name),
+                        Frame{R_align.transpose(), Vector3d::Zero()}, child, fail);
+      L.inertia = combine(child.parts);
+      if (!(L.inertia.mass > 0.0))
+        fail("link '" + L.name + "' (moved by joint '" + j->name +
+             "', with the links fixed to it) has no mass; every moving body needs an <inertial>");
+      if (child.links.size() > 1) {
+        std::string names;
+        for (std::size_t k = 1; k < child.links.size(); ++k)
+          names += (names.empty() ? "'" : ", '") + child.links[k] + "'";
+        notes.push_back("links " + names + " (fixed joints) merged into link '" + L.name + "'");
+      }
+      record(child, i);
+      add_children(child, i);
+    }
+  }
+};
+
+UrdfSystem build_system(const std::string& xml, const std::string& source,
+                        const UrdfTreeOptions& options) {
+  const UrdfError fail(source);
+  const urdf::ModelInterfaceSharedPtr model = parse(xml, fail);
+  const urdf::LinkConstSharedPtr root = model->getRoot();
+  if (!root) fail("has no root link");
+  UrdfSystem sys;
+  Arm& arm = sys.arm;
+  arm.name = model->getName();
+  std::vector<std::string> notes;
+  TreeBody base;
+  collect_tree_body(*root, Frame{}, base, fail);
+  const RigidBodyInertia sc = combine(base.parts);
+  if (!(sc.mass > 0.0))
+    fail("root link '" + root->name +
+         "' is the spacecraft and needs an <inertial> (on it or on links fixed to it)");
+  // Pi_sat: origin at the spacecraft's CoM, axes of the root link; the arm base frame is the
+  // root link frame.
+  sys.satellite.mass = sc.mass;
+  sys.satellite.I_com_sat = sc.I_com_F;
+  sys.satellite.r_q_sat = -sc.com_F;
+  sys.satellite.R_sat_base.setIdentity();
+  TreeBuilder tb{*model, fail, arm, notes, {}, {}};
+  tb.record(base, -1);
+  tb.add_children(base, -1);
+  if (arm.n == 0) fail("no revolute, continuous or prismatic joint below the root link");
+  notes.insert(notes.begin(),
+               "loaded from URDF '" + source + "' (robot '" + model->getName() +
+                   "'), spacecraft = root link '" + root->name + "' (" + fmt(sc.mass) +
+                   " kg with the links fixed to it), " + std::to_string(arm.n) + " joints");
+
+  // End effectors: the links (or merged frames) named, else every leaf of the tree.
+  std::vector<std::string> ee_names = options.end_effectors;
+  if (ee_names.empty()) {
+    for (const auto& [name, where] : tb.frame_of_link) {
+      const urdf::LinkConstSharedPtr l = model->getLink(name);
+      if (where.first >= 0 && l->child_joints.empty()) ee_names.push_back(name);
+    }
+    std::sort(ee_names.begin(), ee_names.end(), [&](const std::string& a, const std::string& b) {
+      return tb.frame_of_link[a].first < tb.frame_of_link[b].first;
+    });
+  }
+  if (static_cast<int>(ee_names.size()) > kMaxEndEffectors)
+    fail(std::to_string(ee_names.size()) + " end effectors; at most " +
+         std::to_string(kMaxEndEffectors) + " are supported (name them)");
+  arm.n_ee = static_cast<int>(ee_names.size());
+  for (std::size_t k = 0; k < ee_names.size(); ++k) {
+    const auto it = tb.frame_of_link.find(ee_names[k]);
+    if (it == tb.frame_of_link.end()) fail("end effector '" + ee_names[k] + "' names no link");
+    if (it->second.first < 0)
+      fail("end effector '" + ee_names[k] +
+           "' is fixed to the spacecraft (no joint moves it)");
+    arm.end_effectors[k] = EndEffector{ee_names[k], it->second.first, it->second.second.R,
+                                       it->second.second.p};
+  }
+  if (!tb.realigned.empty()) {
+    std::string names;
+    for (const auto& s : tb.realigned) names += (names.empty() ? "'" : ", '") + s + "'";
+    notes.push_back("joints " + names +
+                    " have an axis other than +z: their spacehil link frames are the URDF joint "
+                    "frames rotated by the smallest rotation taking z onto the axis");
+  }
+  for (int i = 0; i < arm.n; ++i) {
+    Matrix3d& I = arm.links[i].inertia.I_com_F;
+    if (!options.make_inertia_physical || satisfies_triangle_inequality(I)) continue;
+    make_inertia_physical(I);
+    notes.push_back("link '" + arm.links[i].name +
+                    "': URDF inertia breaks A + B >= C; the two smaller moments were raised");
+  }
+  arm.notes = std::move(notes);
+  try {
+    validate(sys.satellite);
+    validate(arm);
+  } catch (const ModelError& e) {
+    fail(e.what());
+  }
+  return sys;
+}
+
 Arm build_arm(const std::string& xml, const std::string& base_link, const std::string& tip_link,
               const std::string& source, const UrdfOptions& options) {
   const UrdfError fail(source);
 
-  urdf::ModelInterfaceSharedPtr model;
-  {
-    std::lock_guard<std::mutex> lock(parse_mutex());
-    CaptureUrdfdomLog capture;
-    try {
-      model = urdf::parseURDF(xml);
-    } catch (const std::exception& e) {
-      capture.errors.push_back(e.what());
-      model.reset();
-    }
-    if (!model || !capture.errors.empty()) {
-      std::string why;
-      for (const auto& e : capture.errors) why += (why.empty() ? "" : "; ") + e;
-      if (why.empty()) why = "urdfdom could not parse it";
-      fail("malformed URDF: " + why);
-    }
-  }
+  const urdf::ModelInterfaceSharedPtr model = parse(xml, fail);
 
   const urdf::LinkConstSharedPtr base = model->getLink(base_link);
   if (!base) fail("base link '" + base_link + "' not found");
@@ -301,27 +511,7 @@ Arm build_arm(const std::string& xml, const std::string& base_link, const std::s
     L.R_parent_link = T_prev_Li.R;
     L.p_parent_link = T_prev_Li.p;
 
-    // Limits.
-    JointLimits lim;
-    if (j.type == urdf::Joint::REVOLUTE) {
-      if (!j.limits) fail("revolute joint '" + j.name + "' has no <limit>");
-      if (!(j.limits->lower < j.limits->upper))
-        fail("joint '" + j.name + "': lower limit " + fmt(j.limits->lower) +
-             " must be below upper limit " + fmt(j.limits->upper));
-      lim.position_min = j.limits->lower;
-      lim.position_max = j.limits->upper;
-    }
-    if (j.limits) {
-      if (!(j.limits->velocity > 0.0))
-        fail("joint '" + j.name + "': velocity limit must be positive, got " +
-             fmt(j.limits->velocity));
-      if (!(j.limits->effort > 0.0))
-        fail("joint '" + j.name + "': effort limit must be positive, got " +
-             fmt(j.limits->effort));
-      lim.velocity_max = j.limits->velocity;
-      lim.torque_max = j.limits->effort;
-    }
-    L.limits = lim;
+    L.limits = joint_limits(j, fail);
 
     // The moving body: the child link and everything fixed to it; the URDF child frame is
     // L_i * R_align^T.
@@ -345,8 +535,7 @@ Arm build_arm(const std::string& xml, const std::string& base_link, const std::s
   const auto ee = body.T_body_link.find(tip_link);
   if (ee == body.T_body_link.end())
     fail("tip link '" + tip_link + "' is not rigidly attached to the last joint's link");
-  arm.R_last_ee = ee->second.R;
-  arm.p_last_ee = ee->second.p;
+  make_serial(arm, ee->second.R, ee->second.p, tip_link);
 
   if (!realigned.empty()) {
     std::string names;
@@ -380,6 +569,19 @@ Arm build_arm(const std::string& xml, const std::string& base_link, const std::s
 }
 
 }  // namespace
+
+UrdfSystem system_from_urdf_string(const std::string& xml, const std::string& source_name,
+                                   const UrdfTreeOptions& options) {
+  return build_system(xml, source_name, options);
+}
+
+UrdfSystem system_from_urdf_file(const std::string& path, const UrdfTreeOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ModelError("URDF '" + path + "': cannot open the file");
+  std::ostringstream os;
+  os << in.rdbuf();
+  return build_system(os.str(), path, options);
+}
 
 Arm arm_from_urdf_string(const std::string& xml, const std::string& base_link,
                          const std::string& tip_link, const std::string& source_name,

@@ -22,6 +22,7 @@
 // source, the link or joint, and what is wrong. The result passes validate(arm).
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "spacehil/model/model.hpp"
 
@@ -38,6 +39,34 @@ Arm arm_from_urdf_string(const std::string& xml, const std::string& base_link,
                          const UrdfOptions& options = {});
 Arm arm_from_urdf_file(const std::string& path, const std::string& base_link,
                        const std::string& tip_link, const UrdfOptions& options = {});
+
+// A whole free-floating system from a URDF whose root link is the spacecraft (SPART's
+// convention):
+// - The spacecraft is the root link with every link fixed to it; its inertial gives the
+//   satellite's mass and inertia. Pi_sat has its origin at that body's CoM and the root link's
+//   axes; the arm base frame is the root link frame (r_q = -CoM in the root frame).
+// - Every revolute, continuous or prismatic joint below it is a joint of the tree (links stored
+//   depth first, children in the file's order); fixed joints merge their child links into the
+//   moving body above them (parallel-axis theorem) and keep the links' frames as named frames
+//   (Arm::frames). Axis conventions as for the serial chain above.
+// - End effectors: the links named (any link below a moving joint, merged ones too), in that
+//   order; none named: every leaf link below a moving joint, in link order.
+// - Joint limits, velocity and effort limits from <limit> (required for revolute and prismatic).
+// Errors name the source and the link or joint (missing inertial, unknown joint type, an end
+// effector that names no link or sits on the spacecraft, more than kMaxJoints joints, limits
+// inverted, a loop in the tree as urdfdom reports it).
+struct UrdfTreeOptions {
+  std::vector<std::string> end_effectors;
+  bool make_inertia_physical = false;
+};
+struct UrdfSystem {
+  Satellite satellite;
+  Arm arm;
+};
+UrdfSystem system_from_urdf_string(const std::string& xml,
+                                   const std::string& source_name = "<string>",
+                                   const UrdfTreeOptions& options = {});
+UrdfSystem system_from_urdf_file(const std::string& path, const UrdfTreeOptions& options = {});
 
 // Built-in second parameter set of the KUKA LBR iiwa 14 R820: the URDF of lbr-stack/
 // lbr_fri_ros2_stack (lbr_description/urdf/iiwa14/iiwa14.urdf, Apache-2.0), embedded verbatim.

@@ -79,8 +79,7 @@ Arm arm_from_dh(const DhArmSpec& spec) {
     if (!spec.limits.empty()) L.limits = spec.limits[i];
   }
   const Transform ee = post[n - 1] * Transform{spec.R_flange_ee, spec.p_flange_ee};
-  arm.R_last_ee = ee.R;
-  arm.p_last_ee = ee.p;
+  make_serial(arm, ee.R, ee.p, "flange");
   arm.notes.push_back(std::string("built from a ") +
                       (spec.convention == DhConvention::Standard ? "standard" : "modified") +
                       " DH table");

@@ -75,6 +75,13 @@ void validate(const RigidBodyInertia& body, const std::string& what) {
   }
 }
 
+void make_serial(Arm& arm, const Matrix3d& R_last_ee, const Vector3d& p_last_ee,
+                 const std::string& ee_name) {
+  for (int i = 0; i < arm.n; ++i) arm.links[i].parent = i - 1;
+  arm.n_ee = 1;
+  arm.end_effectors[0] = EndEffector{ee_name, arm.n - 1, R_last_ee, p_last_ee};
+}
+
 void validate(const Arm& arm) {
   const std::string who = "arm '" + arm.name + "'";
   if (arm.n < 1 || arm.n > kMaxJoints) {
@@ -85,6 +92,14 @@ void validate(const Arm& arm) {
   for (int i = 0; i < arm.n; ++i) {
     const Link& L = arm.links[i];
     const std::string w = who + " link " + std::to_string(i + 1) + " ('" + L.name + "')";
+    // Depth-first order: the parent is the previous link or one of its ancestors (or the
+    // base), so every subtree is a contiguous run of links, as MuJoCo numbers them too.
+    if (L.parent < -1 || L.parent >= i || (L.parent >= 0 && !arm.supports(L.parent, i - 1)))
+      fail(w, "parent index " + std::to_string(L.parent) +
+                  " breaks the depth-first order of the links (the parent must be the previous "
+                  "link, one of its ancestors, or -1 for the arm base)");
+    if (L.type != JointType::Revolute && L.type != JointType::Prismatic)
+      fail(w, "unknown joint type");
     validate_rotation(L.R_parent_link, w + " joint placement");
     if (!finite(L.p_parent_link)) fail(w, "joint placement has non-finite entries");
     validate(L.inertia, w);
@@ -99,8 +114,18 @@ void validate(const Arm& arm) {
     if (arm.controller_joint_sign[i] != 1.0 && arm.controller_joint_sign[i] != -1.0)
       fail(w, "controller joint sign must be +1 or -1");
   }
-  validate_rotation(arm.R_last_ee, who + " end-effector frame");
-  if (!finite(arm.p_last_ee)) fail(who, "end-effector offset has non-finite entries");
+  if (arm.n_ee < 1 || arm.n_ee > kMaxEndEffectors)
+    fail(who, "number of end effectors must be 1.." + std::to_string(kMaxEndEffectors) +
+                  ", got " + std::to_string(arm.n_ee));
+  for (int k = 0; k < arm.n_ee; ++k) {
+    const EndEffector& e = arm.end_effectors[k];
+    const std::string w = who + " end effector '" + e.name + "'";
+    if (e.link < 0 || e.link >= arm.n) fail(w, "names no link of the arm");
+    validate_rotation(e.R_link_ee, w + " frame");
+    if (!finite(e.p_link_ee)) fail(w, "offset has non-finite entries");
+    for (int j = 0; j < k; ++j)
+      if (arm.end_effectors[j].name == e.name) fail(w, "is named twice");
+  }
 }
 
 void validate(const Satellite& s) {

@@ -25,34 +25,82 @@ struct JointLimits {
   double torque_max = std::numeric_limits<double>::infinity();     // N m, symmetric
 };
 
-// One revolute joint and the link it moves. The link frame L_i is the joint frame after the
-// rotation: its z axis is the joint axis and its origin lies on it. At theta_i = 0 it sits at
-// (R_parent_link, p_parent_link) in the parent link's frame (the arm base frame for i = 0);
-// in general T_parent_i = [R_parent_link, p_parent_link] * Rz(theta_i).
+enum class JointType {
+  Revolute,   // theta_i is an angle about z of L_i (rad)
+  Prismatic,  // theta_i is a displacement along z of L_i (m)
+};
+
+// One joint and the body it moves. The link frame L_i is the joint frame after the motion: its
+// z axis is the joint axis and its origin lies on it. At theta_i = 0 it sits at
+// (R_parent_link, p_parent_link) in the parent link's frame (the arm base frame when
+// parent = -1); in general T_parent_i = [R_parent_link, p_parent_link] * Rz(theta_i)
+// (revolute) or * Tz(theta_i) (prismatic).
 struct Link {
   std::string name;        // link (body) name
   std::string joint_name;  // joint name
+  JointType type = JointType::Revolute;
+  // Index of the parent link, lower than this link's (links are stored parents first, so one
+  // forward sweep visits every parent before its children); -1: the arm base frame.
+  int parent = -1;
   Matrix3d R_parent_link = Matrix3d::Identity();
   Vector3d p_parent_link = Vector3d::Zero();
   RigidBodyInertia inertia;  // expressed in the link frame L_i
   JointLimits limits;
 };
 
-// Serial revolute chain fixed to an arm base frame.
+// An end effector (flange, tool or grasp frame), rigidly fixed to one link.
+struct EndEffector {
+  std::string name;
+  int link = -1;  // index of the link that carries it
+  Matrix3d R_link_ee = Matrix3d::Identity();
+  Vector3d p_link_ee = Vector3d::Zero();
+};
+
+// A frame kept by name on a link (URDF fixed-joint children merged into their parent).
+struct NamedFrame {
+  std::string name;
+  int link = -1;  // -1: the arm base frame
+  Matrix3d R_link_frame = Matrix3d::Identity();
+  Vector3d p_link_frame = Vector3d::Zero();
+};
+
+// The jointed bodies on the arm base frame: one serial arm, or a kinematic tree (several arms,
+// jointed appendages), one joint per body.
 struct Arm {
   std::string name;
-  int n = 0;  // number of joints, 1..kMaxJoints
+  int n = 0;  // number of joints (= bodies), 1..kMaxJoints
   std::array<Link, kMaxJoints> links{};
-  // End-effector (flange or tool) frame in the last link's frame.
-  Matrix3d R_last_ee = Matrix3d::Identity();
-  Vector3d p_last_ee = Vector3d::Zero();
+  int n_ee = 1;  // number of end effectors, 1..kMaxEndEffectors
+  std::array<EndEffector, kMaxEndEffectors> end_effectors{};
+  std::vector<NamedFrame> frames;  // not used by the algorithms
   // Map from model joint angles to the robot controller's joint readings:
   // theta_controller = controller_joint_sign .* theta_model (KUKA iiwa vs the paper's DH: joints
   // 2, 4, 6 flip). Entries are +1 or -1.
-  std::array<double, kMaxJoints> controller_joint_sign{1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+  std::array<double, kMaxJoints> controller_joint_sign = all_ones();
   // Where the parameters came from and what was changed on loading (shown by `spacehil model`).
   std::vector<std::string> notes;
+
+  bool is_serial() const {
+    for (int i = 0; i < n; ++i)
+      if (links[i].parent != i - 1) return false;
+    return true;
+  }
+  // Whether link a is link b or one of its ancestors (joint a moves body b).
+  bool supports(int a, int b) const {
+    while (b > a) b = links[b].parent;
+    return b == a;
+  }
+  static constexpr std::array<double, kMaxJoints> all_ones() {
+    std::array<double, kMaxJoints> s{};
+    for (double& x : s) x = 1.0;
+    return s;
+  }
 };
+
+// Makes links 0..n-1 a chain (parent = i - 1) with one end effector on the last link at
+// (R_last_ee, p_last_ee): the shape every serial loader builds.
+void make_serial(Arm& arm, const Matrix3d& R_last_ee, const Vector3d& p_last_ee,
+                 const std::string& ee_name = "ee");
 
 // The satellite (base) body. Its body frame Pi_sat has its origin at the satellite CoM.
 struct Satellite {

@@ -6,7 +6,9 @@
 
 namespace spacehil {
 
-inline constexpr int kMaxJoints = 10;
+// Two 7-joint arms and appendage joints on one spacecraft.
+inline constexpr int kMaxJoints = 20;
+inline constexpr int kMaxEndEffectors = 4;
 inline constexpr int kMaxDof = 6 + kMaxJoints;  // satellite (6) + arm joints
 
 using Eigen::Matrix3d;
@@ -24,6 +26,13 @@ using Matrix6J = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::ColMajor, 6, kM
 using MatrixVV =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxDof, kMaxDof>;
 // n x n joint-space matrices.
+// The controller's task: the end effectors it drives, stacked (6 rows each).
+inline constexpr int kMaxTask = 6 * kMaxEndEffectors;
+using VectorT = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxTask, 1>;
+using MatrixTJ =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxTask, kMaxJoints>;
+using MatrixTT =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxTask, kMaxTask>;
 using MatrixJJ =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxJoints, kMaxJoints>;
 

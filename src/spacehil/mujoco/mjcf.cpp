@@ -74,6 +74,9 @@ MjcfNames make_names(const Arm& arm, bool floating) {
     names.joints.push_back(joints.unique(L.joint_name, "joint_" + std::to_string(i + 1)));
   }
   names.ee_site = sites.unique("ee", "ee");
+  names.ee_sites.push_back(names.ee_site);
+  for (int k = 1; k < arm.n_ee; ++k)
+    names.ee_sites.push_back(sites.unique(arm.end_effectors[k].name, "ee_" + std::to_string(k)));
   for (int i = 0; i < arm.n; ++i)
     names.motors.push_back(actuators.unique("motor_" + names.joints[i], "motor"));
   return names;
@@ -126,42 +129,69 @@ void write_header(std::ostringstream& os, const std::string& name, const Vector3
   }
 }
 
-// Arm-base body and the serial chain below it, starting at `depth`.
+void write_joint_and_inertial(std::ostringstream& os, int d, const Link& L,
+                              const std::string& joint_name, const MjcfOptions& opt) {
+  os << indent(d) << "<joint name=\"" << joint_name << "\" type=\""
+     << (L.type == JointType::Prismatic ? "slide" : "hinge")
+     << "\" pos=\"0 0 0\" axis=\"0 0 1\" damping=\"0\" armature=\"0\" "
+        "frictionloss=\"0\" stiffness=\"0\"";
+  const JointLimits& lim = L.limits;
+  if (opt.joint_limits && std::isfinite(lim.position_min) && std::isfinite(lim.position_max)) {
+    os << " limited=\"true\" range=\"" << num(lim.position_min) << " " << num(lim.position_max)
+       << "\"";
+  } else {
+    os << " limited=\"false\"";
+  }
+  os << "/>\n";
+  os << indent(d) << "<inertial pos=\"" << vec3(L.inertia.com_F) << "\" mass=\""
+     << num(L.inertia.mass) << "\" " << inertia_attributes(L.inertia.I_com_F, opt.full_inertia)
+     << "/>\n";
+}
+
+// Capsules from a frame (link < 0: the arm base) to everything fixed on it: its child links'
+// joint origins and its end effectors.
+void frame_geoms(std::ostringstream& os, int d, const Arm& arm, int link) {
+  bool any = false;
+  for (int c = link + 1; c < arm.n; ++c)
+    if (arm.links[c].parent == link) {
+      link_geom(os, d, arm.links[c].p_parent_link);
+      any = true;
+    }
+  for (int k = 0; k < arm.n_ee; ++k)
+    if (arm.end_effectors[k].link == link) {
+      link_geom(os, d, arm.end_effectors[k].p_link_ee);
+      any = true;
+    }
+  if (!any && link >= 0) link_geom(os, d, Vector3d::Zero());
+}
+
+// Link i and its subtree (depth first, children in link order).
+void write_link(std::ostringstream& os, int d, const Arm& arm, int i, const MjcfNames& names,
+                const MjcfOptions& opt) {
+  const Link& L = arm.links[i];
+  os << indent(d) << "<body name=\"" << names.link_bodies[i] << "\" pos=\""
+     << vec3(L.p_parent_link) << "\" quat=\"" << quat(L.R_parent_link) << "\">\n";
+  write_joint_and_inertial(os, d + 1, L, names.joints[i], opt);
+  if (opt.visual_geoms) frame_geoms(os, d + 1, arm, i);
+  for (int k = 0; k < arm.n_ee; ++k) {
+    const EndEffector& e = arm.end_effectors[k];
+    if (e.link != i) continue;
+    os << indent(d + 1) << "<site name=\"" << names.ee_sites[k] << "\" pos=\""
+       << vec3(e.p_link_ee) << "\" quat=\"" << quat(e.R_link_ee) << "\" size=\"0.01\"/>\n";
+  }
+  for (int c = i + 1; c < arm.n; ++c)
+    if (arm.links[c].parent == i) write_link(os, d + 1, arm, c, names, opt);
+  os << indent(d) << "</body>\n";
+}
+
+// Arm-base body and the tree below it, starting at `depth`.
 void write_arm(std::ostringstream& os, int depth, const Arm& arm, const MjcfNames& names,
                const Vector3d& base_pos, const Matrix3d& base_R, const MjcfOptions& opt) {
   os << indent(depth) << "<body name=\"" << names.base_body << "\" pos=\"" << vec3(base_pos)
      << "\" quat=\"" << quat(base_R) << "\">\n";
-  if (opt.visual_geoms && arm.n > 0)
-    link_geom(os, depth + 1, arm.links[0].p_parent_link);
-  for (int i = 0; i < arm.n; ++i) {
-    const Link& L = arm.links[i];
-    const int d = depth + 1 + i;
-    os << indent(d) << "<body name=\"" << names.link_bodies[i] << "\" pos=\""
-       << vec3(L.p_parent_link) << "\" quat=\"" << quat(L.R_parent_link) << "\">\n";
-    os << indent(d + 1) << "<joint name=\"" << names.joints[i]
-       << "\" type=\"hinge\" pos=\"0 0 0\" axis=\"0 0 1\" damping=\"0\" armature=\"0\" "
-          "frictionloss=\"0\" stiffness=\"0\"";
-    const JointLimits& lim = L.limits;
-    if (opt.joint_limits && std::isfinite(lim.position_min) && std::isfinite(lim.position_max)) {
-      os << " limited=\"true\" range=\"" << num(lim.position_min) << " " << num(lim.position_max)
-         << "\"";
-    } else {
-      os << " limited=\"false\"";
-    }
-    os << "/>\n";
-    os << indent(d + 1) << "<inertial pos=\"" << vec3(L.inertia.com_F) << "\" mass=\""
-       << num(L.inertia.mass) << "\" " << inertia_attributes(L.inertia.I_com_F, opt.full_inertia)
-       << "/>\n";
-    if (opt.visual_geoms) {
-      const Vector3d to = (i + 1 < arm.n) ? Vector3d(arm.links[i + 1].p_parent_link)
-                                          : Vector3d(arm.p_last_ee);
-      link_geom(os, d + 1, to);
-    }
-  }
-  const int d_ee = depth + arm.n + 1;
-  os << indent(d_ee) << "<site name=\"" << names.ee_site << "\" pos=\"" << vec3(arm.p_last_ee)
-     << "\" quat=\"" << quat(arm.R_last_ee) << "\" size=\"0.01\"/>\n";
-  for (int i = arm.n - 1; i >= 0; --i) os << indent(depth + 1 + i) << "</body>\n";
+  if (opt.visual_geoms) frame_geoms(os, depth + 1, arm, -1);
+  for (int i = 0; i < arm.n; ++i)
+    if (arm.links[i].parent < 0) write_link(os, depth + 1, arm, i, names, opt);
   os << indent(depth) << "</body>\n";
 }
 

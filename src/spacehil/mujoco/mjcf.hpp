@@ -10,10 +10,13 @@
 //       body <satellite>  free joint; body frame = Pi_sat, origin at the satellite CoM;
 //                         inertial pos 0, I_com_sat (as principal quat + diaginertia)
 //         body <arm base> pos r_q_sat, quat(R_sat_base); no joint, no mass
-//           body <link 1> pos/quat = (p_parent_link, R_parent_link); hinge axis 0 0 1 at the
-//                         body origin; inertial pos com_F, I_com_F (principal axes)
-//             body <link 2> ... (nested serially)
-//               site <ee> at (p_last_ee, R_last_ee) in the last link
+//           body <link 1> pos/quat = (p_parent_link, R_parent_link); hinge (revolute) or
+//                         slide (prismatic) joint, axis 0 0 1 at the body origin; inertial pos
+//                         com_F, I_com_F (principal axes)
+//             body <link 2> ... (nested as the tree is, children in link order, so MuJoCo's
+//                         joint order is ours: our links are stored depth first)
+//               site <ee> at (p_link_ee, R_link_ee) of end effector 0 in its link; the other
+//                         end effectors' sites carry their (sanitised) names
 //     qpos = [r_s_ine; quat(R_ine_sat) (w,x,y,z); theta_m], qvel = [v_s; R_ine_sat^T omega_s;
 //     dtheta_m] (MuJoCo's free-joint convention, see mujoco_model.hpp).
 //   fixed base (FixedBaseModel): the same without the satellite; the arm-base body sits in the
@@ -46,7 +49,8 @@ struct MjcfNames {
   std::string satellite_body;  // empty for the fixed-base model
   std::string free_joint;      // empty for the fixed-base model
   std::string base_body;
-  std::string ee_site;
+  std::string ee_site;                // end effector 0: always "ee"
+  std::vector<std::string> ee_sites;  // every end effector
   std::vector<std::string> link_bodies;
   std::vector<std::string> joints;
   std::vector<std::string> motors;  // empty without motors

@@ -143,12 +143,13 @@ void MujocoModel::check_layout() {
   }
   for (int j = 0; j < n_; ++j) {
     const int jj = first + j;
-    if (m->jnt_type[jj] != mjJNT_HINGE) {
-      throw std::runtime_error("MuJoCo model: joint " + std::to_string(jj) + " is not a hinge");
+    if (m->jnt_type[jj] != mjJNT_HINGE && m->jnt_type[jj] != mjJNT_SLIDE) {
+      throw std::runtime_error("MuJoCo model: joint " + std::to_string(jj) +
+                               " is neither a hinge nor a slide");
     }
     const int qpos_adr = (floating_ ? 7 : 0) + j, dof_adr = (floating_ ? 6 : 0) + j;
     if (m->jnt_qposadr[jj] != qpos_adr || m->jnt_dofadr[jj] != dof_adr) {
-      throw std::runtime_error("MuJoCo model: hinge joints are not in chain order");
+      throw std::runtime_error("MuJoCo model: joints are not in depth-first order");
     }
   }
 }

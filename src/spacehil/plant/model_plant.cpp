@@ -111,17 +111,39 @@ bool ModelPlant::update(const VectorJ& theta, double dt) {
   return true;
 }
 
+bool ModelPlant::attach_payload(int ee, const RigidBodyInertia& b) {
+  if (ee < 0 || ee >= data_.n_ee || !std::isfinite(b.mass) || !(b.mass > 0.0) ||
+      !b.com_F.allFinite() || !b.I_com_F.allFinite())
+    return false;
+  for (Data* d : {&data_, &scratch_}) d->payload[static_cast<std::size_t>(ee)] = {true, b};
+  compute_model_plant(model_, data_, kSatFrame, theta_prev_);
+  evaluate_at_current();
+  return true;
+}
+
+bool ModelPlant::release_payload(int ee) {
+  if (ee < 0 || ee >= data_.n_ee) return false;
+  for (Data* d : {&data_, &scratch_}) d->payload[static_cast<std::size_t>(ee)].attached = false;
+  compute_model_plant(model_, data_, kSatFrame, theta_prev_);
+  evaluate_at_current();
+  return true;
+}
+
 void ModelPlant::evaluate_at_current() {
   const Matrix3d R = q_ine_sat_.toRotationMatrix();
   out_.q_ine_sat = q_ine_sat_;
   out_.satellite.r_s_ine = r_s_ine_;
   out_.satellite.R_ine_sat = R;
   // Eq. 12 with the rotations the paper leaves implicit: r_ee = r_s + R_s (r_q + R_mount r_1ee).
-  out_.r_ee_ine = r_s_ine_ + R * data_.r_ee_ine;
-  out_.R_ine_ee = R * data_.R_ine_ee;
-  out_.J_d_ine.resize(6, model_.arm.n);
-  out_.J_d_ine.topRows<3>() = R * data_.J_d.topRows<3>();
-  out_.J_d_ine.bottomRows<3>() = R * data_.J_d.bottomRows<3>();
+  for (int k = 0; k < data_.n_ee; ++k) {
+    const EndEffectorState& e_sat = data_.ee[k];
+    EndEffectorState& e = out_.ee[k];
+    e.r_ee_ine = r_s_ine_ + R * e_sat.r_ee_ine;
+    e.R_ine_ee = R * e_sat.R_ine_ee;
+    e.J_d.resize(6, model_.arm.n);
+    e.J_d.topRows<3>() = R * e_sat.J_d.topRows<3>();
+    e.J_d.bottomRows<3>() = R * e_sat.J_d.bottomRows<3>();
+  }
 }
 
 }  // namespace spacehil

@@ -30,10 +30,9 @@ struct ModelPlantOutput {
   Eigen::Quaterniond q_ine_sat = Eigen::Quaterniond::Identity();
   Vector3d v_s_ine = Vector3d::Zero();
   Vector3d omega_s_ine = Vector3d::Zero();
-  // Step 4 (eq. 12): end-effector pose, inertial frame, and the Dynamic Jacobian there.
-  Vector3d r_ee_ine = Vector3d::Zero();
-  Matrix3d R_ine_ee = Matrix3d::Identity();
-  Matrix6J J_d_ine;
+  // Step 4 (eq. 12): every end effector's pose, inertial frame, and its Dynamic Jacobian there
+  // (R_ine_ee, r_ee_ine, J_d of each entry; J_s and J_m are not filled).
+  std::array<EndEffectorState, kMaxEndEffectors> ee;
 };
 
 class ModelPlant {
@@ -44,6 +43,12 @@ class ModelPlant {
   // One iteration: new measurement theta taken dt after the previous one. Never allocates or
   // throws; returns false (and leaves the state unchanged) for non-finite input or dt <= 0.
   bool update(const VectorJ& theta_measured, double dt);
+  // A rigid body (inertia in the end-effector frame) now rides on end effector `ee`, or no
+  // longer does. Takes effect at once (the outputs are recomputed at the last measurement); the
+  // system momentum stays zero, as eq. 7 assumes. No allocation; false for a bad index or a
+  // non-finite or non-positive mass.
+  bool attach_payload(int ee, const RigidBodyInertia& inertia_ee);
+  bool release_payload(int ee);
   const ModelPlantOutput& output() const { return out_; }
   const SystemModel& model() const { return model_; }
 

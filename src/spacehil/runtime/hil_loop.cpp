@@ -43,7 +43,11 @@ HilLoop::HilLoop(const Scenario& scenario, double period, RobotInterface& robot,
       robot_(robot), pacer_(pacer), opt_(std::move(options)),
       plant_(scenario.system, scenario.plant),
       controller_(scenario.system.arm, scenario.controller),
-      Theta_ee_desired_ine_(euler_zyx_from_matrix(scenario.R_ine_ee_desired)) {
+      ee_logged_(scenario.controller.task_ee[0]) {
+  for (int k = 0; k < scenario.system.arm.n_ee; ++k)
+    targets_[static_cast<std::size_t>(k)] = scenario.target(k);
+  Theta_ee_desired_ine_ =
+      euler_zyx_from_matrix(targets_[static_cast<std::size_t>(ee_logged_)].R_ine_ee_des);
   command_.dtheta_desired.setZero(scenario.system.arm.n);
   ctrl_.dtheta_desired.setZero(scenario.system.arm.n);
   pacer_.set_period(period_);
@@ -121,8 +125,7 @@ bool HilLoop::update_plant(double dt) {
 
 void HilLoop::compute_control() {
   const ModelPlantOutput& po = plant_.output();
-  controller_.update(po.J_d_ine, po.r_ee_ine, po.R_ine_ee, state_.theta_measured,
-                     sc_.r_ee_desired_ine, sc_.R_ine_ee_desired, period_, ctrl_);
+  controller_.update(po.ee, state_.theta_measured, targets_, period_, ctrl_);
 }
 
 std::uint32_t HilLoop::send_command() {
@@ -151,7 +154,8 @@ void HilLoop::log_cycle(double dt, double compute, std::uint32_t faults) {
   c.wake_lateness = pacer_.last_lateness();
   c.faults = faults;
   c.deadline_misses = static_cast<std::uint32_t>(pacer_.deadline_misses());
-  fill_log_record(c, state_, plant_.output(), ctrl_, sc_.r_ee_desired_ine, Theta_ee_desired_ine_,
+  fill_log_record(c, state_, plant_.output(), ctrl_, ee_logged_,
+                  targets_[static_cast<std::size_t>(ee_logged_)].r_ee_des_ine, Theta_ee_desired_ine_,
                   record_);
   if (!opt_.log(record_)) ++summary_.log_records_rejected;
 }
@@ -167,8 +171,17 @@ void HilLoop::summarise(double wall_start) {
   summary_.cycles = cycle_;
   summary_.simulated_time = static_cast<double>(std::min(cycle_, cycles_)) * period_;
   summary_.wall_time = monotonic_seconds() - wall_start;
-  summary_.final_position_error = (sc_.r_ee_desired_ine - po.r_ee_ine).norm();
-  summary_.final_orientation_error = rotation_angle(sc_.R_ine_ee_desired * po.R_ine_ee.transpose());
+  // The worst of the end effectors the task drives.
+  summary_.final_position_error = 0.0;
+  summary_.final_orientation_error = 0.0;
+  for (int t = 0; t < sc_.controller.task_n_ee; ++t) {
+    const auto e = static_cast<std::size_t>(sc_.controller.task_ee[static_cast<std::size_t>(t)]);
+    summary_.final_position_error = std::max(
+        summary_.final_position_error, (targets_[e].r_ee_des_ine - po.ee[e].r_ee_ine).norm());
+    summary_.final_orientation_error =
+        std::max(summary_.final_orientation_error,
+                 rotation_angle(targets_[e].R_ine_ee_des * po.ee[e].R_ine_ee.transpose()));
+  }
   summary_.satellite_drift = (po.satellite.r_s_ine - sat0.r_s_ine).norm();
   summary_.satellite_rotation = rotation_angle(po.satellite.R_ine_sat * sat0.R_ine_sat.transpose());
   summary_.compute_p50 = compute_.percentile(0.5);

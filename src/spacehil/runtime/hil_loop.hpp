@@ -98,7 +98,9 @@ class HilLoop {
   RobotState state_;
   RobotCommand command_;
   LogRecord record_;
-  Vector3d Theta_ee_desired_ine_;
+  Vector3d Theta_ee_desired_ine_;  // of the logged end effector
+  std::array<EndEffectorTarget, kMaxEndEffectors> targets_{};
+  int ee_logged_ = 0;  // the task's first end effector
   double t_robot_start_ = 0.0;
   std::uint64_t cycle_ = 0;
   RunSummary summary_;

@@ -13,7 +13,7 @@ void copyj(JointArray& dst, const VectorJ& v) {
 }  // namespace
 
 void fill_log_record(const CycleInfo& c, const RobotState& state, const ModelPlantOutput& po,
-                     const ControllerOutput& ctrl, const Vector3d& r_ee_desired_ine,
+                     const ControllerOutput& ctrl, int ee, const Vector3d& r_ee_desired_ine,
                      const Vector3d& Theta_ee_desired_ine, LogRecord& rec) {
   rec.cycle = c.cycle;
   rec.t = c.t;
@@ -33,8 +33,9 @@ void fill_log_record(const CycleInfo& c, const RobotState& state, const ModelPla
   rec.q_ine_sat = {po.q_ine_sat.w(), po.q_ine_sat.x(), po.q_ine_sat.y(), po.q_ine_sat.z()};
   copy3(rec.v_s_ine, po.v_s_ine);
   copy3(rec.omega_s_ine, po.omega_s_ine);
-  copy3(rec.r_ee_ine, po.r_ee_ine);
-  copy3(rec.Theta_ee_ine, euler_zyx_from_matrix(po.R_ine_ee));
+  const EndEffectorState& e = po.ee[static_cast<std::size_t>(ee)];
+  copy3(rec.r_ee_ine, e.r_ee_ine);
+  copy3(rec.Theta_ee_ine, euler_zyx_from_matrix(e.R_ine_ee));
   copy3(rec.r_ee_base, state.r_flange_base);
   copy3(rec.Theta_ee_base, euler_zyx_from_matrix(state.R_base_flange));
   copy3(rec.r_ee_desired_ine, r_ee_desired_ine);

@@ -75,8 +75,9 @@ struct CycleInfo {
 
 // One record from one cycle's parts: the robot's state (step 1), the model plant's output
 // (steps 2-4), the law's output (step 5) and the desired pose.
+// ee: the end effector whose pose the record holds (the controller task's first).
 void fill_log_record(const CycleInfo& cycle, const RobotState& state, const ModelPlantOutput& plant,
-                     const ControllerOutput& control, const Vector3d& r_ee_desired_ine,
+                     const ControllerOutput& control, int ee, const Vector3d& r_ee_desired_ine,
                      const Vector3d& Theta_ee_desired_ine, LogRecord& record);
 
 }  // namespace spacehil

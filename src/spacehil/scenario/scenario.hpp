@@ -1,6 +1,7 @@
 #pragma once
 // Everything one HIL experiment needs, as plain data (loaded from YAML by io/scenario_yaml).
 // SI units and radians; the YAML file may use degrees in keys that say so.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -65,9 +66,15 @@ struct Scenario {
   VectorJ theta_initial;
   SatellitePose satellite_initial;
 
-  // Desired end-effector pose in the inertial frame (constant, section 4.1).
+  // Desired end-effector pose in the inertial frame (constant, section 4.1): of the arm's end
+  // effector 0 here, of end effectors 1.. in more_targets[k - 1] (see target()).
   Vector3d r_ee_desired_ine = Vector3d::Zero();
   Matrix3d R_ine_ee_desired = Matrix3d::Identity();
+  std::array<EndEffectorTarget, kMaxEndEffectors - 1> more_targets{};
+  EndEffectorTarget target(int ee) const {
+    return ee == 0 ? EndEffectorTarget{r_ee_desired_ine, R_ine_ee_desired}
+                   : more_targets[static_cast<std::size_t>(ee - 1)];
+  }
 
   ControllerOptions controller;
   PlantOptions plant;
