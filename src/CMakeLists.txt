@@ -40,7 +40,7 @@ add_library(spacehil_io STATIC ${_io})
 target_include_directories(spacehil_io PUBLIC ${urdfdom_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(spacehil_io PRIVATE SPACEHIL_VERSION="${PROJECT_VERSION}")
 target_link_libraries(spacehil_io PUBLIC spacehil_runtime nlohmann_json::nlohmann_json yaml-cpp
-  ${HDF5_C_LIBRARIES} PRIVATE ${urdfdom_LIBRARIES} mujoco::mujoco spacehil_warnings)
+  ${HDF5_C_LIBRARIES} PRIVATE ${urdfdom_LIBRARIES} tinyxml mujoco::mujoco spacehil_warnings)
 
 # MuJoCo adapters: MJCF from our model, the model bridge, the virtual test-bed. Rendering is
 # its own library below, the only one that links OpenGL (OSMesa).

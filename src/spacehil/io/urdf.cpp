@@ -1,14 +1,17 @@
 #include "spacehil/io/urdf.hpp"
 
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
+#include <set>
 #include <numbers>
 #include <sstream>
 #include <vector>
@@ -250,7 +253,9 @@ struct TreeBody {
 };
 
 void collect_tree_body(const urdf::Link& link, const Frame& T_body_link, TreeBody& body,
-                       const UrdfError& fail) {
+                       std::set<std::string>& visited, const UrdfError& fail) {
+  if (!visited.insert(link.name).second)
+    fail("a loop in the tree: link '" + link.name + "' is reached twice from the root link");
   body.links.push_back(link.name);
   body.T_body_links.push_back(T_body_link);
   if (link.inertial) {
@@ -268,7 +273,7 @@ void collect_tree_body(const urdf::Link& link, const Frame& T_body_link, TreeBod
       case urdf::Joint::FIXED:
         collect_tree_body(**child,
                           T_body_link * frame_from_pose(j->parent_to_joint_origin_transform), body,
-                          fail);
+                          visited, fail);
         break;
       case urdf::Joint::REVOLUTE:
       case urdf::Joint::CONTINUOUS:
@@ -285,6 +290,20 @@ void collect_tree_body(const urdf::Link& link, const Frame& T_body_link, TreeBod
   }
 }
 
+// Position of every <joint> in the document: urdfdom keeps joints in a map sorted by name, so
+// the file's order (which a user reads as "first arm, second arm") is taken from the XML.
+std::map<std::string, int> joint_document_order(const std::string& xml) {
+  std::map<std::string, int> order;
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  int k = 0;
+  for (const TiXmlElement* j = robot ? robot->FirstChildElement("joint") : nullptr; j != nullptr;
+       j = j->NextSiblingElement("joint"))
+    if (const char* name = j->Attribute("name")) order.emplace(name, k++);
+  return order;
+}
+
 struct TreeBuilder {
   const urdf::ModelInterface& model;
   const UrdfError& fail;
@@ -292,6 +311,7 @@ struct TreeBuilder {
   std::vector<std::string>& notes;
   std::map<std::string, std::pair<int, Frame>> frame_of_link;  // link -> (body, T_body_link)
   std::vector<std::string> realigned;
+  std::set<std::string> visited;
 
   void record(const TreeBody& body, int index) {
     for (std::size_t k = 0; k < body.links.size(); ++k) {
@@ -301,8 +321,14 @@ struct TreeBuilder {
     }
   }
 
-  // The moving joints leaving `body` (link index `index`, -1: the spacecraft), depth first.
-  void add_children(const TreeBody& body, int index) {
+  const std::map<std::string, int>& order;
+
+  // The moving joints leaving `body` (link index `index`, -1: the spacecraft), depth first, in
+  // the order of the document.
+  void add_children(TreeBody body, int index) {
+    std::stable_sort(body.exits.begin(), body.exits.end(), [&](const auto& a, const auto& b) {
+      return position(a.first->name) < position(b.first->name);
+    });
     for (const auto& [j, T_body_parent] : body.exits) {
       if (arm.n == kMaxJoints)
         fail("more than " + std::to_string(kMaxJoints) + " moving joints (at joint '" + j->name +
@@ -325,7 +351,7 @@ struct TreeBuilder {
       L.limits = joint_limits(*j, fail);
       TreeBody child;
       collect_tree_body(*model.getLink(j->child_link_name),
-                        Frame{R_align.transpose(), Vector3d::Zero()}, child, fail);
+                        Frame{R_align.transpose(), Vector3d::Zero()}, child, visited, fail);
       L.inertia = combine(child.parts);
       if (!(L.inertia.mass > 0.0))
         fail("link '" + L.name + "' (moved by joint '" + j->name +
@@ -337,8 +363,12 @@ struct TreeBuilder {
         notes.push_back("links " + names + " (fixed joints) merged into link '" + L.name + "'");
       }
       record(child, i);
-      add_children(child, i);
+      add_children(std::move(child), i);
     }
+  }
+  int position(const std::string& joint) const {
+    const auto it = order.find(joint);
+    return it == order.end() ? std::numeric_limits<int>::max() : it->second;
   }
 };
 
@@ -353,7 +383,8 @@ UrdfSystem build_system(const std::string& xml, const std::string& source,
   arm.name = model->getName();
   std::vector<std::string> notes;
   TreeBody base;
-  collect_tree_body(*root, Frame{}, base, fail);
+  std::set<std::string> visited;
+  collect_tree_body(*root, Frame{}, base, visited, fail);
   const RigidBodyInertia sc = combine(base.parts);
   if (!(sc.mass > 0.0))
     fail("root link '" + root->name +
@@ -364,7 +395,8 @@ UrdfSystem build_system(const std::string& xml, const std::string& source,
   sys.satellite.I_com_sat = sc.I_com_F;
   sys.satellite.r_q_sat = -sc.com_F;
   sys.satellite.R_sat_base.setIdentity();
-  TreeBuilder tb{*model, fail, arm, notes, {}, {}};
+  const std::map<std::string, int> order = joint_document_order(xml);
+  TreeBuilder tb{*model, fail, arm, notes, {}, {}, std::move(visited), order};
   tb.record(base, -1);
   tb.add_children(base, -1);
   if (arm.n == 0) fail("no revolute, continuous or prismatic joint below the root link");

@@ -46,7 +46,8 @@ Arm arm_from_urdf_file(const std::string& path, const std::string& base_link,
 //   satellite's mass and inertia. Pi_sat has its origin at that body's CoM and the root link's
 //   axes; the arm base frame is the root link frame (r_q = -CoM in the root frame).
 // - Every revolute, continuous or prismatic joint below it is a joint of the tree (links stored
-//   depth first, children in the file's order); fixed joints merge their child links into the
+//   depth first, children in the order their
+//   joints appear in the file); fixed joints merge their child links into the
 //   moving body above them (parallel-axis theorem) and keep the links' frames as named frames
 //   (Arm::frames). Axis conventions as for the serial chain above.
 // - End effectors: the links named (any link below a moving joint, merged ones too), in that
