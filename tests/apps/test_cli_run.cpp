@@ -10,9 +10,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "spacehil/io/run_log_reader.hpp"
 #include "spacehil/io/scenario_yaml.hpp"
+#include "spacehil/kinematics/kinematics.hpp"
 #include "support/cli.hpp"
 
 namespace fs = std::filesystem;
@@ -177,3 +179,59 @@ TEST(CliRun, ALogThatCannotFitIsRefusedBeforeAnythingMovesAndOneThatMayNotIsWarn
   EXPECT_TRUE(log.complete);
   EXPECT_EQ(log.records, 20001u);
 }
+
+// The URDF-tree examples (spacecraft as root): every end effector the task drives reaches its
+// target, computed from the logged joints and satellite pose by forward kinematics of the
+// logged scenario, which loads without the URDF file.
+class CliTreeExample : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(CliTreeExample, EveryDrivenEndEffectorConvergesAndTheLogStandsAlone) {
+  const std::string name = GetParam();
+  const fs::path out = temp_dir(name);
+  const fs::path scenario = repo_root() / "scenarios" / (name + ".yaml");
+  const Result r = sh(scenario.string() + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const spacehil::io::RunLog log = spacehil::io::read_run_log((out / (name + ".h5")).string());
+  ASSERT_TRUE(log.complete);
+  const spacehil::Scenario sc =
+      spacehil::io::load_scenario_string(log.scenario_yaml, (out / "elsewhere.yaml").string());
+  const spacehil::Scenario original = spacehil::io::load_scenario_file(scenario.string());
+  EXPECT_EQ(sc.arm_source.kind, spacehil::ArmSourceKind::UrdfTree);
+  EXPECT_EQ(sc.system.satellite.mass, original.system.satellite.mass);
+  EXPECT_EQ(sc.system.satellite.I_com_sat, original.system.satellite.I_com_sat);
+  EXPECT_EQ(sc.controller.task_n_ee, original.controller.task_n_ee);
+  EXPECT_EQ(sc.controller.active_joints, original.controller.active_joints);
+  const int n = sc.system.arm.n;
+  ASSERT_EQ(log.n_joints, n);
+  const Eigen::MatrixXd& theta = log.array("theta_measured");
+  const Eigen::MatrixXd& r_s = log.array("r_s_ine");
+  const Eigen::MatrixXd& q = log.array("q_ine_sat");
+  auto ee_errors = [&](Eigen::Index row) {
+    spacehil::SatellitePose pose;
+    pose.r_s_ine = r_s.row(row).transpose();
+    pose.R_ine_sat =
+        Eigen::Quaterniond(q(row, 0), q(row, 1), q(row, 2), q(row, 3)).normalized().toRotationMatrix();
+    spacehil::VectorJ th(n);
+    for (int i = 0; i < n; ++i) th[i] = theta(row, i);
+    spacehil::Data d(sc.system);
+    spacehil::forward_kinematics(sc.system, d, pose, th);
+    std::vector<double> e;
+    for (int t = 0; t < sc.controller.task_n_ee; ++t) {
+      const int k = sc.controller.task_ee[static_cast<std::size_t>(t)];
+      e.push_back((d.ee[k].r_ee_ine - sc.target(k).r_ee_des_ine).norm());
+    }
+    return e;
+  };
+  const std::vector<double> first = ee_errors(0), last = ee_errors(log.records - 1);
+  for (std::size_t t = 0; t < first.size(); ++t) {
+    EXPECT_GT(first[t], 0.1) << "end effector " << t << " starts at its target";
+    EXPECT_LT(last[t], 0.01 * first[t]) << "end effector " << t;
+  }
+  // Held joints do not move.
+  for (int i = 0; i < n; ++i)
+    if (!(sc.controller.active_joints >> i & 1u))
+      EXPECT_EQ(theta(log.records - 1, i), theta(0, i)) << sc.system.arm.links[i].joint_name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, CliTreeExample,
+                         ::testing::Values("two_arm_servicer", "large_spacecraft"));

@@ -17,6 +17,7 @@
 
 #include "spacehil/io/robots.hpp"
 #include "spacehil/io/urdf.hpp"
+#include "spacehil/kinematics/kinematics.hpp"
 #include "spacehil/model/builtin.hpp"
 #include "spacehil/model/dh.hpp"
 #include "spacehil/model/error.hpp"
@@ -78,10 +79,12 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
       {"satellite.mount_axis_angle", {"axis", "angle_deg", "angle_rad"}},
       {"initial", {"theta_deg", "theta_rad", "r_s_m", "Theta_s_deg", "Theta_s_rad", "R_s_matrix"}},
       {"desired", {"r_ee_m", "Theta_ee_deg", "Theta_ee_rad", "R_ee_matrix"}},
+      {"desired.<end effector>", {"r_ee_m", "Theta_ee_deg", "Theta_ee_rad", "R_ee_matrix"}},
       {"controller",
        {"K_v", "K_omega", "K_i_v", "K_i_omega", "K_d_v", "K_d_omega", "orientation_error",
         "pseudo_inverse", "dls_epsilon", "dls_lambda_max", "velocity_limit_fraction",
-        "joint_limit_margin_deg", "joint_limit_margin_rad", "integral_limit"}},
+        "joint_limit_margin_deg", "joint_limit_margin_rad", "integral_limit", "end_effectors",
+        "joints", "hold_joints"}},
       {"plant", {"derivative_cutoff_hz", "integration_substeps"}},
       {"testbed",
        {"kind", "physics_step_s", "servo_stiffness", "servo_damping_ratio", "torque_limits",
@@ -98,7 +101,8 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
       {"output", {"directory", "log_every"}},
       // A file arm (robot: {...}); rows of the DH table share one schema.
       {"robot",
-       {"name", "urdf", "urdf_text", "base_link", "tip_link", "dh", "controller_joint_sign"}},
+       {"name", "urdf", "urdf_text", "base_link", "tip_link", "root_is_spacecraft", "end_effectors",
+        "dh", "controller_joint_sign"}},
       {"robot.dh", {"convention", "inertia_frame", "rows", "flange_to_ee"}},
       {"robot.dh.rows[]",
        {"a_m", "alpha_deg", "alpha_rad", "d_m", "theta_offset_deg", "theta_offset_rad", "mass_kg",
@@ -428,7 +432,9 @@ class Section {
   Section(const Reader& rd, const YAML::Node& node, std::string path)
       : Section(rd, node, path, path) {}
   // `schema`: the name of its keys in schema() when it is not the path (list entries).
-  Section(const Reader& rd, const YAML::Node& node, std::string path, const std::string& schema)
+  // `extra`: keys allowed besides the schema's (the robot's end-effector names under desired).
+  Section(const Reader& rd, const YAML::Node& node, std::string path, const std::string& schema,
+          const std::vector<std::string>& extra = {})
       : rd_(rd), node_(node), path_(std::move(path)) {
     if (!node.IsDefined() || node.IsNull()) return;  // absent or empty: all defaults
     if (!node.IsMap())
@@ -440,7 +446,8 @@ class Section {
         rd.fail(it->first, path_.empty() ? "<document>" : path_, "keys must be plain names");
       const std::string key = it->first.Scalar();
       const std::string full = key_path(key);
-      if (std::find(known.begin(), known.end(), key) == known.end()) {
+      if (std::find(known.begin(), known.end(), key) == known.end() &&
+          std::find(extra.begin(), extra.end(), key) == extra.end()) {
         std::string msg = "unknown key";
         const std::string s = suggestion(schema, key);
         if (!s.empty())
@@ -731,13 +738,35 @@ std::string urdf_error_key(const std::string& message, const ArmSource& src) {
   return "";
 }
 
-Arm read_urdf_robot(const Section& s, const std::string& key, ArmSource& src) {
+Arm read_urdf_robot(const Section& s, const std::string& key, ArmSource& src,
+                    Satellite& satellite) {
   const Reader& rd = s.reader();
-  src.kind = ArmSourceKind::Urdf;
-  src.base_link = rd.nonempty_string(s.required("base_link", "the URDF link the arm is fixed to"),
-                                     s.key_path("base_link"));
-  src.tip_link = rd.nonempty_string(
-      s.required("tip_link", "the URDF link that is the end effector"), s.key_path("tip_link"));
+  bool tree = false;
+  s.read("root_is_spacecraft", &Reader::boolean, tree);
+  if (tree) {
+    src.kind = ArmSourceKind::UrdfTree;
+    for (const char* k : {"base_link", "tip_link"})
+      if (s.has(k))
+        s.fail(k, "belongs to an arm URDF on the scenario's satellite; with root_is_spacecraft "
+                  "the whole tree below the root link is the robot (name its end effectors in "
+                  "end_effectors)");
+    s.read("end_effectors", [&](const YAML::Node& n, const std::string& p) {
+      if (!n.IsSequence() || n.size() == 0)
+        rd.fail(n, p, "must be a list of link names, got " + rd.describe(n));
+      for (std::size_t k = 0; k < n.size(); ++k)
+        src.end_effectors.push_back(rd.nonempty_string(n[k], p + "[" + std::to_string(k) + "]"));
+    });
+  } else {
+    src.kind = ArmSourceKind::Urdf;
+    if (s.has("end_effectors"))
+      s.fail("end_effectors", "needs root_is_spacecraft: true (an arm URDF has one end effector, "
+                              "its tip_link)");
+    src.base_link = rd.nonempty_string(
+        s.required("base_link", "the URDF link the arm is fixed to (or root_is_spacecraft: true)"),
+        s.key_path("base_link"));
+    src.tip_link = rd.nonempty_string(
+        s.required("tip_link", "the URDF link that is the end effector"), s.key_path("tip_link"));
+  }
   std::string where = rd.source + ": robot.urdf_text";
   if (key == "urdf") {
     // Relative to the scenario file's folder, so a scenario and its robot move together.
@@ -755,10 +784,17 @@ Arm read_urdf_robot(const Section& s, const std::string& key, ArmSource& src) {
     src.urdf_text = rd.string(s.at(key), s.key_path(key));
   }
   try {
-    return arm_from_urdf_string(src.urdf_text, src.base_link, src.tip_link, where);
+    if (!tree) return arm_from_urdf_string(src.urdf_text, src.base_link, src.tip_link, where);
+    UrdfTreeOptions o;
+    o.end_effectors = src.end_effectors;
+    UrdfSystem sys = system_from_urdf_string(src.urdf_text, where, o);
+    satellite = sys.satellite;
+    return std::move(sys.arm);
   } catch (const ModelError& e) {
-    const std::string k = urdf_error_key(e.what(), src);
-    s.fail(k.empty() ? key : k, e.what());
+    const std::string m = e.what();
+    std::string k = urdf_error_key(m, src);
+    if (tree && m.find("end effector '") != std::string::npos) k = "end_effectors";
+    s.fail(k.empty() ? key : k, m);
   }
 }
 
@@ -805,7 +841,7 @@ void read_file_robot(const Section& s, Scenario& sc) {
       s.fail("dh", e.what());
     }
   } else {
-    arm = read_urdf_robot(s, key, src);
+    arm = read_urdf_robot(s, key, src, sc.system.satellite);
   }
   read_joint_signs(s, arm, src);
   sc.robot = name.empty() ? arm.name : name;
@@ -862,6 +898,13 @@ std::string read_joint_angles(const Section& s, const YAML::Node& root, Scenario
   }
   const YAML::Node& n = s.at(theta_key);
   const std::string p = s.key_path(theta_key);
+  if (theta_key == "theta_deg")
+    for (int i = 0; i < arm.n; ++i)
+      if (arm.links[i].type == JointType::Prismatic)
+        rd.fail(n, p,
+                "robot '" + sc.robot + "' has a prismatic joint ('" + arm.links[i].joint_name +
+                    "', a length): give theta_rad, one SI value per joint (rad for revolute, m "
+                    "for prismatic joints)");
   rd.need_sequence(n, p, static_cast<std::size_t>(arm.n),
                    "one angle per joint of robot '" + sc.robot + "'");
   const double scale = theta_key == "theta_deg" ? kDeg : 1.0;
@@ -902,31 +945,157 @@ void read_initial(const Section& s, const YAML::Node& root, Scenario& sc) {
   read_rotation(s, "Theta_s_deg", "Theta_s_rad", "R_s_matrix", "", sc.satellite_initial.R_ine_sat);
 }
 
+// End effector index by name ("" or not found: -1).
+int ee_index(const Arm& arm, const std::string& name) {
+  for (int k = 0; k < arm.n_ee; ++k)
+    if (arm.end_effectors[k].name == name) return k;
+  return -1;
+}
+
+std::string ee_names_text(const Arm& arm) {
+  std::string t;
+  for (int k = 0; k < arm.n_ee; ++k) t += (k ? ", " : "") + arm.end_effectors[k].name;
+  return t;
+}
+
+// desired: {r_ee_m, Theta_ee_*|R_ee_matrix} for end effector 0, and for the others a mapping
+// under their names. End effectors without a target keep their initial pose; those the
+// controller drives need one (end effector 0 has the embedded default for built-in robots).
 void read_desired(const Section& s, Scenario& sc) {
-  s.read("r_ee_m", &Reader::vec3, sc.r_ee_desired_ine);
-  read_rotation(s, "Theta_ee_deg", "Theta_ee_rad", "R_ee_matrix", "", sc.R_ine_ee_desired);
+  const Reader& rd = s.reader();
+  const Arm& arm = sc.system.arm;
+  if (arm.n_ee > 1) {
+    Data d(sc.system);
+    forward_kinematics(sc.system, d, sc.satellite_initial, sc.theta_initial);
+    for (int k = 0; k < arm.n_ee; ++k) {
+      const EndEffectorTarget hold{d.ee[k].r_ee_ine, d.ee[k].R_ine_ee};
+      if (k == 0) {
+        sc.r_ee_desired_ine = hold.r_ee_des_ine;
+        sc.R_ine_ee_desired = hold.R_ine_ee_des;
+      } else {
+        sc.more_targets[static_cast<std::size_t>(k - 1)] = hold;
+      }
+    }
+  }
+  std::vector<bool> given(static_cast<std::size_t>(arm.n_ee), false);
+  auto read_pose = [&](const Section& t, Vector3d& r, Matrix3d& R) {
+    t.read("r_ee_m", &Reader::vec3, r);
+    read_rotation(t, "Theta_ee_deg", "Theta_ee_rad", "R_ee_matrix", "", R);
+  };
+  if (s.has("r_ee_m") || s.has("Theta_ee_deg") || s.has("Theta_ee_rad") || s.has("R_ee_matrix"))
+    given[0] = true;
+  read_pose(s, sc.r_ee_desired_ine, sc.R_ine_ee_desired);
+  if (s.node().IsMap()) {
+    for (const auto& kv : s.node()) {
+      const std::string key = kv.first.as<std::string>();
+      const int k = ee_index(arm, key);
+      if (k < 0) continue;  // the schema check names unknown keys
+      if (k == 0 && given[0])
+        s.fail(key, "end effector 0 ('" + key + "') is already given by r_ee_m / Theta_ee_*");
+      given[static_cast<std::size_t>(k)] = true;
+      const Section t(rd, s.at(key), s.key_path(key), "desired.<end effector>");
+      if (k == 0) {
+        read_pose(t, sc.r_ee_desired_ine, sc.R_ine_ee_desired);
+      } else {
+        EndEffectorTarget& e = sc.more_targets[static_cast<std::size_t>(k - 1)];
+        read_pose(t, e.r_ee_des_ine, e.R_ine_ee_des);
+      }
+    }
+  }
+  const bool builtin_default = sc.arm_source.kind == ArmSourceKind::Builtin;
+  for (int t = 0; t < sc.controller.task_n_ee; ++t) {
+    const int k = sc.controller.task_ee[static_cast<std::size_t>(t)];
+    if (!given[static_cast<std::size_t>(k)] && !(k == 0 && builtin_default) && arm.n_ee > 1)
+      rd.fail(s.node().IsDefined() ? s.node() : YAML::Node(), s.path().empty() ? "desired" : s.path(),
+              "needs a target for end effector '" + arm.end_effectors[k].name +
+                  "' (the controller drives it): desired." + arm.end_effectors[k].name +
+                  ": {r_ee_m: [...], Theta_ee_deg: [...]}");
+  }
 }
 
 // Workspace: at t = 0 the desired position must be within the arm's reach of its shoulder.
 void check_workspace(const Section& desired, const Scenario& sc) {
-  const Reach r = arm_reach(sc.system.arm);
   const SatellitePose& ps = sc.satellite_initial;
   const Satellite& sat = sc.system.satellite;
-  const Vector3d shoulder_ine =
-      ps.r_s_ine + ps.R_ine_sat * (sat.r_q_sat + sat.R_sat_base * r.shoulder_base);
-  const double dist = (sc.r_ee_desired_ine - shoulder_ine).norm();
-  if (dist > r.reach) {
-    desired.fail(
-        "r_ee_m",
-        vec_text(sc.r_ee_desired_ine, 4) + " m is out of the workspace: " + fixed(dist, 4) +
-            " m from the shoulder of robot '" + sc.robot + "' (at " + vec_text(shoulder_ine, 4) +
-            " m in the inertial frame at t = 0), but the arm reaches at most " + fixed(r.reach, 4) +
-            " m (sum of the link offsets from the shoulder to the end effector)");
+  for (int t = 0; t < sc.controller.task_n_ee; ++t) {
+    const int k = sc.controller.task_ee[static_cast<std::size_t>(t)];
+    const Reach r = arm_reach(sc.system.arm, k);
+    const Vector3d shoulder_ine =
+        ps.r_s_ine + ps.R_ine_sat * (sat.r_q_sat + sat.R_sat_base * r.shoulder_base);
+    const Vector3d target = sc.target(k).r_ee_des_ine;
+    const double dist = (target - shoulder_ine).norm();
+    if (dist <= r.reach) continue;
+    const std::string who = sc.system.arm.n_ee > 1
+                                ? "end effector '" + sc.system.arm.end_effectors[k].name + "'"
+                                : "robot '" + sc.robot + "'";
+    const std::string key =
+        k == 0 && desired.has("r_ee_m") ? "r_ee_m"
+                                        : sc.system.arm.end_effectors[k].name + ".r_ee_m";
+    desired.fail(key, vec_text(target, 4) + " m is out of the workspace: " + fixed(dist, 4) +
+                          " m from the shoulder of " + who + " (at " + vec_text(shoulder_ine, 4) +
+                          " m in the inertial frame at t = 0), but the arm reaches at most " +
+                          fixed(r.reach, 4) +
+                          " m (sum of the link offsets from the shoulder to the end effector)");
   }
 }
 
-void read_controller(const Section& s, ControllerOptions& c) {
+// controller.end_effectors (the task, by name), controller.joints (task: the joints that move
+// a task end effector; all) and controller.hold_joints (by name).
+void read_task(const Section& s, const Arm& arm, ControllerOptions& c) {
   const Reader& rd = s.reader();
+  c.task_n_ee = 1;
+  c.task_ee = {0, 1, 2, 3};
+  s.read("end_effectors", [&](const YAML::Node& n, const std::string& p) {
+    if (!n.IsSequence() || n.size() == 0 || n.size() > static_cast<std::size_t>(arm.n_ee))
+      rd.fail(n, p, "must be a list of 1.." + std::to_string(arm.n_ee) +
+                        " end-effector names of the robot (" + ee_names_text(arm) + "), got " +
+                        rd.describe(n));
+    c.task_n_ee = static_cast<int>(n.size());
+    for (std::size_t t = 0; t < n.size(); ++t) {
+      const std::string pt = p + "[" + std::to_string(t) + "]";
+      const std::string name = rd.nonempty_string(n[t], pt);
+      const int k = ee_index(arm, name);
+      if (k < 0)
+        rd.fail(n[t], pt, "'" + name + "' is not an end effector of the robot (" +
+                              ee_names_text(arm) + ")");
+      for (std::size_t u = 0; u < t; ++u)
+        if (c.task_ee[u] == k) rd.fail(n[t], pt, "'" + name + "' is named twice");
+      c.task_ee[t] = k;
+    }
+  });
+  std::string joints = "task";
+  s.read("joints", [&](const YAML::Node& n, const std::string& p) {
+    joints = rd.choice(n, p, {"task", "all"});
+  });
+  std::uint32_t mask = 0;
+  const std::uint32_t all = arm.n >= 32 ? ~0u : (1u << arm.n) - 1u;
+  if (joints == "all") {
+    mask = all;
+  } else {
+    for (int t = 0; t < c.task_n_ee; ++t)
+      for (int i = arm.end_effectors[c.task_ee[static_cast<std::size_t>(t)]].link; i >= 0;
+           i = arm.links[i].parent)
+        mask |= 1u << i;
+  }
+  s.read("hold_joints", [&](const YAML::Node& n, const std::string& p) {
+    if (!n.IsSequence()) rd.fail(n, p, "must be a list of joint names, got " + rd.describe(n));
+    for (std::size_t t = 0; t < n.size(); ++t) {
+      const std::string pt = p + "[" + std::to_string(t) + "]";
+      const std::string name = rd.nonempty_string(n[t], pt);
+      int j = -1;
+      for (int i = 0; i < arm.n; ++i)
+        if (arm.links[i].joint_name == name) j = i;
+      if (j < 0) rd.fail(n[t], pt, "'" + name + "' is not a joint of the robot");
+      mask &= ~(1u << j);
+    }
+  });
+  c.active_joints = mask == all ? ~0u : mask;
+  if (mask == 0) s.fail("hold_joints", "holds every joint that could move the task");
+}
+
+void read_controller(const Section& s, const Arm& arm, ControllerOptions& c) {
+  const Reader& rd = s.reader();
+  read_task(s, arm, c);
   s.read("K_v", &Reader::gains, c.K_v);
   s.read("K_omega", &Reader::gains, c.K_omega);
   s.read("K_i_v", &Reader::gains, c.K_i_v);
@@ -1074,12 +1243,21 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
   Scenario sc = labelled_default(source);
   read_labels(top, sc);
   read_robot(top, sc);
-  read_satellite(top.section("satellite"), sc.system.satellite);
+  if (sc.arm_source.kind == ArmSourceKind::UrdfTree) {
+    const Section sat = top.section("satellite");
+    for (const std::string& k : known_keys("satellite"))
+      if (sat.has(k))
+        sat.fail(k, "comes from the URDF: its root link is the spacecraft (root_is_spacecraft)");
+  } else {
+    read_satellite(top.section("satellite"), sc.system.satellite);
+  }
   read_initial(top.section("initial"), root, sc);
-  const Section desired = top.section("desired");
+  read_controller(top.section("controller"), sc.system.arm, sc.controller);
+  std::vector<std::string> ee_keys;
+  for (int k = 0; k < sc.system.arm.n_ee; ++k) ee_keys.push_back(sc.system.arm.end_effectors[k].name);
+  const Section desired(rd, top.get("desired"), "desired", "desired", ee_keys);
   read_desired(desired, sc);
   check_workspace(desired, sc);
-  read_controller(top.section("controller"), sc.controller);
   const Section plant = top.section("plant");
   read_plant(plant, sc.plant);
   const Section testbed = top.section("testbed");
@@ -1169,6 +1347,13 @@ void write_robot(std::ostringstream& o, const Scenario& s) {
     o << "  base_link: " << quoted(a.base_link) << "\n";
     o << "  tip_link: " << quoted(a.tip_link) << "\n";
     o << "  urdf_text: " << text_value(a.urdf_text, "    ") << "\n";
+  } else if (a.kind == ArmSourceKind::UrdfTree) {
+    o << "  root_is_spacecraft: true\n";
+    const Arm& arm = s.system.arm;
+    o << "  end_effectors: [";
+    for (int k = 0; k < arm.n_ee; ++k) o << (k ? ", " : "") << quoted(arm.end_effectors[k].name);
+    o << "]\n";
+    o << "  urdf_text: " << text_value(a.urdf_text, "    ") << "\n";
   } else {
     const DhArmSpec& d = a.dh;
     o << "  dh:\n";
@@ -1248,11 +1433,13 @@ std::string scenario_to_yaml(const Scenario& s) {
   o << "name: " << quoted(s.name) << "\n";
   o << "description: " << quoted(s.description) << "\n";
   write_robot(o, s);
-  o << "satellite:\n";
-  o << "  mass_kg: " << num(sat.mass) << "\n";
-  o << "  inertia_kgm2: " << m3(sat.I_com_sat) << "\n";
-  o << "  r_q_m: " << v3(sat.r_q_sat) << "\n";
-  o << "  mount_rotation_matrix: " << m3(sat.R_sat_base) << "\n";
+  if (s.arm_source.kind != ArmSourceKind::UrdfTree) {  // else the URDF's root link
+    o << "satellite:\n";
+    o << "  mass_kg: " << num(sat.mass) << "\n";
+    o << "  inertia_kgm2: " << m3(sat.I_com_sat) << "\n";
+    o << "  r_q_m: " << v3(sat.r_q_sat) << "\n";
+    o << "  mount_rotation_matrix: " << m3(sat.R_sat_base) << "\n";
+  }
   o << "initial:\n";
   o << "  theta_rad: " << num_list(s.theta_initial.data(), static_cast<int>(s.theta_initial.size()))
     << "\n";
@@ -1261,7 +1448,26 @@ std::string scenario_to_yaml(const Scenario& s) {
   o << "desired:\n";
   o << "  r_ee_m: " << v3(s.r_ee_desired_ine) << "\n";
   o << "  R_ee_matrix: " << m3(s.R_ine_ee_desired) << "\n";
+  const Arm& arm = s.system.arm;
+  for (int k = 1; k < arm.n_ee; ++k) {
+    const EndEffectorTarget t = s.target(k);
+    o << "  " << quoted(arm.end_effectors[k].name) << ":\n";
+    o << "    r_ee_m: " << v3(t.r_ee_des_ine) << "\n";
+    o << "    R_ee_matrix: " << m3(t.R_ine_ee_des) << "\n";
+  }
   o << "controller:\n";
+  o << "  end_effectors: [";
+  for (int t = 0; t < c.task_n_ee; ++t)
+    o << (t ? ", " : "") << quoted(arm.end_effectors[c.task_ee[static_cast<std::size_t>(t)]].name);
+  o << "]\n";
+  o << "  joints: all\n";
+  o << "  hold_joints: [";
+  for (int i = 0, first = 1; i < arm.n; ++i)
+    if (!(c.active_joints >> i & 1u)) {
+      o << (first ? "" : ", ") << quoted(arm.links[i].joint_name);
+      first = 0;
+    }
+  o << "]\n";
   o << "  K_v: " << v3(c.K_v) << "\n";
   o << "  K_omega: " << v3(c.K_omega) << "\n";
   o << "  K_i_v: " << v3(c.K_i_v) << "\n";

@@ -40,12 +40,14 @@ enum class ArmSourceKind {
   Builtin,  // Scenario::robot is one of io::robot_names()
   Urdf,     // the chain base_link -> tip_link of urdf_text
   Dh,       // dh
+  UrdfTree, // urdf_text whose root link is the spacecraft (satellite from the file too)
 };
 
 struct ArmSource {
   ArmSourceKind kind = ArmSourceKind::Builtin;
   std::string urdf_text;
   std::string base_link, tip_link;
+  std::vector<std::string> end_effectors;  // UrdfTree: as named (empty: the tree's leaves)
   DhArmSpec dh;
   // One +1/-1 per joint (Arm::controller_joint_sign); file arms only, empty: all +1.
   std::vector<double> controller_joint_sign;
