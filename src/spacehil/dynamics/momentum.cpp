@@ -26,37 +26,38 @@ void merge_body(double& m_a, Vector3d& c_a, Matrix3d& I_a, double m_b, const Vec
 
 void update_mass_distribution(const Arm& arm, const Satellite* satellite, Data& d) {
   const int n = arm.n;
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i <= n; ++i) {
+    d.m_sub[i] = 0.0;
+    d.h_sub[i].setZero();
+    d.I_sub[i].setZero();
+  }
+  bool carrying = false;
+  for (int k = 0; k < d.n_ee; ++k) carrying = carrying || d.payload[k].attached;
+  // Children after parents: one backward sweep finishes every subtree (own body plus the
+  // children already added) before adding it to its parent; the roots go to index n.
+  for (int i = n - 1; i >= 0; --i) {
     const RigidBodyInertia& b = arm.links[i].inertia;
     const Matrix3d& R = d.R_ine_link[i];
-    d.m_link[i] = b.mass;
+    double m = b.mass;
     d.r_com_ine[i] = d.r_link_ine[i] + R * b.com_F;
     d.I_com_ine[i] = R * b.I_com_F * R.transpose();
-  }
-  for (int k = 0; k < d.n_ee; ++k) {
-    const Payload& p = d.payload[k];
-    if (!p.attached) continue;
-    const Matrix3d& R = d.ee[k].R_ine_ee;
-    const int i = d.ee_link[k];
-    merge_body(d.m_link[i], d.r_com_ine[i], d.I_com_ine[i], p.inertia.mass,
-               d.ee[k].r_ee_ine + R * p.inertia.com_F, R * p.inertia.I_com_F * R.transpose());
-  }
-  for (int i = 0; i < n; ++i) {
-    const double m = d.m_link[i];
+    if (carrying) {
+      for (int k = 0; k < d.n_ee; ++k) {
+        const Payload& p = d.payload[k];
+        if (!p.attached || d.ee_link[k] != i) continue;
+        const Matrix3d& Re = d.ee[k].R_ine_ee;
+        merge_body(m, d.r_com_ine[i], d.I_com_ine[i], p.inertia.mass,
+                   d.ee[k].r_ee_ine + Re * p.inertia.com_F, Re * p.inertia.I_com_F * Re.transpose());
+      }
+    }
+    d.m_link[i] = m;
     const Vector3d c = d.r_com_ine[i] - d.r_ref_ine;
     // Parallel-axis theorem: I_o = I_c + m (|c|^2 1 - c c^T).
-    Matrix3d& I_o = d.I_sub[i];
-    I_o = d.I_com_ine[i] - m * c * c.transpose();
+    Matrix3d I_o = d.I_com_ine[i] - m * c * c.transpose();
     I_o.diagonal().array() += m * c.squaredNorm();
-    d.m_sub[i] = m;
-    d.h_sub[i] = m * c;
-  }
-  d.m_sub[n] = 0.0;
-  d.h_sub[n].setZero();
-  d.I_sub[n].setZero();
-  // Children after parents: one backward sweep accumulates every subtree into its parent, and
-  // the roots into index n (all links).
-  for (int i = n - 1; i >= 0; --i) {
+    d.m_sub[i] += m;
+    d.h_sub[i] += m * c;
+    d.I_sub[i] += I_o;
     const int p = arm.links[i].parent < 0 ? n : arm.links[i].parent;
     d.m_sub[p] += d.m_sub[i];
     d.h_sub[p] += d.h_sub[i];

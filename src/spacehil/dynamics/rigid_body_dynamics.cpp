@@ -39,7 +39,7 @@ void crba_joints(Data& d, int offset) {
     const Vector3d z = s_j.head<3>(), v_o = s_j.tail<3>();
     const Vector3d L = d.I_sub[j] * z + d.h_sub[j].cross(v_o);
     const Vector3d P = d.m_sub[j] * v_o - d.h_sub[j].cross(z);
-    const std::uint32_t ancestors = d.support[j];
+    const std::uint32_t ancestors = d.serial ? ~0u : d.support[j];
     for (int i = 0; i <= j; ++i) {
       double Mij = 0.0;
       if (ancestors >> i & 1u) {

@@ -11,6 +11,7 @@ Data::Data(const Arm& arm, bool is_floating) : Data(arm.n, is_floating) {
   for (int b = 0; b < n; ++b) {
     const int p = arm.links[b].parent;
     if (p < -1 || p >= b) throw ModelError("Data: links must be stored parents first");
+    serial = serial && p == b - 1;
     support[b] = (p < 0 ? 0u : support[p]) | (1u << b);
     if (arm.links[b].type == JointType::Prismatic) prismatic |= 1u << b;
   }

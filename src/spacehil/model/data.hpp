@@ -47,6 +47,7 @@ struct Data {
   std::array<std::uint32_t, kMaxJoints> support{};
   std::array<int, kMaxEndEffectors> ee_link{};
   std::uint32_t prismatic = 0;  // bit j: joint j is prismatic
+  bool serial = true;           // every link's parent is the previous one
 
   // ---- Run-time inputs: payloads on the end effectors ----
   std::array<Payload, kMaxEndEffectors> payload{};
