@@ -9,6 +9,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <fstream>
 #include <iomanip>
 #include <memory>
 #include <numbers>
@@ -135,6 +136,39 @@ CLI::App* add_testbed_command(CLI::App& app, TestbedCommandOptions& o, std::ostr
                   "most 1 s)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--quiet", o.quiet, "no status line and no event lines");
+  cmd->add_option("--command-mode", o.command_mode,
+                  "client command mode the overlay announces: position, torque (joint positions + "
+                  "additional joint torques) or wrench (joint positions + a wrench at the flange)")
+      ->check(CLI::IsMember({"position", "torque", "wrench"}));
+  cmd->add_option("--control-mode", o.control_mode,
+                  "the motion's control mode: position, joint-impedance or cartesian-impedance "
+                  "(default: what the command mode needs: torque -> joint-impedance, wrench -> "
+                  "cartesian-impedance)")
+      ->check(CLI::IsMember({"position", "joint-impedance", "cartesian-impedance"}));
+  cmd->add_option("--joint-stiffness", o.joint_stiffness,
+                  "joint impedance stiffness [N m/rad], one value or 7 (default 1000)")
+      ->delimiter(',');
+  cmd->add_option("--joint-damping", o.joint_damping, "joint impedance damping ratio 0..1 (default 0.7)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--cartesian-stiffness", o.cartesian_stiffness,
+                  "Cartesian impedance stiffness in the flange frame: TRANSL,ROT [N/m, N m/rad] or "
+                  "x,y,z,rx,ry,rz (default 2000,200)")
+      ->delimiter(',');
+  cmd->add_option("--cartesian-damping", o.cartesian_damping, "Cartesian damping ratio 0..1 (default 0.7)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--nullspace-stiffness", o.nullspace_stiffness,
+                  "Cartesian impedance: joint stiffness of the redundant motion [N m/rad] (default 50)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--nullspace-damping", o.nullspace_damping, "its damping ratio 0..1 (default 0.7)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--transformation", o.transformations,
+                  "a frame the client must provide (requestedTransformations; repeat, at most 5)")
+      ->take_all();
+  cmd->add_option("--transformation-log", o.transformation_log,
+                  "CSV file of the transformations the client returns (values, time stamps)");
+  cmd->add_option("--diagnosis-interval", o.diagnosis_interval_s,
+                  "seconds between repeats of a diagnosis line while the quality stays below GOOD (default 5)")
+      ->check(CLI::PositiveNumber);
   cmd->callback([&o, &out, &err] { run_testbed_command(o, out, err); });
   return cmd;
 }
@@ -183,6 +217,41 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
   if (o.from_client_loss) fo.faults.from_client.loss = *o.from_client_loss;
   fo.faults.seed = sc.seed;
   if (!o.no_ios) fo.ios = fri::example_ios();
+  fo.command_mode = o.command_mode == "torque" ? fri::TORQUE : o.command_mode == "wrench" ? fri::WRENCH : fri::POSITION;
+  fo.control_mode = o.control_mode.empty()               ? fri::default_control_mode(fo.command_mode)
+                    : o.control_mode == "joint-impedance"     ? fri::JOINT_IMPEDANCE_CONTROLMODE
+                    : o.control_mode == "cartesian-impedance" ? fri::CARTESIAN_IMPEDANCE_CONTROLMODE
+                                                              : fri::POSITION_CONTROLMODE;
+  if (!o.joint_stiffness.empty()) {
+    if (o.joint_stiffness.size() != 1 && o.joint_stiffness.size() != 7)
+      throw UsageError("--joint-stiffness takes one value or 7, not " + std::to_string(o.joint_stiffness.size()));
+    fo.impedance.joint_stiffness = VectorJ::Constant(7, o.joint_stiffness[0]);
+    for (std::size_t i = 0; i < o.joint_stiffness.size(); ++i)
+      fo.impedance.joint_stiffness[static_cast<int>(i)] = o.joint_stiffness[i];
+  }
+  if (!o.cartesian_stiffness.empty()) {
+    if (o.cartesian_stiffness.size() == 2)
+      fo.impedance.cartesian_stiffness << o.cartesian_stiffness[0], o.cartesian_stiffness[0], o.cartesian_stiffness[0],
+          o.cartesian_stiffness[1], o.cartesian_stiffness[1], o.cartesian_stiffness[1];
+    else if (o.cartesian_stiffness.size() == 6)
+      for (int i = 0; i < 6; ++i) fo.impedance.cartesian_stiffness[i] = o.cartesian_stiffness[static_cast<std::size_t>(i)];
+    else
+      throw UsageError("--cartesian-stiffness takes TRANSL,ROT or 6 values, not " +
+                       std::to_string(o.cartesian_stiffness.size()));
+  }
+  if (o.joint_damping) fo.impedance.joint_damping = *o.joint_damping;
+  if (o.cartesian_damping) fo.impedance.cartesian_damping = *o.cartesian_damping;
+  if (o.nullspace_stiffness) fo.impedance.nullspace_stiffness = *o.nullspace_stiffness;
+  if (o.nullspace_damping) fo.impedance.nullspace_damping = *o.nullspace_damping;
+  const bool impedance_flags = !o.joint_stiffness.empty() || o.joint_damping || !o.cartesian_stiffness.empty() ||
+                               o.cartesian_damping || o.nullspace_stiffness || o.nullspace_damping;
+  if (impedance_flags && fo.control_mode == fri::POSITION_CONTROLMODE)
+    throw UsageError("impedance parameters need --control-mode joint-impedance or cartesian-impedance "
+                     "(or --command-mode torque / wrench); the position controller has none");
+  fo.transformations = o.transformations;
+  if (!o.transformation_log.empty() && o.transformations.empty())
+    throw UsageError("--transformation-log needs at least one --transformation NAME to request");
+  if (o.diagnosis_interval_s) fo.diagnosis_interval = *o.diagnosis_interval_s;
 
   fri::RobotApplicationOptions ao;
   if (o.overlay_after) ao.overlay_after = *o.overlay_after;
@@ -199,6 +268,31 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
   } catch (const std::runtime_error& e) {
     throw UsageError(e.what());  // the port is in use or cannot be bound
   }
+  std::ofstream transformation_csv;
+  if (!o.transformation_log.empty()) {
+    transformation_csv.open(o.transformation_log);
+    if (!transformation_csv)
+      throw UsageError("cannot write the transformation log '" + o.transformation_log + "'");
+    // As on the wire: 3x4 row-major, translation (m03, m13, m23) in mm; t: arrival since the
+    // session opened; the client's time stamp (normally the monitoring sample it answers).
+    transformation_csv << "t_s,reflected_sequence,client_sequence,name,m00,m01,m02,m03_mm,m10,m11,m12,m13_mm,"
+                          "m20,m21,m22,m23_mm,stamp_sec,stamp_nanosec\n";
+  }
+  auto drain_transformations = [&] {
+    fri::FriTransformationRecord r;
+    while (controller->next_transformation(r)) {
+      if (!transformation_csv.is_open()) continue;
+      char line[512];
+      int len = std::snprintf(line, sizeof line, "%.6f,%u,%u,%s", r.t, r.reflected, r.client_sequence,
+                              fo.transformations[static_cast<std::size_t>(r.index)].c_str());
+      for (double v : r.matrix) len += std::snprintf(line + len, sizeof line - static_cast<std::size_t>(len), ",%.17g", v);
+      if (r.has_timestamp)
+        std::snprintf(line + len, sizeof line - static_cast<std::size_t>(len), ",%u,%u\n", r.sec, r.nanosec);
+      else
+        std::snprintf(line + len, sizeof line - static_cast<std::size_t>(len), ",,\n");
+      transformation_csv << line;
+    }
+  };
   int control_fd = -1;
   try {
     if (o.control_port) control_fd = fri::open_control_socket(*o.control_port);
@@ -212,6 +306,12 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
       << period_ms << " ms, receive multiplier " << o.receive_multiplier << "; MuJoCo "
       << sc.system.arm.name << " (scenario " << sc.name << ", seed " << sc.seed << ")";
   if (o.control_port) err << "; commands on 127.0.0.1:" << *o.control_port;
+  err << "; client command mode " << fri::ClientCommandMode_Name(fo.command_mode) << ", "
+      << to_string(robot->servo_law()) << " control";
+  if (!fo.transformations.empty()) {
+    err << "; requests transformations";
+    for (const auto& t : fo.transformations) err << " " << t;
+  }
   err << std::endl;
 
   // Companion thread: events, status line, commands. The loop itself does no I/O but UDP.
@@ -258,6 +358,7 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
       }
       if (quit.load()) g_stop.store(true);
       drain_events();
+      drain_transformations();
       const double now = spacehil::monotonic_seconds();
       if (tty && now - last_status >= 0.25) {
         last_status = now;
@@ -275,6 +376,7 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
       }
     }
     drain_events();
+    drain_transformations();
     if (tty) err << "\r\033[K" << std::flush;
   });
 
@@ -321,6 +423,12 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
       << " clamped to limits, " << k.commands_ignored.load() << " ignored outside COMMANDING_ACTIVE, "
       << k.commands_without_position.load() << " without positions\n"
       << "dropped datagrams " << k.foreign.load() << " foreign, " << k.invalid.load() << " invalid\n"
+      << "command mode      " << fri::ClientCommandMode_Name(fo.command_mode) << " under "
+      << to_string(robot->servo_law()) << " control; " << k.torques_clamped.load()
+      << " torque commands clamped to the data-sheet limits, " << k.mode_refused.load()
+      << " commands refused for the mode\n"
+      << "diagnosis         " << k.diagnoses.load() << " lines; " << k.unreachable.load()
+      << " datagrams refused at the client's address (ICMP)\n"
       << "IO writes         " << k.io_writes.load() << " applied, " << k.io_writes_rejected.load()
       << " rejected (" << fo.ios.size() << " IOs listed)\n"
       << "loop              " << s.cycles << " cycles in " << std::setprecision(2) << s.wall_time
@@ -330,6 +438,18 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
       << "\n"
       << "cycle work        p50 " << ms(s.cycle_p50) << ", p99 " << ms(s.cycle_p99) << ", max "
       << ms(s.cycle_max) << " (receive, session, encode, send, MuJoCo to the next period)\n";
+  for (std::size_t i = 0; i < fo.transformations.size(); ++i) {
+    const fri::FriTransformationRecord& r = controller->latest_transformation(i);
+    out << "transformation    " << fo.transformations[i] << ": " << controller->transformation_count(i)
+        << " received";
+    if (controller->transformation_count(i) > 0)
+      out << std::setprecision(3) << ", latest translation " << r.matrix[3] << ", " << r.matrix[7] << ", "
+          << r.matrix[11] << " mm at t = " << r.t << " s";
+    out << "\n";
+  }
+  if (!fo.transformations.empty())
+    out << "                  " << k.transformations_rejected.load() << " rejected, " << k.transformations_unlogged.load()
+        << " not logged (queue full)" << (o.transformation_log.empty() ? "" : "; log " + o.transformation_log) << "\n";
   if (ro.bare_loop_cycles > 0)
     out << "bare sleep loop   p50 " << ms(s.bare_p50) << ", p99 " << ms(s.bare_p99) << ", max "
         << ms(s.bare_max) << " (" << ro.bare_loop_cycles << " cycles at the same period, before the session)\n";

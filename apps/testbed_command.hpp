@@ -8,6 +8,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace spacehil::app {
 
@@ -36,6 +37,17 @@ struct TestbedCommandOptions {
   bool no_ios = false;  // default: the IOs of KUKA's IOAccess example
   int bare_loop_cycles = 1000;
   bool quiet = false;
+  // Client command mode and the motion's control mode (docs/fri_testbed.md, Command modes).
+  std::string command_mode = "position";
+  std::string control_mode;  // default: the one the command mode needs
+  std::vector<double> joint_stiffness;      // N m/rad: one value or 7
+  std::optional<double> joint_damping;      // Lehr's damping ratio
+  std::vector<double> cartesian_stiffness;  // N/m, N m/rad: 2 (translation, rotation) or 6
+  std::optional<double> cartesian_damping, nullspace_stiffness, nullspace_damping;
+  // Frames the client must provide, and where their values go (CSV).
+  std::vector<std::string> transformations;
+  std::string transformation_log;
+  std::optional<double> diagnosis_interval_s;
 };
 
 CLI::App* add_testbed_command(CLI::App& app, TestbedCommandOptions& opts, std::ostream& out,

@@ -544,28 +544,85 @@ TEST(FriRobot, CommandingWithoutIpoSetpointIsAFault) {
 }
 
 TEST(FriRobot, TorqueAndWrenchModesSendTheirValues) {
+  // The configured values in CW and CA (the SDK's torque and wrench examples), none before;
+  // torques in KUKA's convention at the wire (joints 2, 4, 6 flip).
+  const Q tau_model{1, 2, 3, 4, 5, 6, 7};
+  const std::array<double, 6> wrench{10, -20, 30, 1, -2, 3};
   for (ClientCommandMode mode : {TORQUE, WRENCH}) {
-    Mon w = mon(0, COMMANDING_WAIT);
+    FriOptions o = test_options();
+    o.command_mode = mode == TORQUE ? FriCommandMode::Torque : FriCommandMode::Wrench;
+    o.joint_torque = tau_model;
+    o.wrench = wrench;
+    Mon r = mon(0, MONITORING_READY);
+    r.mode = mode;
+    Mon w = mon(1, COMMANDING_WAIT);
     w.mode = mode;
-    Mon a = mon(1, COMMANDING_ACTIVE);
+    Mon a = mon(2, COMMANDING_ACTIVE);
     a.mode = mode;
-    Session session({step(w), step(a), step(mon(2, IDLE), false)});
+    Session session({step(r), step(w), step(a), step(mon(3, IDLE), false)}, o);
     session.run();
     const FakeController& ctl = session.ctl;
-    ASSERT_EQ(ctl.answers().size(), 2u);
-    for (const Answer& ans : ctl.answers()) {
-      const MessageCommandData& c = ans.message.commanddata();
+    ASSERT_EQ(ctl.answers().size(), 3u);
+    EXPECT_FALSE(ctl.answers()[0].message.commanddata().has_jointtorque());  // monitoring: echo only
+    EXPECT_FALSE(ctl.answers()[0].message.commanddata().has_cartesianwrenchfeedforward());
+    for (std::size_t i = 1; i < 3; ++i) {
+      const MessageCommandData& c = ctl.answers()[i].message.commanddata();
       EXPECT_EQ(c.jointposition().value_size(), 7);
       if (mode == TORQUE) {
         ASSERT_EQ(c.jointtorque().value_size(), 7);
-        EXPECT_EQ(joint_positions(c.jointtorque()), Q{});
+        const Q wire = joint_positions(c.jointtorque());
+        for (std::size_t j = 0; j < 7; ++j) EXPECT_EQ(wire[j], kSigns[j] * tau_model[j]) << j;
         EXPECT_FALSE(c.has_cartesianwrenchfeedforward());
       } else {
-        EXPECT_EQ(c.cartesianwrenchfeedforward().element_size(), 6);
+        ASSERT_EQ(c.cartesianwrenchfeedforward().element_size(), 6);
+        for (int j = 0; j < 6; ++j) EXPECT_EQ(c.cartesianwrenchfeedforward().element(j), wrench[static_cast<std::size_t>(j)]);
         EXPECT_FALSE(c.has_jointtorque());
       }
     }
   }
+}
+
+TEST(FriRobot, AnotherAnnouncedCommandModeIsAFault) {
+  Mon m = mon(0, COMMANDING_WAIT);
+  m.mode = TORQUE;  // the scenario's default is position
+  expect_fault(m, "fri.command_mode is POSITION");
+}
+
+TEST(FriRobot, RequestedTransformationsAreProvidedWithTheMonitoringStamp) {
+  FriOptions o = test_options();
+  FriFrame f;
+  f.name = "PBase";
+  f.rotation = Eigen::AngleAxisd(0.3, Vector3d::UnitZ()).toRotationMatrix();
+  f.translation = Vector3d(0.01, -0.02, 0.3);
+  o.transformations.push_back(f);
+  FriFrame other;
+  other.name = "Unrequested";
+  o.transformations.push_back(other);
+  Mon m = mon(0, MONITORING_WAIT);
+  m.requested = {"PBase"};
+  m.stamp = 12.25;
+  Session session({step(m), step(mon(1, IDLE), false)}, o);
+  session.run();
+  ASSERT_EQ(session.ctl.answers().size(), 1u);
+  const MessageCommandData& c = session.ctl.answers()[0].message.commanddata();
+  ASSERT_EQ(c.commandedtransformations_size(), 1);
+  const Transformation& t = c.commandedtransformations(0);
+  EXPECT_EQ(t.name(), "PBase");
+  ASSERT_EQ(t.matrix_size(), 12);
+  for (int r = 0; r < 3; ++r) {
+    for (int col = 0; col < 3; ++col) EXPECT_DOUBLE_EQ(t.matrix(4 * r + col), f.rotation(r, col));
+    EXPECT_DOUBLE_EQ(t.matrix(4 * r + 3), 1e3 * f.translation[r]);  // mm on the wire
+  }
+  ASSERT_TRUE(t.has_timestamp());
+  EXPECT_EQ(t.timestamp().sec(), 12u);
+  EXPECT_EQ(t.timestamp().nanosec(), 250000000u);
+  EXPECT_EQ(session.robot.stats().transformations_sent, 1u);
+}
+
+TEST(FriRobot, ARequestedFrameThatIsNotConfiguredIsAFault) {
+  Mon m = mon(0, MONITORING_WAIT);
+  m.requested = {"Tool"};
+  expect_fault(m, "requests transformation 'Tool'");
 }
 
 TEST(FriRobot, ReadAndWriteDoNotAllocate) {

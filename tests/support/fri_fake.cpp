@@ -68,6 +68,7 @@ FriBytes monitoring(const Mon& x) {
   c->set_receivemultiplier(x.multiplier);
   if (x.with_ipo) set_joint_values(*m.mutable_ipodata()->mutable_jointposition(), x.ipo.data());
   m.mutable_ipodata()->set_clientcommandmode(x.mode);
+  for (const std::string& name : x.requested) m.add_requestedtransformations()->set_name(name);
   FriBytes out(kMaxDatagramBytes);
   CodecError e = CodecError::None;
   out.resize(encode(m, out, e));

@@ -4,6 +4,7 @@
 // codec from a few numbers.
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "spacehil/fri/fri_codec.hpp"
@@ -44,6 +45,7 @@ struct Mon {
   std::uint32_t send_period_ms = 1;
   std::uint32_t multiplier = 1;
   double stamp = -1.0;  // s, monitorData.timestamp when >= 0
+  std::vector<std::string> requested;  // requestedTransformations (names)
 };
 
 FriBytes monitoring(const Mon& content);

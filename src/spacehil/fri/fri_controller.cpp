@@ -3,7 +3,10 @@
 #include "spacehil/util/clock.hpp"
 #include "spacehil/util/realtime.hpp"
 
+#include <arpa/inet.h>
 #include <sched.h>
+#include <sys/socket.h>
+#include <unistd.h>
 #include <sys/mman.h>
 
 #include <algorithm>
@@ -17,6 +20,7 @@ namespace {
 
 constexpr std::size_t kDelayLineCapacity = 256;  // datagrams held back per direction
 constexpr std::size_t kEventCapacity = 1024;
+constexpr std::size_t kTransformationLogCapacity = 8192;  // records between two drains
 constexpr int kMaxDatagramsPerCycle = 256;       // a flood cannot starve the cycle
 // A client sequence counter this far behind its newest one is a restarted client (a new
 // ClientApplication starts again at 0, section 8), not a reordered old datagram.
@@ -87,6 +91,43 @@ void validate(const FriControllerOptions& o) {
       bad("FRI IO '" + io.name + "': a BOOLEAN or DIGITAL value must be a non-negative integer");
     if (io.type == BOOLEAN && io.value > 1.0) bad("FRI IO '" + io.name + "': a BOOLEAN value is 0 or 1");
   }
+  // Command modes, as Sunrise checks them when the overlay is created: TORQUE only under joint
+  // impedance control, WRENCH only under Cartesian impedance (the SDK's LBRCommand::setTorque /
+  // setWrench documentation); POSITION under any of the three.
+  if (o.command_mode != POSITION && o.command_mode != TORQUE && o.command_mode != WRENCH)
+    bad("client command mode " + ClientCommandMode_Name(o.command_mode) + " is not emulated (POSITION, TORQUE or WRENCH)");
+  if (o.control_mode != POSITION_CONTROLMODE && o.control_mode != JOINT_IMPEDANCE_CONTROLMODE &&
+      o.control_mode != CARTESIAN_IMPEDANCE_CONTROLMODE)
+    bad("control mode " + ControlMode_Name(o.control_mode) + " is not emulated (position, joint impedance or Cartesian impedance)");
+  if (o.command_mode == TORQUE && o.control_mode != JOINT_IMPEDANCE_CONTROLMODE)
+    bad("client command mode TORQUE needs joint impedance control (Sunrise refuses the overlay under " +
+        ControlMode_Name(o.control_mode) + ")");
+  if (o.command_mode == WRENCH && o.control_mode != CARTESIAN_IMPEDANCE_CONTROLMODE)
+    bad("client command mode WRENCH needs Cartesian impedance control (Sunrise refuses the overlay under " +
+        ControlMode_Name(o.control_mode) + ")");
+  if (o.command_mode == TORQUE && o.send_period_ms * o.receive_multiplier > 5)
+    bad("client command mode TORQUE needs a command at least every 5 ms (KUKA's torque example, facts sheet "
+        "section 9); send period x receive multiplier is " + std::to_string(o.send_period_ms * o.receive_multiplier) + " ms");
+  if (o.transformations.size() > static_cast<std::size_t>(kMaxTransformations))
+    bad("at most " + std::to_string(kMaxTransformations) + " requested transformations (the SDK holds 5), not " +
+        std::to_string(o.transformations.size()));
+  for (std::size_t i = 0; i < o.transformations.size(); ++i) {
+    const std::string& t = o.transformations[i];
+    if (t.empty() || t.size() > kMaxNameChars)
+      bad("transformation name '" + t + "' must have 1..63 characters");
+    for (std::size_t j = 0; j < i; ++j)
+      if (o.transformations[j] == t) bad("transformation '" + t + "' is requested twice");
+  }
+  if (!(o.diagnosis_after > 0.0) || !std::isfinite(o.diagnosis_after)) bad("diagnosis_after must be > 0 s");
+  if (!(o.diagnosis_interval > 0.0) || !std::isfinite(o.diagnosis_interval)) bad("diagnosis_interval must be > 0 s");
+}
+
+ControlMode default_control_mode(ClientCommandMode mode) {
+  switch (mode) {
+    case TORQUE: return JOINT_IMPEDANCE_CONTROLMODE;
+    case WRENCH: return CARTESIAN_IMPEDANCE_CONTROLMODE;
+    default: return POSITION_CONTROLMODE;
+  }
 }
 
 const char* to_string(FriAbortReason r) {
@@ -95,12 +136,13 @@ const char* to_string(FriAbortReason r) {
     case FriAbortReason::SafetyStop: return "safety stop";
     case FriAbortReason::NoEcho: return "the client did not echo the IPO setpoint in COMMANDING_WAIT";
     case FriAbortReason::SessionClosed: return "session closed";
+    case FriAbortReason::CommandMode: return "the client's command does not fit the announced client command mode";
   }
   return "?";
 }
 
 std::string describe(const FriEvent& e) {
-  char buf[200];
+  char buf[480];
   switch (e.type) {
     case FriEventType::StateChanged:
       std::snprintf(buf, sizeof buf, "session %s -> %s", state_name(e.a), state_name(e.b));
@@ -115,9 +157,84 @@ std::string describe(const FriEvent& e) {
     case FriEventType::OverlayStarted: std::snprintf(buf, sizeof buf, "overlay running"); break;
     case FriEventType::OverlayEnded: std::snprintf(buf, sizeof buf, "overlay ended; holding position"); break;
     case FriEventType::OverlayAborted:
-      std::snprintf(buf, sizeof buf, "overlay ABORTED: %s; holding position (start it again with 'start')",
-                    to_string(static_cast<FriAbortReason>(e.a)));
+      if (static_cast<FriAbortReason>(e.a) == FriAbortReason::CommandMode) {
+        static const char* const what[] = {
+            "?", "jointTorque is missing", "cartesianWrenchFeedForward is missing",
+            "it carries jointTorque", "it carries cartesianWrenchFeedForward"};
+        const char* mode = ClientCommandMode_Name(static_cast<ClientCommandMode>(e.c)).c_str();
+        std::snprintf(buf, sizeof buf,
+                      "overlay ABORTED: the client's command does not fit clientCommandMode %s: %s "
+                      "(%s wants jointPosition%s in COMMANDING_WAIT and _ACTIVE, facts sheet section 7); "
+                      "holding position",
+                      mode, what[std::min(e.b, 4)], mode,
+                      e.c == TORQUE ? " + jointTorque" : e.c == WRENCH ? " + cartesianWrenchFeedForward" : " only");
+      } else {
+        std::snprintf(buf, sizeof buf, "overlay ABORTED: %s; holding position (start it again with 'start')",
+                      to_string(static_cast<FriAbortReason>(e.a)));
+      }
       break;
+    case FriEventType::TorqueClamped:
+      std::snprintf(buf, sizeof buf,
+                    "commanded joint torque clamped to the data-sheet limits (joint mask 0x%02x; further ones counted)", e.a);
+      break;
+    case FriEventType::TransformationReceived:
+      std::snprintf(buf, sizeof buf, "transformation '%s' provided by the client (translation %.3f, %.3f, %.3f mm)",
+                    e.text, e.x, e.y, e.z);
+      break;
+    case FriEventType::TransformationRejected:
+      std::snprintf(buf, sizeof buf, "transformation '%s' from the client rejected: %s (further ones counted)", e.text,
+                    e.a == 0 ? "not requested" : "not 12 finite values (3x4 row-major)");
+      break;
+    case FriEventType::Diagnosis: {
+      const std::string client = to_string(e.addr);
+      switch (static_cast<FriDiagnosis>(e.a)) {
+        case FriDiagnosis::NoDatagram:
+          if (e.x < 0.0)
+            std::snprintf(buf, sizeof buf,
+                          "no datagram from the client since the session opened (%.1f s ago); expected from %s",
+                          e.y, client.c_str());
+          else
+            std::snprintf(buf, sizeof buf,
+                          "no datagram from the client since t = %.3f s (%.1f s ago; %d answers before): has it "
+                          "stopped or crashed?", e.x, e.y, e.b);
+          break;
+        case FriDiagnosis::Foreign: {
+          const std::string from = to_string(e.local);
+          std::snprintf(buf, sizeof buf,
+                        "datagrams arrive from %s but the client is configured as %s (%d lately%s): start the "
+                        "test-bed with --client-host/--port of the client, or make the client answer from the "
+                        "port it listens on", from.c_str(), client.c_str(), e.b,
+                        e.c ? ", valid FRI command messages" : ", not FRI command messages");
+          break;
+        }
+        case FriDiagnosis::Unreachable:
+          if (e.c == 2)
+            std::snprintf(buf, sizeof buf,
+                          "nothing accepts our datagrams at %s (ICMP port unreachable, %d lately), yet UDP port %d is "
+                          "held on this host: the client filters on the controller's address (a client given a "
+                          "host accepts only datagrams from <host>:<its own port>; we send from port %d): run it "
+                          "without a host, or give the test-bed --local-port %d",
+                          client.c_str(), e.b, ntohs(e.addr.sin_port), ntohs(e.local.sin_port), ntohs(e.addr.sin_port));
+          else
+            std::snprintf(buf, sizeof buf,
+                          "nothing accepts our datagrams at %s (ICMP port unreachable, %d lately)%s: the client is "
+                          "not running, has crashed, or listens on another port (--port)",
+                          client.c_str(), e.b, e.c == 1 ? "; nothing is bound to that port on this host" : "");
+          break;
+        case FriDiagnosis::Late:
+          std::snprintf(buf, sizeof buf,
+                        "answers arrive but late by %.2f ms (window %.2f ms): %d %% on time over the quality window "
+                        "of %.2f s; make the client answer faster or raise --answer-deadline-ms",
+                        1e3 * e.x, 1e3 * e.y, e.b, e.z);
+          break;
+        case FriDiagnosis::Lossy:
+          std::snprintf(buf, sizeof buf,
+                        "answers arrive on time but too few: %d %% of the expected ones over the quality window of "
+                        "%.2f s (loss on the link, or a client that skips messages)", e.b, e.z);
+          break;
+      }
+      break;
+    }
     case FriEventType::OverlayRefused:
       std::snprintf(buf, sizeof buf, "overlay refused: safety stop active (release it first)");
       break;
@@ -136,7 +253,7 @@ std::string describe(const FriEvent& e) {
                     to_string(static_cast<CodecError>(e.a)));
       break;
   }
-  char out[260];
+  char out[540];
   std::snprintf(out, sizeof out, "[%9.3f s, seq %u] %s", e.t, e.sequence, buf);
   return out;
 }
@@ -154,12 +271,26 @@ FriController::FriController(MujocoTestbed& robot, const FriControllerOptions& o
       out_line_(kDelayLineCapacity),
       in_line_(kDelayLineCapacity),
       quality_monitor_(1e-3 * options.send_period_ms, options.receive_multiplier, options.quality),
-      events_(kEventCapacity) {
+      events_(kEventCapacity),
+      transformation_log_(kTransformationLogCapacity) {
   const Arm& arm = robot.model().arm;
   if (arm.n != kJoints)
     throw std::invalid_argument("FRI controller: the arm has " + std::to_string(arm.n) +
                                 " joints; FRI's LBR messages carry exactly 7 (facts sheet section 2)");
   const double t_cmd = command_period();
+  robot_.set_servo_law(options.control_mode == JOINT_IMPEDANCE_CONTROLMODE       ? ServoLaw::JointImpedance
+                       : options.control_mode == CARTESIAN_IMPEDANCE_CONTROLMODE ? ServoLaw::CartesianImpedance
+                                                                                 : ServoLaw::Position,
+                       options.impedance);
+  torque_max_.resize(kJoints);
+  tau_cmd_ = VectorJ::Zero(kJoints);
+  zero_j_ = VectorJ::Zero(kJoints);
+  for (int i = 0; i < kJoints; ++i) torque_max_[i] = arm.links[i].limits.torque_max;
+  // Requested frames: names written once (the message keeps them), section 4.1.
+  for (const std::string& name : options.transformations)
+    monitoring_.add_requestedtransformations()->set_name(name);
+  transformation_count_.assign(options.transformations.size(), 0);
+  latest_.assign(options.transformations.size(), FriTransformationRecord{});
   sign_.resize(kJoints);
   q_min_.resize(kJoints);
   q_max_.resize(kJoints);
@@ -198,6 +329,13 @@ FriController::FriController(MujocoTestbed& robot, const FriControllerOptions& o
   set_joint_values(*c.mutable_commanddata()->mutable_jointposition(), zeros);
   set_joint_values(*c.mutable_commanddata()->mutable_jointtorque(), zeros);
   for (int i = 0; i < 6; ++i) c.mutable_commanddata()->mutable_cartesianwrenchfeedforward()->add_element(0.0);
+  for (int k = 0; k < kMaxTransformations; ++k) {
+    Transformation* t = c.mutable_commanddata()->add_commandedtransformations();
+    t->set_name(std::string(kMaxNameChars, 'x'));
+    for (int i = 0; i < kMaxMatrixElements; ++i) t->add_matrix(0.0);
+    t->mutable_timestamp()->set_sec(0);
+    t->mutable_timestamp()->set_nanosec(0);
+  }
   for (const FriIo& io : options.ios) {
     FriIOValue* w = c.mutable_commanddata()->add_writeiorequest();
     w->set_name(io.name);
@@ -208,14 +346,22 @@ FriController::FriController(MujocoTestbed& robot, const FriControllerOptions& o
   const std::size_t n = encode(c, std::span<std::uint8_t>(out_buf_, sizeof out_buf_), err);
   if (n == 0 || decode(std::span<const std::uint8_t>(out_buf_, n), command_) != CodecError::None)
     throw std::logic_error("FRI controller: warm-up command did not round-trip");
+  if (decode(std::span<const std::uint8_t>(out_buf_, n), foreign_command_) != CodecError::None)
+    throw std::logic_error("FRI controller: warm-up command did not round-trip");
   robot_.read(state_sample_);
 }
 
-void FriController::emit(FriEventType type, int a, int b) {
+void FriController::emit(FriEventType type, int a, int b, int c) {
   FriEvent e;
   e.type = type;
   e.a = a;
   e.b = b;
+  e.c = c;
+  push_event(e);
+}
+
+void FriController::push_event(const FriEvent& event) {
+  FriEvent e = event;
   e.sequence = sequence_;
   e.t = now_ - t_open_;
   (void)events_.try_push(e);  // a full queue loses the report, never blocks the cycle
@@ -251,8 +397,14 @@ void FriController::to_wire(const VectorJ& model, double* wire) const {
   for (int i = 0; i < kJoints; ++i) wire[i] = sign_[i] * model[i];
 }
 
+void FriController::zero_mode_values() {
+  if (options_.command_mode == TORQUE) robot_.write_joint_torque(zero_j_);
+  if (options_.command_mode == WRENCH) robot_.write_wrench(Vector6d::Zero());
+}
+
 void FriController::hold_here() {
   // Freeze the servo's setpoint where it is now (the robot stops; no jump to a target ahead).
+  zero_mode_values();
   commanded_ = robot_.theta_cmd();
   robot_.write_position(commanded_, period_);
   ipo_ = commanded_;
@@ -262,13 +414,16 @@ void FriController::end_overlay(bool aborted, FriAbortReason reason, FRISessionS
   if (aborted) {
     hold_here();
     counters_.overlays_aborted.fetch_add(1, std::memory_order_relaxed);
-    emit(FriEventType::OverlayAborted, static_cast<int>(reason));
+    emit(FriEventType::OverlayAborted, static_cast<int>(reason), static_cast<int>(mode_problem_),
+         options_.command_mode);
     if (app_.retry_after_abort && (reason == FriAbortReason::Quality || reason == FriAbortReason::NoEcho)) {
       overlay_pending_ = true;
       emit(FriEventType::OverlayRequested, 2);
     }
   } else {
-    // The robot finishes the last commanded step and holds there: the new IPO setpoint.
+    // The robot finishes the last commanded step and holds there: the new IPO setpoint; the
+    // overlay's torques or wrench end with it.
+    zero_mode_values();
     ipo_ = commanded_;
     counters_.overlays_ended.fetch_add(1, std::memory_order_relaxed);
     emit(FriEventType::OverlayEnded);
@@ -289,8 +444,15 @@ void FriController::receive(double now) {
       counters_.foreign.fetch_add(1, std::memory_order_relaxed);
       if (!foreign_reported_) emit(FriEventType::ForeignDatagram);
       foreign_reported_ = true;
+      // For the diagnosis: who sends, and whether it is an FRI client answering us.
+      ++foreign_interval_;
+      foreign_from_ = from;
+      if (n > 0 && static_cast<std::size_t>(n) <= kMaxDatagramBytes &&
+          decode(std::span<const std::uint8_t>(in_buf_, static_cast<std::size_t>(n)), foreign_command_) == CodecError::None)
+        ++foreign_valid_interval_;
       continue;
     }
+    last_client_datagram_ = arrival;
     double delay = 0.0;
     if (fault_in_.lose(delay)) {
       counters_.lost_from_client.fetch_add(1, std::memory_order_relaxed);
@@ -314,6 +476,24 @@ void FriController::handle_datagram(const std::uint8_t* data, std::size_t size, 
     for (double v : command_wire_)
       if (!std::isfinite(v)) err = CodecError::Malformed;
   }
+  // TORQUE / WRENCH values (section 5.2): 7 torques, exactly 6 wrench elements, all finite.
+  double torque[kJoints] = {}, wrench[kMaxCartesianElements] = {};
+  if (err == CodecError::None && command_.has_commanddata()) {
+    const MessageCommandData& cd = command_.commanddata();
+    if (cd.has_jointtorque()) {
+      get_joint_values(cd.jointtorque(), torque);
+      for (double v : torque)
+        if (!std::isfinite(v)) err = CodecError::Malformed;
+    }
+    if (cd.has_cartesianwrenchfeedforward()) {
+      const CartesianVector& w = cd.cartesianwrenchfeedforward();
+      if (w.element_size() != kMaxCartesianElements) err = CodecError::WrongVectorLength;
+      for (int i = 0; i < w.element_size() && i < kMaxCartesianElements; ++i) {
+        wrench[i] = w.element(i);
+        if (!std::isfinite(wrench[i])) err = CodecError::Malformed;
+      }
+    }
+  }
   if (err != CodecError::None) {
     counters_.invalid.fetch_add(1, std::memory_order_relaxed);
     if (!invalid_reported_) emit(FriEventType::InvalidDatagram, static_cast<int>(err));
@@ -322,6 +502,8 @@ void FriController::handle_datagram(const std::uint8_t* data, std::size_t size, 
   }
   counters_.answers.fetch_add(1, std::memory_order_relaxed);
   const MessageHeader& h = command_.header();
+  if (command_.has_commanddata() && command_.commanddata().commandedtransformations_size() > 0)
+    take_transformations(arrival);
   const double latency = quality_monitor_.answered(h.reflectedsequencecounter(), arrival);
   if (latency >= 0.0) {
     latency_.add(latency);
@@ -338,13 +520,80 @@ void FriController::handle_datagram(const std::uint8_t* data, std::size_t size, 
   fresh_command_ = true;
   if (command_.has_commanddata() && command_.commanddata().writeiorequest_size() > 0) write_ios();
   fresh_has_position_ = command_.has_commanddata() && command_.commanddata().has_jointposition();
+  fresh_has_torque_ = command_.has_commanddata() && command_.commanddata().has_jointtorque();
+  fresh_has_wrench_ = command_.has_commanddata() && command_.commanddata().has_cartesianwrenchfeedforward();
+  std::copy(torque, torque + kJoints, torque_wire_);
+  std::copy(wrench, wrench + kMaxCartesianElements, wrench_wire_);
+  // The fields of the announced mode and no others, in answers to CW and CA messages (section
+  // 7; answers to earlier monitoring messages are the SDK's position echo).
+  const bool answers_commanding = (state_ == COMMANDING_WAIT || state_ == COMMANDING_ACTIVE) &&
+                                  static_cast<std::uint32_t>(h.reflectedsequencecounter() - cw_first_sequence_) < 0x80000000u;
+  mode_problem_ = FriModeProblem::None;
+  if (answers_commanding) {
+    const ClientCommandMode mode = options_.command_mode;
+    if (mode == TORQUE && !fresh_has_torque_) mode_problem_ = FriModeProblem::MissingTorque;
+    else if (mode == WRENCH && !fresh_has_wrench_) mode_problem_ = FriModeProblem::MissingWrench;
+    else if (mode != TORQUE && fresh_has_torque_) mode_problem_ = FriModeProblem::UnexpectedTorque;
+    else if (mode != WRENCH && fresh_has_wrench_) mode_problem_ = FriModeProblem::UnexpectedWrench;
+  }
   if (!fresh_has_position_) return;
   for (int i = 0; i < kJoints; ++i) command_in_[i] = sign_[i] * command_wire_[i];
-  // COMMANDING_WAIT: an answer to one of the CW messages that echoes the IPO setpoint.
-  if (state_ == COMMANDING_WAIT &&
-      static_cast<std::uint32_t>(h.reflectedsequencecounter() - cw_first_sequence_) < 0x80000000u &&
+  // COMMANDING_WAIT: an answer to one of the CW messages that echoes the IPO setpoint (with the
+  // mode's values besides).
+  if (state_ == COMMANDING_WAIT && answers_commanding && mode_problem_ == FriModeProblem::None &&
       (command_in_ - ipo_).cwiseAbs().maxCoeff() <= options_.echo_tolerance)
     ++echoes_;
+}
+
+// commandedTransformations (section 5.2) of the requested names: logged with their time
+// stamps; others rejected and counted.
+void FriController::take_transformations(double arrival) {
+  const MessageHeader& h = command_.header();
+  for (const Transformation& tr : command_.commanddata().commandedtransformations()) {
+    int index = -1;
+    for (std::size_t i = 0; i < options_.transformations.size(); ++i)
+      if (tr.name() == options_.transformations[i]) index = static_cast<int>(i);
+    bool ok = index >= 0 && tr.matrix_size() == kMaxMatrixElements;
+    for (int i = 0; ok && i < kMaxMatrixElements; ++i) ok = std::isfinite(tr.matrix(i));
+    if (!ok) {
+      counters_.transformations_rejected.fetch_add(1, std::memory_order_relaxed);
+      if (!transformation_rejected_reported_) {
+        FriEvent e;
+        e.type = FriEventType::TransformationRejected;
+        e.a = index < 0 ? static_cast<int>(FriTransformationProblem::NotRequested)
+                        : static_cast<int>(FriTransformationProblem::BadMatrix);
+        std::snprintf(e.text, sizeof e.text, "%s", tr.name().c_str());
+        push_event(e);
+      }
+      transformation_rejected_reported_ = true;
+      continue;
+    }
+    FriTransformationRecord r;
+    r.t = arrival - t_open_;
+    r.reflected = h.reflectedsequencecounter();
+    r.client_sequence = h.sequencecounter();
+    r.index = index;
+    for (int i = 0; i < kMaxMatrixElements; ++i) r.matrix[i] = tr.matrix(i);
+    r.has_timestamp = tr.has_timestamp();
+    if (r.has_timestamp) {
+      r.sec = tr.timestamp().sec();
+      r.nanosec = tr.timestamp().nanosec();
+    }
+    const auto k = static_cast<std::size_t>(index);
+    latest_[k] = r;
+    if (transformation_count_[k]++ == 0) {
+      FriEvent e;
+      e.type = FriEventType::TransformationReceived;
+      e.a = index;
+      e.x = r.matrix[3];
+      e.y = r.matrix[7];
+      e.z = r.matrix[11];
+      std::snprintf(e.text, sizeof e.text, "%s", tr.name().c_str());
+      push_event(e);
+    }
+    counters_.transformations.fetch_add(1, std::memory_order_relaxed);
+    if (!transformation_log_.try_push(r)) counters_.transformations_unlogged.fetch_add(1, std::memory_order_relaxed);
+  }
 }
 
 // writeIORequest (section 5.2, rules of section 6): only OUTPUT IOs that we list, with the value
@@ -437,6 +686,7 @@ void FriController::update_state(double now) {
       } else if (echoes_ >= options_.commanding_wait_answers) {
         tracking_ = 1.0;
         clamp_reported_ = false;
+        torque_clamp_reported_ = false;
         counters_.overlays_started.fetch_add(1, std::memory_order_relaxed);
         set_state(COMMANDING_ACTIVE);
         emit(FriEventType::OverlayStarted);
@@ -453,7 +703,32 @@ void FriController::update_state(double now) {
   }
 }
 
+void FriController::apply_mode_values() {
+  if (options_.command_mode == TORQUE && fresh_has_torque_) {
+    // The data-sheet joint torques bound what the client may add (the motor torque as a whole
+    // is limited again by the test-bed).
+    std::uint32_t mask = 0;
+    for (int i = 0; i < kJoints; ++i) {
+      const double t = sign_[i] * torque_wire_[i];
+      tau_cmd_[i] = std::clamp(t, -torque_max_[i], torque_max_[i]);
+      if (tau_cmd_[i] != t) mask |= 1u << i;
+    }
+    robot_.write_joint_torque(tau_cmd_);
+    if (mask != 0) {
+      counters_.torques_clamped.fetch_add(1, std::memory_order_relaxed);
+      if (!torque_clamp_reported_) emit(FriEventType::TorqueClamped, static_cast<int>(mask));
+      torque_clamp_reported_ = true;
+    }
+  } else if (options_.command_mode == WRENCH && fresh_has_wrench_) {
+    // [Fx, Fy, Fz, tau_A, tau_B, tau_C] in the motion-centre frame (the flange here): A turns
+    // about z, B about y, C about x (KUKA's Z-Y'-X'' angles), taken as moments about those axes.
+    wrench_cmd_ << wrench_wire_[0], wrench_wire_[1], wrench_wire_[2], wrench_wire_[5], wrench_wire_[4], wrench_wire_[3];
+    robot_.write_wrench(wrench_cmd_);
+  }
+}
+
 void FriController::apply_command() {
+  apply_mode_values();
   if (!fresh_has_position_) {
     // A header-only answer (the SDK template app sends one, section 5.1): nothing to move to.
     counters_.commands_without_position.fetch_add(1, std::memory_order_relaxed);
@@ -506,7 +781,7 @@ void FriController::send_monitoring(double now, const timespec& stamp) {
   const bool drives_off = safety_ == SAFETY_STOP_LEVEL_0 || safety_ == SAFETY_STOP_LEVEL_1;
   fill7(ri->mutable_drivestate(), drives_off ? OFF : ACTIVE);
   ri->set_operationmode(options_.operation_mode);
-  ri->set_controlmode(POSITION_CONTROLMODE);
+  ri->set_controlmode(options_.control_mode);
 
   robot_.read(state_sample_);
   MessageMonitorData* md = m.mutable_monitordata();
@@ -544,7 +819,7 @@ void FriController::send_monitoring(double now, const timespec& stamp) {
   MessageIpoData* ipo = m.mutable_ipodata();
   to_wire(ipo_, w);
   set_joint_values(*ipo->mutable_jointposition(), w);  // mandatory in CW and CA (section 7)
-  ipo->set_clientcommandmode(POSITION);
+  ipo->set_clientcommandmode(options_.command_mode);
   ipo->set_overlaytype(JOINT);
   ipo->set_trackingperformance(state_ == COMMANDING_ACTIVE ? tracking_ : 0.0);
 
@@ -587,7 +862,17 @@ void FriController::cycle(double now, const timespec& stamp, double sim_dt) {
   counters_.quality.store(q, std::memory_order_relaxed);
   counters_.on_time_fraction.store(quality_monitor_.on_time_fraction(), std::memory_order_relaxed);
   counters_.mean_latency.store(quality_monitor_.mean_latency(), std::memory_order_relaxed);
-  if (!closing_) update_state(now);
+  if (!closing_) {
+    update_state(now);
+    diagnose(now);
+  }
+  if (fresh_command_ && mode_problem_ != FriModeProblem::None &&
+      (state_ == COMMANDING_WAIT || state_ == COMMANDING_ACTIVE)) {
+    // Refused, as the real controller's consistency check does: the overlay errs.
+    counters_.mode_refused.fetch_add(1, std::memory_order_relaxed);
+    end_overlay(true, FriAbortReason::CommandMode, quality_ >= GOOD ? MONITORING_READY : MONITORING_WAIT);
+    fresh_command_ = false;
+  }
   if (fresh_command_) {
     if (state_ == COMMANDING_ACTIVE && safety_ == NORMAL_OPERATION)
       apply_command();
@@ -597,6 +882,93 @@ void FriController::cycle(double now, const timespec& stamp, double sim_dt) {
   if (closing_) ++idle_sent_;
   send_monitoring(now, stamp);
   if (sim_dt > 0.0) robot_.advance(sim_dt);
+}
+
+// Why the quality stays below GOOD (see the header): once after diagnosis_after, then every
+// diagnosis_interval, or at once when a new reason turns up. Allocation-free; the loopback probe
+// (a bind of the client's port) costs three system calls per line.
+void FriController::diagnose(double now) {
+  if (quality_ >= GOOD) {
+    trouble_since_ = -1.0;
+    diagnosed_at_ = -1.0;
+    diagnosed_mask_ = 0;
+    foreign_interval_ = foreign_valid_interval_ = 0;
+    unreachable_seen_ = socket_.unreachable();
+    return;
+  }
+  if (trouble_since_ < 0.0) trouble_since_ = now;
+  if (now - trouble_since_ < options_.diagnosis_after) return;
+  socket_.drain_errors();
+  counters_.unreachable.store(socket_.unreachable(), std::memory_order_relaxed);
+  const double silent = now - (last_client_datagram_ < 0.0 ? t_open_ : last_client_datagram_);
+  const std::uint64_t unreachable = socket_.unreachable() - unreachable_seen_;
+  std::uint32_t mask = 0;
+  const auto bit = [](FriDiagnosis d) { return 1u << static_cast<unsigned>(d); };
+  if (silent >= options_.diagnosis_after) mask |= bit(FriDiagnosis::NoDatagram);
+  if (foreign_interval_ > 0) mask |= bit(FriDiagnosis::Foreign);
+  if (unreachable > 0) mask |= bit(FriDiagnosis::Unreachable);
+  const bool answering = silent < options_.diagnosis_after && counters_.answers.load(std::memory_order_relaxed) > 0;
+  if (answering)
+    mask |= quality_monitor_.mean_latency() > quality_monitor_.deadline() ? bit(FriDiagnosis::Late) : bit(FriDiagnosis::Lossy);
+  const bool due = diagnosed_at_ < 0.0 || now - diagnosed_at_ >= options_.diagnosis_interval ||
+                   (mask & ~diagnosed_mask_) != 0;
+  if (mask == 0 || !due) return;
+  const double window = quality_monitor_.window_messages() * period_;
+  for (unsigned k = 0; k <= static_cast<unsigned>(FriDiagnosis::Lossy); ++k) {
+    if (!(mask & (1u << k))) continue;
+    FriEvent e;
+    e.type = FriEventType::Diagnosis;
+    e.a = static_cast<int>(k);
+    e.addr = client_;
+    e.local.sin_family = AF_INET;
+    e.local.sin_port = htons(static_cast<std::uint16_t>(socket_.port()));
+    switch (static_cast<FriDiagnosis>(k)) {
+      case FriDiagnosis::NoDatagram:
+        e.x = last_client_datagram_ < 0.0 ? -1.0 : last_client_datagram_ - t_open_;
+        e.y = silent;
+        e.b = static_cast<int>(std::min<std::uint64_t>(counters_.answers.load(std::memory_order_relaxed), 1u << 30));
+        break;
+      case FriDiagnosis::Foreign:
+        e.local = foreign_from_;
+        e.b = static_cast<int>(std::min<std::uint64_t>(foreign_interval_, 1u << 30));
+        e.c = foreign_valid_interval_ > 0 ? 1 : 0;
+        break;
+      case FriDiagnosis::Unreachable: {
+        e.b = static_cast<int>(std::min<std::uint64_t>(unreachable, 1u << 30));
+        // On this host: is the client's port bound at all? (A client that filters on the
+        // controller's address holds it and still refuses our datagrams.)
+        if (is_loopback(client_) && socket_.port() != ntohs(client_.sin_port)) {
+          const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+          if (fd >= 0) {
+            sockaddr_in a{};
+            a.sin_family = AF_INET;
+            a.sin_addr.s_addr = htonl(INADDR_ANY);
+            a.sin_port = client_.sin_port;
+            if (::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0) e.c = 1;
+            else if (errno == EADDRINUSE) e.c = 2;
+            ::close(fd);
+          }
+        }
+        break;
+      }
+      case FriDiagnosis::Late:
+        e.x = quality_monitor_.mean_latency() - quality_monitor_.deadline();
+        e.y = quality_monitor_.deadline();
+        e.z = window;
+        e.b = static_cast<int>(std::lround(100.0 * quality_monitor_.on_time_fraction()));
+        break;
+      case FriDiagnosis::Lossy:
+        e.z = window;
+        e.b = static_cast<int>(std::lround(100.0 * quality_monitor_.on_time_fraction()));
+        break;
+    }
+    push_event(e);
+    counters_.diagnoses.fetch_add(1, std::memory_order_relaxed);
+  }
+  diagnosed_at_ = now;
+  diagnosed_mask_ = mask;
+  foreign_interval_ = foreign_valid_interval_ = 0;
+  unreachable_seen_ = socket_.unreachable();
 }
 
 // ---- Real-time loop.

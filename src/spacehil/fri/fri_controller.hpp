@@ -39,6 +39,30 @@
 //                                            event (section 9: the robot application errs)
 //   any                 -> IDLE              close_session(): announced for idle_announcements
 //                                            periods (clients exit on IDLE, section 10).
+// Client command modes (sections 4.6, 5.2, 7): FriControllerOptions::command_mode is announced
+// in ipoData.clientCommandMode and control_mode in robotInfo.controlMode, as a Sunrise
+// application selects them (the FRI overlay's ClientCommandMode, the motion's control mode);
+// the MuJoCo robot follows the matching law (mujoco/testbed.hpp: position servo, joint or
+// Cartesian impedance). TORQUE needs joint impedance control, WRENCH Cartesian impedance
+// (validate() refuses anything else, and TORQUE with a command period over 5 ms, section 9).
+// In COMMANDING_WAIT and _ACTIVE every answer must carry the fields of the mode and no other:
+// POSITION jointPosition only, TORQUE jointPosition + jointTorque, WRENCH jointPosition +
+// cartesianWrenchFeedForward (section 7); an answer that does not is refused: the overlay is
+// ABORTED, naming the missing or unexpected field (FriAbortReason::CommandMode). In CA the
+// commanded torques are limited to the data-sheet joint torques (JointLimits::torque_max),
+// counted and the first clamp of an overlay reported; the wrench is applied as sent (the
+// motor torques are limited by the test-bed).
+// Transformations (sections 4.1, 4.7, 5.2): the names in FriControllerOptions::transformations
+// are requested in every monitoring message (requestedTransformations, names only as the
+// client reads only them); the client's commandedTransformations of those names (12 values,
+// 3x4 row-major, translation in mm as KUKA's frames) are queued with their time stamps for a
+// log (next_transformation()); others are rejected and counted.
+// Diagnosis (when quality stays below GOOD for diagnosis_after): events of type Diagnosis
+// say why, once and then every diagnosis_interval while it lasts: no datagram from the client
+// since ..., datagrams from another address than the configured one, ICMP port unreachable for
+// our datagrams (with a loopback probe of the client's port: nothing bound there, or a client
+// that filters on the controller's address), answers that arrive late (by how much, against
+// the deadline) or too few.
 // IOs (sections 4.5, 5.2, 6): FriControllerOptions::ios are listed with their values in every
 // message; valid writeIORequest entries for OUTPUT IOs change them (any non-IDLE state).
 // docs/fri_testbed.md has the whole picture (quality thresholds, ports, faults, figures).
@@ -55,6 +79,8 @@
 #include "spacehil/fri/fri_link.hpp"
 #include "spacehil/fri/fri_quality.hpp"
 #include "spacehil/mujoco/testbed.hpp"
+
+#include <netinet/in.h>
 
 namespace spacehil::fri {
 
@@ -90,7 +116,21 @@ struct FriControllerOptions {
   int idle_announcements = 5;            // IDLE messages sent when the session closes
   LinkFaults faults;
   std::vector<FriIo> ios;                // at most 10 (section 4.5)
+  // Client command mode and the motion's control mode (see above), and the impedance
+  // parameters of the control mode.
+  ClientCommandMode command_mode = POSITION;
+  ControlMode control_mode = POSITION_CONTROLMODE;
+  ImpedanceSettings impedance;
+  // Frames the client must provide (a transformation provider), at most 5, 1..63 characters.
+  std::vector<std::string> transformations;
+  // Diagnosis: quality below GOOD this long before the first line, then a line per interval.
+  double diagnosis_after = 0.5;     // s
+  double diagnosis_interval = 5.0;  // s
 };
+
+// The control mode a client command mode needs on Sunrise (TORQUE: joint impedance, WRENCH:
+// Cartesian impedance, POSITION: position control).
+ControlMode default_control_mode(ClientCommandMode mode);
 
 // Throws std::invalid_argument naming the option.
 void validate(const FriControllerOptions& options);
@@ -118,18 +158,50 @@ enum class FriEventType : std::uint8_t {
   CommandClamped,    // first clamped command of an overlay (a = joint mask)
   ForeignDatagram,   // first one from an address (counted always, reported once per session)
   InvalidDatagram,   // first one (a = CodecError)
+  // Added for the command modes, transformations and the diagnosis:
+  TorqueClamped,           // first commanded torque over the limits of an overlay (a = mask)
+  TransformationReceived,  // first one of a name (text = name, x/y/z = translation [mm])
+  TransformationRejected,  // first rejected one (text = name, a = FriTransformationProblem)
+  Diagnosis,               // a = FriDiagnosis, other fields per kind (describe())
 };
 
-enum class FriAbortReason : std::uint8_t { Quality, SafetyStop, NoEcho, SessionClosed };
+enum class FriAbortReason : std::uint8_t { Quality, SafetyStop, NoEcho, SessionClosed, CommandMode };
+
+// What is wrong with a command for the announced client command mode (CW and CA, section 7).
+enum class FriModeProblem : std::uint8_t { None, MissingTorque, MissingWrench, UnexpectedTorque, UnexpectedWrench };
+enum class FriTransformationProblem : std::uint8_t { NotRequested, BadMatrix };
+// The diagnosis lines (FriEventType::Diagnosis, a = kind).
+enum class FriDiagnosis : std::uint8_t {
+  NoDatagram,   // x = session time of the last datagram from the client (< 0: none), y = s ago, b = answers so far
+  Foreign,      // addr = the foreign sender, b = datagrams in the interval, c = 1 if valid FRI commands
+  Unreachable,  // b = ICMP errors in the interval, c = loopback probe: 0 no probe, 1 port free, 2 port held
+  Late,         // x = mean latency beyond the deadline [s], y = deadline [s], z = quality window [s], b = % on time
+  Lossy,        // b = % of the expected answers on time, z = quality window [s]
+};
 const char* to_string(FriAbortReason reason);
 
 struct FriEvent {
   FriEventType type = FriEventType::StateChanged;
-  int a = 0, b = 0;
+  int a = 0, b = 0, c = 0;
+  double x = 0.0, y = 0.0, z = 0.0;
+  sockaddr_in addr{};     // configured client (Diagnosis) or the sender it concerns
+  sockaddr_in local{};    // our own address (port) for Diagnosis
+  char text[kMaxNameChars + 1] = {};  // a transformation's name
   std::uint32_t sequence = 0;  // our sequence counter when it happened
   double t = 0.0;              // s since the session opened
 };
 std::string describe(const FriEvent& event);
+
+// A transformation the client returned (section 5.2), for the log.
+struct FriTransformationRecord {
+  double t = 0.0;                 // s since the session opened, at the answer's arrival
+  std::uint32_t reflected = 0;    // the monitoring message it answers
+  std::uint32_t client_sequence = 0;
+  int index = 0;                  // into FriControllerOptions::transformations
+  double matrix[kMaxMatrixElements] = {};  // 3x4 row-major, as on the wire (translation in mm)
+  bool has_timestamp = false;
+  std::uint32_t sec = 0, nanosec = 0;
+};
 
 // Counters, written by the cycle (relaxed atomics, so a status thread may read them).
 struct FriCounters {
@@ -140,6 +212,9 @@ struct FriCounters {
   std::atomic<std::uint64_t> commands_without_position{0};
   std::atomic<std::uint64_t> overlays_started{0}, overlays_ended{0}, overlays_aborted{0};
   std::atomic<std::uint64_t> io_writes{0}, io_writes_rejected{0};
+  std::atomic<std::uint64_t> torques_clamped{0}, mode_refused{0};
+  std::atomic<std::uint64_t> transformations{0}, transformations_rejected{0}, transformations_unlogged{0};
+  std::atomic<std::uint64_t> unreachable{0}, diagnoses{0};
   std::atomic<std::uint32_t> state_mask{0};  // bit s: state s was announced
   std::atomic<std::uint32_t> clamped_mask{0};  // joints ever clamped
   std::atomic<int> state{IDLE}, quality{POOR}, safety{NORMAL_OPERATION};
@@ -188,6 +263,11 @@ class FriController {
   double command_period() const { return period_ * options_.receive_multiplier; }
   // Events since the last call (consumer: one thread).
   bool next_event(FriEvent& event) { return events_.try_pop(event); }
+  // Transformations returned by the client since the last call (consumer: one thread).
+  bool next_transformation(FriTransformationRecord& r) { return transformation_log_.try_pop(r); }
+  // Per requested name: how many were received, the latest.
+  std::uint64_t transformation_count(std::size_t i) const { return transformation_count_[i]; }
+  const FriTransformationRecord& latest_transformation(std::size_t i) const { return latest_[i]; }
   // Model-convention setpoints: the IPO (hold) position and the last commanded target.
   const VectorJ& ipo_position() const { return ipo_; }
   const VectorJ& commanded_position() const { return commanded_; }
@@ -205,9 +285,14 @@ class FriController {
   void set_state(FRISessionState s);
   void end_overlay(bool aborted, FriAbortReason reason, FRISessionState next);
   void hold_here();
-  void emit(FriEventType type, int a = 0, int b = 0);
+  void emit(FriEventType type, int a = 0, int b = 0, int c = 0);
+  void push_event(const FriEvent& e);
   void to_wire(const VectorJ& model, double* wire) const;
   void write_ios();
+  void take_transformations(double arrival);
+  void apply_mode_values();
+  void diagnose(double now);
+  void zero_mode_values();
 
   MujocoTestbed& robot_;
   FriControllerOptions options_;
@@ -220,6 +305,7 @@ class FriController {
   QualityMonitor quality_monitor_;
   LogHistogram latency_;
   SpscQueue<FriEvent> events_;
+  SpscQueue<FriTransformationRecord> transformation_log_;
   FriCounters counters_;
 
   // Session.
@@ -235,6 +321,29 @@ class FriController {
   bool closing_ = false;
   int idle_sent_ = 0;
   bool foreign_reported_ = false, invalid_reported_ = false;
+
+  // Command modes.
+  bool fresh_has_torque_ = false, fresh_has_wrench_ = false;
+  FriModeProblem mode_problem_ = FriModeProblem::None;  // of the newest command
+  bool torque_clamp_reported_ = false;
+  double torque_wire_[kJoints] = {};
+  double wrench_wire_[kMaxCartesianElements] = {};
+  VectorJ torque_max_, tau_cmd_, zero_j_;
+  Vector6d wrench_cmd_ = Vector6d::Zero();
+
+  // Transformations.
+  std::vector<std::uint64_t> transformation_count_;
+  std::vector<FriTransformationRecord> latest_;
+  bool transformation_rejected_reported_ = false;
+
+  // Diagnosis.
+  double last_client_datagram_ = -1.0;  // monotonic s, any datagram from the client
+  std::uint64_t foreign_interval_ = 0, foreign_valid_interval_ = 0;
+  sockaddr_in foreign_from_{};
+  std::uint64_t unreachable_seen_ = 0;   // socket_.unreachable() at the last diagnosis
+  double trouble_since_ = -1.0, diagnosed_at_ = -1.0;
+  std::uint32_t diagnosed_mask_ = 0;
+  FRICommandMessage foreign_command_;
 
   // Robot application.
   std::atomic<bool> req_start_{false}, req_stop_{false}, req_release_{false};

@@ -1,5 +1,7 @@
 #include "spacehil/fri/fri_link.hpp"
 
+#include <linux/errqueue.h>
+
 #include "spacehil/util/clock.hpp"
 
 #include <arpa/inet.h>
@@ -85,6 +87,10 @@ UdpSocket::UdpSocket(int port) {
   // Kernel receive time stamps: the answer latency is measured at arrival, not at drain time.
   const int on = 1;
   (void)::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
+  // ICMP errors for our datagrams (port unreachable: nothing accepts them at the client's
+  // address): without IP_RECVERR an unconnected socket never hears of them, and the controller
+  // could not tell "no client" from "a silent client" (the diagnosis in fri_controller.hpp).
+  (void)::setsockopt(fd_, IPPROTO_IP, IP_RECVERR, &on, sizeof on);
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_addr.s_addr = htonl(INADDR_ANY);
@@ -108,8 +114,42 @@ UdpSocket::~UdpSocket() {
   if (fd_ >= 0) ::close(fd_);
 }
 
+void UdpSocket::drain_errors() {
+  // The error queue holds one entry per ICMP error (IP_RECVERR); each is one unreachable
+  // datagram of ours. Read and dropped: the count is what the diagnosis needs.
+  std::uint8_t payload[64];
+  alignas(cmsghdr) char control[256];
+  for (int k = 0; k < 64; ++k) {
+    iovec iov{payload, sizeof payload};
+    sockaddr_in to{};
+    msghdr msg{};
+    msg.msg_name = &to;
+    msg.msg_namelen = sizeof to;
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    if (::recvmsg(fd_, &msg, MSG_ERRQUEUE | MSG_DONTWAIT) < 0) break;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level != IPPROTO_IP || c->cmsg_type != IP_RECVERR) continue;
+      sock_extended_err e;
+      std::memcpy(&e, CMSG_DATA(c), sizeof e);
+      if (e.ee_origin == SO_EE_ORIGIN_ICMP && e.ee_errno == ECONNREFUSED) {
+        ++unreachable_;
+        last_unreachable_ = to;
+      }
+    }
+  }
+}
+
 bool UdpSocket::send_to(const std::uint8_t* data, std::size_t size, const sockaddr_in& to) {
-  const ssize_t n = ::sendto(fd_, data, size, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  ssize_t n = ::sendto(fd_, data, size, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  if (n < 0 && errno == ECONNREFUSED) {
+    // The socket's pending error of an earlier datagram (IP_RECVERR), not this one's: count it
+    // (from the error queue) and send again.
+    drain_errors();
+    n = ::sendto(fd_, data, size, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  }
   if (n == static_cast<ssize_t>(size)) return true;
   // A full socket buffer loses the datagram as a congested network would; ICMP "port
   // unreachable" from a client that is not running yet shows as ECONNREFUSED: both are normal.
@@ -132,7 +172,10 @@ long UdpSocket::receive(std::uint8_t* buffer, std::size_t capacity, sockaddr_in&
     if (n < 0) {
       if (errno == EINTR) continue;
       // EAGAIN: nothing waiting. ECONNREFUSED: an earlier send met a closed port; not ours.
-      if (errno == ECONNREFUSED) continue;
+      if (errno == ECONNREFUSED) {
+        drain_errors();
+        continue;
+      }
       return -1;
     }
     const double mono = monotonic_seconds();

@@ -103,10 +103,17 @@ class UdpSocket {
   // One datagram, or -1 when none is waiting (a longer one is truncated to `capacity`). `arrival` is the kernel's receive time on the
   // CLOCK_MONOTONIC scale (or the current time when the kernel gave none).
   long receive(std::uint8_t* buffer, std::size_t capacity, sockaddr_in& from, double& arrival);
+  // ICMP "port unreachable" errors for datagrams we sent (IP_RECVERR): nothing accepted them at
+  // their destination. Reads the error queue; cumulative count and the latest destination.
+  void drain_errors();
+  std::uint64_t unreachable() const { return unreachable_; }
+  const sockaddr_in& last_unreachable() const { return last_unreachable_; }
 
  private:
   int fd_ = -1;
   int port_ = 0;
+  std::uint64_t unreachable_ = 0;
+  sockaddr_in last_unreachable_{};
 };
 
 // IPv4 address of a dotted quad or a host name (resolved once, at setup). Throws

@@ -78,6 +78,7 @@ void reserve_storage(FRIMonitoringMessage& in, FRICommandMessage& out) {
   in.Clear();
 
   auto* c = out.mutable_commanddata();
+  for (int i = 0; i < kMaxTransformations; ++i) transformation(c->add_commandedtransformations());
   set_joint_values(*c->mutable_jointposition(), zeros);
   set_joint_values(*c->mutable_jointtorque(), zeros);
   c->mutable_cartesianwrenchfeedforward()->mutable_element()->Resize(kMaxCartesianElements, 0.0);
@@ -131,6 +132,24 @@ FriRobot::FriRobot(const Arm& arm, const FriOptions& options, const FriEndpoint&
     if (!(lo_[k] < hi_[k]))
       bad("the joint limit margin leaves no range for joint " + std::to_string(i + 1));
   }
+  if (opt_.transformations.size() > static_cast<std::size_t>(kMaxTransformations))
+    bad("at most 5 transformations (the SDK's buffers), not " + std::to_string(opt_.transformations.size()));
+  for (std::size_t f = 0; f < opt_.transformations.size(); ++f) {
+    const FriFrame& fr = opt_.transformations[f];
+    if (fr.name.empty() || fr.name.size() > kMaxNameChars) bad("transformation name '" + fr.name + "' must have 1..63 characters");
+    if (!fr.rotation.allFinite() || !fr.translation.allFinite()) bad("transformation '" + fr.name + "' is not finite");
+    for (int r = 0; r < 3; ++r) {
+      for (int col = 0; col < 3; ++col) frame_wire_[f][static_cast<std::size_t>(4 * r + col)] = fr.rotation(r, col);
+      frame_wire_[f][static_cast<std::size_t>(4 * r + 3)] = 1e3 * fr.translation[r];  // m -> mm (KUKA's unit)
+    }
+  }
+  for (int i = 0; i < kJoints; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    torque_wire_[k] = sign_[k] * opt_.joint_torque[k];
+    if (!std::isfinite(torque_wire_[k])) bad("fri.joint_torque is not finite");
+  }
+  for (double w : opt_.wrench)
+    if (!std::isfinite(w)) bad("fri.wrench is not finite");
   reserve_storage(in_, out_);
   (void)state_name(IDLE);  // builds the descriptor pool now, not in a failing read()
 
@@ -294,6 +313,8 @@ bool FriRobot::process(const FRIMonitoringMessage& m) {
     }
     if (d.has_measuredtorque()) get_joint_values(d.measuredtorque(), torque_.data());
     if (d.has_timestamp()) {
+      stamp_sec_ = d.timestamp().sec();
+      stamp_nanosec_ = d.timestamp().nanosec();
       const double t = static_cast<double>(d.timestamp().sec()) + 1e-9 * static_cast<double>(d.timestamp().nanosec());
       if (stamp0_ < 0.0) stamp0_ = t;
       stamp_ = t - stamp0_;
@@ -304,6 +325,21 @@ bool FriRobot::process(const FRIMonitoringMessage& m) {
   has_ipo_ = m.has_ipodata() && m.ipodata().has_jointposition();
   if (has_ipo_) get_joint_values(m.ipodata().jointposition(), ipo_.data());
   command_mode_ = m.ipodata().clientcommandmode();
+  // Requested frames (§4.1): the configured ones by name; any other fails the run below.
+  const char* unknown_frame = nullptr;
+  requested_count_ = 0;
+  for (const Transformation& t : m.requestedtransformations()) {
+    int found = -1;
+    for (std::size_t f = 0; f < opt_.transformations.size(); ++f)
+      if (t.name() == opt_.transformations[f].name) found = static_cast<int>(f);
+    if (found < 0) unknown_frame = t.name().c_str();
+    else if (requested_count_ < kMaxTransformations) requested_[static_cast<std::size_t>(requested_count_++)] = found;
+  }
+  const ClientCommandMode expected = opt_.command_mode == FriCommandMode::Torque   ? TORQUE
+                                     : opt_.command_mode == FriCommandMode::Wrench ? WRENCH
+                                                                                   : POSITION;
+  const bool mode_mismatch = (state == COMMANDING_WAIT || state == COMMANDING_ACTIVE) &&
+                             m.ipodata().has_clientcommandmode() && command_mode_ != expected;
 
   // Receive multiplier (§8): count non-IDLE messages, answer on reaching N, then restart.
   bool due = false;
@@ -316,7 +352,16 @@ bool FriRobot::process(const FRIMonitoringMessage& m) {
     }
   }
 
-  if (!commanding_) {
+  if (unknown_frame != nullptr && status_ == RobotStatus::Ok) {
+    fail(RobotStatus::Fault,
+         "the robot controller requests transformation '%s', which the scenario's fri.transformations does "
+         "not provide", unknown_frame);
+  } else if (mode_mismatch) {
+    fail(RobotStatus::Fault,
+         "the robot controller announces clientCommandMode %s, the scenario's fri.command_mode is %s (the "
+         "robot would ignore what the client sends; facts sheet section 7)",
+         ClientCommandMode_Name(command_mode_).c_str(), ClientCommandMode_Name(expected).c_str());
+  } else if (!commanding_) {
     if (state == IDLE && session_started_)
       fail(RobotStatus::ConnectionLost,
            "the robot controller closed the FRI session (IDLE) before commanding began");
@@ -506,12 +551,27 @@ void FriRobot::send_positions(const double* q) {
   MessageCommandData* c = out_.mutable_commanddata();
   c->Clear();  // the SDK clears every has_ flag before each callback (§7); storage is kept
   set_joint_values(*c->mutable_jointposition(), q);
-  // TORQUE and WRENCH modes need their values besides the positions; zeros are fine (§7).
-  if (command_mode_ == TORQUE) {
-    const double zeros[kJoints] = {};
-    set_joint_values(*c->mutable_jointtorque(), zeros);
-  } else if (command_mode_ == WRENCH) {
-    c->mutable_cartesianwrenchfeedforward()->mutable_element()->Resize(kMaxCartesianElements, 0.0);
+  // TORQUE and WRENCH modes send their values besides the positions in CW and CA, as the SDK's
+  // torque and wrench examples do (the controller checks them against the mode, §7).
+  if (session_ == COMMANDING_WAIT || session_ == COMMANDING_ACTIVE) {
+    if (opt_.command_mode == FriCommandMode::Torque) {
+      set_joint_values(*c->mutable_jointtorque(), torque_wire_.data());
+    } else if (opt_.command_mode == FriCommandMode::Wrench) {
+      auto* e = c->mutable_cartesianwrenchfeedforward()->mutable_element();
+      e->Resize(kMaxCartesianElements, 0.0);
+      for (int i = 0; i < kMaxCartesianElements; ++i) e->Set(i, opt_.wrench[static_cast<std::size_t>(i)]);
+    }
+  }
+  // The requested frames, stamped with the monitoring message's time (§4.7, §5.2).
+  for (int r = 0; r < requested_count_; ++r) {
+    const auto f = static_cast<std::size_t>(requested_[static_cast<std::size_t>(r)]);
+    Transformation* t = c->add_commandedtransformations();
+    t->set_name(opt_.transformations[f].name);
+    auto* mat = t->mutable_matrix();
+    mat->Resize(kMaxMatrixElements, 0.0);
+    for (int i = 0; i < kMaxMatrixElements; ++i) mat->Set(i, frame_wire_[f][static_cast<std::size_t>(i)]);
+    t->mutable_timestamp()->set_sec(stamp_sec_);
+    t->mutable_timestamp()->set_nanosec(stamp_nanosec_);
   }
   CodecError e = CodecError::None;
   const std::size_t n = encode(out_, tx_, e);
@@ -523,11 +583,21 @@ void FriRobot::send_positions(const double* q) {
                               sizeof robot_addr_);
   if (sent == static_cast<ssize_t>(n)) {
     ++stats_.commands_sent;  // counts messages actually sent (§8)
+    stats_.transformations_sent += static_cast<std::uint64_t>(requested_count_);
     stats_.last_reflected = sequence_;
   } else {
     ++stats_.send_errors;
   }
 }
+
+void FriRobot::set_joint_torque(const VectorJ& tau) {
+  for (int i = 0; i < kJoints && i < tau.size(); ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    torque_wire_[k] = sign_[k] * tau[i];  // torques flip with their joints
+  }
+}
+
+void FriRobot::set_wrench(const std::array<double, 6>& wrench) { opt_.wrench = wrench; }
 
 void FriRobot::fill_state(RobotState& s) {
   s.t = has_stamp_ ? stamp_ : now() - started_;

@@ -7,8 +7,14 @@
 //     echoes ipoData.jointPosition; COMMANDING_ACTIVE: absolute joint positions, a target
 //     integrated from the HIL controller's desired joint velocities, starting from the IPO
 //     setpoint at entry, clamped to the position limits (minus a margin), the velocity limits
-//     and a maximum step per answer; IDLE: no answer (§7). TORQUE / WRENCH client command modes
-//     get zero torques / a zero wrench besides the positions (§7);
+//     and a maximum step per answer; IDLE: no answer (§7). FriOptions::command_mode TORQUE /
+//     WRENCH adds FriOptions::joint_torque / wrench (set_joint_torque(), set_wrench()) to the
+//     COMMANDING_WAIT and _ACTIVE answers (§7); a controller announcing another
+//     clientCommandMode there is a Fault (the run would command what the robot ignores);
+//   - requestedTransformations (§4.1): each requested name is answered in commandedTransformations
+//     with the configured frame (FriOptions::transformations, translation in mm at the wire) and
+//     the monitoring message's time stamp, as the SDK's TransformationProvider example does; a
+//     name that is not configured is a Fault;
 //   - command sequenceCounter from 0, +1 per message actually sent; reflected = sequenceCounter
 //     of the monitoring message answered; the receive multiplier counts non-IDLE messages (§8);
 //   - drains the socket and answers only the newest message (§9);
@@ -56,6 +62,7 @@ struct FriStats {
   std::uint64_t send_errors = 0;
   std::uint64_t velocity_clamped = 0;     // commanding answers with a step clamped
   std::uint64_t position_clamped = 0;     // commanding answers held at a position limit
+  std::uint64_t transformations_sent = 0;  // commandedTransformations entries sent
   fri::CodecError last_codec_error = fri::CodecError::None;
   fri::FRIConnectionQuality quality = fri::POOR;  // latest announced
   // Monitoring messages per announced quality (POOR..EXCELLENT) while commanding.
@@ -93,6 +100,11 @@ class FriRobot final : public RobotInterface {
   fri::FRISessionState session_state() const { return session_; }
   // The latest target sent in COMMANDING_ACTIVE, KUKA convention [rad].
   const std::array<double, fri::kJoints>& target() const { return target_; }
+  // TORQUE mode: the additional joint torques [N m, model convention] of the following
+  // commanding answers; WRENCH mode: the wrench [Fx, Fy, Fz, tau_A, tau_B, tau_C] (as on the
+  // wire). Allocation-free.
+  void set_joint_torque(const VectorJ& tau_model);
+  void set_wrench(const std::array<double, 6>& wrench);
   // Polled when a signal interrupts the wait for a message (e.g. set by SIGINT): read() then
   // returns Fault "interrupted" instead of waiting for the timeout.
   void set_interrupt(const volatile bool* flag) { interrupt_ = flag; }
@@ -142,6 +154,11 @@ class FriRobot final : public RobotInterface {
   bool has_stamp_ = false;
   double last_valid_time_ = -1.0;
   std::uint32_t multiplier_count_ = 0;  // non-IDLE messages since the last answer (§8)
+  std::uint32_t stamp_sec_ = 0, stamp_nanosec_ = 0;  // of the newest monitoring message
+  std::array<int, fri::kMaxTransformations> requested_{};  // indices into opt_.transformations
+  int requested_count_ = 0;
+  std::array<double, fri::kJoints> torque_wire_{};  // KUKA convention
+  std::array<std::array<double, fri::kMaxMatrixElements>, fri::kMaxTransformations> frame_wire_{};
 
   // The HIL side.
   bool commanding_ = false;  // COMMANDING_ACTIVE reached and the run going

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <iomanip>
 #include <array>
 #include <cctype>
 #include <charconv>
@@ -91,7 +92,10 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
       {"fri",
        {"send_period_ms", "receive_multiplier", "client_port", "receive_timeout_ms",
         "receive_timeout_s", "connect_timeout_s", "max_step_deg", "max_step_rad",
-        "joint_limit_margin_deg", "joint_limit_margin_rad"}},
+        "joint_limit_margin_deg", "joint_limit_margin_rad", "command_mode", "joint_torque_Nm",
+        "wrench_N_Nm", "transformations"}},
+      {"fri.transformations[]",
+       {"name", "translation_m", "rotation_deg", "rotation_rad", "rotation_matrix"}},
       {"faults",
        {"profile", "command_delay_cycles", "command_delay_jitter_cycles", "drop_probability",
         "long_iteration_probability", "long_iteration_min_s", "long_iteration_max_s"}},
@@ -989,6 +993,41 @@ void read_fri(const Section& s, FriOptions& f) {
   s.read("connect_timeout_s", &Reader::positive, f.connect_timeout);
   read_angle(s, "max_step", &Reader::positive, f.max_step);
   read_angle(s, "joint_limit_margin", &Reader::nonnegative, f.joint_limit_margin);
+  // Client command mode (facts sheet section 7) and its values.
+  s.read_choice("command_mode",
+                {{"position", FriCommandMode::Position}, {"torque", FriCommandMode::Torque},
+                 {"wrench", FriCommandMode::Wrench}},
+                f.command_mode);
+  const auto numbers = [&](const std::string& key, double* out, std::size_t size, const std::string& what) {
+    s.read(key, [&](const YAML::Node& n, const std::string& p) {
+      rd.need_sequence(n, p, size, what);
+      for (std::size_t i = 0; i < size; ++i) out[i] = rd.number(n[i], p + "[" + std::to_string(i) + "]");
+    });
+  };
+  numbers("joint_torque_Nm", f.joint_torque.data(), 7, "7 additional joint torques [N m], model convention");
+  numbers("wrench_N_Nm", f.wrench.data(), 6, "Fx, Fy, Fz [N], tau_A, tau_B, tau_C [N m] at the flange");
+  if (s.has("joint_torque_Nm") && f.command_mode != FriCommandMode::Torque)
+    s.fail("joint_torque_Nm", "is sent in command_mode torque only (command_mode is not torque)");
+  if (s.has("wrench_N_Nm") && f.command_mode != FriCommandMode::Wrench)
+    s.fail("wrench_N_Nm", "is sent in command_mode wrench only (command_mode is not wrench)");
+  // Frames the client provides on request (transformation provider, sections 4.1, 5.2).
+  s.read("transformations", [&](const YAML::Node& n, const std::string& p) {
+    if (!n.IsSequence() || n.size() > 5)
+      rd.fail(n, p, "must be a list of at most 5 frames ({name, translation_m, rotation_deg|_rad|_matrix}), got " +
+                        rd.describe(n));
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const Section t(rd, n[i], p + "[" + std::to_string(i) + "]", "fri.transformations[]");
+      FriFrame fr;
+      fr.name = rd.nonempty_string(t.required("name", "the frame's name as the robot application requests it"),
+                                   t.key_path("name"));
+      if (fr.name.size() > 63) t.fail("name", "must have at most 63 characters (the SDK's buffer)");
+      for (const FriFrame& other : f.transformations)
+        if (other.name == fr.name) t.fail("name", "'" + fr.name + "' is given twice");
+      t.read("translation_m", &Reader::vec3, fr.translation);
+      read_rotation(t, "rotation_deg", "rotation_rad", "rotation_matrix", "", fr.rotation);
+      f.transformations.push_back(fr);
+    }
+  });
 }
 
 void read_faults(const Section& s, FaultOptions& f) {
@@ -1292,6 +1331,18 @@ std::string scenario_to_yaml(const Scenario& s) {
   o << "  connect_timeout_s: " << num(fr.connect_timeout) << "\n";
   o << "  max_step_rad: " << num(fr.max_step) << "\n";
   o << "  joint_limit_margin_rad: " << num(fr.joint_limit_margin) << "\n";
+  o << "  command_mode: "
+    << (fr.command_mode == FriCommandMode::Torque ? "torque" : fr.command_mode == FriCommandMode::Wrench ? "wrench" : "position")
+    << "\n";
+  if (fr.command_mode == FriCommandMode::Torque)
+    o << "  joint_torque_Nm: " << num_list(fr.joint_torque.data(), 7) << "\n";
+  if (fr.command_mode == FriCommandMode::Wrench) o << "  wrench_N_Nm: " << num_list(fr.wrench.data(), 6) << "\n";
+  if (!fr.transformations.empty()) {
+    o << "  transformations:\n";
+    for (const FriFrame& frame : fr.transformations)
+      o << "    - {name: " << std::quoted(frame.name) << ", translation_m: " << v3(frame.translation)
+        << ", rotation_matrix: " << m3(frame.rotation) << "}\n";
+  }
   o << "faults:\n";
   o << "  profile: " << (f.profile == FaultProfile::None ? "none" : "paper") << "\n";
   o << "  command_delay_cycles: " << f.command_delay_cycles << "\n";

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "spacehil/dynamics/rigid_body_dynamics.hpp"
+#include "spacehil/kinematics/kinematics.hpp"
 #include "spacehil/runtime/log_record.hpp"
 
 namespace spacehil {
@@ -54,6 +55,15 @@ mujoco::MjcfOptions testbed_mjcf_options(const TestbedOptions& o) {
 }
 
 }  // namespace
+
+const char* to_string(ServoLaw law) {
+  switch (law) {
+    case ServoLaw::Position: return "position";
+    case ServoLaw::JointImpedance: return "joint impedance";
+    case ServoLaw::CartesianImpedance: return "Cartesian impedance";
+  }
+  return "?";
+}
 
 JointFriction iiwa14_friction() {
   JointFriction f;
@@ -168,6 +178,12 @@ void MujocoTestbed::init(const VectorJ& theta0, const JointFriction* friction) {
   sample_.theta_measured = VectorJ::Zero(n_);
   sample_.theta_commanded = VectorJ::Zero(n_);
   sample_.tau_measured = VectorJ::Zero(n_);
+  tau_add_ = VectorJ::Zero(n_);
+  tau0_ = VectorJ::Zero(n_);
+  imp_.joint_stiffness = VectorJ::Constant(n_, kDefaultJointStiffness);
+  m_llt_.compute(MatrixJJ::Identity(n_, n_));
+  minv_jt_t_ = Matrix6J::Zero(6, n_);
+  lambda_.setIdentity();
   error_.reserve(256);
 
   mj_.clear_inputs();
@@ -211,7 +227,9 @@ void MujocoTestbed::evaluate_servo(double h) {
   gravity_torques(model_, data_, th);
   tau_gravity_ = data_.tau;
 
-  // Reference acceleration of the servo, omega_n^2 e + 2 zeta omega_n de/dt, per joint.
+  // Reference acceleration of the servo, omega_n^2 e + 2 zeta omega_n de/dt, per joint
+  // (position law); the impedance laws reuse dv_-free slots: accel_ref_ holds the velocity
+  // error there.
   std::uint32_t saturated = 0, held = 0;
   for (int i = 0; i < n_; ++i) {
     // A joint whose setpoint sits at a soft limit with the command pointing outwards is held
@@ -221,9 +239,17 @@ void MujocoTestbed::evaluate_servo(double h) {
       w = 0.0;
       held |= 1u << i;
     }
-    accel_ref_[i] = w2 * (theta_cmd_[i] - th[i]) + c * (w - dth[i]);
+    accel_ref_[i] = law_ == ServoLaw::Position ? w2 * (theta_cmd_[i] - th[i]) + c * (w - dth[i]) : w - dth[i];
   }
-  if (servo_inertia_ == ServoInertia::Matrix) {
+  if (law_ == ServoLaw::JointImpedance) {
+    for (int i = 0; i < n_; ++i) {
+      const double k = imp_.joint_stiffness[i];
+      const double damping = 2.0 * imp_.joint_damping * std::sqrt(k * M_(i, i));
+      tau_motor_[i] = k * (theta_cmd_[i] - th[i]) + damping * accel_ref_[i] + tau_add_[i];
+    }
+  } else if (law_ == ServoLaw::CartesianImpedance) {
+    cartesian_impedance(th);
+  } else if (servo_inertia_ == ServoInertia::Matrix) {
     tau_motor_.noalias() = M_ * accel_ref_;
   } else {
     tau_motor_ = M_.diagonal().cwiseProduct(accel_ref_);
@@ -408,7 +434,85 @@ RobotStatus MujocoTestbed::write_position(const VectorJ& target, double interpol
   return RobotStatus::Ok;
 }
 
+void MujocoTestbed::cartesian_impedance(const VectorJ& th) {
+  // The equilibrium: the flange pose of the commanded joints.
+  forward_kinematics(model_, data_, theta_cmd_);
+  const Matrix3d R_d = data_.R_ine_ee;
+  const Vector3d r_d = data_.r_ee_ine;
+  forward_kinematics(model_, data_, th);
+  compute_jacobians(data_);
+  const Matrix3d& R = data_.R_ine_ee;
+  Vector6d e;
+  e.head<3>() = r_d - data_.r_ee_ine;
+  const Eigen::AngleAxisd aa(R_d * R.transpose());
+  e.tail<3>() = aa.angle() * aa.axis();
+  // Lambda = (J M^-1 J^T)^-1, in flange axes for the per-axis damping.
+  m_llt_.compute(M_);
+  minv_jt_t_ = m_llt_.solve(data_.J_m.transpose()).transpose();  // (M^-1 J^T)^T = J M^-1
+  Matrix6d lambda_inv = data_.J_m * minv_jt_t_.transpose();
+  lambda_ldlt_.compute(lambda_inv);
+  lambda_ = lambda_ldlt_.solve(Matrix6d::Identity());
+  Matrix6d T = Matrix6d::Zero();
+  T.topLeftCorner<3, 3>() = R;
+  T.bottomRightCorner<3, 3>() = R;
+  const Matrix6d lambda_f = T.transpose() * lambda_ * T;
+  Vector6d d_f;
+  for (int k = 0; k < 6; ++k)
+    d_f[k] = 2.0 * imp_.cartesian_damping * std::sqrt(imp_.cartesian_stiffness[k] * std::max(0.0, lambda_f(k, k)));
+  const Vector6d e_f = T.transpose() * e;
+  const Vector6d v_f = T.transpose() * (data_.J_m * accel_ref_);  // commanded minus actual twist
+  const Vector6d F = T * (imp_.cartesian_stiffness.cwiseProduct(e_f) + d_f.cwiseProduct(v_f) + wrench_);
+  tau_motor_.noalias() = data_.J_m.transpose() * F;
+  // Null space: joint stiffness and damping towards theta_cmd, projected (N^T = I - J^T Lambda J M^-1).
+  for (int i = 0; i < n_; ++i) {
+    const double k = imp_.nullspace_stiffness;
+    tau0_[i] = k * (theta_cmd_[i] - th[i]) + 2.0 * imp_.nullspace_damping * std::sqrt(k * M_(i, i)) * accel_ref_[i];
+  }
+  const Vector6d y = lambda_ * (minv_jt_t_ * tau0_);
+  tau_motor_ += tau0_;
+  tau_motor_.noalias() -= data_.J_m.transpose() * y;
+}
+
+void MujocoTestbed::set_servo_law(ServoLaw law, const ImpedanceSettings& s) {
+  ImpedanceSettings v = s;
+  if (v.joint_stiffness.size() == 0) v.joint_stiffness = VectorJ::Constant(n_, kDefaultJointStiffness);
+  require(v.joint_stiffness.size() == n_, "joint stiffness has " + std::to_string(v.joint_stiffness.size()) +
+                                              " values, the arm " + std::to_string(n_) + " joints");
+  require(v.joint_stiffness.allFinite() && (v.joint_stiffness.array() >= 0.0).all(),
+          "joint stiffness must be finite and >= 0 N m/rad");
+  require(v.cartesian_stiffness.allFinite() && (v.cartesian_stiffness.array() >= 0.0).all(),
+          "Cartesian stiffness must be finite and >= 0");
+  require(std::isfinite(v.nullspace_stiffness) && v.nullspace_stiffness >= 0.0,
+          "null-space stiffness must be >= 0 N m/rad");
+  for (double d : {v.joint_damping, v.cartesian_damping, v.nullspace_damping})
+    require(d >= 0.0 && d <= 1.0, "damping ratios must lie in 0..1 (Lehr's damping), got " + std::to_string(d));
+  law_ = law;
+  imp_ = v;
+  tau_add_.setZero();
+  wrench_.setZero();
+  servo_valid_ = false;
+}
+
+RobotStatus MujocoTestbed::write_joint_torque(const VectorJ& tau) {
+  if (stopped_) return reject("stopped: commands are ignored after stop()");
+  if (tau.size() != n_) return reject("additional torque has %d joints, the robot %d", static_cast<int>(tau.size()), n_);
+  if (!tau.allFinite()) return reject("non-finite additional joint torque: ignored");
+  tau_add_ = tau;
+  servo_valid_ = false;
+  return RobotStatus::Ok;
+}
+
+RobotStatus MujocoTestbed::write_wrench(const Vector6d& w) {
+  if (stopped_) return reject("stopped: commands are ignored after stop()");
+  if (!w.allFinite()) return reject("non-finite wrench: ignored");
+  wrench_ = w;
+  servo_valid_ = false;
+  return RobotStatus::Ok;
+}
+
 void MujocoTestbed::stop() {
+  tau_add_.setZero();
+  wrench_.setZero();
   const mjData* d = mj_.data();
   for (int i = 0; i < n_; ++i) {
     theta_cmd_[i] = std::min(std::max(d->qpos[i], soft_min_[i]), soft_max_[i]);

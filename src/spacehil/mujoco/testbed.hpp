@@ -116,6 +116,29 @@
 //                    (no encoder noise).
 // The servo itself uses the true joint state (its motor encoders), not the noisy FRI values.
 //
+// Impedance laws (set_servo_law(); what KUKA's robot application selects as the motion's
+// control mode: JointImpedanceControlMode, CartesianImpedanceControlMode), instead of the
+// position servo above. theta_cmd / dtheta_cmd (write_position's interpolated setpoint) is the
+// impedance's equilibrium, G(theta) our gravity model as above:
+//   joint:      tau = K_j (theta_cmd - theta) + D_j (dtheta_cmd - dtheta) + G + tau_add,
+//               K_j = diag(joint_stiffness), D_j,ii = 2 xi sqrt(K_j,ii M_ii(theta))
+//               (xi = joint_damping, Lehr's damping ratio, as Sunrise parametrises it);
+//   Cartesian:  tau = J^T (K_x e + D_x J (dtheta_cmd - dtheta) + w) + N^T tau_0 + G,
+//               e = [r_d - r; log(R_d R^T)] (world axes; flange pose r, R of theta, r_d, R_d of
+//               theta_cmd, both by our forward kinematics), J = J_m at the flange origin,
+//               K_x = T diag(cartesian_stiffness) T^T with T = blockdiag(R, R) (stiffness given
+//               in the flange frame), D_x likewise from D_f,ii = 2 xi sqrt(K_f,ii Lambda_f,ii),
+//               Lambda = (J M^-1 J^T)^-1 the flange's Cartesian inertia (in flange axes: _f),
+//               w = T [f; m] the commanded wrench (flange axes, at the flange origin);
+//               the 7th (redundant) degree of freedom: tau_0 = K_n (theta_cmd - theta) +
+//               D_n (dtheta_cmd - dtheta) per joint (nullspace_stiffness, D_n,ii =
+//               2 xi_n sqrt(K_n M_ii)) through the dynamically consistent null-space projector
+//               N^T = I - J^T Lambda J M^-1.
+// Both are clipped to the torque limits as the position servo is. tau_add (write_joint_torque)
+// and w (write_wrench) are held until the next write (FRI's TORQUE and WRENCH client command
+// modes write them each command period); both are zero in the position law. Friction applies
+// in every law. The same sampled-data hold: the law is evaluated once per physics step.
+//
 // stop(): theta_cmd := current (true) joint position, dtheta_cmd := 0, latched: later write()
 // calls return RobotStatus::Fault and are ignored. Everything is allocation-free after
 // construction (read, write, advance, stop; tested with the allocation counter).
@@ -150,6 +173,22 @@ struct MujocoTestbedSettings {
   std::optional<JointFriction> friction;
 };
 
+// The law the servo follows (see above).
+enum class ServoLaw { Position, JointImpedance, CartesianImpedance };
+const char* to_string(ServoLaw law);
+
+// Parameters of the impedance laws (Sunrise's JointImpedanceControlMode /
+// CartesianImpedanceControlMode parameters; SI units, the stiffness of the Cartesian law in the
+// flange frame: [x, y, z in N/m, rotations about x, y, z in N m/rad]).
+struct ImpedanceSettings {
+  VectorJ joint_stiffness;    // N m/rad, one per joint; empty: kDefaultJointStiffness each
+  double joint_damping = 0.7;  // Lehr's damping ratio, 0..1
+  Vector6d cartesian_stiffness = (Vector6d() << 2000.0, 2000.0, 2000.0, 200.0, 200.0, 200.0).finished();
+  double cartesian_damping = 0.7;
+  double nullspace_stiffness = 50.0;  // N m/rad, every joint
+  double nullspace_damping = 0.7;
+};
+
 struct TestbedEvents {
   std::uint64_t velocity_clipped_writes = 0;  // write() calls that clipped >= 1 joint
   std::uint32_t velocity_clipped_mask = 0;    // joints clipped by the latest write()
@@ -169,6 +208,7 @@ class MujocoTestbed final : public SimulatedRobot {
   static constexpr double kSoftLimitMargin = 0.5 * 3.14159265358979323846 / 180.0;  // rad
   static constexpr double kFrictionSmoothing = 0.01;     // rad/s, tanh width
   static constexpr double kEndStopTimeConstant = 0.002;  // s, MuJoCo solref of the joint ranges
+  static constexpr double kDefaultJointStiffness = 1000.0;  // N m/rad (ImpedanceSettings)
 
   // Throws std::invalid_argument on bad options, a theta_initial of the wrong size or outside
   // the soft limits, or friction requested for a non-7-joint arm without settings.friction;
@@ -185,6 +225,18 @@ class MujocoTestbed final : public SimulatedRobot {
   // size, non-finite values or time, or after stop().
   RobotStatus write_position(const VectorJ& theta_target, double interpolation_time);
   void stop() override;
+  // Selects the servo's law (setup time; allocation-free afterwards). Throws
+  // std::invalid_argument for a wrong-sized or negative stiffness or a damping outside 0..1.
+  void set_servo_law(ServoLaw law, const ImpedanceSettings& settings = {});
+  ServoLaw servo_law() const { return law_; }
+  const ImpedanceSettings& impedance() const { return imp_; }
+  // Additional joint torque [N m, model convention] of the joint impedance law, held until the
+  // next call (zeroed by stop()). Fault for a wrong size or non-finite values.
+  RobotStatus write_joint_torque(const VectorJ& tau_add);
+  // Wrench [f (N); m (N m)] at the flange origin in flange axes, of the Cartesian law.
+  RobotStatus write_wrench(const Vector6d& wrench_flange);
+  const VectorJ& additional_torque() const { return tau_add_; }
+  const Vector6d& wrench() const { return wrench_; }
   // Simulates dt seconds: floor(dt / h) physics steps of h plus, if dt is not a multiple of h,
   // one shorter step of the exact remainder (dt <= 0: nothing). Then takes a measurement sample.
   void advance(double dt) override;
@@ -230,6 +282,8 @@ class MujocoTestbed final : public SimulatedRobot {
   // Servo torque, friction (for a step of length h) and transmitted torque for the current
   // MuJoCo state and command; writes ctrl and qfrc_applied.
   void evaluate_servo(double h);
+  // The Cartesian impedance law's torque (without gravity) into tau_motor_.
+  void cartesian_impedance(const VectorJ& theta);
   void step(double h);
   void sample_measurement();
   void set_error(const char* fmt, int a = 0, int b = 0);
@@ -250,6 +304,14 @@ class MujocoTestbed final : public SimulatedRobot {
   bool stopped_ = false;
   bool position_mode_ = false;  // theta_cmd_ interpolates towards theta_target_
   ServoInertia servo_inertia_ = ServoInertia::Matrix;
+  ServoLaw law_ = ServoLaw::Position;
+  ImpedanceSettings imp_;
+  VectorJ tau_add_, tau0_;
+  Vector6d wrench_ = Vector6d::Zero();
+  Eigen::LLT<MatrixJJ> m_llt_;
+  Matrix6J minv_jt_t_;  // (M^-1 J^T)^T
+  Matrix6d lambda_;
+  Eigen::LDLT<Matrix6d> lambda_ldlt_;
   bool servo_valid_ = false;  // evaluate_servo() matches the current state and command
   double servo_h_ = 0.0;      // step length the friction was linearised for
   double t_ = 0.0;

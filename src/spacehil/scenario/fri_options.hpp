@@ -1,10 +1,27 @@
 #pragma once
 // Options of the KUKA FRI client (fri/fri_robot.hpp), as a scenario gives them (the `fri:`
 // section of a scenario file; io/scenario_yaml.hpp). Plain data: no sockets here.
+#include <array>
 #include <numbers>
 #include <string>
+#include <vector>
+
+#include "spacehil/model/types.hpp"
 
 namespace spacehil {
+
+// The client command mode the client expects the robot application to announce (facts sheet
+// section 4.6, 7): it sends joint positions, plus joint torques (TORQUE) or a wrench (WRENCH).
+enum class FriCommandMode { Position, Torque, Wrench };
+
+// A frame the client provides when the controller requests it (a transformation provider,
+// sections 4.1, 5.2): the frame's rotation and translation, sent as a 3x4 row-major matrix
+// with the translation in mm (KUKA's frame unit, the SDK's TransformationProvider example).
+struct FriFrame {
+  std::string name;  // 1..63 characters
+  Matrix3d rotation = Matrix3d::Identity();
+  Vector3d translation = Vector3d::Zero();  // m
+};
 
 struct FriOptions {
   // The robot application's FRIConfiguration: sendPeriod (ms) and receiveMultiplier. The client
@@ -26,6 +43,15 @@ struct FriOptions {
   double max_step = 0.5 * std::numbers::pi / 180.0;  // rad
   // Commanded positions stay this far inside the data-sheet joint position limits.
   double joint_limit_margin = 1.0 * std::numbers::pi / 180.0;  // rad
+
+  // TORQUE: the additional joint torques sent with the positions [N m, model convention];
+  // WRENCH: [Fx, Fy, Fz (N), tau_A, tau_B, tau_C (N m)] at the flange, as on the wire.
+  // A run fails at session start when the controller announces another mode.
+  FriCommandMode command_mode = FriCommandMode::Position;
+  std::array<double, 7> joint_torque{};
+  std::array<double, 6> wrench{};
+  // Frames provided on request; a request for another name fails the run (at most 5).
+  std::vector<FriFrame> transformations;
 
   double answer_period() const { return 1e-3 * send_period_ms * receive_multiplier; }  // s
 };
