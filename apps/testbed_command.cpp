@@ -147,13 +147,15 @@ CLI::App* add_testbed_command(CLI::App& app, TestbedCommandOptions& o, std::ostr
       ->check(CLI::IsMember({"position", "joint-impedance", "cartesian-impedance"}));
   cmd->add_option("--joint-stiffness", o.joint_stiffness,
                   "joint impedance stiffness [N m/rad], one value or 7 (default 1000)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->allow_extra_args(false);
   cmd->add_option("--joint-damping", o.joint_damping, "joint impedance damping ratio 0..1 (default 0.7)")
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--cartesian-stiffness", o.cartesian_stiffness,
                   "Cartesian impedance stiffness in the flange frame: TRANSL,ROT [N/m, N m/rad] or "
                   "x,y,z,rx,ry,rz (default 2000,200)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->allow_extra_args(false);
   cmd->add_option("--cartesian-damping", o.cartesian_damping, "Cartesian damping ratio 0..1 (default 0.7)")
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--nullspace-stiffness", o.nullspace_stiffness,
@@ -163,7 +165,7 @@ CLI::App* add_testbed_command(CLI::App& app, TestbedCommandOptions& o, std::ostr
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--transformation", o.transformations,
                   "a frame the client must provide (requestedTransformations; repeat, at most 5)")
-      ->take_all();
+      ->allow_extra_args(false);
   cmd->add_option("--transformation-log", o.transformation_log,
                   "CSV file of the transformations the client returns (values, time stamps)");
   cmd->add_option("--diagnosis-interval", o.diagnosis_interval_s,

@@ -45,3 +45,10 @@ add_test(NAME repo.layers COMMAND ${SPACEHIL_PYTHON} ${PROJECT_SOURCE_DIR}/scrip
 add_test(NAME repo.no_machine_paths COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-no-machine-paths
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(repo.no_machine_paths PROPERTIES SKIP_RETURN_CODE 77)
+
+# The shipped FRI example (README, docs/fri_testbed.md): the test-bed in TORQUE mode with a
+# requested frame, our FRI client running scenarios/fri_torque.yaml against it over loopback.
+add_test(NAME example.fri_torque_loopback
+  COMMAND sh ${PROJECT_SOURCE_DIR}/scenarios/fri_torque_loopback.sh $<TARGET_FILE:spacehil>
+          ${CMAKE_CURRENT_BINARY_DIR}/example_fri_torque)
+set_tests_properties(example.fri_torque_loopback PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE)

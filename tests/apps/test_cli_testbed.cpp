@@ -208,6 +208,30 @@ TEST(CliTestbed, PortInUseAndBadFlagsAreNamed) {
   expect_usage((dir / "odd_period.yaml").string(), "not a whole number of milliseconds");
   std::ofstream(dir / "ideal.yaml") << "name: ideal\ntestbed:\n  kind: ideal\n";
   expect_usage((dir / "ideal.yaml").string(), "MuJoCo test-bed only");
+  // What the test-bed cannot emulate, refused before anything runs (issue 12).
+  expect_usage("--command-mode torque --control-mode position", "TORQUE needs joint impedance control");
+  expect_usage("--command-mode wrench --control-mode joint-impedance", "WRENCH needs Cartesian impedance control");
+  expect_usage("--command-mode torque --send-period-ms 10", "at least every 5 ms");
+  expect_usage("--command-mode torque --joint-stiffness 1,2,3", "--joint-stiffness takes one value or 7");
+  expect_usage("--command-mode torque --joint-damping 1.5", "--joint-damping");
+  expect_usage("--joint-stiffness 500", "impedance parameters need --control-mode");
+  expect_usage("--transformation-log x.csv", "needs at least one --transformation");
+  expect_usage("--transformation a --transformation a", "requested twice");
+}
+
+TEST(CliTestbed, NoClientIsDiagnosedOnStderrOnceAndThenPeriodically) {
+  const int port = spacehil::test::free_udp_port();
+  const auto r = spacehil::test::run_cli("testbed --port " + std::to_string(port) +
+                                         " --duration 1.6 --diagnosis-interval 0.4 --bare-loop-cycles 0");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::size_t lines = 0;
+  for (std::size_t at = 0; (at = r.err.find("no datagram from the client since the session opened", at)) != std::string::npos; ++at)
+    ++lines;
+  EXPECT_GE(lines, 2u) << r.err;
+  EXPECT_LE(lines, 4u) << r.err;
+  EXPECT_NE(r.err.find("testbed: [") , std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nothing accepts our datagrams at 127.0.0.1:" + std::to_string(port)), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("diagnosis         "), std::string::npos) << r.out;
 }
 
 TEST(CliTestbed, ScenarioCommandFaultsOnTheLink) {

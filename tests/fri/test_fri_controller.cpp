@@ -700,6 +700,92 @@ TEST(FriController, NoHeapAllocationPerCycle) {
   EXPECT_GT(ca_cycles, 800) << "the count covered commanding too";
 }
 
+TEST(FriController, NoHeapAllocationPerCycleInTorqueAndWrenchModesWithTransformations) {
+  ASSERT_TRUE(test::allocation_counter_works());
+  for (ClientCommandMode mode : {TORQUE, WRENCH}) {
+    Bed bed;
+    FakeFriClient client;
+    FriControllerOptions o = options_for(client);
+    o.command_mode = mode;
+    o.control_mode = default_control_mode(mode);
+    o.transformations = {"PBase", "Tool"};
+    FriController c(bed.robot, o);
+    client.set_command_hook([mode](const FRIMonitoringMessage& m, FRICommandMessage& cmd) {
+      MessageCommandData* d = cmd.mutable_commanddata();
+      const int state = m.connectioninfo().sessionstate();
+      if (state == COMMANDING_WAIT || state == COMMANDING_ACTIVE) {
+        if (mode == TORQUE) {
+          auto* v = d->mutable_jointtorque()->mutable_value();
+          v->Resize(7, 0.0);
+          v->Set(5, 50.0);  // over A6's limit: the clamp path too
+        } else {
+          auto* e = d->mutable_cartesianwrenchfeedforward()->mutable_element();
+          e->Resize(6, 0.0);
+          e->Set(2, 5.0);
+        }
+      }
+      for (const Transformation& req : m.requestedtransformations()) {
+        Transformation* t = d->add_commandedtransformations();
+        t->mutable_name()->assign(req.name());
+        t->mutable_matrix()->Resize(12, 0.0);
+        t->mutable_matrix()->Set(3, 1e-3 * m.header().sequencecounter());
+      }
+    });
+    client.start();
+    long allocations = 0;
+    int ca_cycles = 0;
+    double next = test::mono_seconds();
+    c.open_session(next);
+    for (int k = 0; k < 900; ++k) {
+      if (k == 200) c.request_overlay_start();
+      const double now = test::mono_seconds();
+      timespec stamp{};
+      if (k < 100) {
+        c.cycle(now, stamp, 1e-3);
+      } else {
+        allocations += test::heap_allocations_during([&] { c.cycle(now, stamp, 1e-3); });
+        if (c.state() == COMMANDING_ACTIVE) ++ca_cycles;
+      }
+      FriTransformationRecord r;
+      while (c.next_transformation(r)) {
+      }
+      next += 1e-3;
+      const timespec ts{static_cast<time_t>(next), static_cast<long>((next - std::floor(next)) * 1e9)};
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+    }
+    client.stop();
+    EXPECT_EQ(allocations, 0) << ClientCommandMode_Name(mode);
+    EXPECT_GT(ca_cycles, 500) << ClientCommandMode_Name(mode);
+    EXPECT_GT(c.counters().transformations.load(), 1000u);
+    if (mode == TORQUE) EXPECT_GT(c.counters().torques_clamped.load(), 0u);
+  }
+}
+
+TEST(FriController, NoHeapAllocationWhileDiagnosing) {
+  ASSERT_TRUE(test::allocation_counter_works());
+  Bed bed;
+  FriControllerOptions o;
+  o.client_port = test::free_udp_port();  // nobody there: ICMP, probes, diagnosis lines
+  o.local_port = 0;
+  o.diagnosis_after = 0.05;
+  o.diagnosis_interval = 0.1;
+  FriController c(bed.robot, o);
+  long allocations = 0;
+  double next = test::mono_seconds();
+  c.open_session(next);
+  for (int k = 0; k < 500; ++k) {
+    const double now = test::mono_seconds();
+    timespec stamp{};
+    if (k < 20) c.cycle(now, stamp, 1e-3);
+    else allocations += test::heap_allocations_during([&] { c.cycle(now, stamp, 1e-3); });
+    next += 1e-3;
+    const timespec ts{static_cast<time_t>(next), static_cast<long>((next - std::floor(next)) * 1e9)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GE(c.counters().diagnoses.load(), 4u);
+}
+
 TEST(FriController, SendsFromTheClientsPortNumberByDefault) {
   // Section 1: a client given a host accepts only datagrams from <host>:<its own port>, so a
   // controller for a remote client sends from the client's port number (192.0.2.1: TEST-NET,

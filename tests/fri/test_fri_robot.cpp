@@ -630,11 +630,22 @@ TEST(FriRobot, ReadAndWriteDoNotAllocate) {
   // Every datagram encoded beforehand; the controller thread only sends and receives.
   const int n = 300;
   std::vector<Bytes> datagrams;
-  for (std::uint32_t seq = 0; seq < static_cast<std::uint32_t>(n); ++seq) datagrams.push_back(monitoring(mon(seq, COMMANDING_ACTIVE)));
+  // TORQUE mode with a requested frame: the longest answers the client sends.
+  for (std::uint32_t seq = 0; seq < static_cast<std::uint32_t>(n); ++seq) {
+    Mon m = mon(seq, COMMANDING_ACTIVE);
+    m.mode = TORQUE;
+    m.requested = {"PBase"};
+    datagrams.push_back(monitoring(m));
+  }
   Bytes garbage{0xff, 0x01, 0x02};
   UdpSocket controller;
   FriOptions o = test_options();
   o.receive_timeout = 0.05;
+  o.command_mode = FriCommandMode::Torque;
+  o.joint_torque = {1, 2, 3, 4, 5, 6, 7};
+  FriFrame frame;
+  frame.name = "PBase";
+  o.transformations = {frame};
   FriRobot robot(paper_arm(), o, FriEndpoint{"127.0.0.1", controller.port()});
   std::atomic<int> answered{0};
   std::thread t([&] {
