@@ -713,6 +713,12 @@ TEST(FriController, NoHeapAllocationPerCycleInTorqueAndWrenchModesWithTransforma
     client.set_command_hook([mode](const FRIMonitoringMessage& m, FRICommandMessage& cmd) {
       MessageCommandData* d = cmd.mutable_commanddata();
       const int state = m.connectioninfo().sessionstate();
+      // The counter is process-wide: the fake's own first use of these fields must fall into the
+      // warm-up too (clear_*() keeps the sub-message's storage).
+      d->mutable_jointtorque()->mutable_value()->Resize(7, 0.0);
+      d->mutable_cartesianwrenchfeedforward()->mutable_element()->Resize(6, 0.0);
+      d->clear_jointtorque();
+      d->clear_cartesianwrenchfeedforward();
       if (state == COMMANDING_WAIT || state == COMMANDING_ACTIVE) {
         if (mode == TORQUE) {
           auto* v = d->mutable_jointtorque()->mutable_value();
