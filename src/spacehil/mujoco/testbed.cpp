@@ -437,19 +437,19 @@ RobotStatus MujocoTestbed::write_position(const VectorJ& target, double interpol
 void MujocoTestbed::cartesian_impedance(const VectorJ& th) {
   // The equilibrium: the flange pose of the commanded joints.
   forward_kinematics(model_, data_, theta_cmd_);
-  const Matrix3d R_d = data_.R_ine_ee;
-  const Vector3d r_d = data_.r_ee_ine;
+  const Matrix3d R_d = data_.ee[0].R_ine_ee;
+  const Vector3d r_d = data_.ee[0].r_ee_ine;
   forward_kinematics(model_, data_, th);
   compute_jacobians(data_);
-  const Matrix3d& R = data_.R_ine_ee;
+  const Matrix3d& R = data_.ee[0].R_ine_ee;
   Vector6d e;
-  e.head<3>() = r_d - data_.r_ee_ine;
+  e.head<3>() = r_d - data_.ee[0].r_ee_ine;
   const Eigen::AngleAxisd aa(R_d * R.transpose());
   e.tail<3>() = aa.angle() * aa.axis();
   // Lambda = (J M^-1 J^T)^-1, in flange axes for the per-axis damping.
   m_llt_.compute(M_);
-  minv_jt_t_ = m_llt_.solve(data_.J_m.transpose()).transpose();  // (M^-1 J^T)^T = J M^-1
-  Matrix6d lambda_inv = data_.J_m * minv_jt_t_.transpose();
+  minv_jt_t_ = m_llt_.solve(data_.ee[0].J_m.transpose()).transpose();  // (M^-1 J^T)^T = J M^-1
+  Matrix6d lambda_inv = data_.ee[0].J_m * minv_jt_t_.transpose();
   lambda_ldlt_.compute(lambda_inv);
   lambda_ = lambda_ldlt_.solve(Matrix6d::Identity());
   Matrix6d T = Matrix6d::Zero();
@@ -460,9 +460,9 @@ void MujocoTestbed::cartesian_impedance(const VectorJ& th) {
   for (int k = 0; k < 6; ++k)
     d_f[k] = 2.0 * imp_.cartesian_damping * std::sqrt(imp_.cartesian_stiffness[k] * std::max(0.0, lambda_f(k, k)));
   const Vector6d e_f = T.transpose() * e;
-  const Vector6d v_f = T.transpose() * (data_.J_m * accel_ref_);  // commanded minus actual twist
+  const Vector6d v_f = T.transpose() * (data_.ee[0].J_m * accel_ref_);  // commanded minus actual twist
   const Vector6d F = T * (imp_.cartesian_stiffness.cwiseProduct(e_f) + d_f.cwiseProduct(v_f) + wrench_);
-  tau_motor_.noalias() = data_.J_m.transpose() * F;
+  tau_motor_.noalias() = data_.ee[0].J_m.transpose() * F;
   // Null space: joint stiffness and damping towards theta_cmd, projected (N^T = I - J^T Lambda J M^-1).
   for (int i = 0; i < n_; ++i) {
     const double k = imp_.nullspace_stiffness;
@@ -470,7 +470,7 @@ void MujocoTestbed::cartesian_impedance(const VectorJ& th) {
   }
   const Vector6d y = lambda_ * (minv_jt_t_ * tau0_);
   tau_motor_ += tau0_;
-  tau_motor_.noalias() -= data_.J_m.transpose() * y;
+  tau_motor_.noalias() -= data_.ee[0].J_m.transpose() * y;
 }
 
 void MujocoTestbed::set_servo_law(ServoLaw law, const ImpedanceSettings& s) {
