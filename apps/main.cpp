@@ -6,6 +6,7 @@
 #include <exception>
 #include <iostream>
 
+#include "campaign_command.hpp"
 #include "export_command.hpp"
 #include "model_command.hpp"
 #include "render_command.hpp"
@@ -31,6 +32,8 @@ int main(int argc, char** argv) {
   spacehil::app::add_report_command(app, report_options, std::cout, std::cerr);
   spacehil::app::TestbedCommandOptions testbed_options;
   spacehil::app::add_testbed_command(app, testbed_options, std::cout, std::cerr);
+  spacehil::app::CampaignCommandOptions campaign_options;
+  spacehil::app::add_campaign_command(app, campaign_options, std::cout, std::cerr);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -84,6 +84,17 @@ add_library(spacehil_experiment STATIC ${_experiment})
 target_link_libraries(spacehil_experiment PUBLIC spacehil_fri spacehil_mujoco spacehil_io
   spacehil_runtime PRIVATE spacehil_warnings)
 
+# Campaigns: many runs of dispersed scenarios, on a pool of threads or over MPI.
+spacehil_sources(_campaign campaign)
+add_library(spacehil_campaign STATIC ${_campaign})
+target_link_libraries(spacehil_campaign PUBLIC spacehil_experiment spacehil_io spacehil_runtime
+  PRIVATE spacehil_warnings)
+if(MPI_C_FOUND)
+  target_compile_definitions(spacehil_campaign PRIVATE SPACEHIL_HAVE_MPI=1)
+  target_link_libraries(spacehil_campaign PRIVATE MPI::MPI_C)
+endif()
+target_compile_options(spacehil_campaign PRIVATE -O2)
+
 # Post-test validation: trajectory approximation, the free-floating simulation in MuJoCo, the
 # joint-torque analysis, the validation file.
 spacehil_sources(_validation validation)

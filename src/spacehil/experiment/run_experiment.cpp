@@ -102,15 +102,17 @@ LogSpace check_log_space(const Scenario& sc) {
 }
 
 ExperimentResult run_experiment(const Scenario& sc, const ExperimentOptions& o) {
-  std::error_code ec;
-  std::filesystem::create_directories(sc.output.directory, ec);
-  if (ec)
-    throw ExperimentSetupError("cannot create output directory '" + sc.output.directory +
-                               "': " + ec.message());
   ExperimentResult res;
-  res.log_space = check_log_space(sc);
-  if (!res.log_space.warning.empty() && o.warn) o.warn(res.log_space.warning);
-  res.log_path = (std::filesystem::path(sc.output.directory) / (sc.name + ".h5")).string();
+  if (o.write_log) {
+    std::error_code ec;
+    std::filesystem::create_directories(sc.output.directory, ec);
+    if (ec)
+      throw ExperimentSetupError("cannot create output directory '" + sc.output.directory +
+                                 "': " + ec.message());
+    res.log_space = check_log_space(sc);
+    if (!res.log_space.warning.empty() && o.warn) o.warn(res.log_space.warning);
+    res.log_path = (std::filesystem::path(sc.output.directory) / (sc.name + ".h5")).string();
+  }
 
   RobotUnderTest robot;
   if (o.robot.fri) {
@@ -126,22 +128,38 @@ ExperimentResult run_experiment(const Scenario& sc, const ExperimentOptions& o) 
   }
   res.robot_name = robot.robot->name();
 
-  io::RunLogWriter log(res.log_path, sc.system.arm.n, log_attributes(sc, o, robot));
-  if (!log.healthy())
-    throw ExperimentSetupError("cannot write the log '" + res.log_path + "': " + log.error());
+  std::optional<io::RunLogWriter> log;
+  if (o.write_log) {
+    log.emplace(res.log_path, sc.system.arm.n, log_attributes(sc, o, robot));
+    if (!log->healthy())
+      throw ExperimentSetupError("cannot write the log '" + res.log_path + "': " + log->error());
+  }
 
   LoopOptions lo;
   lo.realtime = o.realtime;
   lo.interrupt = o.interrupt;
   lo.progress = o.progress;
-  lo.log = [&log](const LogRecord& r) { return log.push(r); };
+  if (log && o.observe)
+    lo.log = [&log, &o](const LogRecord& r) {
+      o.observe(r);
+      return log->push(r);
+    };
+  else if (log)
+    lo.log = [&log](const LogRecord& r) { return log->push(r); };
+  else if (o.observe)
+    lo.log = [&o](const LogRecord& r) {
+      o.observe(r);
+      return true;
+    };
   res.summary = run_hil_loop(sc, *robot.robot, *robot.pacer, lo);
 
   if (robot.fri != nullptr) res.fri = robot.fri->stats();
-  res.log_ok = log.close(summary_attributes(res.summary, res.fri ? &*res.fri : nullptr));
-  res.log_records_written = log.written();
-  res.log_records_dropped = log.dropped();
-  if (!res.log_ok) res.log_error = log.error();
+  if (log) {
+    res.log_ok = log->close(summary_attributes(res.summary, res.fri ? &*res.fri : nullptr));
+    res.log_records_written = log->written();
+    res.log_records_dropped = log->dropped();
+    if (!res.log_ok) res.log_error = log->error();
+  }
   return res;
 }
 

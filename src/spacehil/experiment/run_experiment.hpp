@@ -45,12 +45,18 @@ struct ExperimentOptions {
   const volatile bool* interrupt = nullptr;  // set (e.g. by SIGINT): stop safely, close the log
   // Told before the robot moves when the log may not fit (LogSpace::warning).
   std::function<void(const std::string&)> warn;
+  // false: no HDF5 log at all (no file, no free-space check): a campaign keeps only the
+  // summaries of most runs, and a log costs more than an ideal-robot run itself.
+  bool write_log = true;
+  // Sees every logged record on the loop's thread, before the log does (output.log_every
+  // applies): it must not block or allocate. A campaign computes its outcomes here.
+  std::function<void(const LogRecord&)> observe;
 };
 
 struct ExperimentResult {
   RunSummary summary;
   LogSpace log_space;      // as checked before the run
-  std::string log_path;    // <output.directory>/<scenario name>.h5
+  std::string log_path;    // <output.directory>/<scenario name>.h5 (empty: no log written)
   std::string robot_name;  // RobotInterface::name()
   std::optional<FriStats> fri;  // FRI runs: the session's statistics
   std::uint64_t log_records_written = 0, log_records_dropped = 0;

@@ -1,0 +1,189 @@
+#include "campaign_command.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <vector>
+
+#include "model_command.hpp"
+#include "report_command.hpp"
+#include "run_command.hpp"
+#include "spacehil/campaign/campaign_file.hpp"
+#include "spacehil/campaign/results_store.hpp"
+#include "spacehil/campaign/runner.hpp"
+#include "spacehil/campaign/statistics.hpp"
+
+namespace spacehil::app {
+namespace fs = std::filesystem;
+namespace {
+
+volatile bool g_campaign_interrupted = false;
+extern "C" void on_campaign_sigint(int) { g_campaign_interrupted = true; }
+
+struct SigintScope {
+  void (*previous)(int) = std::signal(SIGINT, on_campaign_sigint);
+  ~SigintScope() { std::signal(SIGINT, previous); }
+};
+
+// /usr/bin/python3 -m spacehil_report.campaign DIR: the campaign's figure. Returns its status.
+int draw_figure(const std::string& dir) {
+  std::string python_dir;
+  try {
+    python_dir = report_python_dir();
+  } catch (const std::exception&) {
+    return -1;
+  }
+  const pid_t pid = fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    setenv("PYTHONPATH", python_dir.c_str(), 1);
+    setenv("MPLBACKEND", "Agg", 1);
+    static char python[] = "/usr/bin/python3";
+    static char m[] = "-m";
+    static char mod[] = "spacehil_report.campaign";
+    std::vector<char*> argv{python, m, mod, const_cast<char*>(dir.c_str()), nullptr};
+    execv(python, argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
+
+std::string command_line(const CampaignCommandOptions& o) {
+  return "spacehil campaign " + o.campaign_path + " --out " + o.out_dir;
+}
+
+void finish(const campaign::Campaign& c, const CampaignCommandOptions& o, const campaign::ExecutionResult& r,
+            std::uint64_t todo, std::ostream& out, std::ostream& err) {
+  const fs::path dir(o.out_dir);
+  const auto table = campaign::read_results((dir / "results.csv").string());
+  const auto stats = campaign::campaign_statistics(c, table);
+  const std::string text = campaign::statistics_text(c, stats, command_line(o));
+  {
+    std::ofstream f(dir / "summary.txt");
+    f << text;
+  }
+  out << text;
+  out << "results           " << (dir / "results.csv").string() << " (" << r.executed << " runs made now, "
+      << (table.rows.size() - std::min<std::size_t>(table.rows.size(), r.executed)) << " from before)\n";
+  if (!o.no_figure && !table.rows.empty()) {
+    const int rc = draw_figure(o.out_dir);
+    if (rc == 0)
+      out << "figure            " << (dir / "campaign.png").string() << "\n";
+    else
+      err << "spacehil: warning: the campaign figure was not drawn (python exited with " << rc << ")\n";
+  }
+  if (r.interrupted)
+    throw RunFailure("interrupted: " + std::to_string(table.rows.size()) + " of " + std::to_string(c.runs) +
+                         " runs in the table; '" + command_line(o) + " --resume' makes the " +
+                         std::to_string(c.runs - table.rows.size()) + " missing",
+                     130);
+  (void)todo;
+}
+
+void reproduce_run(const campaign::Campaign& c, const CampaignCommandOptions& o, std::ostream& out) {
+  const std::uint64_t index = *o.run;
+  if (index >= c.runs)
+    throw UsageError("--run " + std::to_string(index) + ": the campaign has runs 0.." + std::to_string(c.runs - 1));
+  const campaign::Design design = c.design();
+  const fs::path dir = fs::path(o.out_dir) / "runs";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const std::string yaml_path = (dir / (campaign::run_label(index) + ".yaml")).string();
+  {
+    std::ofstream f(yaml_path);
+    f << campaign::run_scenario_yaml(c, campaign::run_input(c, design, index));
+  }
+  campaign::RunOptions ro;
+  ro.write_log = true;
+  ro.log_dir = dir.string();
+  ro.interrupt = &g_campaign_interrupted;
+  campaign::RunRecord r;
+  {
+    const SigintScope sigint;
+    r = campaign::execute_run(c, design, index, ro);
+  }
+  const auto header = campaign::csv_split(campaign::csv_header(c));
+  const auto row = campaign::csv_split(campaign::csv_row(c, r));
+  for (std::size_t i = 0; i < header.size() && i < row.size(); ++i)
+    out << std::left << std::setw(32) << header[i] << " " << row[i] << "\n";
+  out << std::left << std::setw(32) << "wall_time_s" << " " << r.wall_time << "\n"
+      << std::setw(32) << "scenario" << " " << yaml_path << "\n";
+  if (!r.log_path.empty()) out << std::setw(32) << "log" << " " << r.log_path << "\n";
+  if (r.interrupted) throw RunFailure("interrupted", 130);
+  if (!r.pass) throw RunFailure("run " + std::to_string(index) + " failed: " + r.status + (r.reason.empty() ? "" : ": " + r.reason), 3);
+}
+
+}  // namespace
+
+CLI::App* add_campaign_command(CLI::App& app, CampaignCommandOptions& opts, std::ostream& out,
+                               std::ostream& err) {
+  CLI::App* cmd = app.add_subcommand("campaign", "many runs of a scenario with dispersed conditions (docs/campaigns.md)");
+  cmd->add_option("campaign", opts.campaign_path, "campaign YAML file")->required();
+  cmd->add_option("--out", opts.out_dir, "output folder (results.csv, summary.txt, logs/, the figure)")->required();
+  cmd->add_option("--workers", opts.workers, "worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--resume", opts.resume, "complete the campaign in --out: run only the missing runs");
+  cmd->add_option("--run", opts.run, "reproduce run N alone: its scenario YAML and full log in DIR/runs/");
+  cmd->add_flag("--mpi", opts.mpi, "distribute the runs over MPI ranks (mpirun -n N spacehil campaign ... --mpi)");
+  cmd->add_flag("--quiet", opts.quiet, "no progress line");
+  cmd->add_flag("--no-figure", opts.no_figure, "do not draw DIR/campaign.png");
+  cmd->callback([&opts, &out, &err] { run_campaign_command(opts, out, err); });
+  return cmd;
+}
+
+void run_campaign_command(const CampaignCommandOptions& o, std::ostream& out, std::ostream& err) {
+  campaign::Campaign c;
+  try {
+    c = campaign::load_campaign_file(o.campaign_path);
+  } catch (const campaign::CampaignError& e) {
+    throw UsageError(e.what());
+  }
+  g_campaign_interrupted = false;
+  if (o.run) {
+    if (o.mpi || o.resume) throw UsageError("--run N reproduces one run: without --mpi and --resume");
+    reproduce_run(c, o, out);
+    return;
+  }
+  const bool tty = !o.quiet && isatty(STDERR_FILENO);
+  campaign::ExecutionOptions eo;
+  eo.workers = o.workers;
+  eo.interrupt = &g_campaign_interrupted;
+  if (tty)
+    eo.progress = [&err](const campaign::Progress& p) {
+      err << "\r" << campaign::progress_text(p) << "\033[K" << std::flush;
+    };
+  const SigintScope sigint;
+  if (o.mpi) {
+    if (!campaign::mpi_built()) throw UsageError("--mpi: this spacehil was built without MPI");
+    campaign::mpi_init();
+    if (campaign::mpi_rank() != 0) eo.progress = nullptr;
+    const campaign::MpiResult r = campaign::run_mpi(c, o.out_dir, o.resume, eo);
+    campaign::mpi_finalize();
+    if (!r.coordinator) return;
+    if (tty) err << "\n";
+    if (!r.error.empty()) throw UsageError(r.error);
+    out << "MPI               " << r.ranks << " ranks (" << std::max(1, r.ranks - 1) << " running, rank 0 coordinating)\n";
+    finish(c, o, r.result, 0, out, err);
+    return;
+  }
+  std::unique_ptr<campaign::ResultsStore> store;
+  try {
+    store = std::make_unique<campaign::ResultsStore>(c, o.out_dir, o.resume);
+  } catch (const campaign::ResultsStoreError& e) {
+    throw UsageError(e.what());
+  }
+  const auto todo = store->missing(c.runs);
+  const campaign::ExecutionResult r = campaign::run_local(c, *store, todo, eo);
+  if (tty) err << "\n";
+  store->write_table();
+  store.reset();
+  finish(c, o, r, todo.size(), out, err);
+}
+
+}  // namespace spacehil::app

@@ -1,0 +1,177 @@
+// MPI execution of a campaign (runner.hpp). Built when CMake finds MPI (Debian's OpenMPI):
+// SPACEHIL_HAVE_MPI. The coordinator (rank 0) answers each worker's message - its previous
+// run's row, or nothing at first - with the next missing run index or a stop, so a slow rank
+// holds nobody back; rows are the same text the threaded pool writes, and the table is sorted
+// by index at the end, so it is the same bytes however the runs were spread.
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "spacehil/campaign/runner.hpp"
+
+#ifdef SPACEHIL_HAVE_MPI
+// The C API only (OpenMPI's and MPICH's mpi.h otherwise pull in their C++ bindings).
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
+#include <mpi.h>
+#endif
+
+namespace spacehil::campaign {
+
+#ifdef SPACEHIL_HAVE_MPI
+namespace {
+constexpr int kTagResult = 1, kTagWork = 2, kTagStop = 3;
+}
+
+bool mpi_built() { return true; }
+void mpi_init() {
+  int ready = 0;
+  MPI_Initialized(&ready);
+  if (!ready) MPI_Init(nullptr, nullptr);
+}
+void mpi_finalize() {
+  int done = 0;
+  MPI_Finalized(&done);
+  if (!done) MPI_Finalize();
+}
+int mpi_rank() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+
+MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, const ExecutionOptions& opt) {
+  MpiResult out;
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  out.ranks = size;
+  out.coordinator = rank == 0;
+  const Design design = c.design();
+
+  if (rank == 0) {
+    std::unique_ptr<ResultsStore> store;
+    std::vector<std::uint64_t> todo;
+    int ok = 1;
+    try {
+      store = std::make_unique<ResultsStore>(c, out_dir, resume);
+      todo = store->missing(c.runs);
+    } catch (const std::exception& e) {
+      out.error = e.what();
+      ok = 0;
+    }
+    MPI_Bcast(&ok, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    if (!ok) return out;
+    if (size == 1) {  // no workers: the coordinator runs them itself, one at a time
+      ExecutionOptions one = opt;
+      one.workers = 1;
+      out.result = run_local(c, *store, todo, one);
+      store->write_table();
+      return out;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    auto last = t0;
+    std::size_t next = 0;
+    int active = size - 1;
+    bool stopping = false;
+    std::string buffer;
+    while (active > 0) {
+      int flag = 0;
+      MPI_Status st;
+      MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &flag, &st);
+      const auto now = std::chrono::steady_clock::now();
+      if (opt.interrupt != nullptr && *opt.interrupt) stopping = true;
+      if (opt.progress && now - last > std::chrono::milliseconds(500)) {
+        last = now;
+        opt.progress({out.result.executed, out.result.failed, todo.size(),
+                      std::chrono::duration<double>(now - t0).count()});
+      }
+      if (!flag) {
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        continue;
+      }
+      int count = 0;
+      MPI_Get_count(&st, MPI_CHAR, &count);
+      buffer.assign(static_cast<std::size_t>(count), '\0');
+      MPI_Recv(buffer.data(), count, MPI_CHAR, st.MPI_SOURCE, kTagResult, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      if (count > 0) {
+        // "<pass>\x1f<wall>\x1f<row>"
+        const std::size_t a = buffer.find('\x1f'), b = buffer.find('\x1f', a + 1);
+        const bool pass = buffer.substr(0, a) == "1";
+        const double wall = std::strtod(buffer.c_str() + a + 1, nullptr);
+        const std::string row = buffer.substr(b + 1);
+        store->add_line(std::stoull(row.substr(0, row.find(','))), row, wall);
+        ++out.result.executed;
+        if (!pass) ++out.result.failed;
+      }
+      if (!stopping && next < todo.size()) {
+        const unsigned long long index = todo[next++];
+        MPI_Send(&index, 1, MPI_UNSIGNED_LONG_LONG, st.MPI_SOURCE, kTagWork, MPI_COMM_WORLD);
+      } else {
+        MPI_Send(nullptr, 0, MPI_CHAR, st.MPI_SOURCE, kTagStop, MPI_COMM_WORLD);
+        --active;
+      }
+    }
+    out.result.interrupted = stopping && out.result.executed < todo.size();
+    store->write_table();
+    if (opt.progress)
+      opt.progress({out.result.executed, out.result.failed, todo.size(),
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+    return out;
+  }
+
+  int ok = 0;
+  MPI_Bcast(&ok, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (!ok) return out;
+  std::string message;  // empty: ready for the first run
+  for (;;) {
+    MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0, kTagResult, MPI_COMM_WORLD);
+    MPI_Status st;
+    MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
+    if (st.MPI_TAG == kTagStop) {
+      MPI_Recv(nullptr, 0, MPI_CHAR, 0, kTagStop, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      return out;
+    }
+    unsigned long long index = 0;
+    MPI_Recv(&index, 1, MPI_UNSIGNED_LONG_LONG, 0, kTagWork, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    volatile bool stop = false, timed_out = false;
+    // The time limit, watched beside the run as the pool's monitor does.
+    std::atomic<bool> running{true};
+    std::thread watchdog;
+    if (c.time_limit_s > 0)
+      watchdog = std::thread([&] {
+        const auto t0 = std::chrono::steady_clock::now();
+        while (running.load()) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+          if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > c.time_limit_s) {
+            timed_out = true;
+            stop = true;
+          }
+        }
+      });
+    RunRecord r = run_for_campaign(c, design, index, out_dir, &stop, &timed_out);
+    running.store(false);
+    if (watchdog.joinable()) watchdog.join();
+    ++out.result.executed;
+    message = std::string(r.pass ? "1" : "0") + '\x1f' + format_number(r.wall_time) + '\x1f' + csv_row(c, r);
+  }
+}
+
+#else
+
+bool mpi_built() { return false; }
+void mpi_init() {}
+void mpi_finalize() {}
+int mpi_rank() { return 0; }
+MpiResult run_mpi(const Campaign&, const std::string&, bool, const ExecutionOptions&) {
+  MpiResult r;
+  r.error = "this spacehil was built without MPI (install libopenmpi-dev and rebuild)";
+  r.coordinator = true;
+  return r;
+}
+
+#endif
+
+}  // namespace spacehil::campaign

@@ -1,0 +1,182 @@
+#include "spacehil/campaign/statistics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+namespace spacehil::campaign {
+namespace {
+
+std::vector<double> mid_ranks(const std::vector<double>& v) {
+  std::vector<std::size_t> order(v.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
+  std::vector<double> r(v.size());
+  for (std::size_t i = 0; i < order.size();) {
+    std::size_t j = i;
+    while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]]) ++j;
+    const double rank = 0.5 * static_cast<double>(i + j) + 1.0;
+    for (std::size_t k = i; k <= j; ++k) r[order[k]] = rank;
+    i = j + 1;
+  }
+  return r;
+}
+
+double to_double(const std::string& s) {
+  if (s == "nan") return std::numeric_limits<double>::quiet_NaN();
+  if (s == "inf") return HUGE_VAL;
+  if (s == "-inf") return -HUGE_VAL;
+  try {
+    return std::stod(s);
+  } catch (const std::exception&) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+std::string g(double x) {
+  std::ostringstream os;
+  os << std::setprecision(4) << x;
+  return os.str();
+}
+
+}  // namespace
+
+std::pair<double, double> wilson_interval(std::uint64_t k, std::uint64_t n, double z) {
+  if (n == 0) return {0.0, 1.0};
+  const double nn = static_cast<double>(n), p = static_cast<double>(k) / nn, z2 = z * z;
+  const double centre = (p + z2 / (2 * nn)) / (1 + z2 / nn);
+  const double half = z / (1 + z2 / nn) * std::sqrt(p * (1 - p) / nn + z2 / (4 * nn * nn));
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const double h = p * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(h));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+double spearman(const std::vector<double>& x0, const std::vector<double>& y0) {
+  std::vector<double> x, y;
+  for (std::size_t i = 0; i < x0.size() && i < y0.size(); ++i)
+    if (std::isfinite(x0[i]) && std::isfinite(y0[i])) {
+      x.push_back(x0[i]);
+      y.push_back(y0[i]);
+    }
+  if (x.size() < 3) return std::numeric_limits<double>::quiet_NaN();
+  const auto rx = mid_ranks(x), ry = mid_ranks(y);
+  const double n = static_cast<double>(rx.size());
+  const double mx = std::accumulate(rx.begin(), rx.end(), 0.0) / n, my = std::accumulate(ry.begin(), ry.end(), 0.0) / n;
+  double sxy = 0, sxx = 0, syy = 0;
+  for (std::size_t i = 0; i < rx.size(); ++i) {
+    sxy += (rx[i] - mx) * (ry[i] - my);
+    sxx += (rx[i] - mx) * (rx[i] - mx);
+    syy += (ry[i] - my) * (ry[i] - my);
+  }
+  if (sxx == 0 || syy == 0) return std::numeric_limits<double>::quiet_NaN();
+  return sxy / std::sqrt(sxx * syy);
+}
+
+CampaignStatistics campaign_statistics(const Campaign& c, const ResultsTable& t) {
+  CampaignStatistics s;
+  s.runs = t.rows.size();
+  const int pass_col = t.column("pass"), status_col = t.column("status"), index_col = t.column("index");
+  const int reason_col = t.column("reason");
+  std::map<std::string, std::uint64_t> counts;
+  for (const auto& r : t.rows) {
+    if (pass_col >= 0 && r[static_cast<std::size_t>(pass_col)] == "1") ++s.passed;
+    if (status_col >= 0) ++counts[r[static_cast<std::size_t>(status_col)]];
+  }
+  s.status_counts.assign(counts.begin(), counts.end());
+  std::tie(s.pass_low, s.pass_high) = wilson_interval(s.passed, s.runs);
+  auto column = [&](const std::string& name, bool completed_only) {
+    std::vector<double> v;
+    const int k = t.column(name);
+    for (const auto& r : t.rows) {
+      const bool done = status_col >= 0 && r[static_cast<std::size_t>(status_col)] == "completed";
+      v.push_back(k < 0 || (completed_only && !done) ? std::numeric_limits<double>::quiet_NaN()
+                                                     : to_double(r[static_cast<std::size_t>(k)]));
+    }
+    return v;
+  };
+  for (int o = 0; o < kOutcomeCount; ++o) {
+    const std::string name = outcome_name(static_cast<Outcome>(o));
+    const auto v = column(name, true);
+    std::vector<double> f;
+    for (double x : v)
+      if (!std::isnan(x)) f.push_back(x);
+    CampaignStatistics::OutcomeStats os;
+    os.name = name;
+    os.finite = f.size();
+    os.p05 = percentile(f, 0.05);
+    os.p50 = percentile(f, 0.50);
+    os.p95 = percentile(f, 0.95);
+    os.max = f.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::max_element(f.begin(), f.end());
+    s.outcomes.push_back(os);
+    CampaignStatistics::Sensitivity best{name, "", std::numeric_limits<double>::quiet_NaN()};
+    for (const auto& in : c.input_columns) {
+      const double rho = spearman(column(in, false), v);
+      if (std::isfinite(rho) && !(std::fabs(rho) <= std::fabs(best.rho))) best = {name, in, rho};
+    }
+    if (!best.input.empty()) s.sensitivity.push_back(best);
+  }
+  // Worst runs: the failed ones, then by final position error.
+  std::vector<std::tuple<int, double, std::uint64_t, std::string>> order;
+  const int e_col = t.column("final_position_error_m");
+  for (const auto& r : t.rows) {
+    const bool failed = pass_col >= 0 && r[static_cast<std::size_t>(pass_col)] != "1";
+    const double e = e_col >= 0 ? to_double(r[static_cast<std::size_t>(e_col)]) : 0.0;
+    std::string why = status_col >= 0 ? r[static_cast<std::size_t>(status_col)] : "";
+    if (reason_col >= 0 && !r[static_cast<std::size_t>(reason_col)].empty()) why += ": " + r[static_cast<std::size_t>(reason_col)];
+    if (failed) {
+      std::string crit;
+      for (const auto& k : c.criteria) {
+        const int col = t.column(k.column);
+        if (col >= 0 && r[static_cast<std::size_t>(col)] != "1") crit += (crit.empty() ? "" : ", ") + k.text;
+      }
+      if (!crit.empty()) why += " (fails " + crit + ")";
+    }
+    order.emplace_back(failed ? 0 : 1, std::isnan(e) ? HUGE_VAL : -e,
+                       std::stoull(r[static_cast<std::size_t>(index_col)]), why);
+  }
+  std::sort(order.begin(), order.end());
+  for (std::size_t i = 0; i < order.size() && i < 5; ++i)
+    s.worst.emplace_back(std::get<2>(order[i]), std::get<3>(order[i]));
+  return s;
+}
+
+std::string statistics_text(const Campaign& c, const CampaignStatistics& s, const std::string& command) {
+  std::ostringstream os;
+  os << "campaign          " << c.name << " (" << c.source << "), seed " << c.seed << ", "
+     << to_string(c.sampling) << ", " << s.runs << " of " << c.runs << " runs\n";
+  os << "passed            " << s.passed << " of " << s.runs << " = "
+     << g(s.runs ? 100.0 * static_cast<double>(s.passed) / static_cast<double>(s.runs) : 0.0)
+     << " %, 95 % Wilson interval [" << g(100 * s.pass_low) << ", " << g(100 * s.pass_high) << "] %\n";
+  os << "criteria          ";
+  for (std::size_t i = 0; i < c.criteria.size(); ++i) os << (i ? "; " : "") << c.criteria[i].text;
+  os << "\nstatus           ";
+  for (const auto& [k, n] : s.status_counts) os << " " << k << " " << n;
+  os << "\n\noutcome (completed runs)          p5         p50        p95        max\n";
+  for (const auto& o : s.outcomes)
+    os << std::left << std::setw(30) << o.name << std::right << std::setw(11) << g(o.p05) << std::setw(11)
+       << g(o.p50) << std::setw(11) << g(o.p95) << std::setw(11) << g(o.max) << "\n";
+  if (!s.sensitivity.empty()) {
+    os << "\nmost sensitive input per outcome (Spearman rank correlation)\n";
+    for (const auto& x : s.sensitivity)
+      os << "  " << std::left << std::setw(30) << x.outcome << std::right << std::setw(7) << std::fixed
+         << std::setprecision(2) << x.rho << std::defaultfloat << "  " << x.input << "\n";
+  }
+  if (!s.worst.empty()) {
+    os << "\nworst runs (reproduce one with: " << command << " --run N)\n";
+    for (const auto& [i, why] : s.worst) os << "  run " << i << ": " << why << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace spacehil::campaign
