@@ -15,7 +15,7 @@ add_library(spacehil_allocation_counter OBJECT support/allocation_counter.cpp)
 target_include_directories(spacehil_allocation_counter PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # One test executable per module; files are picked up from tests/<module>/.
-foreach(module util model kinematics dynamics control plant scenario robot runtime io mujoco fri experiment validation render apps)
+foreach(module util model kinematics dynamics control plant scenario robot runtime io mujoco fri experiment validation campaign render apps)
   file(GLOB _sources CONFIGURE_DEPENDS ${module}/*.cpp)
   if(_sources)
     add_executable(test_${module} ${_sources} $<TARGET_OBJECTS:spacehil_allocation_counter>)
@@ -24,6 +24,9 @@ foreach(module util model kinematics dynamics control plant scenario robot runti
     gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
+if(TARGET test_campaign)
+  target_link_libraries(test_campaign PRIVATE spacehil_campaign)
+endif()
 # Only the rendering tests link OpenGL (OSMesa), through spacehil_render.
 if(TARGET test_render)
   target_link_libraries(test_render PRIVATE spacehil_render)

@@ -57,11 +57,11 @@ double normal_quantile(double u) {
     x = -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
         ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
   }
-  // One step of Halley's method on Phi(x) - u (Acklam's own refinement). In the upper tail the
-  // residual is taken on the complement, where erfc keeps its digits.
+  // One step of Halley's method on Phi(x) - u (Acklam's own refinement). In the upper half the
+  // residual is taken on the complements, (1 - u) - Q(x), where erfc keeps its digits.
   const double e = u > 0.5 ? (1.0 - u) - 0.5 * std::erfc(x / std::numbers::sqrt2)
                            : 0.5 * std::erfc(-x / std::numbers::sqrt2) - u;
-  const double s = (u > 0.5 ? -e : e) * std::sqrt(2.0 * std::numbers::pi) * std::exp(0.5 * x * x);
+  const double s = e * std::sqrt(2.0 * std::numbers::pi) * std::exp(0.5 * x * x);
   return x - s / (1.0 + 0.5 * x * s);
 }
 

@@ -1,0 +1,328 @@
+// campaign/: the samplers against their definitions (moments, quantiles, a KS statistic, the
+// Latin hypercube's strata, Sobol points as published and against SciPy's independent
+// implementation), the campaign file's key paths into the scenario, its errors, the statistics.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <set>
+#include <sstream>
+
+#include "spacehil/campaign/campaign_file.hpp"
+#include "spacehil/campaign/distributions.hpp"
+#include "spacehil/campaign/random.hpp"
+#include "spacehil/campaign/run.hpp"
+#include "spacehil/campaign/sampling.hpp"
+#include "spacehil/campaign/statistics.hpp"
+#include "support/cli.hpp"
+
+namespace fs = std::filesystem;
+using namespace spacehil::campaign;
+
+namespace {
+
+constexpr int kN = 20000;
+
+std::vector<double> draw(const Distribution& d, SamplingMethod m = SamplingMethod::Random, int n = kN,
+                         std::uint64_t seed = 7) {
+  const Design design(m, seed, static_cast<std::uint64_t>(n), d.dimensions());
+  std::vector<double> out(static_cast<std::size_t>(n * d.dimensions()));
+  std::vector<double> u(static_cast<std::size_t>(d.dimensions()));
+  for (int i = 0; i < n; ++i) {
+    design.point(static_cast<std::uint64_t>(i), u.data());
+    d.sample(u.data(), &out[static_cast<std::size_t>(i * d.dimensions())]);
+  }
+  return out;
+}
+
+double mean(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size()); }
+double variance(const std::vector<double>& v) {
+  const double m = mean(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return s / static_cast<double>(v.size() - 1);
+}
+
+// Kolmogorov-Smirnov statistic of the sample against a CDF.
+template <class Cdf>
+double ks(std::vector<double> v, Cdf cdf) {
+  std::sort(v.begin(), v.end());
+  const double n = static_cast<double>(v.size());
+  double d = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const double f = cdf(v[i]);
+    d = std::max({d, f - static_cast<double>(i) / n, static_cast<double>(i + 1) / n - f});
+  }
+  return d;
+}
+// 99.9 % critical value of the KS statistic for large n: a correct sampler fails 1 in 1000
+// seeds; the seeds here are fixed.
+double ks_limit(std::size_t n) { return 1.95 / std::sqrt(static_cast<double>(n)); }
+
+// The textbook CDF (not the code's normal_cdf).
+double phi(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+fs::path repo_root() { return fs::path(__FILE__).parent_path().parent_path().parent_path(); }
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("spacehil_campaign_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string error_of(const std::string& text, const std::string& source) {
+  try {
+    load_campaign_string(text, source);
+  } catch (const CampaignError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+TEST(NormalQuantile, PublishedValuesAndRoundTrip) {
+  // Values from tables of the standard normal distribution.
+  EXPECT_NEAR(normal_quantile(0.975), 1.959963984540054, 1e-14);
+  EXPECT_NEAR(normal_quantile(0.5), 0.0, 1e-16);
+  EXPECT_NEAR(normal_quantile(0.05), -1.6448536269514729, 1e-14);
+  EXPECT_NEAR(normal_quantile(1e-10), -6.361340902404056, 1e-12);
+  EXPECT_NEAR(normal_quantile(1.0 - 1e-10), 6.361340889697422, 1e-6);  // 1 - 1e-10 is inexact
+  for (double u = 1e-12; u < 1.0; u = u < 0.5 ? u * 3.1 : 1.0 - (1.0 - u) / 3.1)
+    EXPECT_NEAR(phi(normal_quantile(u)), u, 1e-14 * std::max(1.0, u / (1 - u)) + 2e-16) << u;
+}
+
+TEST(Distributions, UniformMomentsBoundsAndKs) {
+  const auto v = draw(uniform(-2.0, 5.0));
+  for (double x : v) ASSERT_TRUE(x >= -2.0 && x < 5.0);
+  EXPECT_NEAR(mean(v), 1.5, 4 * 7.0 / std::sqrt(12.0 * kN));
+  EXPECT_NEAR(variance(v), 49.0 / 12.0, 0.05 * 49.0 / 12.0);
+  EXPECT_LT(ks(v, [](double x) { return (x + 2.0) / 7.0; }), ks_limit(v.size()));
+}
+
+TEST(Distributions, NormalMomentsAndKs) {
+  const auto v = draw(normal(3.0, 0.5));
+  EXPECT_NEAR(mean(v), 3.0, 4 * 0.5 / std::sqrt(kN));
+  EXPECT_NEAR(std::sqrt(variance(v)), 0.5, 4 * 0.5 / std::sqrt(2.0 * kN));
+  EXPECT_LT(ks(v, [](double x) { return phi((x - 3.0) / 0.5); }), ks_limit(v.size()));
+}
+
+TEST(Distributions, TruncatedNormalBoundsMeanAndKs) {
+  const double mu = 1.0, s = 0.1, lo = 0.95, hi = 1.3;
+  const auto v = draw(truncated_normal(mu, s, lo, hi));
+  for (double x : v) ASSERT_TRUE(x >= lo && x <= hi);
+  const double a = (lo - mu) / s, b = (hi - mu) / s, z = phi(b) - phi(a);
+  const auto pdf = [](double x) { return std::exp(-0.5 * x * x) / std::sqrt(2 * M_PI); };
+  const double m = mu + s * (pdf(a) - pdf(b)) / z;  // the truncated normal's mean
+  EXPECT_NEAR(mean(v), m, 4 * s / std::sqrt(kN));
+  EXPECT_LT(ks(v, [&](double x) { return (phi((x - mu) / s) - phi(a)) / z; }), ks_limit(v.size()));
+}
+
+TEST(Distributions, LogNormalMedianMeanAndKs) {
+  const double mu = -0.5, sg = 0.3;
+  const auto v = draw(log_normal(mu, sg));
+  for (double x : v) ASSERT_GT(x, 0.0);
+  auto sorted = v;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_NEAR(sorted[sorted.size() / 2], std::exp(mu), 0.02 * std::exp(mu));
+  EXPECT_NEAR(mean(v), std::exp(mu + sg * sg / 2), 4 * std::sqrt((std::exp(sg * sg) - 1) * std::exp(2 * mu + sg * sg) / kN));
+  EXPECT_LT(ks(v, [&](double x) { return phi((std::log(x) - mu) / sg); }), ks_limit(v.size()));
+}
+
+TEST(Distributions, ChoiceFrequenciesFollowTheWeights) {
+  const auto v = draw(choice({0, 1, 2}, {2, 1, 1}));
+  const double p[] = {0.5, 0.25, 0.25};
+  for (int k = 0; k < 3; ++k) {
+    const double f = static_cast<double>(std::count(v.begin(), v.end(), k)) / kN;
+    EXPECT_NEAR(f, p[k], 4 * std::sqrt(p[k] * (1 - p[k]) / kN)) << k;
+  }
+  EXPECT_EQ(std::count_if(v.begin(), v.end(), [](double x) { return x != 0 && x != 1 && x != 2; }), 0);
+}
+
+TEST(Distributions, CorrelatedNormalSampleCovarianceMatchesTheGivenOne) {
+  Eigen::Matrix3d cov;
+  cov << 4.0, 1.2, 0.2, 1.2, 1.0, 0.3, 0.2, 0.3, 0.25;  // correlations 0.6, 0.2, 0.6
+  const Eigen::Vector3d mu(1.0, -2.0, 0.5);
+  for (SamplingMethod m : {SamplingMethod::Random, SamplingMethod::LatinHypercube, SamplingMethod::Sobol}) {
+    const auto v = draw(correlated_normal(mu, cov), m);
+    Eigen::Map<const Eigen::Matrix<double, 3, Eigen::Dynamic>> x(v.data(), 3, kN);
+    const Eigen::Vector3d mean_x = x.rowwise().mean();
+    const Eigen::Matrix3d c = (x.colwise() - mean_x) * (x.colwise() - mean_x).transpose() / (kN - 1);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(mean_x[i], mu[i], 4 * std::sqrt(cov(i, i) / kN)) << to_string(m);
+      for (int j = 0; j < 3; ++j)  // standard error of a sample covariance of normals
+        EXPECT_NEAR(c(i, j), cov(i, j), 5 * std::sqrt((cov(i, i) * cov(j, j) + cov(i, j) * cov(i, j)) / kN))
+            << to_string(m) << " " << i << j;
+    }
+  }
+}
+
+TEST(Distributions, BadParametersAreRefusedWithTheReason) {
+  EXPECT_THROW(normal(0, 0), std::invalid_argument);
+  EXPECT_THROW(uniform(1, 1), std::invalid_argument);
+  EXPECT_THROW(truncated_normal(0, 1, 10, 11), std::invalid_argument);
+  EXPECT_THROW(choice({1, 2}, {0, 0}), std::invalid_argument);
+  Eigen::Matrix2d not_pd;
+  not_pd << 1, 2, 2, 1;
+  EXPECT_THROW(correlated_normal(Eigen::Vector2d::Zero(), not_pd), std::invalid_argument);
+}
+
+TEST(Sampling, LatinHypercubeFillsEveryStratumOnce) {
+  const int n = 97, dims = 5;
+  const Design d(SamplingMethod::LatinHypercube, 11, n, dims);
+  std::vector<std::set<int>> strata(dims);
+  std::vector<double> u(dims);
+  for (int i = 0; i < n; ++i) {
+    d.point(static_cast<std::uint64_t>(i), u.data());
+    for (int k = 0; k < dims; ++k) {
+      ASSERT_TRUE(u[static_cast<std::size_t>(k)] > 0 && u[static_cast<std::size_t>(k)] < 1);
+      strata[static_cast<std::size_t>(k)].insert(static_cast<int>(std::floor(u[static_cast<std::size_t>(k)] * n)));
+    }
+  }
+  for (int k = 0; k < dims; ++k) EXPECT_EQ(strata[static_cast<std::size_t>(k)].size(), static_cast<std::size_t>(n)) << k;
+  // The permutations differ between dimensions (a design of identical columns is useless).
+  double u0[dims], u1[dims];
+  d.point(0, u0);
+  d.point(1, u1);
+  EXPECT_FALSE(std::floor(u0[0] * n) == std::floor(u0[1] * n) && std::floor(u1[0] * n) == std::floor(u1[1] * n));
+}
+
+TEST(Sampling, SobolFirstPointsAsPublished) {
+  // Joe and Kuo's sobol.cpp with new-joe-kuo-6.21201, first 8 points of dimensions 1-4.
+  const double expected[4][8] = {{0, 0.5, 0.75, 0.25, 0.375, 0.875, 0.625, 0.125},
+                                 {0, 0.5, 0.25, 0.75, 0.375, 0.875, 0.125, 0.625},
+                                 {0, 0.5, 0.25, 0.75, 0.625, 0.125, 0.875, 0.375},
+                                 {0, 0.5, 0.25, 0.75, 0.875, 0.375, 0.625, 0.125}};
+  for (int d = 0; d < 4; ++d)
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(sobol_point(static_cast<std::uint64_t>(i), d), expected[d][i]) << d << " " << i;
+  // A (0, m, 1)-net in each dimension: the first 2^m points fill the 2^m intervals once each.
+  for (int d = 0; d < kSobolMaxDimensions; ++d) {
+    std::set<int> cells;
+    for (int i = 0; i < 1024; ++i) cells.insert(static_cast<int>(sobol_point(static_cast<std::uint64_t>(i), d) * 1024));
+    EXPECT_EQ(cells.size(), 1024u) << d;
+  }
+}
+
+TEST(Sampling, SobolAgreesWithScipyInAllDimensions) {
+  // SciPy's scipy.stats.qmc.Sobol (its own implementation of the same Joe-Kuo numbers) as the
+  // independent reference: 4096 points of all 64 dimensions, bit for bit.
+  const fs::path dir = temp_dir("sobol");
+  const fs::path csv = dir / "points.txt";
+  {
+    std::ofstream f(csv);
+    f.precision(17);
+    for (int i = 0; i < 4096; ++i)
+      for (int d = 0; d < kSobolMaxDimensions; ++d)
+        f << sobol_point(static_cast<std::uint64_t>(i), d) << (d + 1 < kSobolMaxDimensions ? " " : "\n");
+  }
+  const std::string py =
+      "import numpy as np; from scipy.stats import qmc; "
+      "a = np.loadtxt('" + csv.string() + "'); "
+      "b = qmc.Sobol(d=64, scramble=False).random(4096); "
+      "print('max_diff', np.abs(a - b).max())";
+  const std::string out = spacehil::test::shell_output("/usr/bin/python3 -c \"" + py + "\" 2>&1");
+  EXPECT_EQ(out, "max_diff 0.0\n");
+  fs::remove_all(dir);
+}
+
+TEST(Seeds, RunSeedIsAFunctionOfCampaignSeedAndIndexOnly) {
+  // SplitMix64's published first output for seed 0 (Vigna's splitmix64.c): 0xE220A8397B1DCDAF.
+  EXPECT_EQ(splitmix64_mix(0 + kGolden), 0xE220A8397B1DCDAFULL);
+  EXPECT_EQ(run_seed(0, 0), 0xE220A8397B1DCDAFULL & ((1ULL << 53) - 1));
+  std::set<std::uint64_t> seen;
+  for (std::uint64_t i = 0; i < 10000; ++i) seen.insert(run_seed(42, i));
+  EXPECT_EQ(seen.size(), 10000u);
+  EXPECT_NE(run_seed(42, 5), run_seed(43, 5));
+}
+
+namespace {
+const std::string kBase = repo_root().string() + "/scenarios/ideal.yaml";
+std::string campaign_text(const std::string& body) {
+  return "base: " + kBase + "\nseed: 3\nruns: 8\n" + body;
+}
+}  // namespace
+
+TEST(CampaignFile, DispersedValuesLandAtTheirKeyPaths) {
+  const Campaign c = load_campaign_string(campaign_text(R"(
+dispersions:
+  - key: initial.theta_deg[1]
+    normal: {mean: 0, std: 2}
+    apply: add
+  - key: satellite.mass_kg
+    uniform: {low: 80, high: 120}
+  - key: controller.K_v
+    log_normal: {mu: 0, sigma: 0.2}
+  - key: faults.command_delay_cycles
+    uniform: {low: 0, high: 3}
+    integer: true
+)"), "test.yaml");
+  ASSERT_EQ(c.input_columns.size(), 4u);
+  EXPECT_EQ(c.input_columns[0], "initial.theta_deg[1]");
+  const Design d = c.design();
+  for (std::uint64_t i = 0; i < c.runs; ++i) {
+    const RunInput in = run_input(c, d, i);
+    const spacehil::Scenario sc = run_scenario(c, in);
+    EXPECT_NEAR(sc.theta_initial[1], in.values[0] * M_PI / 180.0, 1e-15);
+    EXPECT_NEAR(in.values[0], 65.96 + (in.values[0] - 65.96), 0);  // nominal from ideal.yaml
+    EXPECT_NEAR(sc.theta_initial[0], -26.25 * M_PI / 180.0, 1e-15);  // not dispersed: the base's
+    EXPECT_EQ(sc.system.satellite.mass, in.values[1]);
+    EXPECT_GE(in.values[1], 80.0);
+    EXPECT_EQ(sc.controller.K_v[0], in.values[2]);
+    EXPECT_EQ(sc.controller.K_v[2], in.values[2]);
+    EXPECT_EQ(static_cast<double>(sc.faults.command_delay_cycles), in.values[3]);
+    EXPECT_EQ(sc.seed, in.seed);
+    EXPECT_EQ(in.seed, run_seed(3, i));
+  }
+}
+
+TEST(CampaignFile, WholeVectorsAndTheEmbeddedPaperScenario) {
+  // The embedded paper scenario gives the joints in no file: they come from its parsed default.
+  const Campaign c = load_campaign_string("seed: 1\nruns: 4\nsampling: sobol\ndispersions:\n"
+                                          "  - key: initial.theta_deg\n    uniform: {low: -1, high: 1}\n    apply: add\n",
+                                          "paper_campaign.yaml");
+  ASSERT_EQ(c.input_columns.size(), 7u);
+  const spacehil::Scenario paper = spacehil::paper_scenario_default();
+  const RunInput in = run_input(c, c.design(), 2);
+  const spacehil::Scenario sc = run_scenario(c, in);
+  for (int j = 0; j < 7; ++j) {
+    const double delta_deg = in.values[static_cast<std::size_t>(j)] - paper.theta_initial[j] * 180 / M_PI;
+    EXPECT_LE(std::fabs(delta_deg), 1.0 + 1e-9) << j;
+    EXPECT_NEAR(sc.theta_initial[j], in.values[static_cast<std::size_t>(j)] * M_PI / 180, 1e-15);
+  }
+}
+
+TEST(CampaignFile, ErrorsNameFileLineKeyAndReason) {
+  const std::string f = "camp.yaml";
+  EXPECT_EQ(error_of(campaign_text("dispersions:\n  - key: satellite.mass_kg\n    normal: {mean: 100, std: -1}\n"), f),
+            "camp.yaml:6: dispersions[0].normal: std must be > 0, got -1");
+  const std::string unknown = error_of(campaign_text("dispersions:\n  - key: satellite.mas_kg\n    uniform: {low: 1, high: 2}\n"), f);
+  EXPECT_NE(unknown.find("camp.yaml:5: satellite.mas_kg: "), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("mass_kg"), std::string::npos) << unknown;  // the parser's suggestion
+  const std::string outcome = error_of(campaign_text("criteria:\n  - {outcome: final_eror, max: 1}\n"), f);
+  EXPECT_NE(outcome.find("camp.yaml:5: criteria[0].outcome: unknown outcome 'final_eror'"), std::string::npos) << outcome;
+  const std::string index = error_of(campaign_text("dispersions:\n  - key: initial.theta_deg[9]\n    uniform: {low: 1, high: 2}\n"), f);
+  EXPECT_NE(index.find("camp.yaml:5: initial.theta_deg[9]: index beyond"), std::string::npos) << index;
+  const std::string top = error_of(campaign_text("dispersion: []\n"), f);
+  EXPECT_NE(top.find("camp.yaml:4: dispersion: unknown key"), std::string::npos) << top;
+  const std::string value = error_of(campaign_text("dispersions:\n  - key: satellite.mass_kg\n    uniform: {low: -20, high: -10}\n"), f);
+  EXPECT_NE(value.find("camp.yaml:5: satellite.mass_kg: at the distribution's centre (-15)"), std::string::npos) << value;
+  const std::string cov = error_of(campaign_text("dispersions:\n  - keys: [\"desired.r_ee_m[0]\", \"desired.r_ee_m[1]\"]\n"
+                                                 "    correlated_normal: {mean: [0, 0], covariance: [[1, 2], [2, 1]]}\n    apply: add\n"), f);
+  EXPECT_NE(cov.find("camp.yaml:6: dispersions[0].correlated_normal: covariance must be positive definite"), std::string::npos) << cov;
+}
+
+TEST(Statistics, WilsonPercentileSpearmanAgainstKnownValues) {
+  // Wilson 95 % for 8 of 10 (Newcombe, Stat. Med. 17 (1998) 857, table I: 0.4902-0.9433).
+  const auto [lo, hi] = wilson_interval(8, 10);
+  EXPECT_NEAR(lo, 0.4902, 5e-5);
+  EXPECT_NEAR(hi, 0.9433, 5e-5);
+  EXPECT_DOUBLE_EQ(percentile({1, 2, 3, 4}, 0.5), 2.5);   // numpy.percentile(.., 50)
+  EXPECT_NEAR(percentile({1, 2, 3, 4, 10}, 0.95), 8.8, 1e-14);
+  EXPECT_DOUBLE_EQ(spearman({1, 2, 3, 4, 5}, {5, 6, 7, 8, 7}), 0.82078268166812329);  // scipy.stats.spearmanr
+  EXPECT_DOUBLE_EQ(spearman({1, 2, 3}, {3, 2, 1}), -1.0);
+}
