@@ -66,7 +66,7 @@ double ks_limit(std::size_t n) { return 1.95 / std::sqrt(static_cast<double>(n))
 // The textbook CDF (not the code's normal_cdf).
 double phi(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 
-fs::path repo_root() { return fs::path(__FILE__).parent_path().parent_path().parent_path(); }
+fs::path repo_root() { return fs::absolute(fs::path(__FILE__).parent_path().parent_path().parent_path()); }
 
 fs::path temp_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("spacehil_campaign_" + name + "_" + std::to_string(::getpid()));

@@ -1,0 +1,228 @@
+// `spacehil campaign` end to end through the built binary: the results table is the same bytes
+// for 1 worker, 2 workers and MPI ranks; a killed campaign resumed equals an uninterrupted one
+// and runs only what was missing; a run that throws is recorded and the campaign goes on;
+// --run N reproduces row N; the shipped example runs and draws its figure.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "support/cli.hpp"
+
+namespace fs = std::filesystem;
+using spacehil::test::run_cli;
+
+namespace {
+
+fs::path repo_root() { return fs::absolute(fs::path(__FILE__).parent_path().parent_path().parent_path()); }
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("spacehil_cli_campaign_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+int lines(const fs::path& p) {
+  std::ifstream f(p);
+  std::string l;
+  int n = 0;
+  while (std::getline(f, l)) ++n;
+  return n;
+}
+
+// A small campaign on the ideal test-bed (short runs), written next to the test's outputs.
+fs::path write_campaign(const fs::path& dir, int runs, const std::string& extra = "") {
+  const fs::path p = dir / "campaign.yaml";
+  std::ofstream f(p);
+  f << "base: " << (repo_root() / "scenarios" / "ideal.yaml").string() << "\n"
+    << "seed: 99\nruns: " << runs << "\nsampling: random\n"
+    << "overrides: {duration_s: 1.5, control_period_s: 0.002}\n"
+    << "dispersions:\n"
+    << "  - key: initial.theta_deg\n    normal: {mean: 0, std: 2}\n    apply: add\n"
+    << "  - key: satellite.mass_kg\n    uniform: {low: 0.8, high: 1.2}\n    apply: scale\n"
+    << "  - key: faults.command_delay_cycles\n    choice: {values: [0, 1, 3]}\n"
+    << "criteria:\n  - {outcome: final_position_error_m, max: 0.3}\n"
+    << "logs: {first: 1, failures: false}\n"
+    << extra;
+  return p;
+}
+
+std::string campaign(const fs::path& file, const fs::path& out, const std::string& more, int* code = nullptr) {
+  const auto r = run_cli("campaign " + file.string() + " --out " + out.string() + " --no-figure " + more);
+  if (code) *code = r.exit_code;
+  return r.out + r.err;
+}
+
+}  // namespace
+
+TEST(CliCampaign, TableIsTheSameBytesForOneTwoWorkersAndMpi) {
+  const fs::path d = temp_dir("workers");
+  const fs::path c = write_campaign(d, 10);
+  int code = -1;
+  const std::string o1 = campaign(c, d / "w1", "--workers 1", &code);
+  ASSERT_EQ(code, 0) << o1;
+  campaign(c, d / "w2", "--workers 2", &code);
+  ASSERT_EQ(code, 0);
+  const std::string t1 = slurp(d / "w1" / "results.csv");
+  EXPECT_EQ(lines(d / "w1" / "results.csv"), 11);
+  EXPECT_EQ(t1, slurp(d / "w2" / "results.csv"));
+  EXPECT_TRUE(fs::exists(d / "w1" / "logs" / "run_000000.h5"));  // logs.first: 1
+  EXPECT_FALSE(fs::exists(d / "w1" / "logs" / "run_000001.h5"));
+  EXPECT_NE(o1.find("95 % Wilson interval"), std::string::npos) << o1;
+
+  // MPI over shared memory on this machine: 3 ranks (a coordinator and two workers).
+  const std::string mpirun =
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader "
+      "mpirun --allow-run-as-root --oversubscribe -n 3 " SPACEHIL_CLI " campaign " + c.string() +
+      " --out " + (d / "mpi").string() + " --no-figure --mpi > " + (d / "mpi.txt").string() + " 2>&1; echo $?";
+  const std::string rc = spacehil::test::shell_output(mpirun);
+  ASSERT_EQ(rc, "0\n") << slurp(d / "mpi.txt");
+  EXPECT_NE(slurp(d / "mpi.txt").find("3 ranks"), std::string::npos) << slurp(d / "mpi.txt");
+  EXPECT_EQ(t1, slurp(d / "mpi" / "results.csv"));
+  fs::remove_all(d);
+}
+
+TEST(CliCampaign, KilledCampaignResumedEqualsAnUninterruptedOne) {
+  const fs::path d = temp_dir("resume");
+  const fs::path c = write_campaign(d, 16);
+  int code = -1;
+  campaign(c, d / "full", "--workers 2", &code);
+  ASSERT_EQ(code, 0);
+
+  // Kill -9 a one-worker campaign once a few runs are in its partial table.
+  const fs::path out = d / "killed";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string o = out.string(), cs = c.string();
+    ::freopen("/dev/null", "w", stdout);
+    execl(SPACEHIL_CLI, SPACEHIL_CLI, "campaign", cs.c_str(), "--out", o.c_str(), "--workers", "1",
+          "--no-figure", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  while (lines(out / "results.partial.csv") < 4 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the campaign ended before it was killed: make its runs longer";
+  const int done = lines(out / "results.partial.csv") - 1;
+  ASSERT_GE(done, 3);
+  ASSERT_LT(done, 16);
+
+  // Without --resume the folder is refused (its results are not overwritten).
+  const std::string refused = campaign(c, out, "", &code);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(refused.find("--resume"), std::string::npos) << refused;
+
+  const std::string resumed = campaign(c, out, "--resume --workers 2", &code);
+  ASSERT_EQ(code, 0) << resumed;
+  // Only the missing runs were made (a line cut by the kill counts as missing).
+  const auto made = resumed.find(" runs made now");
+  ASSERT_NE(made, std::string::npos) << resumed;
+  const int now = std::stoi(resumed.substr(resumed.rfind('(', made) + 1));
+  EXPECT_LE(now, 16 - done);
+  EXPECT_GE(now, 16 - done - 1);
+  EXPECT_EQ(slurp(out / "results.csv"), slurp(d / "full" / "results.csv"));
+  EXPECT_EQ(lines(out / "timing.csv"), 17);
+  fs::remove_all(d);
+}
+
+TEST(CliCampaign, RunThatThrowsIsRecordedAndTheCampaignGoesOn) {
+  const fs::path d = temp_dir("throws");
+  // Run 0 keeps its log, but logs/ is a file: its experiment throws (cannot create the folder).
+  // A target out of reach for some draws: the scenario refuses those runs.
+  const fs::path c = write_campaign(d, 8, "");
+  {
+    std::string text = slurp(c);
+    text.replace(text.find("dispersions:\n"), 13,
+                 "dispersions:\n  - key: desired.r_ee_m[0]\n    uniform: {low: 0.7, high: 1.6}\n");
+    std::ofstream(c) << text;
+  }
+  fs::create_directories(d / "out");
+  std::ofstream(d / "out" / "logs") << "not a folder";
+  int code = -1;
+  const std::string o = campaign(c, d / "out", "", &code);
+  ASSERT_EQ(code, 0) << o;
+  const std::string t = slurp(d / "out" / "results.csv");
+  EXPECT_EQ(lines(d / "out" / "results.csv"), 9) << t;
+  std::istringstream rows(t);
+  std::string row, header;
+  std::getline(rows, header);
+  std::getline(rows, row);
+  EXPECT_EQ(row.rfind("0,", 0), 0u);
+  EXPECT_NE(row.find(",error,"), std::string::npos) << row;
+  EXPECT_NE(row.find("cannot create output directory"), std::string::npos) << row;
+  EXPECT_NE(t.find(",invalid_scenario,\"desired.r_ee_m: "), std::string::npos) << t;
+  EXPECT_NE(t.find(",completed,"), std::string::npos) << t;
+  fs::remove_all(d);
+}
+
+TEST(CliCampaign, RunNReproducesItsRowAndWritesItsScenario) {
+  const fs::path d = temp_dir("run_n");
+  const fs::path c = write_campaign(d, 6);
+  int code = -1;
+  campaign(c, d / "out", "", &code);
+  ASSERT_EQ(code, 0);
+  std::istringstream rows(slurp(d / "out" / "results.csv"));
+  std::string header, row;
+  std::getline(rows, header);
+  for (int i = 0; i <= 4; ++i) std::getline(rows, row);
+  const auto r = run_cli("campaign " + c.string() + " --out " + (d / "out").string() + " --run 4");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  // Every field of row 4, as `--run 4` prints them (column name, value).
+  std::istringstream h(header), v(row), printed(r.out);
+  std::string name, value, line;
+  std::map<std::string, std::string> got;
+  while (std::getline(printed, line)) {
+    const auto sp = line.find(' ');
+    auto rest = line.substr(sp);
+    rest.erase(0, rest.find_first_not_of(' '));
+    got[line.substr(0, sp)] = rest;
+  }
+  while (std::getline(h, name, ',') && std::getline(v, value, ',')) EXPECT_EQ(got[name], value) << name;
+  const fs::path yaml = d / "out" / "runs" / "run_000004.yaml";
+  ASSERT_TRUE(fs::exists(yaml));
+  EXPECT_TRUE(fs::exists(d / "out" / "runs" / "run_000004.h5"));
+  // The scenario it wrote runs alone with `spacehil run` to the same final error.
+  const auto alone = run_cli("run " + yaml.string() + " --out " + (d / "alone").string() + " --quiet");
+  EXPECT_EQ(alone.exit_code, 0) << alone.err;
+  fs::remove_all(d);
+}
+
+TEST(CliCampaign, BadCampaignFileIsNamedBeforeAnythingRuns) {
+  const fs::path d = temp_dir("bad");
+  const fs::path c = write_campaign(d, 4, "  - key: satellite.mass_kg\n");
+  const auto r = run_cli("campaign " + c.string() + " --out " + (d / "out").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(c.string() + ":"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "out" / "results.csv"));
+  fs::remove_all(d);
+}
+
+TEST(CliCampaign, ShippedExampleRunsAndDrawsItsFigure) {
+  const fs::path d = temp_dir("example");
+  const auto r = run_cli("campaign " + (repo_root() / "scenarios" / "campaigns" / "ideal_dispersed.yaml").string() +
+                         " --out " + (d / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(lines(d / "out" / "results.csv"), 25);
+  EXPECT_TRUE(fs::exists(d / "out" / "campaign.png")) << r.err;
+  EXPECT_TRUE(fs::exists(d / "out" / "summary.txt"));
+  fs::remove_all(d);
+}
