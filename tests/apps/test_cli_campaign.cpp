@@ -226,3 +226,14 @@ TEST(CliCampaign, ShippedExampleRunsAndDrawsItsFigure) {
   EXPECT_TRUE(fs::exists(d / "out" / "summary.txt"));
   fs::remove_all(d);
 }
+
+TEST(CliCampaign, ShippedPaperCampaignLoadsAndItsFirstRunPasses) {
+  // The MuJoCo campaign is too long for CI whole (64 runs of 20 s): its file is checked and run 0
+  // made alone.
+  const fs::path d = temp_dir("paper");
+  const auto r = run_cli("campaign " + (repo_root() / "scenarios" / "campaigns" / "paper_dispersed.yaml").string() +
+                         " --out " + (d / "out").string() + " --run 0");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("status                           completed"), std::string::npos) << r.out;
+  fs::remove_all(d);
+}
