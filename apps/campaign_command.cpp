@@ -13,6 +13,7 @@
 #include "report_command.hpp"
 #include "run_command.hpp"
 #include "spacehil/campaign/campaign_file.hpp"
+#include "spacehil/campaign/results_h5.hpp"
 #include "spacehil/campaign/results_store.hpp"
 #include "spacehil/campaign/runner.hpp"
 #include "spacehil/campaign/statistics.hpp"
@@ -59,6 +60,24 @@ std::string command_line(const CampaignCommandOptions& o) {
   return "spacehil campaign " + o.campaign_path + " --out " + o.out_dir;
 }
 
+// "k/K" -> (k, K), 0 <= k < K.
+std::pair<std::uint64_t, std::uint64_t> parse_shard(const std::string& s) {
+  const auto slash = s.find('/');
+  std::uint64_t k = 0, n = 0;
+  try {
+    std::size_t used = 0;
+    if (slash == std::string::npos) throw std::invalid_argument("");
+    k = std::stoull(s.substr(0, slash), &used);
+    if (used != slash) throw std::invalid_argument("");
+    n = std::stoull(s.substr(slash + 1), &used);
+    if (used != s.size() - slash - 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw UsageError("--shard '" + s + "': expected k/K, e.g. 0/16 (task k of K, 0 <= k < K)");
+  }
+  if (n == 0 || k >= n) throw UsageError("--shard '" + s + "': k/K needs 0 <= k < K");
+  return {k, n};
+}
+
 void finish(const campaign::Campaign& c, const CampaignCommandOptions& o, const campaign::ExecutionResult& r,
             std::uint64_t todo, std::ostream& out, std::ostream& err) {
   const fs::path dir(o.out_dir);
@@ -69,9 +88,22 @@ void finish(const campaign::Campaign& c, const CampaignCommandOptions& o, const 
     std::ofstream f(dir / "summary.txt");
     f << text;
   }
+  try {
+    campaign::write_campaign_h5(c, table, (dir / "timing.csv").string(), stats, (dir / "campaign.h5").string());
+  } catch (const campaign::ResultsStoreError& e) {
+    err << "spacehil: warning: " << e.what() << " (results.csv holds the table)\n";
+  }
   out << text;
-  out << "results           " << (dir / "results.csv").string() << " (" << r.executed << " runs made now, "
-      << (table.rows.size() - std::min<std::size_t>(table.rows.size(), r.executed)) << " from before)\n";
+  out << "results           " << (dir / "results.csv").string() << " (" << r.executed
+      << (o.merging ? " runs merged, " : " runs made now, ")
+      << (table.rows.size() - std::min<std::size_t>(table.rows.size(), r.executed)) << " from before), "
+      << (dir / "campaign.h5").string() << "\n";
+  if (!o.shard.empty())
+    out << "shard             " << o.shard << ": " << table.rows.size() << " runs; 'spacehil campaign merge "
+        << o.campaign_path << " --out DIR SHARD_DIR...' joins the shards\n";
+  if (o.merging && table.rows.size() < c.runs)
+    err << "spacehil: warning: " << c.runs - table.rows.size() << " of " << c.runs
+        << " runs are in no shard; '" << command_line(o) << " --resume' makes them\n";
   if (!o.no_figure && !table.rows.empty()) {
     const int rc = draw_figure(o.out_dir);
     if (rc == 0)
@@ -120,20 +152,71 @@ void reproduce_run(const campaign::Campaign& c, const CampaignCommandOptions& o,
   if (!r.pass) throw RunFailure("run " + std::to_string(index) + " failed: " + r.status + (r.reason.empty() ? "" : ": " + r.reason), 3);
 }
 
+void merge_shards(const campaign::Campaign& c, const CampaignCommandOptions& o, std::ostream& out,
+                  std::ostream& err) {
+  if (o.merge_dirs.empty()) throw UsageError("merge: give the shards' folders (SHARD_DIR...)");
+  std::unique_ptr<campaign::ResultsStore> store;
+  campaign::ExecutionResult r;
+  try {
+    store = std::make_unique<campaign::ResultsStore>(c, o.out_dir, true);
+    for (const auto& d : o.merge_dirs) {
+      if (!fs::is_directory(d)) throw UsageError("merge: '" + d + "' is not a folder");
+      if (fs::equivalent(d, o.out_dir)) continue;
+      r.executed += store->merge_from(d);
+      // The kept logs come along (a shard keeps the logs of its own runs).
+      std::error_code ec;
+      const fs::path logs = fs::path(d) / "logs";
+      if (fs::is_directory(logs)) {
+        fs::create_directories(fs::path(o.out_dir) / "logs", ec);
+        for (const auto& f : fs::directory_iterator(logs)) {
+          const fs::path to = fs::path(o.out_dir) / "logs" / f.path().filename();
+          if (!fs::exists(to)) fs::copy_file(f.path(), to, ec);
+          if (ec) err << "spacehil: warning: cannot copy " << f.path().string() << ": " << ec.message() << "\n";
+        }
+      }
+    }
+    store->write_table();
+  } catch (const campaign::ResultsStoreError& e) {
+    throw UsageError(e.what());
+  } catch (const fs::filesystem_error& e) {
+    throw UsageError(std::string("merge: ") + e.what());
+  }
+  store.reset();
+  finish(c, o, r, 0, out, err);
+}
+
 }  // namespace
 
 CLI::App* add_campaign_command(CLI::App& app, CampaignCommandOptions& opts, std::ostream& out,
                                std::ostream& err) {
   CLI::App* cmd = app.add_subcommand("campaign", "many runs of a scenario with dispersed conditions (docs/campaigns.md)");
-  cmd->add_option("campaign", opts.campaign_path, "campaign YAML file")->required();
-  cmd->add_option("--out", opts.out_dir, "output folder (results.csv, summary.txt, logs/, the figure)")->required();
+  // Not ->required(): `spacehil campaign merge ...` gives them to its own subcommand.
+  cmd->add_option("campaign", opts.campaign_path, "campaign YAML file");
+  cmd->add_option("--out", opts.out_dir, "output folder (results.csv, campaign.h5, summary.txt, logs/, the figure)");
   cmd->add_option("--workers", opts.workers, "worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   cmd->add_flag("--resume", opts.resume, "complete the campaign in --out: run only the missing runs");
   cmd->add_option("--run", opts.run, "reproduce run N alone: its scenario YAML and full log in DIR/runs/");
   cmd->add_flag("--mpi", opts.mpi, "distribute the runs over MPI ranks (mpirun -n N spacehil campaign ... --mpi)");
   cmd->add_flag("--quiet", opts.quiet, "no progress line");
   cmd->add_flag("--no-figure", opts.no_figure, "do not draw DIR/campaign.png");
-  cmd->callback([&opts, &out, &err] { run_campaign_command(opts, out, err); });
+  cmd->add_option("--shard", opts.shard,
+                  "k/K: only the runs whose index % K == k (task k of a job array; join with 'campaign merge')");
+  CLI::App* merge = cmd->add_subcommand(
+      "merge", "join shards (--shard k/K folders) into one results table: spacehil campaign merge FILE --out DIR SHARD_DIR...");
+  merge->add_option("campaign", opts.campaign_path, "campaign YAML file the shards ran")->required();
+  merge->add_option("--out", opts.out_dir, "output folder of the merged campaign")->required();
+  merge->add_option("shards", opts.merge_dirs, "the shards' output folders")->required();
+  merge->add_flag("--no-figure", opts.no_figure, "do not draw DIR/campaign.png");
+  merge->callback([&opts, &out, &err] {
+    opts.merging = true;
+    run_campaign_command(opts, out, err);
+  });
+  cmd->callback([&opts, &out, &err, merge] {
+    if (merge->parsed()) return;
+    if (opts.campaign_path.empty()) throw UsageError("campaign: the campaign file is required (spacehil campaign FILE --out DIR)");
+    if (opts.out_dir.empty()) throw UsageError("campaign: --out DIR is required");
+    run_campaign_command(opts, out, err);
+  });
   return cmd;
 }
 
@@ -145,6 +228,15 @@ void run_campaign_command(const CampaignCommandOptions& o, std::ostream& out, st
     throw UsageError(e.what());
   }
   g_campaign_interrupted = false;
+  if (o.merging) {
+    merge_shards(c, o, out, err);
+    return;
+  }
+  std::uint64_t shard = 0, shards = 1;
+  if (!o.shard.empty()) {
+    if (o.mpi || o.run) throw UsageError("--shard k/K: not with --mpi or --run (a shard runs on its own pool)");
+    std::tie(shard, shards) = parse_shard(o.shard);
+  }
   if (o.run) {
     if (o.mpi || o.resume) throw UsageError("--run N reproduces one run: without --mpi and --resume");
     reproduce_run(c, o, out);
@@ -178,7 +270,7 @@ void run_campaign_command(const CampaignCommandOptions& o, std::ostream& out, st
   } catch (const campaign::ResultsStoreError& e) {
     throw UsageError(e.what());
   }
-  const auto todo = store->missing(c.runs);
+  const auto todo = store->missing(c.runs, shard, shards);
   const campaign::ExecutionResult r = campaign::run_local(c, *store, todo, eo);
   if (tty) err << "\n";
   store->write_table();

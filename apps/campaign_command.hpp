@@ -1,6 +1,7 @@
 #pragma once
-// `spacehil campaign CAMPAIGN.yaml --out DIR [--workers N] [--resume] [--run N] [--mpi]`:
-// many runs of a scenario with dispersed conditions (campaign/, docs/campaigns.md).
+// `spacehil campaign CAMPAIGN.yaml --out DIR [--workers N] [--resume] [--run N] [--mpi]
+// [--shard k/K]` and `spacehil campaign merge CAMPAIGN.yaml --out DIR SHARD_DIR...`: many runs
+// of a scenario with dispersed conditions (campaign/, docs/campaigns.md).
 // Exit codes: 0 the campaign ran (whatever its pass rate; --run N: the run passed), 2 bad input
 // (campaign file, folder holding another campaign), 3 --run N failed a criterion, 130
 // interrupted (the table holds the finished runs: --resume completes it).
@@ -9,6 +10,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace spacehil::app {
 
@@ -21,6 +23,9 @@ struct CampaignCommandOptions {
   bool mpi = false;
   bool quiet = false;
   bool no_figure = false;
+  std::string shard;  // "k/K": only the runs with index % K == k (a job array's task)
+  bool merging = false;
+  std::vector<std::string> merge_dirs;  // merge: the shards' folders
 };
 
 CLI::App* add_campaign_command(CLI::App& app, CampaignCommandOptions& opts, std::ostream& out,

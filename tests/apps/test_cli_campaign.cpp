@@ -237,3 +237,101 @@ TEST(CliCampaign, ShippedPaperCampaignLoadsAndItsFirstRunPasses) {
   EXPECT_NE(r.out.find("status                           completed"), std::string::npos) << r.out;
   fs::remove_all(d);
 }
+
+TEST(CliCampaign, ShardsMergedEqualAnUnshardedRunAndMissingShardsResume) {
+  const fs::path d = temp_dir("shards");
+  const fs::path c = write_campaign(d, 10);
+  int code = -1;
+  campaign(c, d / "full", "--workers 2", &code);
+  ASSERT_EQ(code, 0);
+  std::string dirs;
+  for (int k = 0; k < 3; ++k) {
+    const fs::path s = d / ("shard" + std::to_string(k));
+    const std::string o = campaign(c, s, "--workers 1 --shard " + std::to_string(k) + "/3", &code);
+    ASSERT_EQ(code, 0) << o;
+    // Shard k holds exactly the runs k, k + 3, ...
+    EXPECT_EQ(lines(s / "results.csv") - 1, (10 - k + 2) / 3) << o;
+    dirs += " " + s.string();
+  }
+  auto merge = [&](const fs::path& out, const std::string& shards) {
+    const auto r = run_cli("campaign merge " + c.string() + " --out " + out.string() + " --no-figure" + shards);
+    code = r.exit_code;
+    return r.out + r.err;
+  };
+  const std::string m = merge(d / "merged", dirs);
+  ASSERT_EQ(code, 0) << m;
+  EXPECT_EQ(slurp(d / "merged" / "results.csv"), slurp(d / "full" / "results.csv"));
+  EXPECT_EQ(lines(d / "merged" / "timing.csv"), 11);
+  EXPECT_TRUE(fs::exists(d / "merged" / "logs" / "run_000000.h5"));  // shard 0's kept log came along
+
+  // A lost shard: the merge says what is missing, --resume makes only that.
+  const std::string part = merge(d / "part", " " + (d / "shard0").string() + " " + (d / "shard2").string());
+  ASSERT_EQ(code, 0) << part;
+  EXPECT_NE(part.find("3 of 10 runs are in no shard"), std::string::npos) << part;
+  const std::string resumed = campaign(c, d / "part", "--resume", &code);
+  ASSERT_EQ(code, 0) << resumed;
+  EXPECT_NE(resumed.find("(3 runs made now, 7 from before)"), std::string::npos) << resumed;
+  EXPECT_EQ(slurp(d / "part" / "results.csv"), slurp(d / "full" / "results.csv"));
+
+  // A folder of another campaign (other seed) is refused, naming it.
+  const fs::path other = d / "other.yaml";
+  {
+    std::string t = slurp(c);
+    t.replace(t.find("seed: 99"), 8, "seed: 98");
+    std::ofstream(other) << t;
+  }
+  campaign(other, d / "other", "--shard 1/3", &code);
+  ASSERT_EQ(code, 0);
+  const std::string bad = merge(d / "bad", dirs + " " + (d / "other").string());
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(bad.find((d / "other").string()), std::string::npos) << bad;
+  const auto r = run_cli("campaign " + c.string() + " --out " + (d / "x").string() + " --shard 3/3");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("0 <= k < K"), std::string::npos) << r.err;
+  fs::remove_all(d);
+}
+
+TEST(CliCampaign, CampaignH5HoldsTheTableAndTheAttributes) {
+  // Read with h5py (an independent reader) and compared with results.csv parsed by Python's csv.
+  const fs::path d = temp_dir("h5");
+  const fs::path c = write_campaign(d, 6);
+  int code = -1;
+  campaign(c, d / "out", "", &code);
+  ASSERT_EQ(code, 0);
+  const fs::path script = d / "check.py";
+  std::ofstream(script) << R"(
+import csv, math, sys
+import h5py
+d = sys.argv[1]
+rows = list(csv.DictReader(open(d + "/results.csv")))
+timing = {r["index"]: float(r["wall_time_s"]) for r in csv.DictReader(open(d + "/timing.csv"))}
+f = h5py.File(d + "/campaign.h5", "r")
+a = f.attrs
+assert a["format"] == b"spacehil-campaign", a["format"]
+assert a["seed"] == 99 and a["runs"] == 6 and a["rows"] == 6 and a["sampling"] == b"random"
+assert a["campaign_yaml"].decode() == open(d + "/campaign.yaml").read()
+inputs = a["input_columns"].decode().split(",")
+assert inputs == list(f["inputs"]), (inputs, list(f["inputs"]))
+def same(x, s):
+    v = float(s)
+    return (math.isnan(x) and math.isnan(v)) or x == v
+for i, r in enumerate(rows):
+    assert int(f["index"][i]) == int(r["index"]) and int(f["seed"][i]) == int(r["seed"])
+    assert f["status"][i].decode() == r["status"] and f["reason"][i].decode() == r["reason"]
+    assert int(f["pass"][i]) == int(r["pass"])
+    assert f["wall_time_s"][i] == timing[r["index"]]
+    for k in inputs:
+        assert same(f["inputs"][k][i], r[k]), k
+    for k in a["outcome_columns"].decode().split(","):
+        assert same(f["outcomes"][k][i], r[k]), k
+    for k in a["criterion_columns"].decode().split(","):
+        assert int(f["criteria"][k][i]) == int(r[k]), k
+s = f["statistics"]
+assert s.attrs["runs"] == 6 and s.attrs["passed"] == sum(int(r["pass"]) for r in rows)
+assert s["spearman"].shape == (14, len(inputs)) and s["first_order"].shape == (14, len(inputs))
+print("ok")
+)";
+  const std::string o = spacehil::test::shell_output("/usr/bin/python3 " + script.string() + " " + (d / "out").string() + " 2>&1");
+  EXPECT_EQ(o, "ok\n") << o;
+  fs::remove_all(d);
+}

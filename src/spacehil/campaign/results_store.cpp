@@ -42,22 +42,8 @@ ResultsStore::ResultsStore(const Campaign& c, std::string dir, bool resume)
     throw ResultsStoreError("'" + dir_ + "' already holds campaign results: give --resume to complete them, "
                             "or another --out");
   if (has) {
-    if (read_file(d / "campaign.yaml") != c.text)
-      throw ResultsStoreError("--resume: '" + (d / "campaign.yaml").string() +
-                              "' differs from the campaign file given: the results belong to another campaign");
-    if (read_file(d / "campaign_base.yaml") != c.base_yaml)
-      throw ResultsStoreError("--resume: the base scenario differs from the one the results in '" + dir_ +
-                              "' were made with");
-    read_table((d / "results.csv").string(), false);
-    read_table((d / "results.partial.csv").string(), true);
-    // Wall times of the runs already in results.csv.
-    std::ifstream t(d / "timing.csv");
-    std::string line;
-    std::getline(t, line);
-    while (std::getline(t, line)) {
-      const auto f = csv_split(line);
-      if (f.size() == 2 && rows_.count(std::stoull(f[0]))) wall_[std::stoull(f[0])] = std::stod(f[1]);
-    }
+    check_same_campaign(dir_, "--resume");
+    read_folder(dir_, rows_, wall_);
   } else {
     write_atomically(d / "campaign.yaml", c.text);
     write_atomically(d / "campaign_base.yaml", c.base_yaml);
@@ -68,11 +54,65 @@ ResultsStore::ResultsStore(const Campaign& c, std::string dir, bool resume)
   std::fflush(partial_);
 }
 
+void ResultsStore::check_same_campaign(const std::string& dir, const std::string& flag) const {
+  const fs::path d(dir);
+  if (read_file(d / "campaign.yaml") != c_.text)
+    throw ResultsStoreError(flag + ": '" + (d / "campaign.yaml").string() +
+                            "' differs from the campaign file given: the results belong to another campaign");
+  if (read_file(d / "campaign_base.yaml") != c_.base_yaml)
+    throw ResultsStoreError(flag + ": the base scenario differs from the one the results in '" + dir +
+                            "' were made with");
+}
+
+void ResultsStore::read_folder(const std::string& dir, std::map<std::uint64_t, std::string>& rows,
+                               std::map<std::uint64_t, double>& wall) const {
+  const fs::path d(dir);
+  read_table((d / "results.csv").string(), false, rows, wall);
+  read_table((d / "results.partial.csv").string(), true, rows, wall);
+  // Wall times of the runs already in results.csv.
+  std::ifstream t(d / "timing.csv");
+  std::string line;
+  std::getline(t, line);
+  while (std::getline(t, line)) {
+    const auto f = csv_split(line);
+    try {
+      if (f.size() == 2 && rows.count(std::stoull(f[0])) && !wall.count(std::stoull(f[0])))
+        wall[std::stoull(f[0])] = std::stod(f[1]);
+    } catch (const std::exception&) {
+    }
+  }
+}
+
+std::size_t ResultsStore::merge_from(const std::string& other_dir) {
+  const fs::path d(other_dir);
+  if (!fs::exists(d / "results.csv") && !fs::exists(d / "results.partial.csv"))
+    throw ResultsStoreError("merge: '" + other_dir + "' holds no campaign results");
+  check_same_campaign(other_dir, "merge");
+  std::map<std::uint64_t, std::string> rows;
+  std::map<std::uint64_t, double> wall;
+  read_folder(other_dir, rows, wall);
+  std::size_t added = 0;
+  for (const auto& [i, row] : rows) {
+    const auto mine = rows_.find(i);
+    if (mine != rows_.end()) {
+      if (mine->second != row)
+        throw ResultsStoreError("merge: run " + std::to_string(i) + " in '" + other_dir +
+                                "' differs from the same run already merged: not the same build or campaign?");
+      continue;
+    }
+    const auto w = wall.find(i);
+    add_line(i, row, w == wall.end() ? 0.0 : w->second);
+    ++added;
+  }
+  return added;
+}
+
 ResultsStore::~ResultsStore() {
   if (partial_ != nullptr) std::fclose(partial_);
 }
 
-void ResultsStore::read_table(const std::string& path, bool with_wall) {
+void ResultsStore::read_table(const std::string& path, bool with_wall, std::map<std::uint64_t, std::string>& rows,
+                              std::map<std::uint64_t, double>& wall) const {
   std::ifstream f(path, std::ios::binary);
   if (!f) return;
   const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -100,10 +140,10 @@ void ResultsStore::read_table(const std::string& path, bool with_wall) {
     }
     if (with_wall) {
       const std::size_t cut = line.rfind(',');
-      rows_[index] = line.substr(0, cut);
-      wall_[index] = std::strtod(line.c_str() + cut + 1, nullptr);
+      rows[index] = line.substr(0, cut);
+      wall[index] = std::strtod(line.c_str() + cut + 1, nullptr);
     } else {
-      rows_[index] = line;
+      rows[index] = line;
     }
   }
 }

@@ -41,11 +41,19 @@ class ResultsStore {
   void add_line(std::uint64_t index, const std::string& row, double wall_time);
   // Writes results.csv (sorted) and timing.csv atomically, then removes the partial file.
   void write_table();
+  // Takes every run of another folder of the same campaign (a shard: --shard k/K): its
+  // campaign file and base scenario must be this campaign's, and a run both folders hold must
+  // have the same row. Returns how many runs were new here. Throws ResultsStoreError.
+  std::size_t merge_from(const std::string& other_dir);
   const std::map<std::uint64_t, std::string>& rows() const { return rows_; }
   const std::string& header() const { return header_; }
 
  private:
-  void read_table(const std::string& path, bool with_wall);
+  void check_same_campaign(const std::string& dir, const std::string& flag) const;
+  void read_folder(const std::string& dir, std::map<std::uint64_t, std::string>& rows,
+                   std::map<std::uint64_t, double>& wall) const;
+  void read_table(const std::string& path, bool with_wall, std::map<std::uint64_t, std::string>& rows,
+                  std::map<std::uint64_t, double>& wall) const;
   const Campaign& c_;
   std::string dir_, header_;
   std::mutex mutex_;

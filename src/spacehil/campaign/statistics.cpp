@@ -83,6 +83,46 @@ double spearman(const std::vector<double>& x0, const std::vector<double>& y0) {
   return sxy / std::sqrt(sxx * syy);
 }
 
+double first_order_index(const std::vector<double>& x0, const std::vector<double>& y0, int bins) {
+  std::vector<double> x, y;
+  for (std::size_t i = 0; i < x0.size() && i < y0.size(); ++i)
+    if (std::isfinite(x0[i]) && std::isfinite(y0[i])) {
+      x.push_back(x0[i]);
+      y.push_back(y0[i]);
+    }
+  const std::size_t n = x.size();
+  if (n < 16) return std::numeric_limits<double>::quiet_NaN();
+  const double nn = static_cast<double>(n);
+  int m = bins > 0 ? bins : static_cast<int>(std::lround(std::sqrt(nn)));
+  m = std::clamp(m, 2, 64);
+  // Class of each pair by its mid-rank: equal values share a rank, hence a class.
+  const auto rx = mid_ranks(x);
+  std::vector<double> sum(static_cast<std::size_t>(m), 0.0), count(static_cast<std::size_t>(m), 0.0);
+  std::vector<int> cls(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    cls[i] = std::min(m - 1, static_cast<int>((rx[i] - 1.0) * m / nn));
+    sum[static_cast<std::size_t>(cls[i])] += y[i];
+    count[static_cast<std::size_t>(cls[i])] += 1.0;
+  }
+  const double my = std::accumulate(y.begin(), y.end(), 0.0) / nn;
+  double ss_total = 0, ss_within = 0, ss_between = 0;
+  int classes = 0;
+  for (int k = 0; k < m; ++k)
+    if (count[static_cast<std::size_t>(k)] > 0) {
+      ++classes;
+      const double mk = sum[static_cast<std::size_t>(k)] / count[static_cast<std::size_t>(k)];
+      ss_between += count[static_cast<std::size_t>(k)] * (mk - my) * (mk - my);
+    }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double mk = sum[static_cast<std::size_t>(cls[i])] / count[static_cast<std::size_t>(cls[i])];
+    ss_total += (y[i] - my) * (y[i] - my);
+    ss_within += (y[i] - mk) * (y[i] - mk);
+  }
+  if (!(ss_total > 0) || classes < 2) return std::numeric_limits<double>::quiet_NaN();
+  const double ms_within = ss_within / (nn - classes);
+  return std::clamp((ss_between - (classes - 1) * ms_within) / (ss_total + ms_within), 0.0, 1.0);
+}
+
 CampaignStatistics campaign_statistics(const Campaign& c, const ResultsTable& t) {
   CampaignStatistics s;
   s.runs = t.rows.size();
@@ -119,12 +159,41 @@ CampaignStatistics campaign_statistics(const Campaign& c, const ResultsTable& t)
     os.p95 = percentile(f, 0.95);
     os.max = f.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::max_element(f.begin(), f.end());
     s.outcomes.push_back(os);
-    CampaignStatistics::Sensitivity best{name, "", std::numeric_limits<double>::quiet_NaN()};
+    CampaignStatistics::Sensitivity best{name, "", std::numeric_limits<double>::quiet_NaN(), "",
+                                         std::numeric_limits<double>::quiet_NaN()};
+    std::vector<double> rho_row, s1_row;
     for (const auto& in : c.input_columns) {
-      const double rho = spearman(column(in, false), v);
-      if (std::isfinite(rho) && !(std::fabs(rho) <= std::fabs(best.rho))) best = {name, in, rho};
+      const auto x = column(in, false);
+      const double rho = spearman(x, v), s1 = first_order_index(x, v);
+      rho_row.push_back(rho);
+      s1_row.push_back(s1);
+      if (std::isfinite(rho) && !(std::fabs(rho) <= std::fabs(best.rho))) {
+        best.input = in;
+        best.rho = rho;
+      }
+      if (std::isfinite(s1) && !(s1 <= best.first_order)) {
+        best.first_order_input = in;
+        best.first_order = s1;
+      }
     }
+    s.matrix_rows.push_back(name);
+    s.spearman_matrix.push_back(rho_row);
+    s.first_order_matrix.push_back(s1_row);
     if (!best.input.empty()) s.sensitivity.push_back(best);
+  }
+  {
+    // Success (every run, failed ones too) against each input.
+    std::vector<double> pass;
+    for (const auto& r : t.rows) pass.push_back(pass_col >= 0 && r[static_cast<std::size_t>(pass_col)] == "1" ? 1.0 : 0.0);
+    std::vector<double> rho_row, s1_row;
+    for (const auto& in : c.input_columns) {
+      const auto x = column(in, false);
+      rho_row.push_back(spearman(x, pass));
+      s1_row.push_back(first_order_index(x, pass));
+    }
+    s.matrix_rows.push_back("pass");
+    s.spearman_matrix.push_back(rho_row);
+    s.first_order_matrix.push_back(s1_row);
   }
   // Worst runs: the failed ones, then by final position error.
   std::vector<std::tuple<int, double, std::uint64_t, std::string>> order;
@@ -167,10 +236,16 @@ std::string statistics_text(const Campaign& c, const CampaignStatistics& s, cons
     os << std::left << std::setw(30) << o.name << std::right << std::setw(11) << g(o.p05) << std::setw(11)
        << g(o.p50) << std::setw(11) << g(o.p95) << std::setw(11) << g(o.max) << "\n";
   if (!s.sensitivity.empty()) {
-    os << "\nmost sensitive input per outcome (Spearman rank correlation)\n";
-    for (const auto& x : s.sensitivity)
-      os << "  " << std::left << std::setw(30) << x.outcome << std::right << std::setw(7) << std::fixed
-         << std::setprecision(2) << x.rho << std::defaultfloat << "  " << x.input << "\n";
+    os << "\nmost sensitive input per outcome: Spearman rank correlation rho; first-order index S1\n"
+          "(share of the outcome's variance its input alone explains, from the campaign's samples)\n";
+    for (const auto& x : s.sensitivity) {
+      os << "  " << std::left << std::setw(30) << x.outcome << std::right << " rho " << std::setw(5) << std::fixed
+         << std::setprecision(2) << x.rho << std::defaultfloat << "  " << std::left << std::setw(34) << x.input;
+      if (!x.first_order_input.empty())
+        os << " S1 " << std::fixed << std::setprecision(2) << x.first_order << std::defaultfloat << "  "
+           << x.first_order_input;
+      os << std::right << "\n";
+    }
   }
   if (!s.worst.empty()) {
     os << "\nworst runs (reproduce one with: " << command << " --run N)\n";

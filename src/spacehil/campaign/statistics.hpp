@@ -1,7 +1,8 @@
 #pragma once
 // A campaign's statistics from its results table: success probability with a Wilson score
-// interval, outcome percentiles, the worst runs, and which dispersed input drives each outcome
-// (Spearman rank correlation).
+// interval, outcome percentiles, the worst runs, and which dispersed input drives each outcome:
+// Spearman rank correlation (monotone effects) and first-order variance-based (Sobol) indices
+// estimated from the campaign's own samples (any sampling, no extra runs).
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -19,6 +20,18 @@ double percentile(std::vector<double> values, double p);
 // or a constant column. Pairs with a non-finite member are left out.
 double spearman(const std::vector<double>& x, const std::vector<double>& y);
 
+// First-order sensitivity index S = Var(E[Y | X]) / Var(Y) from given data (no Saltelli
+// design): the pairs are cut into `bins` classes of equal count by the rank of x (ties kept in
+// one class, so a discrete input gets a class per value at most), E[Y | X] is the class mean,
+// and the between-class variance is bias-corrected as omega squared of the one-way analysis of
+// variance, (SS_between - (M - 1) MS_within) / (SS_total + MS_within) (Hays 1963), so an input
+// with no effect gives about 0 rather than (M - 1) / N. bins = 0: round(sqrt(N)), within
+// [2, 64]. Pairs with a non-finite member are left out; NaN for fewer than 16 pairs or a
+// constant y. The estimator of e.g. Plischke, "An effective algorithm for computing global
+// sensitivity indices (EASI)", Reliab. Eng. Syst. Saf. 95 (2010) 354-360, with equal-count
+// classes in place of its Fourier filter.
+double first_order_index(const std::vector<double>& x, const std::vector<double>& y, int bins = 0);
+
 struct CampaignStatistics {
   std::uint64_t runs = 0, passed = 0;
   double pass_low = 0.0, pass_high = 0.0;  // 95 % Wilson
@@ -32,8 +45,15 @@ struct CampaignStatistics {
   struct Sensitivity {
     std::string outcome, input;
     double rho = 0.0;
+    std::string first_order_input;  // the input of the largest first-order index
+    double first_order = 0.0;
   };
   std::vector<Sensitivity> sensitivity;  // the strongest input per outcome (|rho|)
+  // Every outcome (rows, kOutcomeCount, completed runs) against every input (columns,
+  // Campaign::input_columns); NaN where not defined. The pass indicator (every run) is the
+  // last row: which input decides success.
+  std::vector<std::string> matrix_rows;
+  std::vector<std::vector<double>> spearman_matrix, first_order_matrix;
   std::vector<std::pair<std::uint64_t, std::string>> worst;  // failed runs first, then largest final error
 };
 
