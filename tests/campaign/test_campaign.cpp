@@ -326,3 +326,58 @@ TEST(Statistics, WilsonPercentileSpearmanAgainstKnownValues) {
   EXPECT_DOUBLE_EQ(spearman({1, 2, 3, 4, 5}, {5, 6, 7, 8, 7}), 0.82078268166812329);  // scipy.stats.spearmanr
   EXPECT_DOUBLE_EQ(spearman({1, 2, 3}, {3, 2, 1}), -1.0);
 }
+
+// The Ishigami function (Ishigami, Homma 1990), the usual check of variance-based indices:
+// Y = sin x1 + a sin^2 x2 + b x3^4 sin x1 on U(-pi, pi)^3, whose first-order indices are known
+// in closed form (Sobol', Levitan 1999): V1 = (1 + b pi^4 / 5)^2 / 2, V2 = a^2 / 8, V3 = 0,
+// V = a^2 / 8 + b pi^4 / 5 + b^2 pi^8 / 18 + 1 / 2 (S1 = 0.3139, S2 = 0.4424, S3 = 0).
+TEST(Statistics, FirstOrderIndicesOfTheIshigamiFunction) {
+  const double a = 7, b = 0.1, pi = M_PI;
+  const double V = a * a / 8 + b * std::pow(pi, 4) / 5 + b * b * std::pow(pi, 8) / 18 + 0.5;
+  const double S[3] = {0.5 * std::pow(1 + b * std::pow(pi, 4) / 5, 2) / V, a * a / 8 / V, 0.0};
+  for (const auto method : {SamplingMethod::Random, SamplingMethod::LatinHypercube, SamplingMethod::Sobol}) {
+    const int n = 4096;
+    const Design design(method, 11, n, 3);
+    std::vector<double> x[3], y;
+    double u[3];
+    for (int i = 0; i < n; ++i) {
+      design.point(static_cast<std::uint64_t>(i), u);
+      for (int d = 0; d < 3; ++d) x[d].push_back(-pi + 2 * pi * u[d]);
+      y.push_back(std::sin(x[0].back()) + a * std::pow(std::sin(x[1].back()), 2) +
+                  b * std::pow(x[2].back(), 4) * std::sin(x[0].back()));
+    }
+    // Sampling error of the estimator at n = 4096 is about 0.01 (and its bias from the 64
+    // classes' width below that): 0.03 fails an estimator off by a tenth of the largest index.
+    for (int d = 0; d < 3; ++d)
+      EXPECT_NEAR(first_order_index(x[d], y), S[d], 0.03) << "x" << d + 1 << ", " << to_string(method);
+  }
+}
+
+TEST(Statistics, FirstOrderIndicesOfALinearModelAndADiscreteInput) {
+  // Y = 2 x1 + x2 + c(k), x1, x2 standard normal, k one of 3 values: the variances add,
+  // S_i = Var_i / sum. The discrete input's classes are its values (ties kept together).
+  const int n = 3000;
+  const Design design(SamplingMethod::Random, 5, n, 3);
+  const Distribution k3 = choice({0, 1, 2}, {});
+  const double shift[3] = {-1.5, 0.0, 1.5};  // variance of the shift: 1.5
+  std::vector<double> x1, x2, k, y;
+  double u[3];
+  for (int i = 0; i < n; ++i) {
+    design.point(static_cast<std::uint64_t>(i), u);
+    double kk = 0;
+    k3.sample(&u[2], &kk);
+    x1.push_back(normal_quantile(u[0]));
+    x2.push_back(normal_quantile(u[1]));
+    k.push_back(kk);
+    y.push_back(2 * x1.back() + x2.back() + shift[static_cast<int>(kk)]);
+  }
+  const double V = 4 + 1 + 1.5;
+  EXPECT_NEAR(first_order_index(x1, y), 4 / V, 0.03);
+  EXPECT_NEAR(first_order_index(x2, y), 1 / V, 0.03);
+  EXPECT_NEAR(first_order_index(k, y), 1.5 / V, 0.03);
+  // An input that does not enter Y: about 0, not the uncorrected (M - 1) / N bias.
+  std::vector<double> unrelated;
+  for (int i = 0; i < n; ++i) unrelated.push_back(std::sin(1e3 * i));
+  EXPECT_LT(first_order_index(unrelated, y), 0.01);
+  EXPECT_TRUE(std::isnan(first_order_index({1, 2, 3}, {1, 2, 3})));  // too few pairs
+}
