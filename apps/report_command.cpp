@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "spacehil/campaign/results_h5.hpp"
 #include "spacehil/io/run_log_reader.hpp"
 
 #include "model_command.hpp"  // UsageError
@@ -39,8 +40,9 @@ std::string report_python_dir() {
 
 namespace {
 
-// /usr/bin/python3 -m spacehil_report ... ; returns its exit status.
-int run_python(const std::string& python_dir, const std::vector<std::string>& args) {
+// /usr/bin/python3 -m <module> ... ; returns its exit status.
+int run_python(const std::string& python_dir, const std::vector<std::string>& args,
+               const char* module = "spacehil_report") {
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("report: cannot fork the Python process");
   if (pid == 0) {
@@ -49,10 +51,9 @@ int run_python(const std::string& python_dir, const std::vector<std::string>& ar
     std::vector<char*> argv;
     static char python[] = "/usr/bin/python3";
     static char m[] = "-m";
-    static char mod[] = "spacehil_report";
     argv.push_back(python);
     argv.push_back(m);
-    argv.push_back(mod);
+    argv.push_back(const_cast<char*>(module));
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     execv(python, argv.data());
@@ -64,10 +65,33 @@ int run_python(const std::string& python_dir, const std::vector<std::string>& ar
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
+// A campaign's page (python/spacehil_report/campaign_report.py): no validation, no frames.
+std::string campaign_report(const fs::path& h5, const ReportCommandOptions& o, std::ostream& out) {
+  const fs::path dir = o.out_dir.empty() ? h5.parent_path() / "campaign_report" : fs::path(o.out_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw UsageError("--out: cannot create directory '" + dir.string() + "'");
+  const int rc = run_python(report_python_dir(), {"--campaign", h5.string(), "--out", dir.string()},
+                            "spacehil_report.campaign_report");
+  if (rc == 2) throw UsageError("report: the campaign page could not be made from '" + h5.string() + "' (see above)");
+  if (rc != 0) throw RunFailure("report: /usr/bin/python3 -m spacehil_report.campaign_report exited with " + std::to_string(rc), 1);
+  const std::string index = (dir / "index.html").string();
+  out << "report: " << index << '\n';
+  return index;
+}
+
 }  // namespace
 
 std::string run_report_command(const ReportCommandOptions& o, std::ostream& out, std::ostream& err) {
   if (!fs::exists(o.log_path)) throw UsageError("'" + o.log_path + "': no such file");
+  // A campaign: its folder or its campaign.h5.
+  if (fs::is_directory(o.log_path)) {
+    const fs::path h5 = fs::path(o.log_path) / "campaign.h5";
+    if (!fs::exists(h5))
+      throw UsageError("'" + o.log_path + "': a folder without campaign.h5 (give a run log RUN.h5 or a campaign's folder)");
+    return campaign_report(h5, o, out);
+  }
+  if (campaign::is_campaign_h5(o.log_path)) return campaign_report(o.log_path, o, out);
   const fs::path log(o.log_path);
   const fs::path dir = o.out_dir.empty() ? log.parent_path() / (log.stem().string() + "_report") : fs::path(o.out_dir);
   std::error_code ec;
@@ -124,8 +148,9 @@ CLI::App* add_report_command(CLI::App& app, ReportCommandOptions& o, std::ostrea
   auto* cmd = app.add_subcommand(
       "report",
       "figures in the spirit of the paper's figures 7-17 (PNG and SVG) and one self-contained HTML "
-      "page for a run log; validates the run first if needed");
-  cmd->add_option("log", o.log_path, "run log file (.h5)")->required()->type_name("RUN.h5");
+      "page for a run log (validates the run first if needed), or a campaign's page "
+      "(spacehil report DIR/campaign.h5, or DIR)");
+  cmd->add_option("log", o.log_path, "run log file (.h5), or a campaign's campaign.h5 or folder")->required()->type_name("RUN.h5|DIR");
   cmd->add_option("--out", o.out_dir, "output directory (default: <stem>_report next to the log)");
   cmd->add_flag("--revalidate", o.revalidate, "validate again even if RUN.validation.h5 is current");
   cmd->add_flag("--no-frames", o.no_frames, "skip the offscreen rendering of figure 7");

@@ -3,6 +3,8 @@
 // Validates the run first when RUN.validation.h5 is missing or older than the log, renders the
 // figure-7 frames of the test-bed offscreen (MuJoCo + OSMesa), then draws figures 8-17 and
 // writes DIR/index.html with python/spacehil_report (matplotlib, run by /usr/bin/python3).
+// `spacehil report CAMPAIGN_DIR[/campaign.h5] [--out DIR]`: the campaign's page instead
+// (spacehil_report.campaign_report; default DIR: CAMPAIGN_DIR/campaign_report).
 #include <CLI/CLI.hpp>
 #include <ostream>
 #include <string>

@@ -40,6 +40,10 @@ add_test(NAME report.python COMMAND ${SPACEHIL_PYTHON} -m unittest -v test_repor
   WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/report)
 set_tests_properties(report.python PROPERTIES TIMEOUT 300
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;SPACEHIL_CLI=$<TARGET_FILE:spacehil>;SPACEHIL_PYTHON=${SPACEHIL_PYTHON};MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
+add_test(NAME report.campaign COMMAND ${SPACEHIL_PYTHON} -m unittest -v test_campaign_report
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/report)
+set_tests_properties(report.campaign PROPERTIES TIMEOUT 120
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;SPACEHIL_CLI=$<TARGET_FILE:spacehil>;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
 
 # The architecture's one rule (docs/architecture.md): every include points down the data flow.
 add_test(NAME repo.layers COMMAND ${SPACEHIL_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check-layers)

@@ -323,6 +323,7 @@ TEST(Statistics, WilsonPercentileSpearmanAgainstKnownValues) {
   EXPECT_NEAR(hi, 0.9433, 5e-5);
   EXPECT_DOUBLE_EQ(percentile({1, 2, 3, 4}, 0.5), 2.5);   // numpy.percentile(.., 50)
   EXPECT_NEAR(percentile({1, 2, 3, 4, 10}, 0.95), 8.8, 1e-14);
+  EXPECT_EQ(percentile({1.0, HUGE_VAL, HUGE_VAL}, 0.75), HUGE_VAL);  // runs that never converged: inf, not NaN
   EXPECT_DOUBLE_EQ(spearman({1, 2, 3, 4, 5}, {5, 6, 7, 8, 7}), 0.82078268166812329);  // scipy.stats.spearmanr
   EXPECT_DOUBLE_EQ(spearman({1, 2, 3}, {3, 2, 1}), -1.0);
 }

@@ -59,6 +59,8 @@ double percentile(std::vector<double> v, double p) {
   const double h = p * static_cast<double>(v.size() - 1);
   const auto lo = static_cast<std::size_t>(std::floor(h));
   const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  // Equal neighbours (infinite ones too: a time to converge of runs that never did) are the value.
+  if (v[hi] == v[lo]) return v[lo];
   return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
