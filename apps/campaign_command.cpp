@@ -25,9 +25,15 @@ namespace {
 volatile bool g_campaign_interrupted = false;
 extern "C" void on_campaign_sigint(int) { g_campaign_interrupted = true; }
 
+// SIGTERM as SIGINT: what mpirun sends every rank on Ctrl-C (then SIGKILL 1 s later, OpenMPI's
+// odls_base_sigkill_timeout) and a batch scheduler at a job's time limit.
 struct SigintScope {
   void (*previous)(int) = std::signal(SIGINT, on_campaign_sigint);
-  ~SigintScope() { std::signal(SIGINT, previous); }
+  void (*previous_term)(int) = std::signal(SIGTERM, on_campaign_sigint);
+  ~SigintScope() {
+    std::signal(SIGINT, previous);
+    std::signal(SIGTERM, previous_term);
+  }
 };
 
 // /usr/bin/python3 -m spacehil_report.campaign DIR: the campaign's figure. Returns its status.

@@ -335,3 +335,158 @@ print("ok")
   EXPECT_EQ(o, "ok\n") << o;
   fs::remove_all(d);
 }
+
+TEST(CliCampaign, JointLimitCyclesAreCountedInTheLoopNotFromThinnedLogs) {
+  // A joint-limit margin wide enough to be active for part of the run. The campaign's count
+  // equals the number of logged records flagged kFaultJointLimitMargin (bit 5) in the run's
+  // full log (log_every 1, read with h5py), and does not change when the log is thinned.
+  const fs::path d = temp_dir("joint_limit");
+  std::string counts[2];
+  for (int k = 0; k < 2; ++k) {
+    const fs::path c = d / ("c" + std::to_string(k) + ".yaml");
+    std::ofstream(c) << "base: " << (repo_root() / "scenarios" / "ideal.yaml").string() << "\nruns: 2\n"
+                     << "overrides: {duration_s: 2, control_period_s: 0.002, output: {log_every: "
+                     << (k == 0 ? 1 : 7) << "}, controller: {joint_limit_margin_deg: 40}}\n"
+                     << "dispersions:\n  - key: satellite.mass_kg\n    uniform: {low: 0.8, high: 1.2}\n"
+                     << "    apply: scale\nlogs: {first: 1, failures: false}\n";
+    int code = -1;
+    const fs::path out = d / ("out" + std::to_string(k));
+    campaign(c, out, "", &code);
+    ASSERT_EQ(code, 0);
+    counts[k] = spacehil::test::shell_output(
+        "/usr/bin/python3 -c \"import csv,sys; r=list(csv.DictReader(open(sys.argv[1]))); "
+        "print(r[0]['joint_limit_cycles'])\" " + (out / "results.csv").string());
+    if (k == 0) {
+      const std::string flagged = spacehil::test::shell_output(
+          "/usr/bin/python3 -c \"import h5py,sys; f=h5py.File(sys.argv[1],'r'); "
+          "print(int(((f['faults'][()] >> 5) & 1).sum()))\" " + (out / "logs" / "run_000000.h5").string());
+      EXPECT_EQ(counts[0], flagged);
+      EXPECT_GT(std::stoi(flagged), 10) << "the margin should be active for a while";
+    }
+  }
+  EXPECT_EQ(counts[0], counts[1]);
+  fs::remove_all(d);
+}
+
+namespace {
+
+// Runs that take about a minute each on the ideal test-bed (30 000 s at 2 ms): whatever ends
+// them within seconds interrupted them.
+fs::path write_long_campaign(const fs::path& dir, const std::string& extra = "") {
+  const fs::path p = dir / "long.yaml";
+  std::ofstream(p) << "base: " << (repo_root() / "scenarios" / "ideal.yaml").string() << "\nruns: 6\n"
+                   << "overrides: {duration_s: 30000, control_period_s: 0.002}\n"
+                   << "dispersions:\n  - key: satellite.mass_kg\n    uniform: {low: 0.8, high: 1.2}\n"
+                   << "    apply: scale\nlogs: {first: 0, failures: false}\n"
+                   << extra;
+  return p;
+}
+
+// Waits for pid; the exit code, -1 past the deadline (the process is then killed).
+int wait_exit(pid_t pid, double seconds) {
+  const auto t0 = std::chrono::steady_clock::now();
+  int status = 0;
+  while (::waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(seconds)) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+void wait_for_file(const fs::path& p) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(p) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(30))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+}
+
+}  // namespace
+
+TEST(CliCampaign, RunPastItsTimeLimitIsRecordedAsTimeoutAndTheCampaignGoesOn) {
+  const fs::path d = temp_dir("timeout");
+  const fs::path c = write_long_campaign(d, "time_limit_s: 0.3\n");
+  int code = -1;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string o = campaign(c, d / "out", "--workers 2", &code);
+  ASSERT_EQ(code, 0) << o;
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30)) << "the runs were not stopped";
+  const std::string t = slurp(d / "out" / "results.csv");
+  EXPECT_EQ(lines(d / "out" / "results.csv"), 7) << t;
+  std::istringstream rows(t);
+  std::string row;
+  std::getline(rows, row);
+  while (std::getline(rows, row)) {
+    EXPECT_NE(row.find(",timeout,wall time beyond time_limit_s (0.3 s),"), std::string::npos) << row;
+    EXPECT_EQ(row.substr(row.size() - 2), ",0") << row;  // failed
+  }
+  fs::remove_all(d);
+}
+
+TEST(CliCampaign, CtrlCStopsTheRunningRunsAndKeepsTheFinishedOnes) {
+  const fs::path d = temp_dir("sigint");
+  const fs::path c = write_long_campaign(d);
+  const fs::path out = d / "out";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string o = out.string(), cs = c.string(), log = (d / "log.txt").string();
+    ::freopen(log.c_str(), "w", stdout);
+    ::freopen(log.c_str(), "a", stderr);
+    execl(SPACEHIL_CLI, SPACEHIL_CLI, "campaign", cs.c_str(), "--out", o.c_str(), "--workers", "2", "--no-figure",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  wait_for_file(out / "results.partial.csv");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(pid, SIGINT);
+  EXPECT_EQ(wait_exit(pid, 20), 130) << slurp(d / "log.txt");
+  const std::string log = slurp(d / "log.txt");
+  EXPECT_NE(log.find("interrupted: 0 of 6 runs in the table"), std::string::npos) << log;
+  EXPECT_NE(log.find("--resume' makes the 6 missing"), std::string::npos) << log;
+  EXPECT_EQ(lines(out / "results.csv"), 1);  // interrupted runs are not results
+  fs::remove_all(d);
+}
+
+TEST(CliCampaign, CtrlCUnderMpiStopsTheRunsOnTheWorkers) {
+  // Delivered to the ranks as srun does (mpirun itself would kill the job), first to every
+  // rank, then to a single one: either way every worker's running run stops within seconds.
+  const fs::path d = temp_dir("mpi_sigint");
+  const fs::path c = write_long_campaign(d);
+  for (const bool all : {true, false}) {
+    const fs::path out = d / (all ? "all" : "one");
+    const fs::path logp = d / (all ? "all.txt" : "one.txt");
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+      ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+      ::setenv("OMPI_MCA_btl", "self,vader", 1);
+      const std::string o = out.string(), cs = c.string(), log = logp.string();
+      ::freopen(log.c_str(), "w", stdout);
+      ::freopen(log.c_str(), "a", stderr);
+      execlp("mpirun", "mpirun", "--allow-run-as-root", "--oversubscribe", "-n", "3", SPACEHIL_CLI, "campaign",
+             cs.c_str(), "--out", o.c_str(), "--mpi", "--no-figure", static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    wait_for_file(out / "results.partial.csv");
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    std::vector<pid_t> ranks;
+    {
+      std::ifstream f("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) + "/children");
+      for (pid_t r; f >> r;) ranks.push_back(r);
+    }
+    ASSERT_EQ(ranks.size(), 3u) << "mpirun's children: the ranks";
+    if (all)
+      for (pid_t r : ranks) ::kill(r, SIGINT);
+    else
+      ::kill(ranks.back(), SIGINT);
+    EXPECT_EQ(wait_exit(pid, 20), 130) << slurp(logp);
+    const std::string log = slurp(logp);
+    EXPECT_NE(log.find("interrupted: 0 of 6 runs in the table"), std::string::npos) << log;
+    EXPECT_EQ(lines(out / "results.csv"), 1) << log;
+  }
+  fs::remove_all(d);
+}

@@ -314,6 +314,8 @@ TEST(CampaignFile, ErrorsNameFileLineKeyAndReason) {
   const std::string cov = error_of(campaign_text("dispersions:\n  - keys: [\"desired.r_ee_m[0]\", \"desired.r_ee_m[1]\"]\n"
                                                  "    correlated_normal: {mean: [0, 0], covariance: [[1, 2], [2, 1]]}\n    apply: add\n"), f);
   EXPECT_NE(cov.find("camp.yaml:6: dispersions[0].correlated_normal: covariance must be positive definite"), std::string::npos) << cov;
+  const std::string traj = error_of(campaign_text("trajectory_outcomes: false\ncriteria:\n  - {outcome: time_to_converge_s, max: 1}\n"), f);
+  EXPECT_NE(traj.find("camp.yaml:6: criteria[0].outcome: 'time_to_converge_s' needs every cycle's error"), std::string::npos) << traj;
 }
 
 TEST(Statistics, WilsonPercentileSpearmanAgainstKnownValues) {

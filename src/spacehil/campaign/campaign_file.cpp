@@ -404,7 +404,9 @@ Campaign load_campaign_string(const std::string& text, const std::string& source
   }
   if (!root.IsMap()) rd.fail(root, "", "a campaign file is a mapping (name, base, seed, runs, dispersions, ...)");
   rd.known(root, "", {"name", "description", "base", "seed", "runs", "sampling", "grid_levels",
-                      "time_limit_s", "overrides", "dispersions", "convergence", "criteria", "logs"});
+                      "time_limit_s", "overrides", "dispersions", "convergence", "criteria", "logs",
+                      "trajectory_outcomes"});
+  if (root["trajectory_outcomes"]) c.trajectory_outcomes = rd.boolean(root["trajectory_outcomes"], "trajectory_outcomes");
   c.name = root["name"] ? rd.string(root["name"], "name")
                         : std::filesystem::path(source_name).stem().string();
   if (root["description"]) c.description = rd.string(root["description"], "description");
@@ -629,6 +631,9 @@ Campaign load_campaign_string(const std::string& text, const std::string& source
         rd.fail(n["outcome"], where + ".outcome", "unknown outcome '" + name + "' (known: " + list + ")");
       }
       k.outcome = *o;
+      if (!c.trajectory_outcomes && (k.outcome == Outcome::TimeToConverge || k.outcome == Outcome::MaxPositionError))
+        rd.fail(n["outcome"], where + ".outcome",
+                "'" + name + "' needs every cycle's error: not with trajectory_outcomes: false");
       if (n["min"]) k.min = rd.number(n["min"], where + ".min");
       if (n["max"]) k.max = rd.number(n["max"], where + ".max");
       if (!k.min && !k.max) rd.fail(n, where, "needs min or max (or both)");

@@ -81,6 +81,9 @@ struct Campaign {
   std::vector<std::string> input_columns;  // every path of every dispersion, in order
   int dimensions = 0;
   double converged_position_m = 1e-3, converged_orientation_rad = 1e-3;
+  // false: no per-cycle record for the run's outcomes (about 9 % of an ideal run's time):
+  // time_to_converge_s and max_position_error_m are then NaN, and no criterion may use them.
+  bool trajectory_outcomes = true;
   std::vector<Criterion> criteria;  // the first is always status == completed
   int keep_first = 0;          // full HDF5 logs of runs 0 .. keep_first - 1
   bool keep_failures = true;   // and of every run that fails a criterion

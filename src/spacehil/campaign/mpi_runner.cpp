@@ -3,11 +3,18 @@
 // run's row, or nothing at first - with the next missing run index or a stop, so a slow rank
 // holds nobody back; rows are the same text the threaded pool writes, and the table is sorted
 // by index at the end, so it is the same bytes however the runs were spread.
+//
+// Ctrl-C: whichever rank gets the signal stops the campaign. Rank 0 stops handing out runs
+// and sends every worker an abort message, which each worker's watchdog thread polls beside
+// its run (MPI_THREAD_SERIALIZED: the run's thread makes no MPI call while the watchdog lives)
+// and which stops the run safely; a worker that gets the signal itself stops its run and tells
+// rank 0 ("!"), which then does the same. Interrupted runs are not results: --resume makes them.
 #include <atomic>
 #include <chrono>
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "spacehil/campaign/runner.hpp"
 
@@ -22,14 +29,15 @@ namespace spacehil::campaign {
 
 #ifdef SPACEHIL_HAVE_MPI
 namespace {
-constexpr int kTagResult = 1, kTagWork = 2, kTagStop = 3;
+constexpr int kTagResult = 1, kTagWork = 2, kTagStop = 3, kTagAbort = 4;
 }
 
 bool mpi_built() { return true; }
 void mpi_init() {
   int ready = 0;
   MPI_Initialized(&ready);
-  if (!ready) MPI_Init(nullptr, nullptr);
+  int provided = 0;
+  if (!ready) MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided);
 }
 void mpi_finalize() {
   int done = 0;
@@ -75,14 +83,27 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
     auto last = t0;
     std::size_t next = 0;
     int active = size - 1;
-    bool stopping = false;
+    bool stopping = false, aborted = false;
+    std::vector<MPI_Request> aborts;
+    std::vector<char> stopped(static_cast<std::size_t>(size), 0);  // sent its stop: gone
     std::string buffer;
+    // Every worker still there stops its running run (once).
+    auto abort_workers = [&] {
+      if (aborted) return;
+      aborted = true;
+      for (int r = 1; r < size; ++r)
+        if (!stopped[static_cast<std::size_t>(r)]) {
+          aborts.emplace_back();
+          MPI_Isend(nullptr, 0, MPI_CHAR, r, kTagAbort, MPI_COMM_WORLD, &aborts.back());
+        }
+    };
     while (active > 0) {
       int flag = 0;
       MPI_Status st;
       MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &flag, &st);
       const auto now = std::chrono::steady_clock::now();
       if (opt.interrupt != nullptr && *opt.interrupt) stopping = true;
+      if (stopping) abort_workers();
       if (opt.progress && now - last > std::chrono::milliseconds(500)) {
         last = now;
         opt.progress({out.result.executed, out.result.failed, todo.size(),
@@ -96,7 +117,10 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
       MPI_Get_count(&st, MPI_CHAR, &count);
       buffer.assign(static_cast<std::size_t>(count), '\0');
       MPI_Recv(buffer.data(), count, MPI_CHAR, st.MPI_SOURCE, kTagResult, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-      if (count > 0) {
+      if (count == 1 && buffer[0] == '!') {  // the worker was interrupted itself: everyone stops
+        stopping = true;
+        abort_workers();
+      } else if (count > 0) {
         // "<pass>\x1f<wall>\x1f<row>"
         const std::size_t a = buffer.find('\x1f'), b = buffer.find('\x1f', a + 1);
         const bool pass = buffer.substr(0, a) == "1";
@@ -111,10 +135,12 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
         MPI_Send(&index, 1, MPI_UNSIGNED_LONG_LONG, st.MPI_SOURCE, kTagWork, MPI_COMM_WORLD);
       } else {
         MPI_Send(nullptr, 0, MPI_CHAR, st.MPI_SOURCE, kTagStop, MPI_COMM_WORLD);
+        stopped[static_cast<std::size_t>(st.MPI_SOURCE)] = 1;
         --active;
       }
     }
     out.result.interrupted = stopping && out.result.executed < todo.size();
+    if (!aborts.empty()) MPI_Waitall(static_cast<int>(aborts.size()), aborts.data(), MPI_STATUSES_IGNORE);
     store->write_table();
     if (opt.progress)
       opt.progress({out.result.executed, out.result.failed, todo.size(),
@@ -125,35 +151,56 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
   int ok = 0;
   MPI_Bcast(&ok, 1, MPI_INT, 0, MPI_COMM_WORLD);
   if (!ok) return out;
-  std::string message;  // empty: ready for the first run
+  std::string message;  // empty: ready for a run
+  bool aborted = false;  // rank 0's abort received: the next answer is a stop
   for (;;) {
     MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0, kTagResult, MPI_COMM_WORLD);
     MPI_Status st;
-    MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
+    for (;;) {
+      MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
+      if (st.MPI_TAG != kTagAbort) break;
+      MPI_Recv(nullptr, 0, MPI_CHAR, 0, kTagAbort, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      aborted = true;
+    }
     if (st.MPI_TAG == kTagStop) {
       MPI_Recv(nullptr, 0, MPI_CHAR, 0, kTagStop, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      // An abort sent while this rank was idle arrives before the stop (same sender, ordered).
       return out;
     }
     unsigned long long index = 0;
     MPI_Recv(&index, 1, MPI_UNSIGNED_LONG_LONG, 0, kTagWork, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     volatile bool stop = false, timed_out = false;
-    // The time limit, watched beside the run as the pool's monitor does.
+    // Beside the run: its time limit, this rank's own Ctrl-C, and rank 0's abort.
     std::atomic<bool> running{true};
-    std::thread watchdog;
-    if (c.time_limit_s > 0)
-      watchdog = std::thread([&] {
-        const auto t0 = std::chrono::steady_clock::now();
-        while (running.load()) {
-          std::this_thread::sleep_for(std::chrono::milliseconds(20));
-          if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > c.time_limit_s) {
-            timed_out = true;
+    std::thread watchdog([&] {
+      const auto t0 = std::chrono::steady_clock::now();
+      while (running.load()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        if (c.time_limit_s > 0 &&
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > c.time_limit_s) {
+          timed_out = true;
+          stop = true;
+        }
+        if (opt.interrupt != nullptr && *opt.interrupt) stop = true;
+        if (!aborted) {
+          int flag = 0;
+          MPI_Iprobe(0, kTagAbort, MPI_COMM_WORLD, &flag, MPI_STATUS_IGNORE);
+          if (flag) {
+            MPI_Recv(nullptr, 0, MPI_CHAR, 0, kTagAbort, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+            aborted = true;
             stop = true;
           }
         }
-      });
+      }
+    });
     RunRecord r = run_for_campaign(c, design, index, out_dir, &stop, &timed_out);
     running.store(false);
-    if (watchdog.joinable()) watchdog.join();
+    watchdog.join();
+    if (r.interrupted) {
+      // Not a result. Rank 0 knows already (its abort), or learns it from this rank ("!").
+      message = aborted ? std::string() : std::string("!");
+      continue;
+    }
     ++out.result.executed;
     message = std::string(r.pass ? "1" : "0") + '\x1f' + format_number(r.wall_time) + '\x1f' + csv_row(c, r);
   }

@@ -24,18 +24,17 @@ const char* status_name(RunStatus s) {
   return "error";
 }
 
-// Outcomes that need the whole trajectory, from the logged records on the loop's thread.
+// Outcomes that need the whole trajectory, from the logged records on the loop's thread
+// (output.log_every thins them: the time to converge is then known to log_every cycles).
 struct Tracker {
   double tol_p, tol_r;
   double t_converged = 0.0;
   bool inside = false, any = false;
   double max_position_error = 0.0;
-  std::uint64_t joint_limit_cycles = 0;
   void operator()(const LogRecord& r) {
     const double ep = std::sqrt(r.error[0] * r.error[0] + r.error[1] * r.error[1] + r.error[2] * r.error[2]);
     const double er = std::sqrt(r.error[3] * r.error[3] + r.error[4] * r.error[4] + r.error[5] * r.error[5]);
     max_position_error = std::max(max_position_error, ep);
-    if (r.faults & kFaultJointLimitMargin) ++joint_limit_cycles;
     const bool in = ep <= tol_p && er <= tol_r;
     // The time the error last entered the tolerance and stayed there.
     if (in && (!inside || !any)) t_converged = r.t;
@@ -143,7 +142,7 @@ RunRecord execute_run(const Campaign& c, const Design& design, std::uint64_t ind
   ExperimentOptions eo;
   eo.write_log = o.write_log;
   eo.interrupt = o.interrupt;
-  eo.observe = [&tracker](const LogRecord& r) { tracker(r); };
+  if (c.trajectory_outcomes) eo.observe = [&tracker](const LogRecord& r) { tracker(r); };
   ExperimentResult res;
   try {
     res = run_experiment(sc, eo);
@@ -172,12 +171,14 @@ RunRecord execute_run(const Campaign& c, const Design& design, std::uint64_t ind
   auto set = [&](Outcome oc, double v) { rec.outcomes[static_cast<std::size_t>(oc)] = v; };
   set(Outcome::FinalPositionError, s.final_position_error);
   set(Outcome::FinalOrientationError, s.final_orientation_error);
-  set(Outcome::TimeToConverge, tracker.any && tracker.inside ? tracker.t_converged : HUGE_VAL);
-  set(Outcome::MaxPositionError, tracker.max_position_error);
+  if (c.trajectory_outcomes) {
+    set(Outcome::TimeToConverge, tracker.any && tracker.inside ? tracker.t_converged : HUGE_VAL);
+    set(Outcome::MaxPositionError, tracker.max_position_error);
+  }
   set(Outcome::SatelliteDrift, s.satellite_drift);
   set(Outcome::SatelliteRotation, s.satellite_rotation);
   set(Outcome::VelocityLimitedCycles, static_cast<double>(s.velocity_limited_cycles));
-  set(Outcome::JointLimitCycles, static_cast<double>(tracker.joint_limit_cycles));
+  set(Outcome::JointLimitCycles, static_cast<double>(s.joint_limit_cycles));
   set(Outcome::LongIterations, static_cast<double>(s.long_iterations));
   set(Outcome::DroppedCommands, static_cast<double>(s.dropped_commands));
   set(Outcome::DelayedCommands, static_cast<double>(s.delayed_commands));

@@ -131,7 +131,7 @@ std::uint32_t HilLoop::send_command() {
     faults |= kFaultVelocityLimited;
     ++summary_.velocity_limited_cycles;
   }
-  if (ctrl_.joint_limit_active) faults |= kFaultJointLimitMargin;
+  if (ctrl_.joint_limit_active) { faults |= kFaultJointLimitMargin; ++summary_.joint_limit_cycles; }
   command_.dtheta_desired = ctrl_.dtheta_desired;
   // A write that fails shows at the next read, which ends the run with the robot's reason.
   robot_.write(command_);

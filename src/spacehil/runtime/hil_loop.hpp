@@ -47,7 +47,7 @@ struct RunSummary {
   double bare_lateness_p50 = 0.0, bare_lateness_p99 = 0.0, bare_lateness_max = 0.0;  // s
   std::uint64_t deadline_misses = 0;
   std::uint64_t long_iterations = 0, dropped_commands = 0, delayed_commands = 0;
-  std::uint64_t velocity_limited_cycles = 0;
+  std::uint64_t velocity_limited_cycles = 0, joint_limit_cycles = 0;
   std::uint64_t log_records_rejected = 0;
   bool realtime_scheduling = false;  // SCHED_FIFO + mlockall obtained
 };
