@@ -483,9 +483,11 @@ TEST(CliCampaign, CtrlCUnderMpiStopsTheRunsOnTheWorkers) {
       for (pid_t r : ranks) ::kill(r, SIGINT);
     else
       ::kill(ranks.back(), SIGINT);
+    // 130 is rank 0's exit code (interrupted), passed on by mpirun. Its stderr line can be lost
+    // as mpirun tears the job down; its stdout, written before, says no run was finished.
     EXPECT_EQ(wait_exit(pid, 20), 130) << slurp(logp);
     const std::string log = slurp(logp);
-    EXPECT_NE(log.find("interrupted: 0 of 6 runs in the table"), std::string::npos) << log;
+    EXPECT_NE(log.find("(0 runs made now, 0 from before)"), std::string::npos) << log;
     EXPECT_EQ(lines(out / "results.csv"), 1) << log;
   }
   fs::remove_all(d);
