@@ -118,8 +118,13 @@ void print_summary(const Scenario& sc, const RunCommandOptions& opts, const Expe
         << " dropped and " << s.delayed_commands << " delayed commands\n";
   out << "velocity-limited  " << s.velocity_limited_cycles << " cycles\n"
       << "log               " << r.log_path << " (" << r.log_records_written << " records"
-      << (r.log_records_dropped ? ", " + std::to_string(r.log_records_dropped) + " dropped" : std::string())
+      << (r.log_records_dropped ? ", " + std::to_string(r.log_records_dropped) +
+                                      " dropped: the writer fell behind"
+                                : std::string())
       << ")\n";
+  if (r.log_records_written > 0)
+    out << "log writer        " << us(r.log_writer_cpu_seconds / static_cast<double>(r.log_records_written))
+        << " CPU per record (its own thread)\n";
 }
 
 }  // namespace

@@ -4,7 +4,7 @@ if(SPACEHIL_BENCH_SOURCES)
   # fri_samples: the test messages of the FRI codec (bench_fri.cpp).
   add_executable(spacehil_bench ${SPACEHIL_BENCH_SOURCES} ${PROJECT_SOURCE_DIR}/tests/support/fri_samples.cpp)
   target_include_directories(spacehil_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(spacehil_bench PRIVATE spacehil_mujoco spacehil_fri_codec spacehil_runtime benchmark::benchmark)
+  target_link_libraries(spacehil_bench PRIVATE spacehil_mujoco spacehil_io spacehil_fri_codec spacehil_runtime benchmark::benchmark)
   target_compile_options(spacehil_bench PRIVATE -O3)
 endif()
 

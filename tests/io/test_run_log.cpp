@@ -164,6 +164,17 @@ RunLogAttributes test_attributes() {
   return a;
 }
 
+// The datasets stored as float32 (docs/performance.md says why), written out by hand: the
+// writer's table must agree.
+const std::set<std::string> kSinglePrecision = {
+    "period", "compute_time", "wake_lateness", "dtheta_estimated", "tau_measured",
+    "error", "manipulability", "sigma_min", "damping", "velocity_scale"};
+
+// A value as the log stores it: float32 columns rounded to float.
+double stored(const std::string& name, double v) {
+  return kSinglePrecision.count(name) ? static_cast<double>(static_cast<float>(v)) : v;
+}
+
 // Bitwise comparison of rows [0, rows) of every dataset with synthetic_record(first + row).
 // Returns the number of mismatching values (and reports the first few).
 long count_mismatches(const RunLog& log, int n, std::size_t rows, std::uint64_t first = 0) {
@@ -186,7 +197,7 @@ long count_mismatches(const RunLog& log, int n, std::size_t rows, std::uint64_t 
       for (int c = 0; c < cols; ++c) {
         const double got = is_scalar ? log.scalar(name)[i]
                                      : log.array(name)(static_cast<Eigen::Index>(i), c);
-        const double want = get(r, c);
+        const double want = stored(name, get(r, c));
         if (std::memcmp(&got, &want, sizeof(double)) != 0) {
           if (++bad <= 5) {
             ADD_FAILURE() << name << "[" << i << "," << c << "]: got " << got << " want "
@@ -258,7 +269,7 @@ th = f["theta_measured"][:rows]
 assert th.shape == (rows, n), th.shape
 for j in range(n):
     assert np.array_equal(th[:, j], i * 0.0009765625 + j * 0.125), j
-    assert np.array_equal(f["tau_measured"][:rows, j], 10.0 * (j + 1.0) - i * 0.25), j
+    assert np.array_equal(f["tau_measured"][:rows, j], (10.0 * (j + 1.0) - i * 0.25).astype(np.float32)), j
 q = f["q_ine_sat"][:rows]
 assert q.shape == (rows, 4)
 for k in range(4):
@@ -266,7 +277,14 @@ for k in range(4):
 e = f["error"][:rows]
 assert e.shape == (rows, 6)
 for k in range(6):
-    assert np.array_equal(e[:, k], k - i * 0.0625)
+    assert np.array_equal(e[:, k], (k - i * 0.0625).astype(np.float32))
+single = {"period", "compute_time", "wake_lateness", "dtheta_estimated", "tau_measured", "error",
+          "manipulability", "sigma_min", "damping", "velocity_scale"}
+for k in expected:
+    if k in single:
+        assert f[k].dtype == np.float32, (k, f[k].dtype)
+    elif k not in ("cycle", "faults", "deadline_misses"):
+        assert f[k].dtype == np.float64, (k, f[k].dtype)
 assert np.array_equal(f["faults"][:rows], (np.arange(rows) % 64).astype(np.uint32))
 print("OK", rows)
 )PY";
@@ -922,7 +940,7 @@ TEST(RunLogCsv, ExportHasTheColumnsUnitsAndValues) {
     for (std::size_t k = 0; k < 7; ++k) {
       bad += j[1 + k] != r.theta_measured[k];
       bad += j[1 + 21 + k] != r.dtheta_desired[k];
-      bad += j[1 + 28 + k] != r.tau_measured[k];
+      bad += static_cast<float>(j[1 + 28 + k]) != static_cast<float>(r.tau_measured[k]);
     }
     bad += rows["timing"][i][0] != static_cast<double>(r.cycle);
     bad += rows["timing"][i][6] != static_cast<double>(r.faults);
@@ -930,7 +948,7 @@ TEST(RunLogCsv, ExportHasTheColumnsUnitsAndValues) {
            r.q_ine_sat[2];
     bad += rows["end_effector"][i][static_cast<std::size_t>(
                column("end_effector", "error_rot_x [rad]"))] != r.error[3];
-    bad += rows["control"][i][1] != r.manipulability;
+    bad += static_cast<float>(rows["control"][i][1]) != static_cast<float>(r.manipulability);
   }
   EXPECT_EQ(bad, 0);
   EXPECT_EQ(slurp(dir + "/scenario.yaml"), test_attributes().scenario_yaml);
@@ -941,12 +959,16 @@ TEST(RunLogCsv, ExportHasTheColumnsUnitsAndValues) {
   EXPECT_EQ(attrs.find("scenario_yaml"), std::string::npos);
 }
 
+// `plain` is the format before issue 17 (no filter, every float column float64): the default
+// log must read like it, bit for bit, but for the float32 columns, which must be its values
+// rounded to float.
 TEST(RunLogWriter, CompressedLogReadsBitForBitLikeAnUncompressedOne) {
   const std::string plain = temp_path("plain.h5"), packed = temp_path("packed.h5");
   constexpr std::size_t kRecords = 6000;
   for (const auto& [path, level] : {std::pair{plain, 0}, std::pair{packed, 1}}) {
     RunLogOptions o;
     o.deflate_level = level;
+    o.single_precision = level != 0;
     RunLogWriter w(path, 7, test_attributes(), o);
     ASSERT_TRUE(w.healthy()) << w.error();
     for (std::size_t i = 0; i < kRecords; ++i)
@@ -975,26 +997,29 @@ TEST(RunLogWriter, CompressedLogReadsBitForBitLikeAnUncompressedOne) {
   const RunLog a = read_run_log(plain), b = read_run_log(packed);
   ASSERT_EQ(a.records, kRecords);
   ASSERT_EQ(b.records, kRecords);
+  EXPECT_TRUE(a.single_precision.empty());
+  EXPECT_EQ(b.single_precision, kSinglePrecision);
   for (const LogField& f : log_fields()) {
+    std::vector<double> x, y;
     if (a.scalars.count(f.name)) {
-      const std::vector<double>& x = a.scalar(f.name);
-      const std::vector<double>& y = b.scalar(f.name);
-      ASSERT_EQ(x.size(), y.size()) << f.name;
-      EXPECT_EQ(std::memcmp(x.data(), y.data(), sizeof(double) * x.size()), 0) << f.name;
-      continue;
+      x = a.scalar(f.name);
+      y = b.scalar(f.name);
+    } else {
+      const Eigen::MatrixXd& ax = a.array(f.name);
+      const Eigen::MatrixXd& by = b.array(f.name);
+      ASSERT_EQ(ax.cols(), by.cols()) << f.name;
+      x.assign(ax.data(), ax.data() + ax.size());
+      y.assign(by.data(), by.data() + by.size());
     }
-    const Eigen::MatrixXd& x = a.array(f.name);
-    const Eigen::MatrixXd& y = b.array(f.name);
-    ASSERT_EQ(x.rows(), y.rows()) << f.name;
-    ASSERT_EQ(x.cols(), y.cols()) << f.name;
-    EXPECT_EQ(std::memcmp(x.data(), y.data(), sizeof(double) * static_cast<std::size_t>(x.size())),
-              0)
-        << f.name;
+    ASSERT_EQ(x.size(), y.size()) << f.name;
+    for (double& v : x) v = stored(f.name, v);
+    EXPECT_EQ(std::memcmp(x.data(), y.data(), sizeof(double) * x.size()), 0) << f.name;
   }
   EXPECT_EQ(count_mismatches(b, 7, kRecords), 0);
   const auto plain_size = fs::file_size(plain), packed_size = fs::file_size(packed);
   std::cout << "[ measure  ] " << kRecords << " synthetic records: " << plain_size
-            << " B uncompressed, " << packed_size << " B with shuffle + deflate 1\n";
+            << " B uncompressed and float64, " << packed_size
+            << " B with shuffle + deflate 1 and the float32 columns\n";
   EXPECT_LT(packed_size, plain_size);
   if (h5py_available()) {
     const Command c = run_h5py(packed, 7, kRecords, true);

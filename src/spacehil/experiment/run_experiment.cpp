@@ -134,13 +134,22 @@ ExperimentResult run_experiment(const Scenario& sc, const ExperimentOptions& o) 
   lo.realtime = o.realtime;
   lo.interrupt = o.interrupt;
   lo.progress = o.progress;
-  lo.log = [&log](const LogRecord& r) { return log.push(r); };
+  // Back-pressure. In real time (wall clock or a robot's messages) the loop never waits for
+  // the log: a full queue (65 536 records, 65 s of writer stall at 1 kHz) drops the record,
+  // counts it (summary, dropped_count) and the reader says so. In simulated time no deadline is
+  // at stake and the loop outruns any writer: it waits for space, so the log is complete.
+  const bool simulated_time = !o.realtime && !o.robot.fri;
+  if (simulated_time)
+    lo.log = [&log](const LogRecord& r) { return log.push_wait(r); };
+  else
+    lo.log = [&log](const LogRecord& r) { return log.push(r); };
   res.summary = run_hil_loop(sc, *robot.robot, *robot.pacer, lo);
 
   if (robot.fri != nullptr) res.fri = robot.fri->stats();
   res.log_ok = log.close(summary_attributes(res.summary, res.fri ? &*res.fri : nullptr));
   res.log_records_written = log.written();
   res.log_records_dropped = log.dropped();
+  res.log_writer_cpu_seconds = log.writer_cpu_seconds();
   if (!res.log_ok) res.log_error = log.error();
   return res;
 }

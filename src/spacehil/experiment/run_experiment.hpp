@@ -35,7 +35,7 @@ struct LogSpace {
 
 // Estimates the planned run's log (output.directory must exist) and refuses the run, with
 // ExperimentSetupError naming both sizes, when not even half of the upper bound fits (a
-// compressed log of the paper's run takes 52 % of it); warns when the whole bound does not.
+// compressed log of the paper's run takes 51 % of it); warns when the whole bound does not.
 LogSpace check_log_space(const Scenario& sc);
 
 struct ExperimentOptions {
@@ -54,6 +54,7 @@ struct ExperimentResult {
   std::string robot_name;  // RobotInterface::name()
   std::optional<FriStats> fri;  // FRI runs: the session's statistics
   std::uint64_t log_records_written = 0, log_records_dropped = 0;
+  double log_writer_cpu_seconds = 0.0;  // the log writer thread's CPU time
   bool log_ok = true;  // false: log_error says what went wrong while writing
   std::string log_error;
 };

@@ -19,6 +19,7 @@
 #include "spacehil/io/run_log.hpp"
 
 #include "spacehil/io/hdf5_id.hpp"
+#include "spacehil/util/realtime.hpp"
 
 #include <hdf5.h>
 #include <mujoco/mujoco.h>
@@ -61,11 +62,11 @@ constexpr std::array kFields{
     SPACEHIL_LOG_FIELD(t, Float64, 1, "s", "", "", "timing",
                        "time of the measurement since the run's start, on the robot's clock"),
     SPACEHIL_LOG_FIELD(t_robot, Float64, 1, "s", "", "", "timing", "robot time stamp"),
-    SPACEHIL_LOG_FIELD(period, Float64, 1, "s", "", "", "timing",
+    SPACEHIL_LOG_FIELD(period, Float32, 1, "s", "", "", "timing",
                        "time since the previous iteration"),
-    SPACEHIL_LOG_FIELD(compute_time, Float64, 1, "s", "", "", "timing",
+    SPACEHIL_LOG_FIELD(compute_time, Float32, 1, "s", "", "", "timing",
                        "model plant iteration (steps 2-5)"),
-    SPACEHIL_LOG_FIELD(wake_lateness, Float64, 1, "s", "", "", "timing",
+    SPACEHIL_LOG_FIELD(wake_lateness, Float32, 1, "s", "", "", "timing",
                        "real-time mode: how late the loop woke"),
     SPACEHIL_LOG_FIELD(faults, UInt32, 1, "1", "", "", "timing",
                        "FaultFlags bits: 1 command dropped, 2 command delayed, 4 long iteration, "
@@ -76,11 +77,11 @@ constexpr std::array kFields{
                        "measured joint angles"),
     SPACEHIL_LOG_FIELD(theta_commanded, Float64, 0, "rad", "", "", "joints",
                        "joint angles commanded to the robot (its servo setpoint)"),
-    SPACEHIL_LOG_FIELD(dtheta_estimated, Float64, 0, "rad/s", "", "", "joints",
+    SPACEHIL_LOG_FIELD(dtheta_estimated, Float32, 0, "rad/s", "", "", "joints",
                        "joint velocities estimated from the measurements (step 2)"),
     SPACEHIL_LOG_FIELD(dtheta_desired, Float64, 0, "rad/s", "", "", "joints",
                        "desired joint velocities (step 5, sent in step 6)"),
-    SPACEHIL_LOG_FIELD(tau_measured, Float64, 0, "N m", "", "", "joints",
+    SPACEHIL_LOG_FIELD(tau_measured, Float32, 0, "N m", "", "", "joints",
                        "measured joint torques"),
     SPACEHIL_LOG_FIELD(r_s_ine, Float64, 3, "m", "", "x,y,z", "satellite",
                        "satellite CoM position in Pi_ine"),
@@ -104,25 +105,32 @@ constexpr std::array kFields{
                        "desired end-effector position in Pi_ine"),
     SPACEHIL_LOG_FIELD(Theta_ee_desired_ine, Float64, 3, "rad", "", "z,y,x", "end_effector",
                        "desired end-effector orientation in Pi_ine, ZYX Euler angles"),
-    SPACEHIL_LOG_FIELD(error, Float64, 6, "m (columns 1-3), rad (columns 4-6)",
+    SPACEHIL_LOG_FIELD(error, Float32, 6, "m (columns 1-3), rad (columns 4-6)",
                        "m,m,m,rad,rad,rad", "x,y,z,rot_x,rot_y,rot_z", "end_effector",
                        "end-effector pose error [r_des - r_act; orientation error, inertial axes]"),
-    SPACEHIL_LOG_FIELD(manipulability, Float64, 1, "1", "", "", "control",
+    SPACEHIL_LOG_FIELD(manipulability, Float32, 1, "1", "", "", "control",
                        "sqrt(det(J_d J_d^T)), J_d in SI units"),
-    SPACEHIL_LOG_FIELD(sigma_min, Float64, 1, "1", "", "", "control",
+    SPACEHIL_LOG_FIELD(sigma_min, Float32, 1, "1", "", "", "control",
                        "smallest singular value of J_d, SI units"),
-    SPACEHIL_LOG_FIELD(damping, Float64, 1, "1", "", "", "control",
+    SPACEHIL_LOG_FIELD(damping, Float32, 1, "1", "", "", "control",
                        "damped-least-squares lambda used this cycle"),
-    SPACEHIL_LOG_FIELD(velocity_scale, Float64, 1, "1", "", "", "control",
+    SPACEHIL_LOG_FIELD(velocity_scale, Float32, 1, "1", "", "", "control",
                        "factor (<= 1) applied to the joint velocities to respect their limits"),
 };
 #undef SPACEHIL_LOG_FIELD
 
-constexpr std::size_t element_size(LogFieldType type) {
+// Bytes of one value in LogRecord (a Float32 field is a double there).
+constexpr std::size_t record_element_size(LogFieldType type) {
   return type == LogFieldType::UInt32 ? 4 : 8;
 }
+// Bytes of one value in the file.
+constexpr std::size_t stored_element_size(LogFieldType type, bool single_precision) {
+  return type == LogFieldType::UInt32 || (type == LogFieldType::Float32 && single_precision) ? 4
+                                                                                             : 8;
+}
 constexpr std::size_t field_bytes(const LogField& f) {
-  return element_size(f.type) * static_cast<std::size_t>(f.columns == 0 ? kMaxJoints : f.columns);
+  return record_element_size(f.type) *
+         static_cast<std::size_t>(f.columns == 0 ? kMaxJoints : f.columns);
 }
 // Every byte of LogRecord belongs to exactly one field of the table, in order.
 constexpr bool table_covers_log_record() {
@@ -139,18 +147,21 @@ static_assert(table_covers_log_record(),
 
 constexpr std::size_t kMaxFieldColumns = std::max<std::size_t>(kMaxJoints, 6);
 
-hid_t file_type(LogFieldType t) {
+// The writer converts Float32 fields itself (write_batch), so the memory type is the file's.
+hid_t file_type(LogFieldType t, bool single_precision) {
   switch (t) {
     case LogFieldType::UInt64: return H5T_STD_U64LE;
     case LogFieldType::UInt32: return H5T_STD_U32LE;
+    case LogFieldType::Float32: return single_precision ? H5T_IEEE_F32LE : H5T_IEEE_F64LE;
     case LogFieldType::Float64: break;
   }
   return H5T_IEEE_F64LE;
 }
-hid_t memory_type(LogFieldType t) {
+hid_t memory_type(LogFieldType t, bool single_precision) {
   switch (t) {
     case LogFieldType::UInt64: return H5T_NATIVE_UINT64;
     case LogFieldType::UInt32: return H5T_NATIVE_UINT32;
+    case LogFieldType::Float32: return single_precision ? H5T_NATIVE_FLOAT : H5T_NATIVE_DOUBLE;
     case LogFieldType::Float64: break;
   }
   return H5T_NATIVE_DOUBLE;
@@ -230,11 +241,11 @@ int log_field_columns(const LogField& field, int n_joints) {
   return field.columns == 0 ? n_joints : field.columns;
 }
 
-std::size_t log_record_bytes(int n_joints) {
+std::size_t log_record_bytes(int n_joints, bool single_precision) {
   std::size_t bytes = 0;
   for (const LogField& f : log_fields()) {
-    const std::size_t element = f.type == LogFieldType::UInt32 ? 4 : 8;
-    bytes += element * static_cast<std::size_t>(log_field_columns(f, n_joints));
+    bytes += stored_element_size(f.type, single_precision) *
+             static_cast<std::size_t>(log_field_columns(f, n_joints));
   }
   return bytes;
 }
@@ -335,6 +346,7 @@ RunLogWriter::RunLogWriter(std::string path, int n_joints, const RunLogAttribute
   if (options.deflate_level < 0 || options.deflate_level > 9)
     throw std::invalid_argument("RunLogWriter: deflate_level must be 0 (none) to 9, not " +
                                 std::to_string(options.deflate_level));
+  keep_freed_memory();  // HDF5's buffers recycled by the writer, not faulted in again
   datasets_.assign(kFields.size(), -1);
   batch_.resize(options.batch_records);
   column_buffer_.assign(options.batch_records * kMaxFieldColumns * sizeof(double), 0);
@@ -375,6 +387,16 @@ void RunLogWriter::fail(const std::string& message) noexcept {
 void RunLogWriter::create_file(const RunLogAttributes& attributes) {
   const std::string where = "run log '" + path_ + "'";
   Id fapl(file_access_properties());
+  // Each dataset's chunk cache holds two of its largest chunks: the writer appends, so only the
+  // chunk being filled is ever touched again. HDF5's default (1 MB per dataset, 29 datasets)
+  // filled up over the first minutes and made a long run's memory 20 MB larger than a short
+  // one's; the writer's CPU per record is the same either way (docs/performance.md).
+  std::size_t largest_chunk = 0;
+  for (const LogField& f : kFields)
+    largest_chunk = std::max(largest_chunk, options_.chunk_records *
+                                                static_cast<std::size_t>(log_field_columns(f, n_)) *
+                                                stored_element_size(f.type, options_.single_precision));
+  H5Pset_cache(fapl.get(), 0, 101, 2 * largest_chunk, 1.0);
   file_ = H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
   if (file_ < 0) {
     fail("cannot create " + where + ": " + detail::take_hdf5_error());
@@ -423,17 +445,19 @@ void RunLogWriter::create_file(const RunLogAttributes& attributes) {
     if (created) {
       // Rows extended but never written read as "no data".
       const double nan = std::numeric_limits<double>::quiet_NaN();
+      const float nan32 = std::numeric_limits<float>::quiet_NaN();
       const std::uint64_t all64 = std::numeric_limits<std::uint64_t>::max();
       const std::uint32_t all32 = std::numeric_limits<std::uint32_t>::max();
-      const void* fill = f.type == LogFieldType::Float64
-                             ? static_cast<const void*>(&nan)
-                             : (f.type == LogFieldType::UInt64 ? static_cast<const void*>(&all64)
-                                                               : static_cast<const void*>(&all32));
-      created = H5Pset_fill_value(dcpl.get(), memory_type(f.type), fill) >= 0;
+      const hid_t mem = memory_type(f.type, options_.single_precision);
+      const void* fill = mem == H5T_NATIVE_DOUBLE  ? static_cast<const void*>(&nan)
+                         : mem == H5T_NATIVE_FLOAT ? static_cast<const void*>(&nan32)
+                         : mem == H5T_NATIVE_UINT64 ? static_cast<const void*>(&all64)
+                                                    : static_cast<const void*>(&all32);
+      created = H5Pset_fill_value(dcpl.get(), mem, fill) >= 0;
     }
     if (created) {
-      datasets_[i] = H5Dcreate2(file_, f.name, file_type(f.type), space.get(), H5P_DEFAULT,
-                                dcpl.get(), H5P_DEFAULT);
+      datasets_[i] = H5Dcreate2(file_, f.name, file_type(f.type, options_.single_precision),
+                                space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT);
       created = datasets_[i] >= 0;
     }
     const hid_t ds = datasets_[i];
@@ -506,6 +530,14 @@ void RunLogWriter::writer_main() noexcept {
     if (stopping && queue_.empty_approx() && batch_size_ == 0) break;
     if (got == 0) std::this_thread::sleep_for(poll);
   }
+  store_writer_cpu_time();
+}
+
+void RunLogWriter::store_writer_cpu_time() noexcept {
+  timespec ts{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) == 0)
+    writer_cpu_seconds_.store(static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec),
+                              std::memory_order_relaxed);
 }
 
 bool RunLogWriter::write_batch() noexcept {
@@ -518,10 +550,26 @@ bool RunLogWriter::write_batch() noexcept {
     const hid_t ds = datasets_[i];
     const int rank = f.columns == 1 ? 1 : 2;
     const hsize_t cols = static_cast<hsize_t>(log_field_columns(f, n_));
-    const std::size_t row_bytes = element_size(f.type) * cols;
-    for (std::size_t r = 0; r < k; ++r) {
-      std::memcpy(buffer + r * row_bytes,
-                  reinterpret_cast<const unsigned char*>(&batch_[r]) + f.offset, row_bytes);
+    if (f.type == LogFieldType::Float32 && options_.single_precision) {
+      // Rounded to nearest; beyond float's range (never for these quantities) to +-inf.
+      float* out = reinterpret_cast<float*>(buffer);
+      for (std::size_t r = 0; r < k; ++r) {
+        const unsigned char* row = reinterpret_cast<const unsigned char*>(&batch_[r]) + f.offset;
+        for (std::size_t c = 0; c < cols; ++c) {
+          double v = 0.0;
+          std::memcpy(&v, row + c * sizeof(double), sizeof(double));
+          out[r * cols + c] = std::isfinite(v) && std::fabs(v) > std::numeric_limits<float>::max()
+                                  ? std::copysign(std::numeric_limits<float>::infinity(),
+                                                  static_cast<float>(v))
+                                  : static_cast<float>(v);
+        }
+      }
+    } else {
+      const std::size_t row_bytes = record_element_size(f.type) * cols;
+      for (std::size_t r = 0; r < k; ++r) {
+        std::memcpy(buffer + r * row_bytes,
+                    reinterpret_cast<const unsigned char*>(&batch_[r]) + f.offset, row_bytes);
+      }
     }
     const hsize_t dims[2] = {start + k, cols};
     const hsize_t offset[2] = {start, 0};
@@ -532,8 +580,8 @@ bool RunLogWriter::write_batch() noexcept {
     ok = ok && file_space.ok() && memory_space.ok() &&
          H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset, nullptr, count,
                              nullptr) >= 0 &&
-         H5Dwrite(ds, memory_type(f.type), memory_space.get(), file_space.get(), H5P_DEFAULT,
-                  buffer) >= 0;
+         H5Dwrite(ds, memory_type(f.type, options_.single_precision), memory_space.get(),
+                  file_space.get(), H5P_DEFAULT, buffer) >= 0;
     if (!ok) {
       fail("run log '" + path_ + "': writing dataset '" + f.name + "' failed: " +
            detail::take_hdf5_error());
@@ -552,6 +600,7 @@ bool RunLogWriter::write_batch() noexcept {
   if (seconds > max_write_seconds_.load(std::memory_order_relaxed)) {
     max_write_seconds_.store(seconds, std::memory_order_relaxed);
   }
+  store_writer_cpu_time();
   return true;
 }
 

@@ -11,7 +11,10 @@
 // File layout (HDF5 1.10 format, written in SWMR mode; see docs in run_log.cpp):
 //   /<field>        one dataset per LogRecord field, named exactly like the field:
 //                   [N] for scalars, [N x n] for joint arrays, [N x 3|4|6] for vectors;
-//                   float64, except cycle (uint64), faults and deadline_misses (uint32).
+//                   float64, except cycle (uint64), faults and deadline_misses (uint32) and
+//                   the Float32 fields of the table (timing diagnostics, estimated joint
+//                   rates, measured torques, the pose error and the law's diagnostics: float32,
+//                   a resolution far below their own noise; docs/performance.md).
 //                   Attributes: unit, columns (comma-separated labels), description.
 //   root attributes written at creation: format="spacehil-run-log", format_version, n_joints,
 //                   scenario_name, scenario_yaml, spacehil_version, mujoco_version,
@@ -45,7 +48,9 @@ namespace spacehil::io {
 
 // ---- The dataset table (shared by the writer, the reader and the CSV export) ----
 
-enum class LogFieldType { Float64, UInt64, UInt32 };
+// Float32: a double in LogRecord, stored as float32 (RunLogOptions::single_precision), since
+// its resolution (6e-8 relative) is far below the quantity's own noise or accuracy.
+enum class LogFieldType { Float64, Float32, UInt64, UInt32 };
 
 struct LogField {
   const char* name;           // == the LogRecord member name == the dataset name
@@ -66,8 +71,9 @@ const LogField* find_log_field(const std::string& name);
 // Columns of the field's dataset for an n-joint arm.
 int log_field_columns(const LogField& field, int n_joints);
 // Bytes of one record in the file before compression (the sum over the datasets' rows): an
-// upper bound of a log's size per record, apart from a few kB of metadata.
-std::size_t log_record_bytes(int n_joints);
+// upper bound of a log's size per record, apart from a few kB of metadata. single_precision:
+// as RunLogOptions::single_precision.
+std::size_t log_record_bytes(int n_joints, bool single_precision = true);
 // Column labels (1..n for joint arrays; empty for scalars).
 std::vector<std::string> log_field_column_labels(const LogField& field, int n_joints);
 // Unit of one column (0-based) of the field.
@@ -106,7 +112,10 @@ struct RunLogAttributes {
 };
 
 struct RunLogOptions {
-  std::size_t queue_capacity = std::size_t{1} << 16;  // records; rounded up to a power of two
+  // Records; rounded up to a power of two. 16 384: 16 s of a 1 kHz loop, 40x the longest batch
+  // write + flush seen on a loaded machine (0.4 s); a longer stall drops records in real time
+  // (counted: dropped(), dropped_count). 13 MB, all resident (and locked under mlockall).
+  std::size_t queue_capacity = std::size_t{1} << 14;
   double flush_interval = 0.5;                       // s; at most this long between flushes
   std::size_t chunk_records = 1024;                  // HDF5 chunk length (rows)
   // Shuffle + deflate (zlib) on every dataset, the filters every HDF5 reader has (h5py,
@@ -115,6 +124,8 @@ struct RunLogOptions {
   int deflate_level = 1;
   std::size_t batch_records = 8192;  // the writer writes (and flushes) at least this often
   double poll_interval = 0.002;      // s; the writer's sleep when the queue is empty
+  // The table's Float32 fields stored as float32; false: every floating-point field float64.
+  bool single_precision = true;
 };
 
 class RunLogWriter {
@@ -143,6 +154,21 @@ class RunLogWriter {
     return true;
   }
 
+  // Producer, where no deadline is at stake (simulated time, as fast as possible): waits while
+  // the queue is full, so that the writer, not the queue, sets the pace and nothing is dropped.
+  // False (counted in dropped()) after close() or an error. Allocation-free; sleeps.
+  bool push_wait(const LogRecord& record) noexcept {
+    while (accepting_.load(std::memory_order_relaxed) && !queue_.try_push(record)) {
+      producer_.waits.store(producer_.waits.load(std::memory_order_relaxed) + 1,
+                            std::memory_order_relaxed);
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    if (!accepting_.load(std::memory_order_relaxed)) return push(record);  // counts the drop
+    producer_.pushed.store(producer_.pushed.load(std::memory_order_relaxed) + 1,
+                           std::memory_order_relaxed);
+    return true;
+  }
+
   // Any thread; lock-free.
   bool healthy() const noexcept { return healthy_.load(std::memory_order_acquire); }
   std::uint64_t pushed() const noexcept { return producer_.pushed.load(std::memory_order_relaxed); }
@@ -150,6 +176,15 @@ class RunLogWriter {
     return producer_.dropped.load(std::memory_order_relaxed);
   }
   std::uint64_t written() const noexcept { return written_.load(std::memory_order_acquire); }
+  // Times push_wait() found the queue full and slept.
+  std::uint64_t full_waits() const noexcept {
+    return producer_.waits.load(std::memory_order_relaxed);
+  }
+  // CPU time of the writer thread so far [s] (its own clock, updated after each batch and when
+  // it ends): what logging costs the machine, apart from the producer's copy.
+  double writer_cpu_seconds() const noexcept {
+    return writer_cpu_seconds_.load(std::memory_order_relaxed);
+  }
   std::uint64_t flushes() const noexcept { return flushes_.load(std::memory_order_relaxed); }
   // Longest batch write + flush so far [s] (the writer thread's worst stall).
   double max_write_seconds() const noexcept {
@@ -179,12 +214,14 @@ class RunLogWriter {
   struct alignas(kQueueCacheLine) ProducerCounters {
     std::atomic<std::uint64_t> pushed{0};
     std::atomic<std::uint64_t> dropped{0};
+    std::atomic<std::uint64_t> waits{0};
   };
 
   void create_file(const RunLogAttributes& attributes);
   void writer_main() noexcept;
   bool write_batch() noexcept;  // writes batch_[0, batch_size_) and flushes
   void fail(const std::string& message) noexcept;
+  void store_writer_cpu_time() noexcept;  // writer thread
   void close_handles() noexcept;
   void write_final_attributes(const std::map<std::string, double>& summary) noexcept;
 
@@ -200,6 +237,7 @@ class RunLogWriter {
   std::atomic<std::uint64_t> written_{0};
   std::atomic<std::uint64_t> flushes_{0};
   std::atomic<double> max_write_seconds_{0.0};
+  std::atomic<double> writer_cpu_seconds_{0.0};
   mutable std::mutex error_mutex_;
   std::string error_;
 

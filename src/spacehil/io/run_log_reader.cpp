@@ -132,6 +132,7 @@ struct DatasetRead {
   std::size_t rows = 0;
   std::size_t cols = 1;
   int rank = 1;
+  bool single_precision = false;  // stored as float32
   std::string unit;
 };
 
@@ -285,6 +286,7 @@ DatasetResult read_dataset(hid_t file, const std::string& path, const std::strin
   const hid_t mem_type = integer ? (unsigned_int ? H5T_NATIVE_UINT64 : H5T_NATIVE_INT64)
                                  : H5T_NATIVE_DOUBLE;
   const std::size_t element = 8;
+  d.single_precision = !integer && H5Tget_size(type.get()) == 4;
 
   std::size_t rows = extent;
   if (truncated) {
@@ -364,9 +366,13 @@ DatasetResult read_dataset(hid_t file, const std::string& path, const std::strin
 
 // ---- CSV ----
 
-void append_number(std::string& out, double v) {
+// Shortest round-trip form; a value stored as float32 in the shortest form that reads back as
+// that float (0.001, not 0.0010000000474974513).
+void append_number(std::string& out, double v, bool single_precision = false) {
   char buf[64];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  const auto [end, ec] = single_precision
+                             ? std::to_chars(buf, buf + sizeof buf, static_cast<float>(v))
+                             : std::to_chars(buf, buf + sizeof buf, v);
   if (ec == std::errc()) out.append(buf, end);
 }
 
@@ -390,6 +396,7 @@ void write_text_file(const fs::path& file, const std::string& text) {
 
 struct CsvColumn {
   std::string header;
+  bool single_precision = false;
   const double* scalar = nullptr;       // scalars: values[row]
   const Eigen::MatrixXd* array = nullptr;  // arrays: (row, col)
   Eigen::Index col = 0;
@@ -489,6 +496,13 @@ RunLog read_run_log(const std::string& path) {
                            "flush");
   }
 
+  if (const auto d = log.numbers.find("dropped_count"); d != log.numbers.end() && d->second > 0) {
+    log.warnings.push_back("run log '" + path + "': " +
+                           std::to_string(static_cast<std::uint64_t>(d->second)) +
+                           " records were dropped, not logged (the writer fell behind a loop that "
+                           "does not wait for it): `cycle` has gaps");
+  }
+
   // Every LogRecord field must be there.
   for (const LogField& f : log_fields()) {
     const htri_t exists = H5Lexists(file.get(), f.name, H5P_DEFAULT);
@@ -548,6 +562,7 @@ RunLog read_run_log(const std::string& path) {
   log.records = common;
   for (auto& [name, d] : read) {
     log.units[name] = d.unit;
+    if (d.single_precision) log.single_precision.insert(name);
     if (d.rank == 1) {
       log.scalars[name].assign(d.values.begin(), d.values.begin() + static_cast<long>(common));
     } else {
@@ -597,8 +612,9 @@ void export_csv(const RunLog& log, const std::string& dir) {
       if (f.columns == 1) {
         const auto it = log.scalars.find(f.name);
         if (it == log.scalars.end()) return;
-        columns.push_back({std::string(f.name) + " [" + unit_all + "]", it->second.data(),
-                           nullptr, 0});
+        columns.push_back({std::string(f.name) + " [" + unit_all + "]",
+                           log.single_precision.count(f.name) > 0, it->second.data(), nullptr,
+                           0});
       } else {
         const auto it = log.arrays.find(f.name);
         if (it == log.arrays.end()) return;
@@ -609,7 +625,7 @@ void export_csv(const RunLog& log, const std::string& dir) {
                                         : std::to_string(c + 1);
           columns.push_back({std::string(f.name) + "_" + label + " [" +
                                  log_field_column_unit(f, static_cast<int>(c)) + "]",
-                             nullptr, &it->second, c});
+                             log.single_precision.count(f.name) > 0, nullptr, &it->second, c});
         }
       }
     };
@@ -629,9 +645,10 @@ void export_csv(const RunLog& log, const std::string& dir) {
       for (std::size_t c = 0; c < columns.size(); ++c) {
         if (c != 0) buf += ',';
         const CsvColumn& col = columns[c];
-        append_number(buf, col.scalar != nullptr
-                               ? col.scalar[r]
-                               : (*col.array)(static_cast<Eigen::Index>(r), col.col));
+        append_number(buf,
+                      col.scalar != nullptr ? col.scalar[r]
+                                            : (*col.array)(static_cast<Eigen::Index>(r), col.col),
+                      col.single_precision);
       }
       buf += '\n';
       if (buf.size() > (1u << 20)) {

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -34,6 +35,8 @@ struct RunLog {
   std::map<std::string, std::vector<double>> scalars;
   std::map<std::string, Eigen::MatrixXd> arrays;
   std::map<std::string, std::string> units;  // "unit" attribute per dataset
+  // Datasets stored as float32 (their values above are those floats, exactly, as doubles).
+  std::set<std::string> single_precision;
   // Why the log is not complete, datasets that could not be read, rows dropped to align the
   // datasets: one sentence each.
   std::vector<std::string> warnings;
@@ -53,7 +56,8 @@ RunLog read_run_log(const std::string& path);
 
 // Writes `dir`/timing.csv, joints.csv, satellite.csv, end_effector.csv, control.csv (one row
 // per record; first column t [s], timing.csv starts with cycle; header "name [unit]", array
-// columns name_label, e.g. theta_measured_1, r_s_ine_x), attributes.csv (name,value of every
+// columns name_label, e.g. theta_measured_1, r_s_ine_x; float32 datasets in the shortest form
+// that reads back as the same float), attributes.csv (name,value of every
 // root attribute except the scenario) and scenario.yaml. Creates `dir` if needed. Numbers in
 // shortest round-trip form. Throws std::runtime_error naming the file on I/O errors.
 void export_csv(const RunLog& log, const std::string& dir);

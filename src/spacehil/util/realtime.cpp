@@ -1,5 +1,6 @@
 #include "spacehil/util/realtime.hpp"
 
+#include <malloc.h>
 #include <sched.h>
 #include <sys/mman.h>
 
@@ -17,5 +18,7 @@ RealtimeScheduling request_realtime_scheduling(int priority) {
   if (!r.locked) r.lock_errno = errno;
   return r;
 }
+
+bool keep_freed_memory() noexcept { return mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1; }
 
 }  // namespace spacehil

@@ -16,4 +16,12 @@ struct RealtimeScheduling {
 // For the calling thread, at `priority` (1..99).
 RealtimeScheduling request_realtime_scheduling(int priority = 80);
 
+// Process-wide: glibc keeps freed heap memory for reuse instead of handing it back to the kernel
+// (M_TRIM_THRESHOLD raised to 1 GB). A thread that allocates and frees large buffers over and
+// over (HDF5's chunk and deflate buffers in the run-log writer) otherwise pays a madvise and
+// then page faults each time: the writer's CPU per record fell 7x with it (docs/performance.md).
+// The process keeps its high-water mark, as a real-time process with locked memory wants anyway.
+// Idempotent; false if glibc refused.
+bool keep_freed_memory() noexcept;
+
 }  // namespace spacehil

@@ -1,0 +1,89 @@
+// The run-log writer's cost per record, on its own thread (the loop's side is one copy into the
+// queue, measured by tests/io: push). Records: the paper's 20 s experiment on the MuJoCo
+// test-bed (20 001 records, with the test-bed's encoder and torque-sensor noise, so that they
+// compress like a real run's), made once; each iteration writes them all through a fresh
+// RunLogWriter and closes it. The iteration time is the writer thread's own CPU time
+// (CLOCK_THREAD_CPUTIME_ID), so the figure does not depend on what else the machine runs.
+//
+// Arguments: deflate level (0: no filter), single precision (1: the table's Float32 fields as
+// float32), keep freed memory (1: as RunLogWriter sets it; 0: glibc's default trimming, the
+// state before util/realtime.hpp's keep_freed_memory()).
+// Counters: us_per_record (writer CPU), bytes_per_record (the file).
+#include <benchmark/benchmark.h>
+#include <malloc.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "spacehil/io/run_log.hpp"
+#include "spacehil/mujoco/testbed.hpp"
+#include "spacehil/runtime/hil_loop.hpp"
+#include "spacehil/runtime/pacing.hpp"
+#include "spacehil/scenario/scenario.hpp"
+#include "spacehil/util/realtime.hpp"
+
+using namespace spacehil;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<LogRecord>& paper_records() {
+  static const std::vector<LogRecord> records = [] {
+    const Scenario sc = paper_scenario_default();
+    MujocoTestbed robot(sc.system.arm, sc.theta_initial, sc.testbed, sc.seed);
+    SimulatedTimePacer pacer(robot);
+    std::vector<LogRecord> out;
+    out.reserve(loop_cycles(sc.duration, sc.control_period) + 1);
+    LoopOptions lo;
+    lo.log = [&out](const LogRecord& r) {
+      out.push_back(r);
+      return true;
+    };
+    run_hil_loop(sc, robot, pacer, lo);
+    return out;
+  }();
+  return records;
+}
+
+void BM_RunLogWriter(benchmark::State& st) {
+  const std::vector<LogRecord>& records = paper_records();
+  io::RunLogOptions options;
+  options.deflate_level = static_cast<int>(st.range(0));
+  options.single_precision = st.range(1) != 0;
+  const fs::path dir = fs::temp_directory_path() / ("spacehil_bench_log_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "bench.h5").string();
+  io::RunLogAttributes attributes;
+  attributes.scenario_name = "bench";
+  double cpu = 0.0, bytes = 0.0;
+  for (auto _ : st) {
+    io::RunLogWriter w(path, 7, attributes, options);
+    if (st.range(2) == 0) mallopt(M_TRIM_THRESHOLD, 128 * 1024);  // glibc's default
+    for (const LogRecord& r : records) w.push_wait(r);
+    if (!w.close()) st.SkipWithError(w.error().c_str());
+    st.SetIterationTime(w.writer_cpu_seconds());
+    cpu += w.writer_cpu_seconds();
+    bytes += static_cast<double>(fs::file_size(path));
+  }
+  keep_freed_memory();
+  const double n = static_cast<double>(st.iterations()) * static_cast<double>(records.size());
+  st.counters["us_per_record"] = 1e6 * cpu / n;
+  st.counters["bytes_per_record"] = bytes / n;
+  fs::remove_all(dir);
+}
+// {deflate, single precision, keep freed memory}: before issue 17 (no filter, float64, glibc
+// trimming), then one change at a time, then all of them (the writer's defaults).
+BENCHMARK(BM_RunLogWriter)
+    ->Args({0, 0, 0})
+    ->Args({1, 0, 0})
+    ->Args({1, 0, 1})
+    ->Args({0, 1, 1})
+    ->Args({1, 1, 1})
+    ->ArgNames({"deflate", "float32", "keep_freed"})
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+
+}  // namespace
