@@ -6,6 +6,9 @@
 #include <unistd.h>
 
 #include <array>
+#include <charconv>
+#include <cstring>
+#include <map>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +19,7 @@
 #include <vector>
 
 #include "spacehil/io/run_log.hpp"
+#include "spacehil/io/run_log_reader.hpp"
 
 namespace {
 
@@ -159,4 +163,126 @@ TEST(CliExport, BadCommandLinesExitWith2) {
   const CliRun r = run_cli("export '" + log + "' --csv '" + log + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--csv"), std::string::npos) << r.err;
+}
+
+namespace {
+// Independent reader: every dataset through h5py, as float64 (exact for float32, uint32 and the
+// cycle counts), one raw file each, plus its dtype.
+const char* kDumpScript = R"PY(
+import sys, h5py, numpy as np
+f = h5py.File(sys.argv[1], "r")
+with open(sys.argv[2] + "/dtypes.txt", "w") as out:
+    for name, ds in f.items():
+        np.asarray(ds[()], dtype=np.float64).tofile(sys.argv[2] + "/" + name + ".bin")
+        out.write(name + " " + str(ds.dtype) + "\n")
+)PY";
+
+std::vector<double> read_doubles(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::vector<double> v;
+  double x = 0.0;
+  while (in.read(reinterpret_cast<char*>(&x), sizeof x)) v.push_back(x);
+  return v;
+}
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) out.push_back(cell);
+  return out;
+}
+}  // namespace
+
+// A real run's log (the MuJoCo test-bed's noisy measurements, compressed, float32 columns) reads
+// the same, bit for bit, through the project's reader, h5py and `spacehil export`.
+TEST(CliExport, ARunsCompressedLogReadsIdenticallyThroughTheReaderH5pyAndTheExport) {
+  if (std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "/usr/bin/python3 with h5py not available";
+  const fs::path dir = temp_dir() / "identity";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "h5py");
+  ASSERT_EQ(run_cli("run --duration 2 --quiet --out '" + dir.string() + "'").exit_code, 0);
+  const std::string path = (dir / "paper.h5").string();
+  const io::RunLog log = io::read_run_log(path);
+  ASSERT_TRUE(log.complete);
+  ASSERT_EQ(log.records, 2001u);
+  EXPECT_FALSE(log.single_precision.empty());
+
+  // The project's reader against h5py.
+  std::ofstream(dir / "dump.py") << kDumpScript;
+  ASSERT_EQ(std::system(("/usr/bin/python3 '" + (dir / "dump.py").string() + "' '" + path + "' '" +
+                         (dir / "h5py").string() + "'")
+                            .c_str()),
+            0);
+  std::map<std::string, std::string> dtypes;
+  {
+    std::ifstream in(dir / "h5py" / "dtypes.txt");
+    std::string name, dtype;
+    while (in >> name >> dtype) dtypes[name] = dtype;
+  }
+  ASSERT_EQ(dtypes.size(), io::log_fields().size());
+  for (const io::LogField& f : io::log_fields()) {
+    std::vector<double> ours;
+    if (log.scalars.count(f.name)) {
+      ours = log.scalar(f.name);
+    } else {  // h5py's bytes are row-major
+      const Eigen::MatrixXd& a = log.array(f.name);
+      for (Eigen::Index r = 0; r < a.rows(); ++r)
+        for (Eigen::Index c = 0; c < a.cols(); ++c) ours.push_back(a(r, c));
+    }
+    const std::vector<double> theirs = read_doubles(dir / "h5py" / (std::string(f.name) + ".bin"));
+    ASSERT_EQ(ours.size(), theirs.size()) << f.name;
+    EXPECT_EQ(std::memcmp(ours.data(), theirs.data(), sizeof(double) * ours.size()), 0) << f.name;
+    EXPECT_EQ(dtypes[f.name] == "float32", log.single_precision.count(f.name) == 1) << f.name;
+  }
+
+  // The export: every cell of every CSV file parses back to the reader's value (float32
+  // columns: to the same float, from its shortest form).
+  const fs::path csv = dir / "csv";
+  ASSERT_EQ(run_cli("export '" + path + "' --csv '" + csv.string() + "'").exit_code, 0);
+  long cells = 0, bad = 0;
+  for (const std::string& group : io::csv_group_names()) {
+    // The columns in the order the export writes them: t first (timing: cycle first), then the
+    // group's fields.
+    std::vector<std::pair<std::string, Eigen::Index>> columns;
+    auto add = [&](const io::LogField& f) {
+      const int n = io::log_field_columns(f, log.n_joints);
+      for (int c = 0; c < (f.columns == 1 ? 1 : n); ++c) columns.emplace_back(f.name, f.columns == 1 ? -1 : c);
+    };
+    if (group != "timing") add(*io::find_log_field("t"));
+    for (const io::LogField& f : io::log_fields())
+      if (group == f.group) add(f);
+    std::ifstream in(csv / (group + ".csv"));
+    std::string line;
+    ASSERT_TRUE(std::getline(in, line)) << group;
+    ASSERT_EQ(split_csv(line).size(), columns.size()) << group;
+    for (std::size_t row = 0; std::getline(in, line); ++row) {
+      const std::vector<std::string> cellv = split_csv(line);
+      ASSERT_EQ(cellv.size(), columns.size()) << group << " row " << row;
+      for (std::size_t k = 0; k < columns.size(); ++k) {
+        const auto& [name, col] = columns[k];
+        const double ours = col < 0 ? log.scalar(name)[row]
+                                    : log.array(name)(static_cast<Eigen::Index>(row), col);
+        const char* b = cellv[k].data();
+        const char* e = b + cellv[k].size();
+        bool same = false;
+        if (log.single_precision.count(name)) {
+          float v = 0.0f;
+          const auto res = std::from_chars(b, e, v);
+          same = res.ec == std::errc() && res.ptr == e && static_cast<double>(v) == ours;
+        } else {
+          double v = 0.0;
+          const auto res = std::from_chars(b, e, v);
+          same = res.ec == std::errc() && res.ptr == e && std::memcmp(&v, &ours, sizeof v) == 0;
+        }
+        ++cells;
+        if (!same && ++bad <= 5)
+          ADD_FAILURE() << group << ".csv row " << row << " " << name << "[" << col
+                        << "]: " << cellv[k] << " vs " << ours;
+      }
+    }
+  }
+  EXPECT_EQ(bad, 0);
+  EXPECT_GT(cells, 2001L * 90);
+  fs::remove_all(dir);
 }

@@ -4,14 +4,22 @@
 #include <unistd.h>
 
 #include <sys/mount.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
 #include <string>
+#include <vector>
 
 #include "spacehil/io/run_log_reader.hpp"
+#include "spacehil/experiment/run_experiment.hpp"
 #include "spacehil/io/scenario_yaml.hpp"
 #include "support/cli.hpp"
 
@@ -176,4 +184,113 @@ TEST(CliRun, ALogThatCannotFitIsRefusedBeforeAnythingMovesAndOneThatMayNotIsWarn
   const spacehil::io::RunLog log = spacehil::io::read_run_log((medium.dir / "paper.h5").string());
   EXPECT_TRUE(log.complete);
   EXPECT_EQ(log.records, 20001u);
+}
+
+namespace {
+// `spacehil ARGS` in a child process (stdout and stderr to /dev/null); its exit code and its
+// peak resident set (getrusage's ru_maxrss of that child alone, kB).
+struct PeakRss {
+  int exit_code = -1;
+  long max_rss_kb = 0;
+};
+PeakRss peak_rss_of(const std::vector<std::string>& args) {
+  std::vector<std::string> argv_s{SPACEHIL_CLI};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  PeakRss r;
+  int status = 0;
+  rusage usage{};
+  if (pid > 0 && ::wait4(pid, &status, 0, &usage) == pid) {
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.max_rss_kb = usage.ru_maxrss;
+  }
+  return r;
+}
+
+// Nearest-rank percentile of the samples (exact, sorting them all).
+double exact_percentile(std::vector<double> x, double q) {
+  std::sort(x.begin(), x.end());
+  const double rank = std::max(1.0, std::ceil(q * static_cast<double>(x.size())));
+  return x[std::min(x.size(), static_cast<std::size_t>(rank)) - 1];
+}
+}  // namespace
+
+// Issue 17: what a run costs must not grow with its length. The same scenario for 20 s and
+// 10 minutes of simulated time (600 001 records, every one logged): the longer run's peak RSS
+// within 4 MB of the shorter's. It fails if the loop kept a sample per cycle (16 B: 9.6 MB) or
+// the writer let HDF5's caches grow with the file (20 MB with HDF5's default chunk caches).
+TEST(CliRun, PeakMemoryOfATenMinuteRunIsWithinAFewMegabytesOfA20SecondOne) {
+  const std::string scenario = (repo_root() / "scenarios/ideal.yaml").string();
+  std::map<int, long> rss;
+  for (const int duration : {20, 600}) {
+    const fs::path out = temp_dir("rss_" + std::to_string(duration));
+    const PeakRss r = peak_rss_of({"run", scenario, "--duration", std::to_string(duration),
+                                   "--out", out.string(), "--quiet"});
+    ASSERT_EQ(r.exit_code, 0) << duration << " s";
+    const spacehil::io::RunLog log = spacehil::io::read_run_log((out / "ideal.h5").string());
+    EXPECT_TRUE(log.complete);
+    EXPECT_EQ(log.records, static_cast<std::size_t>(duration) * 1000 + 1) << "every cycle logged";
+    EXPECT_EQ(log.numbers.at("dropped_count"), 0.0);
+    rss[duration] = r.max_rss_kb;
+    fs::remove_all(out);
+  }
+  std::cout << "[ measure  ] peak RSS: 20 s run " << rss[20] / 1024.0 << " MB, 600 s run "
+            << rss[600] / 1024.0 << " MB\n";
+  EXPECT_LT(rss[600] - rss[20], 4 * 1024) << "kB";
+}
+
+// The summary's percentiles come from bounded histograms (util/log_histogram.hpp): against the
+// exact nearest-rank percentiles of the compute times the same run logged, cycle by cycle
+// (float32: rounding keeps the order, so the exact ones are those of the logged values).
+TEST(CliRun, SummaryPercentilesAgreeWithTheExactOnesOfTheRecordedSamples) {
+  const fs::path out = temp_dir("quantiles");
+  const Result r = sh((repo_root() / "scenarios/ideal.yaml").string() + " --out " + out.string() +
+                      " --duration 5 --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const spacehil::io::RunLog log = spacehil::io::read_run_log((out / "ideal.h5").string());
+  ASSERT_EQ(log.records, 5001u);
+  const std::vector<double>& x = log.scalar("compute_time");
+  const double f32 = 1e-7;  // float32's relative rounding, both ways
+  for (const auto& [q, key] : {std::pair{0.5, "compute_p50"}, std::pair{0.99, "compute_p99"}}) {
+    const double exact = exact_percentile(x, q), got = log.summary.at(key);
+    EXPECT_GE(got, exact * (1 - f32)) << key;
+    EXPECT_LE(got, exact * 1.02 * (1 + f32)) << key << ": the stated error bound is +2 %";
+  }
+  EXPECT_NEAR(log.summary.at("compute_max"), *std::max_element(x.begin(), x.end()),
+              f32 * log.summary.at("compute_max"));
+}
+
+// output.log_every: every k-th cycle only (cycles 0, k, 2k, ...), the estimate before the run
+// counting those; the shipped hour-long scenario uses it.
+TEST(CliRun, LogEveryKeepsEveryKthCycle) {
+  const fs::path out = temp_dir("log_every");
+  const fs::path scenario = repo_root() / "scenarios/paper_hour.yaml";
+  const Result r = sh(scenario.string() + " --out " + out.string() + " --duration 3 --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const spacehil::Scenario sc = spacehil::io::load_scenario_file(scenario.string());
+  ASSERT_EQ(sc.output.log_every, 10);
+  EXPECT_EQ(sc.duration, 3600.0);
+  const spacehil::io::RunLog log = spacehil::io::read_run_log((out / "paper_hour.h5").string());
+  EXPECT_TRUE(log.complete);
+  ASSERT_EQ(log.records, 301u);
+  const std::vector<double>& cycle = log.scalar("cycle");
+  const std::vector<double>& t = log.scalar("t");
+  for (std::size_t i = 0; i < log.records; ++i) {
+    EXPECT_EQ(cycle[i], 10.0 * static_cast<double>(i)) << i;
+    EXPECT_NEAR(t[i], 0.01 * static_cast<double>(i), 1e-9) << i;
+  }
+  // The hour the scenario plans, before anything moves: 360 001 records.
+  spacehil::Scenario hour = sc;
+  hour.output.directory = out.string();
+  const spacehil::LogSpace space = spacehil::check_log_space(hour);
+  EXPECT_EQ(space.records, 360001u);
 }
