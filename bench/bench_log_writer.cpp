@@ -7,7 +7,9 @@
 //
 // Arguments: deflate level (0: no filter), single precision (1: the table's Float32 fields as
 // float32), keep freed memory (1: as RunLogWriter sets it; 0: glibc's default trimming, the
-// state before util/realtime.hpp's keep_freed_memory()).
+// state before util/realtime.hpp's keep_freed_memory()), chunk rows, batch rows (8192: records
+// arrive faster than written, as in simulated time; 500: a 1 kHz loop in real time, whose
+// writer writes and flushes every 0.5 s; 450: the same with whole chunks only).
 // Counters: us_per_record (writer CPU), bytes_per_record (the file).
 #include <benchmark/benchmark.h>
 #include <malloc.h>
@@ -52,6 +54,8 @@ void BM_RunLogWriter(benchmark::State& st) {
   io::RunLogOptions options;
   options.deflate_level = static_cast<int>(st.range(0));
   options.single_precision = st.range(1) != 0;
+  options.chunk_records = static_cast<std::size_t>(st.range(3));
+  options.batch_records = static_cast<std::size_t>(st.range(4));
   const fs::path dir = fs::temp_directory_path() / ("spacehil_bench_log_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string path = (dir / "bench.h5").string();
@@ -73,15 +77,19 @@ void BM_RunLogWriter(benchmark::State& st) {
   st.counters["bytes_per_record"] = bytes / n;
   fs::remove_all(dir);
 }
-// {deflate, single precision, keep freed memory}: before issue 17 (no filter, float64, glibc
-// trimming), then one change at a time, then all of them (the writer's defaults).
+// Before issue 17 (no filter, float64, glibc trimming, 1024-row chunks), one change at a time,
+// and the writer as run_experiment() sets it up now (chunks of 450 rows for 1 kHz), each as
+// fast as possible and at the batches of a 1 kHz real-time loop.
 BENCHMARK(BM_RunLogWriter)
-    ->Args({0, 0, 0})
-    ->Args({1, 0, 0})
-    ->Args({1, 0, 1})
-    ->Args({0, 1, 1})
-    ->Args({1, 1, 1})
-    ->ArgNames({"deflate", "float32", "keep_freed"})
+    ->ArgNames({"deflate", "float32", "keep_freed", "chunk", "batch"})
+    ->Args({0, 0, 0, 1024, 8192})
+    ->Args({1, 0, 0, 1024, 8192})
+    ->Args({1, 0, 1, 1024, 8192})
+    ->Args({1, 1, 1, 1024, 8192})
+    ->Args({1, 1, 1, 450, 8192})
+    ->Args({0, 0, 0, 1024, 500})
+    ->Args({1, 1, 1, 1024, 500})
+    ->Args({1, 1, 1, 450, 450})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);

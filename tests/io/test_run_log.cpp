@@ -1038,3 +1038,60 @@ TEST(RunLogH5py, IndependentReaderSeesTheSameFile) {
   EXPECT_EQ(c.exit_code, 0) << c.out;
   EXPECT_EQ(c.out, "OK 4321\n");
 }
+
+// ============================== Pace and back-pressure ==============================
+
+// push_wait() (simulated time): a producer far faster than the writer loses nothing; it waits.
+TEST(RunLogWriter, PushWaitLosesNothingWhenTheProducerOutrunsTheWriter) {
+  const std::string path = temp_path("push_wait.h5");
+  RunLogOptions options;
+  options.queue_capacity = 256;
+  RunLogWriter w(path, 7, test_attributes(), options);
+  ASSERT_TRUE(w.healthy()) << w.error();
+  constexpr std::size_t kRecords = 20000;
+  for (std::size_t i = 0; i < kRecords; ++i) ASSERT_TRUE(w.push_wait(synthetic_record(i)));
+  EXPECT_GT(w.full_waits(), 0u) << "the queue never filled: the test proves nothing";
+  ASSERT_TRUE(w.close()) << w.error();
+  EXPECT_EQ(w.dropped(), 0u);
+  const RunLog log = read_run_log(path);
+  EXPECT_TRUE(log.complete);
+  ASSERT_EQ(log.records, kRecords);
+  EXPECT_EQ(count_mismatches(log, 7, kRecords), 0);
+  EXPECT_FALSE(w.push_wait(synthetic_record(0)));  // closed: refused, not waited for
+}
+
+// Records at 1 kHz for 3 s with the chunk length run_log_chunk_records() picks: every chunk
+// fills before the flush interval is up and is written once, so the file is no larger than the
+// same records written in one go. With 1024-row chunks each chunk is written (and compressed)
+// at every flush and its earlier copies stay in the file as dead space.
+TEST(RunLogWriter, AOneKilohertzLogWritesEachChunkOnce) {
+  const std::size_t chunk = run_log_chunk_records(0.001);
+  EXPECT_EQ(chunk, 450u);
+  constexpr std::size_t kRecords = 3000;
+  auto write = [&](const std::string& path, std::size_t chunk_records, bool paced) {
+    RunLogOptions o;
+    o.chunk_records = chunk_records;
+    RunLogWriter w(path, 7, test_attributes(), o);
+    EXPECT_TRUE(w.healthy()) << w.error();
+    timespec next{};
+    clock_gettime(CLOCK_MONOTONIC, &next);
+    for (std::size_t i = 0; i < kRecords; ++i) {
+      EXPECT_TRUE(w.push_wait(synthetic_record(i)));
+      if (!paced) continue;
+      next.tv_nsec += 1'000'000;
+      if (next.tv_nsec >= 1'000'000'000) {
+        next.tv_nsec -= 1'000'000'000;
+        ++next.tv_sec;
+      }
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    }
+    EXPECT_TRUE(w.close()) << w.error();
+    return static_cast<double>(fs::file_size(path));
+  };
+  const double at_once = write(temp_path("chunks_at_once.h5"), chunk, false);
+  const double paced = write(temp_path("chunks_paced.h5"), chunk, true);
+  std::cout << "[ measure  ] " << kRecords << " records, chunks of " << chunk << ": " << at_once
+            << " B written at once, " << paced << " B at 1 kHz\n";
+  EXPECT_LT(paced, 1.05 * at_once);
+  EXPECT_EQ(count_mismatches(read_run_log(temp_path("chunks_paced.h5")), 7, kRecords), 0);
+}

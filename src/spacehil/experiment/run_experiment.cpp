@@ -126,7 +126,11 @@ ExperimentResult run_experiment(const Scenario& sc, const ExperimentOptions& o) 
   }
   res.robot_name = robot.robot->name();
 
-  io::RunLogWriter log(res.log_path, sc.system.arm.n, log_attributes(sc, o, robot));
+  io::RunLogOptions log_options;
+  log_options.chunk_records = io::run_log_chunk_records(
+      fault_schedule(sc.faults, sc.control_period).loop_period * std::max(1, sc.output.log_every),
+      log_options.flush_interval);
+  io::RunLogWriter log(res.log_path, sc.system.arm.n, log_attributes(sc, o, robot), log_options);
   if (!log.healthy())
     throw ExperimentSetupError("cannot write the log '" + res.log_path + "': " + log.error());
 

@@ -326,6 +326,12 @@ Hdf5QuietScope::~Hdf5QuietScope() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
 
 // ---- Writer ----
 
+std::size_t run_log_chunk_records(double record_period, double flush_interval) {
+  if (!(record_period > 0.0) || !(flush_interval > 0.0)) return 1024;
+  const double rows = std::floor(0.9 * flush_interval / record_period);
+  return static_cast<std::size_t>(std::clamp(rows, 32.0, 1024.0));
+}
+
 RunLogWriter::RunLogWriter(std::string path, int n_joints, const RunLogAttributes& attributes,
                            const RunLogOptions& options)
     : path_(std::move(path)),
@@ -522,9 +528,20 @@ void RunLogWriter::writer_main() noexcept {
       batch_size_ += got;
       const auto now = std::chrono::steady_clock::now();
       const bool drained = stopping && queue_.empty_approx();
-      if (batch_size_ == batch_.size() ||
-          (batch_size_ > 0 && (now - last_flush_ >= flush_interval || drained))) {
-        write_batch();
+      // Whole chunks as soon as they are complete; the rest of the batch only when the flush
+      // interval since the last write is up (or at the end). Every record is then on disk
+      // within flush_interval of its arrival, and a run whose chunks fill faster than that
+      // (1 kHz, 256 rows) never writes a chunk twice: a partial chunk rewritten later is
+      // compressed again and its first copy left as dead space in the file.
+      const std::size_t chunk = options_.chunk_records;
+      const std::size_t to_boundary = chunk - written_.load(std::memory_order_relaxed) % chunk;
+      const std::size_t whole =
+          batch_size_ >= to_boundary ? batch_size_ - (batch_size_ - to_boundary) % chunk : 0;
+      if (batch_size_ > 0 && (drained || now - last_flush_ >= flush_interval ||
+                              (whole == 0 && batch_size_ == batch_.size()))) {
+        write_batch(batch_size_);
+      } else if (whole > 0) {
+        write_batch(whole);
       }
     }
     if (stopping && queue_.empty_approx() && batch_size_ == 0) break;
@@ -540,10 +557,10 @@ void RunLogWriter::store_writer_cpu_time() noexcept {
                               std::memory_order_relaxed);
 }
 
-bool RunLogWriter::write_batch() noexcept {
+bool RunLogWriter::write_batch(std::size_t rows) noexcept {
   const auto t0 = std::chrono::steady_clock::now();
   const hsize_t start = written_.load(std::memory_order_relaxed);
-  const hsize_t k = batch_size_;
+  const hsize_t k = rows;
   unsigned char* buffer = column_buffer_.data();
   for (std::size_t i = 0; i < kFields.size(); ++i) {
     const LogField& f = kFields[i];
@@ -592,7 +609,10 @@ bool RunLogWriter::write_batch() noexcept {
     fail("run log '" + path_ + "': flushing failed: " + detail::take_hdf5_error());
     return false;
   }
-  batch_size_ = 0;
+  // The rest (part of a chunk) to the front, for the next write.
+  std::copy(batch_.begin() + static_cast<std::ptrdiff_t>(rows),
+            batch_.begin() + static_cast<std::ptrdiff_t>(batch_size_), batch_.begin());
+  batch_size_ -= rows;
   written_.store(start + k, std::memory_order_release);
   flushes_.fetch_add(1, std::memory_order_relaxed);
   last_flush_ = std::chrono::steady_clock::now();

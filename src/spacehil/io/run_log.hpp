@@ -3,10 +3,16 @@
 //
 // The control loop hands each LogRecord to RunLogWriter::push(): a copy into a preallocated
 // lock-free SPSC queue, nothing else (no allocation, lock, system call or exception). A writer
-// thread drains the queue into chunked, extendible HDF5 datasets (shuffle + deflate, which
-// h5py and MATLAB read transparently) and flushes the file at least every `flush_interval`
-// seconds, so a crash, Ctrl-C or SIGKILL leaves a readable file holding everything up to the
+// thread (normal priority, never the loop's) drains the queue into chunked, extendible HDF5
+// datasets (shuffle + deflate, which h5py and MATLAB read transparently), writing whole chunks
+// as they fill and whatever is pending once `flush_interval` has passed since its last write,
+// each write followed by a flush; so every record is on disk within about flush_interval of
+// its push and a crash, Ctrl-C or SIGKILL leaves a readable file holding everything up to the
 // last flush.
+//
+// Back-pressure: push() never waits; a full queue (16 s of a 1 kHz loop) drops the record and
+// counts it (dropped(), the dropped_count attribute, a warning of the reader). push_wait() waits
+// instead, for loops with no deadline (simulated time).
 //
 // File layout (HDF5 1.10 format, written in SWMR mode; see docs in run_log.cpp):
 //   /<field>        one dataset per LogRecord field, named exactly like the field:
@@ -117,16 +123,26 @@ struct RunLogOptions {
   // (counted: dropped(), dropped_count). 13 MB, all resident (and locked under mlockall).
   std::size_t queue_capacity = std::size_t{1} << 14;
   double flush_interval = 0.5;                       // s; at most this long between flushes
-  std::size_t chunk_records = 1024;                  // HDF5 chunk length (rows)
+  // HDF5 chunk length (rows). A chunk that fills within flush_interval is written once; one
+  // that does not is written at each flush, compressed again each time, its earlier copies
+  // left as dead space (a 1 kHz log in real time with 1024-row chunks: 2.2x the size).
+  // run_log_chunk_records() picks one from the record rate.
+  std::size_t chunk_records = 1024;
   // Shuffle + deflate (zlib) on every dataset, the filters every HDF5 reader has (h5py,
   // MATLAB's h5read); 0: stored uncompressed. Level 1 packs nearly as well as 9 on these
   // columns for a fraction of the CPU (docs/performance.md).
   int deflate_level = 1;
   std::size_t batch_records = 8192;  // the writer writes (and flushes) at least this often
-  double poll_interval = 0.002;      // s; the writer's sleep when the queue is empty
+  // s; the writer's sleep when the queue is empty. Each wake-up costs CPU: at 2 ms the idle
+  // polling of a 1 kHz real-time run cost more than the writing (18 vs 11 us per record).
+  double poll_interval = 0.02;
   // The table's Float32 fields stored as float32; false: every floating-point field float64.
   bool single_precision = true;
 };
+
+// A chunk length for records arriving every `record_period` seconds: the rows that arrive in
+// 90 % of the flush interval (450 at 1 kHz and 0.5 s), within [32, 1024].
+std::size_t run_log_chunk_records(double record_period, double flush_interval = 0.5);
 
 class RunLogWriter {
  public:
@@ -219,7 +235,7 @@ class RunLogWriter {
 
   void create_file(const RunLogAttributes& attributes);
   void writer_main() noexcept;
-  bool write_batch() noexcept;  // writes batch_[0, batch_size_) and flushes
+  bool write_batch(std::size_t rows) noexcept;  // writes batch_[0, rows) and flushes
   void fail(const std::string& message) noexcept;
   void store_writer_cpu_time() noexcept;  // writer thread
   void close_handles() noexcept;
