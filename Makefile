@@ -4,7 +4,7 @@ BUILD_DIR ?= build
 BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 
-.PHONY: deps configure build run test bench clean
+.PHONY: deps configure build run test bench soak clean
 
 deps:
 	@scripts/install-deps
@@ -24,6 +24,11 @@ test: build
 
 bench: build
 	@$(BUILD_DIR)/bench/spacehil_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+# Not part of `make test`: an hour at 1 kHz in real time over FRI loopback (scripts/soak-test;
+# SOAK_ARGS="--duration 300" for a short one).
+soak: build
+	@scripts/soak-test --build $(BUILD_DIR) $(SOAK_ARGS)
 
 clean:
 	@rm -rf $(BUILD_DIR) $(BUILD_DIR).configure.log

@@ -9,7 +9,8 @@ description: >-
   cycle logged (the soak test checks that the log is complete)
 
 fri:
-  receive_timeout_ms: 100           # a shared machine stalls longer than the default 5 periods
+  receive_timeout_ms: 500           # a shared machine stalls SCHED_FIFO threads for 100 ms at times;
+                                    # the soak counts such stalls (deadline misses) instead of ending
 
 output:
   directory: out/soak

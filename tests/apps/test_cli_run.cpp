@@ -243,9 +243,9 @@ TEST(CliRun, PeakMemoryOfATenMinuteRunIsWithinAFewMegabytesOfA20SecondOne) {
     rss[duration] = r.max_rss_kb;
     fs::remove_all(out);
   }
-  std::cout << "[ measure  ] peak RSS: 20 s run " << rss[20] / 1024.0 << " MB, 600 s run "
-            << rss[600] / 1024.0 << " MB\n";
-  EXPECT_LT(rss[600] - rss[20], 4 * 1024) << "kB";
+  std::cout << "[ measure  ] peak RSS: 20 s run " << rss[20] / 1000.0 << " MB, 600 s run "
+            << rss[600] / 1000.0 << " MB\n";
+  EXPECT_LT(rss[600] - rss[20], 4000) << "kB";
 }
 
 // The summary's percentiles come from bounded histograms (util/log_histogram.hpp): against the

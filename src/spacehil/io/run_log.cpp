@@ -211,6 +211,12 @@ hid_t file_access_properties() {
   // The 1.10 format (needed for SWMR), and no newer one, so that HDF5 1.10 readers (MATLAB
   // R2021b+, h5py) keep reading files written by later libraries.
   if (fapl >= 0) H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110);
+  // A dataset's chunk index (its extensible array) stays in memory while the dataset is open,
+  // whatever the metadata cache's size: about 30 B per chunk, 7 MB an hour at 1 kHz. With
+  // evict-on-close, write_batch() closing and reopening the datasets every
+  // RunLogOptions::reopen_every writes drops it (docs/performance.md). The reader opens with
+  // the same setting (HDF5 requires it of two opens in one process).
+  if (fapl >= 0) H5Pset_evict_on_close(fapl, true);
   return fapl;
 }
 
@@ -608,6 +614,18 @@ bool RunLogWriter::write_batch(std::size_t rows) noexcept {
   if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) {
     fail("run log '" + path_ + "': flushing failed: " + detail::take_hdf5_error());
     return false;
+  }
+  if (options_.reopen_every > 0 &&
+      (flushes_.load(std::memory_order_relaxed) + 1) % options_.reopen_every == 0) {
+    for (std::size_t i = 0; i < kFields.size(); ++i) {
+      const bool closed = H5Dclose(datasets_[i]) >= 0;
+      datasets_[i] = closed ? H5Dopen2(file_, kFields[i].name, H5P_DEFAULT) : -1;
+      if (datasets_[i] < 0) {
+        fail("run log '" + path_ + "': reopening dataset '" + kFields[i].name + "' failed: " +
+             detail::take_hdf5_error());
+        return false;
+      }
+    }
   }
   // The rest (part of a chunk) to the front, for the next write.
   std::copy(batch_.begin() + static_cast<std::ptrdiff_t>(rows),

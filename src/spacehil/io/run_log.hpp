@@ -136,6 +136,10 @@ struct RunLogOptions {
   // s; the writer's sleep when the queue is empty. Each wake-up costs CPU: at 2 ms the idle
   // polling of a 1 kHz real-time run cost more than the writing (18 vs 11 us per record).
   double poll_interval = 0.02;
+  // Writes between closing and reopening the datasets, which drops the chunk indexes HDF5 keeps
+  // in memory for open datasets (a run's memory would otherwise grow by ~30 B per chunk);
+  // 0: never.
+  std::size_t reopen_every = 64;
   // The table's Float32 fields stored as float32; false: every floating-point field float64.
   bool single_precision = true;
 };

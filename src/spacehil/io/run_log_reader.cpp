@@ -57,14 +57,20 @@ bool set_private_flag(hid_t fapl, const char* name) {
 }
 
 // Returns the file id, or throws with every attempt's reason.
+// Evict-on-close as the writer opens its files (run_log.cpp): HDF5 refuses a second open of a
+// file within one process with another value (a reader of a live log beside its writer).
 hid_t open_log_file(const std::string& path) {
-  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  Id base(H5Pcreate(H5P_FILE_ACCESS));
+  if (base.ok()) H5Pset_evict_on_close(base.get(), true);
+  const hid_t access = base.ok() ? base.get() : H5P_DEFAULT;
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, access);
   if (f >= 0) return f;
   const std::string plain = take_hdf5_error();
-  f = H5Fopen(path.c_str(), H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
+  f = H5Fopen(path.c_str(), H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, access);
   if (f >= 0) return f;
   take_hdf5_error();
   Id fapl(H5Pcreate(H5P_FILE_ACCESS));
+  if (fapl.ok()) H5Pset_evict_on_close(fapl.get(), true);
   if (fapl.ok() && set_private_flag(fapl.get(), "skip_eof_check") &&
       set_private_flag(fapl.get(), "clear_status_flags")) {
     f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get());
