@@ -130,7 +130,11 @@ ExperimentResult run_experiment(const Scenario& sc, const ExperimentOptions& o) 
 
   std::optional<io::RunLogWriter> log;
   if (o.write_log) {
-    log.emplace(res.log_path, sc.system.arm.n, log_attributes(sc, o, robot));
+    io::RunLogOptions log_options;
+    log_options.chunk_records = io::run_log_chunk_records(
+        fault_schedule(sc.faults, sc.control_period).loop_period * std::max(1, sc.output.log_every),
+        log_options.flush_interval);
+    log.emplace(res.log_path, sc.system.arm.n, log_attributes(sc, o, robot), log_options);
     if (!log->healthy())
       throw ExperimentSetupError("cannot write the log '" + res.log_path + "': " + log->error());
   }
@@ -139,13 +143,21 @@ ExperimentResult run_experiment(const Scenario& sc, const ExperimentOptions& o) 
   lo.realtime = o.realtime;
   lo.interrupt = o.interrupt;
   lo.progress = o.progress;
+  // Back-pressure. In real time (wall clock or a robot's messages) the loop never waits for
+  // the log: a full queue (65 536 records, 65 s of writer stall at 1 kHz) drops the record,
+  // counts it (summary, dropped_count) and the reader says so. In simulated time no deadline is
+  // at stake and the loop outruns any writer: it waits for space, so the log is complete.
+  const bool simulated_time = !o.realtime && !o.robot.fri;
+  auto push = [&log, simulated_time](const LogRecord& r) {
+    return simulated_time ? log->push_wait(r) : log->push(r);
+  };
   if (log && o.observe)
-    lo.log = [&log, &o](const LogRecord& r) {
+    lo.log = [&push, &o](const LogRecord& r) {
       o.observe(r);
-      return log->push(r);
+      return push(r);
     };
   else if (log)
-    lo.log = [&log](const LogRecord& r) { return log->push(r); };
+    lo.log = [&push](const LogRecord& r) { return push(r); };
   else if (o.observe)
     lo.log = [&o](const LogRecord& r) {
       o.observe(r);
@@ -158,6 +170,7 @@ ExperimentResult run_experiment(const Scenario& sc, const ExperimentOptions& o) 
     res.log_ok = log->close(summary_attributes(res.summary, res.fri ? &*res.fri : nullptr));
     res.log_records_written = log->written();
     res.log_records_dropped = log->dropped();
+    res.log_writer_cpu_seconds = log->writer_cpu_seconds();
     if (!res.log_ok) res.log_error = log->error();
   }
   return res;

@@ -3,15 +3,24 @@
 //
 // The control loop hands each LogRecord to RunLogWriter::push(): a copy into a preallocated
 // lock-free SPSC queue, nothing else (no allocation, lock, system call or exception). A writer
-// thread drains the queue into chunked, extendible HDF5 datasets (shuffle + deflate, which
-// h5py and MATLAB read transparently) and flushes the file at least every `flush_interval`
-// seconds, so a crash, Ctrl-C or SIGKILL leaves a readable file holding everything up to the
+// thread (normal priority, never the loop's) drains the queue into chunked, extendible HDF5
+// datasets (shuffle + deflate, which h5py and MATLAB read transparently), writing whole chunks
+// as they fill and whatever is pending once `flush_interval` has passed since its last write,
+// each write followed by a flush; so every record is on disk within about flush_interval of
+// its push and a crash, Ctrl-C or SIGKILL leaves a readable file holding everything up to the
 // last flush.
+//
+// Back-pressure: push() never waits; a full queue (16 s of a 1 kHz loop) drops the record and
+// counts it (dropped(), the dropped_count attribute, a warning of the reader). push_wait() waits
+// instead, for loops with no deadline (simulated time).
 //
 // File layout (HDF5 1.10 format, written in SWMR mode; see docs in run_log.cpp):
 //   /<field>        one dataset per LogRecord field, named exactly like the field:
 //                   [N] for scalars, [N x n] for joint arrays, [N x 3|4|6] for vectors;
-//                   float64, except cycle (uint64), faults and deadline_misses (uint32).
+//                   float64, except cycle (uint64), faults and deadline_misses (uint32) and
+//                   the Float32 fields of the table (timing diagnostics, estimated joint
+//                   rates, measured torques, the pose error and the law's diagnostics: float32,
+//                   a resolution far below their own noise; docs/performance.md).
 //                   Attributes: unit, columns (comma-separated labels), description.
 //   root attributes written at creation: format="spacehil-run-log", format_version, n_joints,
 //                   scenario_name, scenario_yaml, spacehil_version, mujoco_version,
@@ -45,7 +54,9 @@ namespace spacehil::io {
 
 // ---- The dataset table (shared by the writer, the reader and the CSV export) ----
 
-enum class LogFieldType { Float64, UInt64, UInt32 };
+// Float32: a double in LogRecord, stored as float32 (RunLogOptions::single_precision), since
+// its resolution (6e-8 relative) is far below the quantity's own noise or accuracy.
+enum class LogFieldType { Float64, Float32, UInt64, UInt32 };
 
 struct LogField {
   const char* name;           // == the LogRecord member name == the dataset name
@@ -66,8 +77,9 @@ const LogField* find_log_field(const std::string& name);
 // Columns of the field's dataset for an n-joint arm.
 int log_field_columns(const LogField& field, int n_joints);
 // Bytes of one record in the file before compression (the sum over the datasets' rows): an
-// upper bound of a log's size per record, apart from a few kB of metadata.
-std::size_t log_record_bytes(int n_joints);
+// upper bound of a log's size per record, apart from a few kB of metadata. single_precision:
+// as RunLogOptions::single_precision.
+std::size_t log_record_bytes(int n_joints, bool single_precision = true);
 // Column labels (1..n for joint arrays; empty for scalars).
 std::vector<std::string> log_field_column_labels(const LogField& field, int n_joints);
 // Unit of one column (0-based) of the field.
@@ -106,16 +118,35 @@ struct RunLogAttributes {
 };
 
 struct RunLogOptions {
-  std::size_t queue_capacity = std::size_t{1} << 16;  // records; rounded up to a power of two
+  // Records; rounded up to a power of two. 16 384: 16 s of a 1 kHz loop, 40x the longest batch
+  // write + flush seen on a loaded machine (0.4 s); a longer stall drops records in real time
+  // (counted: dropped(), dropped_count). 13 MB, all resident (and locked under mlockall).
+  std::size_t queue_capacity = std::size_t{1} << 14;
   double flush_interval = 0.5;                       // s; at most this long between flushes
-  std::size_t chunk_records = 1024;                  // HDF5 chunk length (rows)
+  // HDF5 chunk length (rows). A chunk that fills within flush_interval is written once; one
+  // that does not is written at each flush, compressed again each time, its earlier copies
+  // left as dead space (a 1 kHz log in real time with 1024-row chunks: 2.2x the size).
+  // run_log_chunk_records() picks one from the record rate.
+  std::size_t chunk_records = 1024;
   // Shuffle + deflate (zlib) on every dataset, the filters every HDF5 reader has (h5py,
   // MATLAB's h5read); 0: stored uncompressed. Level 1 packs nearly as well as 9 on these
   // columns for a fraction of the CPU (docs/performance.md).
   int deflate_level = 1;
   std::size_t batch_records = 8192;  // the writer writes (and flushes) at least this often
-  double poll_interval = 0.002;      // s; the writer's sleep when the queue is empty
+  // s; the writer's sleep when the queue is empty. Each wake-up costs CPU: at 2 ms the idle
+  // polling of a 1 kHz real-time run cost more than the writing (18 vs 11 us per record).
+  double poll_interval = 0.02;
+  // Writes between closing and reopening the datasets, which drops the chunk indexes HDF5 keeps
+  // in memory for open datasets (a run's memory would otherwise grow by ~30 B per chunk);
+  // 0: never.
+  std::size_t reopen_every = 64;
+  // The table's Float32 fields stored as float32; false: every floating-point field float64.
+  bool single_precision = true;
 };
+
+// A chunk length for records arriving every `record_period` seconds: the rows that arrive in
+// 90 % of the flush interval (450 at 1 kHz and 0.5 s), within [32, 1024].
+std::size_t run_log_chunk_records(double record_period, double flush_interval = 0.5);
 
 class RunLogWriter {
  public:
@@ -143,6 +174,21 @@ class RunLogWriter {
     return true;
   }
 
+  // Producer, where no deadline is at stake (simulated time, as fast as possible): waits while
+  // the queue is full, so that the writer, not the queue, sets the pace and nothing is dropped.
+  // False (counted in dropped()) after close() or an error. Allocation-free; sleeps.
+  bool push_wait(const LogRecord& record) noexcept {
+    while (accepting_.load(std::memory_order_relaxed) && !queue_.try_push(record)) {
+      producer_.waits.store(producer_.waits.load(std::memory_order_relaxed) + 1,
+                            std::memory_order_relaxed);
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    if (!accepting_.load(std::memory_order_relaxed)) return push(record);  // counts the drop
+    producer_.pushed.store(producer_.pushed.load(std::memory_order_relaxed) + 1,
+                           std::memory_order_relaxed);
+    return true;
+  }
+
   // Any thread; lock-free.
   bool healthy() const noexcept { return healthy_.load(std::memory_order_acquire); }
   std::uint64_t pushed() const noexcept { return producer_.pushed.load(std::memory_order_relaxed); }
@@ -150,6 +196,15 @@ class RunLogWriter {
     return producer_.dropped.load(std::memory_order_relaxed);
   }
   std::uint64_t written() const noexcept { return written_.load(std::memory_order_acquire); }
+  // Times push_wait() found the queue full and slept.
+  std::uint64_t full_waits() const noexcept {
+    return producer_.waits.load(std::memory_order_relaxed);
+  }
+  // CPU time of the writer thread so far [s] (its own clock, updated after each batch and when
+  // it ends): what logging costs the machine, apart from the producer's copy.
+  double writer_cpu_seconds() const noexcept {
+    return writer_cpu_seconds_.load(std::memory_order_relaxed);
+  }
   std::uint64_t flushes() const noexcept { return flushes_.load(std::memory_order_relaxed); }
   // Longest batch write + flush so far [s] (the writer thread's worst stall).
   double max_write_seconds() const noexcept {
@@ -179,12 +234,14 @@ class RunLogWriter {
   struct alignas(kQueueCacheLine) ProducerCounters {
     std::atomic<std::uint64_t> pushed{0};
     std::atomic<std::uint64_t> dropped{0};
+    std::atomic<std::uint64_t> waits{0};
   };
 
   void create_file(const RunLogAttributes& attributes);
   void writer_main() noexcept;
-  bool write_batch() noexcept;  // writes batch_[0, batch_size_) and flushes
+  bool write_batch(std::size_t rows) noexcept;  // writes batch_[0, rows) and flushes
   void fail(const std::string& message) noexcept;
+  void store_writer_cpu_time() noexcept;  // writer thread
   void close_handles() noexcept;
   void write_final_attributes(const std::map<std::string, double>& summary) noexcept;
 
@@ -200,6 +257,7 @@ class RunLogWriter {
   std::atomic<std::uint64_t> written_{0};
   std::atomic<std::uint64_t> flushes_{0};
   std::atomic<double> max_write_seconds_{0.0};
+  std::atomic<double> writer_cpu_seconds_{0.0};
   mutable std::mutex error_mutex_;
   std::string error_;
 
