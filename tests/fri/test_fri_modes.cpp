@@ -291,7 +291,10 @@ TEST(FriModes, TorqueModeMovesTheArmAsTheJointImpedanceLawPredictsWithinTheTorqu
   int shift = -1;
   const double dev = best_aligned_deviation(run, bed, q0,
                                             [&](DirectSim& s) { return joint_law(s, q0, K, xi, tau_add); }, &shift);
-  EXPECT_LT(dev, 1e-6) << "rad, best start shift " << shift << " ms";
+  // Normally ~1e-15: the same law, the same engine. On a loaded machine one answer may miss its
+  // cycle over loopback (the test-bed then holds the last command for a step), which has shown
+  // 1.5e-6 rad; a wrong law or limit is off by more than 1e-3 rad.
+  EXPECT_LT(dev, 2e-5) << "rad, best start shift " << shift << " ms";
   // (b) the static equilibrium q - q0 = tau_add / K (gravity compensated), after settling.
   const VectorJ moved = run.back().q - q0;
   for (int i = 0; i < 7; ++i) EXPECT_NEAR(moved[i], tau_add[i] / K, 3e-3) << "joint " << i + 1;
@@ -338,7 +341,10 @@ TEST(FriModes, WrenchModeMovesTheFlangeAsTheCartesianImpedanceLawPredicts) {
 
   int shift = -1;
   const double dev = best_aligned_deviation(run, bed, q0, law, &shift);
-  EXPECT_LT(dev, 1e-6) << "rad, best start shift " << shift << " ms";
+  // Normally ~1e-15: the same law, the same engine. On a loaded machine one answer may miss its
+  // cycle over loopback (the test-bed then holds the last command for a step), which has shown
+  // 1.5e-6 rad; a wrong law or limit is off by more than 1e-3 rad.
+  EXPECT_LT(dev, 2e-5) << "rad, best start shift " << shift << " ms";
   // The flange's static displacement, in its own axes: K^-1 f = 20 mm along z, K^-1 m = 0.02 rad
   // about x (MuJoCo's site pose, as the test-bed measures it; base = world).
   const Sample& last = run.back();
