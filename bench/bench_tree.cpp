@@ -89,6 +89,30 @@ void BM_Tree_ForwardDynamics(benchmark::State& st) {
 }
 BENCHMARK(BM_Tree_ForwardDynamics);
 
+void BM_Tree_MassMatrix(benchmark::State& st) {
+  TreeStates& S = states();
+  Data d(S.model);
+  std::size_t k = 0;
+  for (auto _ : st) {
+    const std::size_t i = k++ & 63;
+    crba(S.model, d, S.pose[i], S.theta[i]);
+    benchmark::DoNotOptimize(d.M);
+  }
+}
+BENCHMARK(BM_Tree_MassMatrix);
+
+void BM_Tree_NonlinearEffects(benchmark::State& st) {
+  TreeStates& S = states();
+  Data d(S.model);
+  std::size_t k = 0;
+  for (auto _ : st) {
+    const std::size_t i = k++ & 63;
+    nonlinear_effects(S.model, d, S.pose[i], S.theta[i], S.q_v[i]);
+    benchmark::DoNotOptimize(d.nle);
+  }
+}
+BENCHMARK(BM_Tree_NonlinearEffects);
+
 struct Mj {
   mujoco::MujocoModel model{states().model};
   int site[2];

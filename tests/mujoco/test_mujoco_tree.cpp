@@ -3,7 +3,7 @@
 //   effector's frame and Jacobians, H2, H3, J_d, M, bias, FD and ID;
 // - the same URDFs loaded by MuJoCo's own URDF importer (an independent parser: its fixed-joint
 //   links stay separate bodies), fixed base in gravity: M, bias, ID and every end-effector
-//   frame, joints matched by name;
+//   frame and forward dynamics, joints matched by name;
 // - a payload on an end effector against the same body written into MuJoCo's model.
 #include <gtest/gtest.h>
 
@@ -288,6 +288,15 @@ TEST_P(UrdfImport, FixedBaseAgreesWithMujocosUrdfParser) {
     expect_close("M_m", dense(data.M.topLeftCorner(n, n)), M_mj);
     nonlinear_effects(model, data, theta, dtheta);
     expect_close("C dq + G", dense(data.nle.head(n)), dense(bias_mj));
+    // Forward dynamics under joint torques (LTL factorisation on the tree).
+    const VectorJ tau_in = test::random_joint_velocities(n, 20.0);
+    for (int i = 0; i < n; ++i) d->qfrc_applied[adr[static_cast<std::size_t>(i)]] = tau_in[i];
+    mj_forward(m, d);
+    VectorJ qacc_mj(n);
+    for (int i = 0; i < n; ++i) qacc_mj[i] = d->qacc[adr[static_cast<std::size_t>(i)]];
+    forward_dynamics(model, data, theta, dtheta, tau_in);
+    expect_close("FD", dense(data.qdd.head(n)), dense(qacc_mj));
+    for (int i = 0; i < n; ++i) d->qfrc_applied[adr[static_cast<std::size_t>(i)]] = 0.0;
     for (int i = 0; i < n; ++i) d->qacc[adr[static_cast<std::size_t>(i)]] = ddtheta[i];
     mj_inverse(m, d);
     VectorJ tau_mj(n);

@@ -1,5 +1,7 @@
 #include "spacehil/dynamics/rigid_body_dynamics.hpp"
 
+#include <cmath>
+
 #include "spacehil/dynamics/momentum.hpp"
 #include "spacehil/kinematics/kinematics.hpp"
 
@@ -76,6 +78,35 @@ void rnea_joints(const Arm& arm, Data& d, const Vector6d& V_base, const Vector6d
   // f[0]: force the arm exerts through its base, before adding the satellite's own
 }
 
+// M qdd = rhs for qdd (in place). Serial arms: Eigen's dense LLT. Trees: Featherstone's LTL
+// factorisation (RBDA tables 6.3, 6.4), which only visits ancestor pairs, so the branches'
+// zero blocks cost nothing and nothing fills in.
+void solve_mass_matrix(Data& d, VectorV& x) {
+  if (d.serial) {
+    d.M_llt.compute(d.M);
+    d.M_llt.solveInPlace(x);
+    return;
+  }
+  const int nv = static_cast<int>(d.M.rows());
+  MatrixVV& H = d.M_ltl;
+  H = d.M;
+  const auto lam = [&d](int k) { return d.lambda[static_cast<std::size_t>(k)]; };
+  for (int k = nv - 1; k >= 0; --k) {
+    H(k, k) = std::sqrt(H(k, k));
+    for (int i = lam(k); i >= 0; i = lam(i)) H(k, i) /= H(k, k);
+    for (int i = lam(k); i >= 0; i = lam(i))
+      for (int j = i; j >= 0; j = lam(j)) H(i, j) -= H(k, i) * H(k, j);
+  }
+  for (int i = nv - 1; i >= 0; --i) {  // L^T y = x
+    x[i] /= H(i, i);
+    for (int j = lam(i); j >= 0; j = lam(j)) x[j] -= H(i, j) * x[i];
+  }
+  for (int i = 0; i < nv; ++i) {  // L z = y
+    for (int j = lam(i); j >= 0; j = lam(j)) x[i] -= H(i, j) * x[j];
+    x[i] /= H(i, i);
+  }
+}
+
 void rnea_floating(const SystemModel& model, Data& d, const VectorV& q_v, const VectorV& dq_v) {
   const Vector3d v_s = q_v.head<3>(), w_s = q_v.segment<3>(3);
   Vector6d V0, A0;
@@ -132,9 +163,8 @@ void forward_dynamics(const SystemModel& model, Data& d, const SatellitePose& po
   crba(model, d, pose, theta_m);  // kinematics and mass distribution are then current
   rnea_floating(model, d, q_v, VectorV::Zero(d.n + 6));
   d.nle = d.tau;
-  d.M_llt.compute(d.M);
   d.qdd = Q - d.nle;
-  d.M_llt.solveInPlace(d.qdd);
+  solve_mass_matrix(d, d.qdd);
 }
 
 void crba(const FixedBaseModel& model, Data& d, const VectorJ& theta_m) {
@@ -167,9 +197,8 @@ void forward_dynamics(const FixedBaseModel& model, Data& d, const VectorJ& theta
   A0.tail<3>() = -model.gravity_ine;
   rnea_joints(model.arm, d, Vector6d::Zero(), A0, dtheta_m, VectorJ::Zero(d.n), 0);
   d.nle = d.tau;
-  d.M_llt.compute(d.M);
   d.qdd = tau_m - d.nle;
-  d.M_llt.solveInPlace(d.qdd);
+  solve_mass_matrix(d, d.qdd);
 }
 
 double kinetic_energy(const SystemModel& model, const Data& d, const VectorV& q_v) {

@@ -92,7 +92,11 @@ struct Data {
   VectorV tau;   // rnea output: generalised forces Q (6+n or n)
   VectorV nle;   // C(q, q_v) q_v + G
   VectorV qdd;   // forward dynamics output
-  Eigen::LLT<MatrixVV> M_llt;
+  Eigen::LLT<MatrixVV> M_llt;  // serial arms: dense Cholesky (Eigen's, vectorised)
+  // Trees: M = L^T L over the expanded parent array (no fill-in, Featherstone's LTL); L in the
+  // lower triangle of M_ltl, lambda[k] the parent of velocity coordinate k (-1: none).
+  MatrixVV M_ltl;
+  std::array<int, kMaxDof> lambda{};
 
   // ---- RNEA workspace: spatial motion (ang; lin at r_ref) and force (torque at r_ref; force)
   std::array<Vector6d, kMaxJoints + 1> V, A, f;  // index 0: satellite, i+1: link i
