@@ -117,6 +117,7 @@ void print_summary(const Scenario& sc, const RunCommandOptions& opts, const Expe
     out << "injected faults   " << s.long_iterations << " long iterations, " << s.dropped_commands
         << " dropped and " << s.delayed_commands << " delayed commands\n";
   out << "velocity-limited  " << s.velocity_limited_cycles << " cycles\n"
+      << "joint-limit slow  " << s.joint_limit_cycles << " cycles (inside a joint's limit margin)\n"
       << "log               " << r.log_path << " (" << r.log_records_written << " records"
       << (r.log_records_dropped ? ", " + std::to_string(r.log_records_dropped) +
                                       " dropped: the writer fell behind"
