@@ -19,6 +19,12 @@ void need_finite(double x, const char* what) {
   if (!std::isfinite(x)) throw std::invalid_argument(std::string(what) + " must be finite");
 }
 
+void need_interval(double low, double high) {
+  need_finite(low, "low");
+  need_finite(high, "high");
+  if (!(low < high)) throw std::invalid_argument("low must be < high, got low " + num(low) + ", high " + num(high));
+}
+
 }  // namespace
 
 double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
@@ -117,9 +123,7 @@ void Distribution::sample(const double* u, double* out) const {
 }
 
 Distribution uniform(double low, double high) {
-  need_finite(low, "low");
-  need_finite(high, "high");
-  if (!(low < high)) throw std::invalid_argument("low must be < high, got low " + num(low) + ", high " + num(high));
+  need_interval(low, high);
   Distribution d;
   d.kind = DistKind::Uniform;
   d.low = low;
@@ -140,9 +144,7 @@ Distribution normal(double mean, double std) {
 
 Distribution truncated_normal(double mean, double std, double low, double high) {
   Distribution d = normal(mean, std);
-  need_finite(low, "low");
-  need_finite(high, "high");
-  if (!(low < high)) throw std::invalid_argument("low must be < high, got low " + num(low) + ", high " + num(high));
+  need_interval(low, high);
   if (!(normal_cdf((high - mean) / std) - normal_cdf((low - mean) / std) > 1e-12))
     throw std::invalid_argument("[low, high] holds no probability mass of N(mean, std^2) (more than 7 std from the mean)");
   d.kind = DistKind::TruncatedNormal;

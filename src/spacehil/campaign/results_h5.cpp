@@ -12,36 +12,14 @@
 #include <vector>
 
 #include "spacehil/io/run_log.hpp"
+#include "spacehil/io/hdf5_id.hpp"
+#include "spacehil/util/clock.hpp"
 
 namespace spacehil::campaign {
 namespace fs = std::filesystem;
 namespace {
 
-// Closes an HDF5 id of any kind.
-class H5 {
- public:
-  explicit H5(hid_t id = -1) : id_(id) {}
-  ~H5() {
-    if (id_ < 0) return;
-    switch (H5Iget_type(id_)) {
-      case H5I_FILE: H5Fclose(id_); break;
-      case H5I_DATASET: H5Dclose(id_); break;
-      case H5I_DATASPACE: H5Sclose(id_); break;
-      case H5I_DATATYPE: H5Tclose(id_); break;
-      case H5I_ATTR: H5Aclose(id_); break;
-      case H5I_GENPROP_LST: H5Pclose(id_); break;
-      case H5I_GROUP: H5Gclose(id_); break;
-      default: break;
-    }
-  }
-  H5(const H5&) = delete;
-  H5& operator=(const H5&) = delete;
-  hid_t get() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_;
-};
+using H5 = io::detail::Id;  // closes an HDF5 id of any kind
 
 // No HDF5 error stack printed on stderr while this lives (its errors become ours).
 struct Quiet {
@@ -53,17 +31,6 @@ struct Quiet {
   }
   ~Quiet() { H5Eset_auto2(H5E_DEFAULT, func, data); }
 };
-
-double to_double(const std::string& s) {
-  if (s == "nan" || s.empty()) return std::numeric_limits<double>::quiet_NaN();
-  if (s == "inf") return HUGE_VAL;
-  if (s == "-inf") return -HUGE_VAL;
-  try {
-    return std::stod(s);
-  } catch (const std::exception&) {
-    return std::numeric_limits<double>::quiet_NaN();
-  }
-}
 
 class Writer {
  public:
@@ -154,15 +121,6 @@ std::string joined(const std::vector<std::string>& v, const char* sep) {
   return s;
 }
 
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 std::string dispersion_text(const Dispersion& d) {
   std::string s = std::string(to_string(d.distribution.kind)) + " (" + d.key + ")";
   s += d.apply == Apply::Add ? ", added to the base value" : d.apply == Apply::Scale ? ", times the base value" : "";
@@ -185,7 +143,7 @@ void write_campaign_h5(const Campaign& c, const ResultsTable& t, const std::stri
       const auto fields = csv_split(line);
       if (fields.size() == 2) {
         try {
-          wall[std::stoull(fields[0])] = to_double(fields[1]);
+          wall[std::stoull(fields[0])] = table_number(fields[1]);
         } catch (const std::exception&) {
         }
       }
@@ -206,7 +164,7 @@ void write_campaign_h5(const Campaign& c, const ResultsTable& t, const std::stri
     };
     auto number_column = [&](const std::string& name) {
       std::vector<double> v;
-      for (const auto& s : text_column(name)) v.push_back(to_double(s));
+      for (const auto& s : text_column(name)) v.push_back(table_number(s));
       return v;
     };
     auto flag_column = [&](const std::string& name) {
@@ -249,7 +207,7 @@ void write_campaign_h5(const Campaign& c, const ResultsTable& t, const std::stri
     const auto versions = io::run_log_versions();
     for (const char* k : {"spacehil_version", "hdf5_version"})
       if (versions.count(k)) w.string_attr(root, k, versions.at(k));
-    w.string_attr(root, "created_utc", utc_now());
+    w.string_attr(root, "created_utc", utc_timestamp());
 
     w.u64s(root, "index", index, "run index (0-based): spacehil campaign FILE --out DIR --run N reproduces it");
     w.u64s(root, "seed", seed, "the run's scenario seed (from the campaign seed and the index)");

@@ -26,16 +26,6 @@ std::vector<double> mid_ranks(const std::vector<double>& v) {
   return r;
 }
 
-double to_double(const std::string& s) {
-  if (s == "nan") return std::numeric_limits<double>::quiet_NaN();
-  if (s == "inf") return HUGE_VAL;
-  if (s == "-inf") return -HUGE_VAL;
-  try {
-    return std::stod(s);
-  } catch (const std::exception&) {
-    return std::numeric_limits<double>::quiet_NaN();
-  }
-}
 
 std::string g(double x) {
   std::ostringstream os;
@@ -51,6 +41,17 @@ std::pair<double, double> wilson_interval(std::uint64_t k, std::uint64_t n, doub
   const double centre = (p + z2 / (2 * nn)) / (1 + z2 / nn);
   const double half = z / (1 + z2 / nn) * std::sqrt(p * (1 - p) / nn + z2 / (4 * nn * nn));
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+double table_number(const std::string& s) {
+  if (s == "nan") return std::numeric_limits<double>::quiet_NaN();
+  if (s == "inf") return HUGE_VAL;
+  if (s == "-inf") return -HUGE_VAL;
+  try {
+    return std::stod(s);
+  } catch (const std::exception&) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
 }
 
 double percentile(std::vector<double> v, double p) {
@@ -143,7 +144,7 @@ CampaignStatistics campaign_statistics(const Campaign& c, const ResultsTable& t)
     for (const auto& r : t.rows) {
       const bool done = status_col >= 0 && r[static_cast<std::size_t>(status_col)] == "completed";
       v.push_back(k < 0 || (completed_only && !done) ? std::numeric_limits<double>::quiet_NaN()
-                                                     : to_double(r[static_cast<std::size_t>(k)]));
+                                                     : table_number(r[static_cast<std::size_t>(k)]));
     }
     return v;
   };
@@ -202,7 +203,7 @@ CampaignStatistics campaign_statistics(const Campaign& c, const ResultsTable& t)
   const int e_col = t.column("final_position_error_m");
   for (const auto& r : t.rows) {
     const bool failed = pass_col >= 0 && r[static_cast<std::size_t>(pass_col)] != "1";
-    const double e = e_col >= 0 ? to_double(r[static_cast<std::size_t>(e_col)]) : 0.0;
+    const double e = e_col >= 0 ? table_number(r[static_cast<std::size_t>(e_col)]) : 0.0;
     std::string why = status_col >= 0 ? r[static_cast<std::size_t>(status_col)] : "";
     if (reason_col >= 0 && !r[static_cast<std::size_t>(reason_col)].empty()) why += ": " + r[static_cast<std::size_t>(reason_col)];
     if (failed) {

@@ -16,6 +16,10 @@ namespace spacehil::campaign {
 std::pair<double, double> wilson_interval(std::uint64_t k, std::uint64_t n, double z = 1.959963984540054);
 // Linear interpolation between order statistics (numpy's default, Hyndman-Fan type 7), p in [0, 1].
 double percentile(std::vector<double> values, double p);
+
+// A number of the results table: "nan", "inf", "-inf", a decimal; anything else (an empty
+// cell) is NaN.
+double table_number(const std::string& text);
 // Spearman's rho (Pearson correlation of mid-ranks, ties averaged); NaN for fewer than 3 pairs
 // or a constant column. Pairs with a non-finite member are left out.
 double spearman(const std::vector<double>& x, const std::vector<double>& y);

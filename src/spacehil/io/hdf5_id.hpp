@@ -1,5 +1,6 @@
 #pragma once
-// Internal to spacehil_io's HDF5 code (writer and reader): an owning HDF5 identifier.
+// An owning HDF5 identifier, for the HDF5 code of io (run logs) and of the layers above it
+// (campaign tables).
 #include <hdf5.h>
 
 namespace spacehil::io::detail {

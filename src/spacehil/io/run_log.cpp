@@ -20,6 +20,7 @@
 
 #include "spacehil/io/hdf5_id.hpp"
 #include "spacehil/util/realtime.hpp"
+#include "spacehil/util/clock.hpp"
 
 #include <hdf5.h>
 #include <mujoco/mujoco.h>
@@ -195,15 +196,6 @@ bool write_uint64_attribute(hid_t object, const std::string& name, std::uint64_t
 }
 bool write_int_attribute(hid_t object, const std::string& name, std::int32_t value) {
   return write_attribute(object, name, H5T_STD_I32LE, H5T_NATIVE_INT32, &value);
-}
-
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
 }
 
 hid_t file_access_properties() {
@@ -421,7 +413,7 @@ void RunLogWriter::create_file(const RunLogAttributes& attributes) {
             write_int_attribute(file_, "n_joints", n_) &&
             write_string_attribute(file_, "scenario_name", attributes.scenario_name) &&
             write_string_attribute(file_, "scenario_yaml", attributes.scenario_yaml) &&
-            write_string_attribute(file_, "created_utc", utc_now()) &&
+            write_string_attribute(file_, "created_utc", utc_timestamp()) &&
             write_int_attribute(file_, "complete", 0);
   for (const auto& [key, value] : run_log_versions()) {
     ok = ok && write_string_attribute(file_, key, value);
@@ -668,7 +660,7 @@ void RunLogWriter::write_final_attributes(const std::map<std::string, double>& s
     }
     bool ok = write_uint64_attribute(file.get(), "record_count", written()) &&
               write_uint64_attribute(file.get(), "dropped_count", dropped()) &&
-              write_string_attribute(file.get(), "closed_utc", utc_now());
+              write_string_attribute(file.get(), "closed_utc", utc_timestamp());
     for (const auto& [key, value] : summary) {
       ok = ok && write_double_attribute(file.get(), "summary_" + key, value);
     }

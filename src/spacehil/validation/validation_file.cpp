@@ -6,6 +6,7 @@
 
 #include "spacehil/io/hdf5_id.hpp"
 #include "spacehil/validation/validate_run.hpp"
+#include "spacehil/util/clock.hpp"
 
 #ifndef SPACEHIL_VERSION
 #define SPACEHIL_VERSION "0.1.0"
@@ -116,13 +117,6 @@ void write_comparison(Writer& w, const std::string& g, const ComparisonSet& c, i
   w.vector(g + "/diff/s_rotation_angle", c.s_rotation_angle, "rad", "angle of R_sim^T R_hil of the satellite");
 }
 
-std::string utc_now() {
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  return buf;
-}
-
 }  // namespace
 
 void write_validation_file(const ValidationResult& r, const std::string& path) {
@@ -133,7 +127,7 @@ void write_validation_file(const ValidationResult& r, const std::string& path) {
     Writer w(tmp);
     w.root_attribute("spacehil_version", SPACEHIL_VERSION);
     w.root_attribute("source_log", r.source_log);
-    w.root_attribute("created_utc", utc_now());
+    w.root_attribute("created_utc", utc_timestamp());
     w.root_attribute("scenario_name", r.scenario_name);
     w.root_attribute("summary_json", r.summary_json);
     w.root_attribute("approximation_default", "smoothing_spline");
