@@ -901,3 +901,30 @@ TEST(ScenarioYamlErrors, FileRobots) {
 
 }  // namespace
 }  // namespace spacehil
+
+namespace spacehil {
+namespace {
+
+// controller.joints and hold_joints on the two-arm tree: the task's joints by default, every
+// joint with `joints: all`, less the ones held; the mask survives the scenario's round trip.
+TEST(ScenarioYamlTree, ControllerJointsSelectTheMovingJoints) {
+  const std::string base = (scenario_dir() / "two_arm_servicer.yaml").string();
+  const Scenario task = io::load_scenario_file(base);
+  EXPECT_EQ(task.controller.active_joints, (1u << 14) - 1u);  // both arms, not the appendages
+  std::ifstream in(base);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string yaml = ss.str();
+  const std::string key = "  joints: task";
+  const std::size_t at = yaml.find(key);
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, key.size(), "  joints: all\n  hold_joints: [antenna_elevation]");
+  const Scenario all = io::load_scenario_string(yaml, base);
+  EXPECT_EQ(all.controller.active_joints, ((1u << 17) - 1u) & ~(1u << 16));
+  const Scenario again =
+      io::load_scenario_string(io::scenario_to_yaml(all), (scenario_dir() / "again.yaml").string());
+  EXPECT_EQ(again.controller.active_joints, all.controller.active_joints);
+}
+
+}  // namespace
+}  // namespace spacehil

@@ -1069,7 +1069,7 @@ void read_task(const Section& s, const Arm& arm, ControllerOptions& c) {
   });
   std::string joints = "task";
   s.read("joints", [&](const YAML::Node& n, const std::string& p) {
-    joints = rd.choice(n, p, {"task", "all"});
+    joints = rd.choice(n, p, {"task", "all"}) == 1 ? "all" : "task";
   });
   std::uint32_t mask = 0;
   const std::uint32_t all = arm.n >= 32 ? ~0u : (1u << arm.n) - 1u;
@@ -1489,15 +1489,16 @@ std::string scenario_to_yaml(const Scenario& s) {
   o << "  R_ee_matrix: " << m3(s.R_ine_ee_desired) << "\n";
   const Arm& arm = s.system.arm;
   for (int k = 1; k < arm.n_ee; ++k) {
-    const EndEffectorTarget t = s.target(k);
+    const EndEffectorTarget target = s.target(k);
     o << "  " << quoted(arm.end_effectors[k].name) << ":\n";
-    o << "    r_ee_m: " << v3(t.r_ee_des_ine) << "\n";
-    o << "    R_ee_matrix: " << m3(t.R_ine_ee_des) << "\n";
+    o << "    r_ee_m: " << v3(target.r_ee_des_ine) << "\n";
+    o << "    R_ee_matrix: " << m3(target.R_ine_ee_des) << "\n";
   }
   o << "controller:\n";
   o << "  end_effectors: [";
-  for (int t = 0; t < c.task_n_ee; ++t)
-    o << (t ? ", " : "") << quoted(arm.end_effectors[c.task_ee[static_cast<std::size_t>(t)]].name);
+  for (int slot = 0; slot < c.task_n_ee; ++slot)
+    o << (slot ? ", " : "")
+      << quoted(arm.end_effectors[c.task_ee[static_cast<std::size_t>(slot)]].name);
   o << "]\n";
   o << "  joints: all\n";
   o << "  hold_joints: [";
