@@ -375,7 +375,8 @@ TEST(FriModes, ATorqueModeClientThatSendsPositionsOnlyIsRefusedLoudly) {
   fri::FriController controller(bed, co, app);
   client.start();
   Loop loop(controller);
-  ASSERT_TRUE(client.wait_for_state(fri::COMMANDING_WAIT, 3.0));
+  // COMMANDING_WAIT lasts until the first (refused) answer: often one cycle.
+  ASSERT_TRUE(client.wait_until_seen_state(fri::COMMANDING_WAIT, 3.0));
   ASSERT_TRUE(client.wait_for_state(fri::MONITORING_READY, 3.0));
   loop.join();
   client.stop();

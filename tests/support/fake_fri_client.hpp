@@ -161,6 +161,20 @@ class FakeFriClient {
   bool wait_for_state(int state, double timeout) {
     return wait_for([state](const MonitoringRecord& r) { return r.state == state; }, timeout);
   }
+  // Whether any message so far carried `state`, for a state that may last a single cycle (a
+  // poll of the latest message can miss it on a loaded machine).
+  bool wait_until_seen_state(int state, double timeout) {
+    const double end = mono_seconds() + timeout;
+    while (mono_seconds() < end) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        for (const MonitoringRecord& r : monitoring_)
+          if (r.state == state) return true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return false;
+  }
   bool exited() const { return exited_.load(); }
 
   // Copies (thread-safe).
