@@ -12,7 +12,7 @@ mkdir -p "$OUT"
 "$SPACEHIL" testbed --command-mode torque --joint-stiffness 1000 --joint-damping 0.7 \
   --transformation PBase --transformation-log "$OUT/transformations.csv" \
   --port 30452 --overlay-after 0.2 --duration 5 --quality-window-s 1 --answer-deadline-ms 5 \
-  --quiet >"$OUT/testbed.txt" 2>"$OUT/testbed.err" &
+  >"$OUT/testbed.txt" 2>"$OUT/testbed.err" &
 TESTBED=$!
 "$SPACEHIL" run "$HERE/fri_torque.yaml" --robot fri:127.0.0.1:30453 --duration 1 --quiet --out "$OUT"
 RUN=$?
@@ -20,7 +20,7 @@ kill -TERM "$TESTBED" 2>/dev/null
 wait "$TESTBED"
 TB=$?
 cat "$OUT/testbed.txt"
-[ "$RUN" -eq 0 ] || { echo "spacehil run failed ($RUN)"; exit 1; }
+[ "$RUN" -eq 0 ] || { echo "spacehil run failed ($RUN); the test-bed's events:"; cat "$OUT/testbed.err"; exit 1; }
 [ "$TB" -eq 0 ] || { echo "spacehil testbed failed ($TB)"; cat "$OUT/testbed.err"; exit 1; }
 grep -q "TORQUE under joint impedance control" "$OUT/testbed.txt" || { echo "not in TORQUE mode"; exit 1; }
 ROWS=$(wc -l <"$OUT/transformations.csv")
