@@ -33,8 +33,9 @@ target_link_libraries(spacehil_runtime PUBLIC spacehil_core spacehil_util Thread
   PRIVATE spacehil_warnings)
 target_compile_options(spacehil_runtime PRIVATE -O3)
 
-# File formats: scenario YAML, URDF, HDF5 run logs, JSON. MuJoCo is linked only so that every run
-# log records the engine's version string (no spacehil/mujoco include).
+# File formats: scenario YAML, URDF, MJCF, HDF5 run logs, JSON. MuJoCo is linked so that every run
+# log records the engine's version string and MJCF robots are read by MuJoCo's own parser (no
+# spacehil/mujoco include).
 spacehil_sources(_io io)
 add_library(spacehil_io STATIC ${_io})
 target_include_directories(spacehil_io PUBLIC ${urdfdom_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})

@@ -203,7 +203,8 @@ TEST_P(CliTreeExample, EveryDrivenEndEffectorConvergesAndTheLogStandsAlone) {
   const spacehil::Scenario sc =
       spacehil::io::load_scenario_string(log.scenario_yaml, (out / "elsewhere.yaml").string());
   const spacehil::Scenario original = spacehil::io::load_scenario_file(scenario.string());
-  EXPECT_EQ(sc.arm_source.kind, spacehil::ArmSourceKind::UrdfTree);
+  EXPECT_TRUE(sc.arm_source.satellite_from_file());
+  EXPECT_EQ(sc.arm_source.kind, original.arm_source.kind);
   EXPECT_EQ(sc.system.satellite.mass, original.system.satellite.mass);
   EXPECT_EQ(sc.system.satellite.I_com_sat, original.system.satellite.I_com_sat);
   EXPECT_EQ(sc.controller.task_n_ee, original.controller.task_n_ee);
@@ -241,7 +242,8 @@ TEST_P(CliTreeExample, EveryDrivenEndEffectorConvergesAndTheLogStandsAlone) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, CliTreeExample,
-                         ::testing::Values("two_arm_servicer", "large_spacecraft"));
+                         ::testing::Values("two_arm_servicer", "large_spacecraft",
+                                           "mjcf_servicer"));
 namespace {
 // `spacehil ARGS` in a child process (stdout and stderr to /dev/null); its exit code and its
 // peak resident set (getrusage's ru_maxrss of that child alone, kB).

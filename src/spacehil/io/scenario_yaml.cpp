@@ -16,6 +16,7 @@
 #include <sstream>
 #include <vector>
 
+#include "spacehil/io/mjcf_import.hpp"
 #include "spacehil/io/robots.hpp"
 #include "spacehil/io/urdf.hpp"
 #include "spacehil/kinematics/kinematics.hpp"
@@ -105,8 +106,8 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
       {"output", {"directory", "log_every"}},
       // A file arm (robot: {...}); rows of the DH table share one schema.
       {"robot",
-       {"name", "urdf", "urdf_text", "base_link", "tip_link", "root_is_spacecraft", "end_effectors",
-        "dh", "controller_joint_sign"}},
+       {"name", "urdf", "urdf_text", "mjcf", "mjcf_text", "base_link", "tip_link",
+        "root_is_spacecraft", "end_effectors", "dh", "controller_joint_sign"}},
       {"robot.dh", {"convention", "inertia_frame", "rows", "flange_to_ee"}},
       {"robot.dh.rows[]",
        {"a_m", "alpha_deg", "alpha_rad", "d_m", "theta_offset_deg", "theta_offset_rad", "mass_kg",
@@ -742,6 +743,17 @@ std::string urdf_error_key(const std::string& message, const ArmSource& src) {
   return "";
 }
 
+// robot.end_effectors: a non-empty list of names.
+void read_end_effector_names(const Section& s, const std::string& what, ArmSource& src) {
+  const Reader& rd = s.reader();
+  s.read("end_effectors", [&](const YAML::Node& n, const std::string& p) {
+    if (!n.IsSequence() || n.size() == 0)
+      rd.fail(n, p, "must be a list of " + what + ", got " + rd.describe(n));
+    for (std::size_t k = 0; k < n.size(); ++k)
+      src.end_effectors.push_back(rd.nonempty_string(n[k], p + "[" + std::to_string(k) + "]"));
+  });
+}
+
 Arm read_urdf_robot(const Section& s, const std::string& key, ArmSource& src,
                     Satellite& satellite) {
   const Reader& rd = s.reader();
@@ -754,12 +766,7 @@ Arm read_urdf_robot(const Section& s, const std::string& key, ArmSource& src,
         s.fail(k, "belongs to an arm URDF on the scenario's satellite; with root_is_spacecraft "
                   "the whole tree below the root link is the robot (name its end effectors in "
                   "end_effectors)");
-    s.read("end_effectors", [&](const YAML::Node& n, const std::string& p) {
-      if (!n.IsSequence() || n.size() == 0)
-        rd.fail(n, p, "must be a list of link names, got " + rd.describe(n));
-      for (std::size_t k = 0; k < n.size(); ++k)
-        src.end_effectors.push_back(rd.nonempty_string(n[k], p + "[" + std::to_string(k) + "]"));
-    });
+    read_end_effector_names(s, "link names", src);
   } else {
     src.kind = ArmSourceKind::Urdf;
     if (s.has("end_effectors"))
@@ -802,6 +809,48 @@ Arm read_urdf_robot(const Section& s, const std::string& key, ArmSource& src,
   }
 }
 
+// robot: {mjcf | mjcf_text, root_is_spacecraft, end_effectors}: MuJoCo's parser reads it.
+Arm read_mjcf_robot(const Section& s, const std::string& key, ArmSource& src,
+                    Satellite& satellite) {
+  const Reader& rd = s.reader();
+  src.kind = ArmSourceKind::Mjcf;
+  for (const char* k : {"base_link", "tip_link"})
+    if (s.has(k))
+      s.fail(k, "belongs to an arm URDF; an MJCF robot is the whole tree below the world (or "
+                "below the spacecraft body with root_is_spacecraft: true): name its end "
+                "effectors in end_effectors");
+  s.read("root_is_spacecraft", &Reader::boolean, src.root_is_spacecraft);
+  read_end_effector_names(s, "site or body names", src);
+  MjcfOptions o;
+  o.root_is_spacecraft = src.root_is_spacecraft;
+  o.end_effectors = src.end_effectors;
+  MjcfSystem sys;
+  try {
+    if (key == "mjcf") {
+      // Relative to the scenario file's folder; MuJoCo reads the file itself, so its includes
+      // and meshes resolve relative to it.
+      const std::filesystem::path given = rd.nonempty_string(s.at(key), s.key_path(key));
+      const std::filesystem::path path =
+          given.is_absolute() ? given : std::filesystem::path(rd.source).parent_path() / given;
+      const std::string where = path.lexically_normal().string();
+      std::ifstream in(path, std::ios::binary);
+      if (!in) s.fail(key, "cannot open the MJCF file '" + where + "'");
+      std::ostringstream os;
+      os << in.rdbuf();
+      src.mjcf_text = os.str();
+      sys = system_from_mjcf_file(where, o);
+    } else {
+      src.mjcf_text = rd.string(s.at(key), s.key_path(key));
+      sys = system_from_mjcf_string(src.mjcf_text, rd.source + ": robot.mjcf_text", o);
+    }
+  } catch (const ModelError& e) {
+    const std::string m = e.what();
+    s.fail(m.find("end effector '") != std::string::npos ? "end_effectors" : key, m);
+  }
+  if (src.root_is_spacecraft) satellite = sys.satellite;
+  return std::move(sys.arm);
+}
+
 // controller_joint_sign: one +1 or -1 per joint; all +1 when not given.
 void read_joint_signs(const Section& s, Arm& arm, ArmSource& src) {
   const Reader& rd = s.reader();
@@ -826,10 +875,11 @@ void read_joint_signs(const Section& s, Arm& arm, ArmSource& src) {
 void read_file_robot(const Section& s, Scenario& sc) {
   const Reader& rd = s.reader();
   ArmSource& src = sc.arm_source;
-  const std::string key = s.one_of({"urdf", "urdf_text", "dh"});
+  const std::string key = s.one_of({"urdf", "urdf_text", "mjcf", "mjcf_text", "dh"});
   if (key.empty())
     rd.fail(s.node(), s.path(),
-            "needs one of: urdf (a URDF file), urdf_text (a URDF document), dh (a DH table)");
+            "needs one of: urdf (a URDF file), urdf_text (a URDF document), mjcf (an MJCF file), "
+            "mjcf_text (an MJCF document), dh (a DH table)");
   std::string name;
   s.read("name", &Reader::nonempty_string, name);
   Arm arm;
@@ -844,6 +894,8 @@ void read_file_robot(const Section& s, Scenario& sc) {
     } catch (const ModelError& e) {
       s.fail("dh", e.what());
     }
+  } else if (key == "mjcf" || key == "mjcf_text") {
+    arm = read_mjcf_robot(s, key, src, sc.system.satellite);
   } else {
     arm = read_urdf_robot(s, key, src, sc.system.satellite);
   }
@@ -1282,11 +1334,14 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
   Scenario sc = labelled_default(source);
   read_labels(top, sc);
   read_robot(top, sc);
-  if (sc.arm_source.kind == ArmSourceKind::UrdfTree) {
+  if (sc.arm_source.satellite_from_file()) {
     const Section sat = top.section("satellite");
+    const bool urdf = sc.arm_source.kind == ArmSourceKind::UrdfTree;
     for (const std::string& k : known_keys("satellite"))
       if (sat.has(k))
-        sat.fail(k, "comes from the URDF: its root link is the spacecraft (root_is_spacecraft)");
+        sat.fail(k, urdf ? "comes from the URDF: its root link is the spacecraft (root_is_spacecraft)"
+                         : "comes from the MJCF: its top-level body is the spacecraft "
+                           "(root_is_spacecraft)");
   } else {
     read_satellite(top.section("satellite"), sc.system.satellite);
   }
@@ -1393,6 +1448,13 @@ void write_robot(std::ostringstream& o, const Scenario& s) {
     for (int k = 0; k < arm.n_ee; ++k) o << (k ? ", " : "") << quoted(arm.end_effectors[k].name);
     o << "]\n";
     o << "  urdf_text: " << text_value(a.urdf_text, "    ") << "\n";
+  } else if (a.kind == ArmSourceKind::Mjcf) {
+    o << "  root_is_spacecraft: " << (a.root_is_spacecraft ? "true" : "false") << "\n";
+    const Arm& arm = s.system.arm;
+    o << "  end_effectors: [";
+    for (int k = 0; k < arm.n_ee; ++k) o << (k ? ", " : "") << quoted(arm.end_effectors[k].name);
+    o << "]\n";
+    o << "  mjcf_text: " << text_value(a.mjcf_text, "    ") << "\n";
   } else {
     const DhArmSpec& d = a.dh;
     o << "  dh:\n";
@@ -1472,7 +1534,7 @@ std::string scenario_to_yaml(const Scenario& s) {
   o << "name: " << quoted(s.name) << "\n";
   o << "description: " << quoted(s.description) << "\n";
   write_robot(o, s);
-  if (s.arm_source.kind != ArmSourceKind::UrdfTree) {  // else the URDF's root link
+  if (!s.arm_source.satellite_from_file()) {  // else the file's root body
     o << "satellite:\n";
     o << "  mass_kg: " << num(sat.mass) << "\n";
     o << "  inertia_kgm2: " << m3(sat.I_com_sat) << "\n";

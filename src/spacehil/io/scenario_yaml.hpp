@@ -14,6 +14,13 @@
 //       base_link: name    tip_link: name    (the chain; io/urdf.hpp's rules)
 //       name: string                   (the robot's label; default: the URDF's robot name)
 //       controller_joint_sign: [n] of +1 | -1   (Arm::controller_joint_sign; default all +1)
+//   | robot:                           (MJCF read by MuJoCo's parser, io/mjcf_import.hpp)
+//       mjcf: PATH | mjcf_text: string (as for urdf; MuJoCo resolves the file's includes and
+//                                       meshes relative to it)
+//       root_is_spacecraft: bool (false: the tree hangs from the world frame, mounted on the
+//                          scenario's satellite; true: the top-level body is the spacecraft)
+//       end_effectors: [site or body names] (default: every leaf body below a joint)
+//       name, controller_joint_sign: as above
 //   | robot:                           (an arm from a DH table, model/dh.hpp)
 //       dh:
 //         convention: standard | modified           (required)

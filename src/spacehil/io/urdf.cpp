@@ -16,36 +16,22 @@
 #include <sstream>
 #include <vector>
 
+#include "spacehil/io/import_common.hpp"
 #include "spacehil/model/error.hpp"
 #include "spacehil/model/rotations.hpp"
 
 namespace spacehil::io {
 namespace {
 
-// Rigid transform (R, p): x_parent = R * x_child + p.
-struct Frame {
-  Matrix3d R = Matrix3d::Identity();
-  Vector3d p = Vector3d::Zero();
-  Frame operator*(const Frame& o) const { return {R * o.R, R * o.p + p}; }
+using detail::align_z_to;
+using detail::combine;
+using detail::Frame;
+
+using detail::fmt;
+
+struct UrdfError : detail::ImportError {
+  explicit UrdfError(std::string source) : ImportError("URDF", std::move(source)) {}
 };
-
-class UrdfError {
- public:
-  explicit UrdfError(std::string source) : source_(std::move(source)) {}
-  [[noreturn]] void operator()(const std::string& msg) const {
-    throw ModelError("URDF '" + source_ + "': " + msg);
-  }
-
- private:
-  std::string source_;
-};
-
-std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
 
 std::string fmt(const Vector3d& v) {
   std::ostringstream os;
@@ -85,13 +71,6 @@ bool finite_pose(const urdf::Pose& pose) {
   for (double x : v)
     if (!std::isfinite(x)) return false;
   return true;
-}
-
-// Smallest rotation taking z onto the unit vector a.
-Matrix3d align_z_to(const Vector3d& a) {
-  const Vector3d z = Vector3d::UnitZ();
-  if (a.dot(z) < -1.0 + 1e-12) return rot_x(std::numbers::pi);
-  return Eigen::Quaterniond::FromTwoVectors(z, a).normalized().toRotationMatrix();
 }
 
 // Collects urdfdom's console_bridge messages while a parse runs (urdfdom reports why it failed
@@ -134,24 +113,6 @@ RigidBodyInertia link_inertia(const urdf::Link& link, const UrdfError& fail) {
   b.com_F = T_link_com.p;
   b.I_com_F = T_link_com.R * I * T_link_com.R.transpose();
   return b;
-}
-
-// Sum of mass properties expressed in one frame (parallel-axis theorem).
-RigidBodyInertia combine(const std::vector<RigidBodyInertia>& parts) {
-  RigidBodyInertia out;
-  Vector3d first_moment = Vector3d::Zero();
-  for (const auto& b : parts) {
-    out.mass += b.mass;
-    first_moment += b.mass * b.com_F;
-  }
-  if (!(out.mass > 0.0)) return out;
-  out.com_F = first_moment / out.mass;
-  for (const auto& b : parts) {
-    const Vector3d d = b.com_F - out.com_F;
-    out.I_com_F += b.I_com_F + b.mass * (d.squaredNorm() * Matrix3d::Identity() - d * d.transpose());
-  }
-  out.I_com_F = 0.5 * (out.I_com_F + out.I_com_F.transpose());
-  return out;
 }
 
 double subtree_mass(const urdf::Link& link) {

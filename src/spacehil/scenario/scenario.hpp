@@ -41,13 +41,22 @@ enum class ArmSourceKind {
   Urdf,     // the chain base_link -> tip_link of urdf_text
   Dh,       // dh
   UrdfTree, // urdf_text whose root link is the spacecraft (satellite from the file too)
+  Mjcf,     // mjcf_text read by MuJoCo's parser: a tree on the world (an arm for the scenario's
+            // satellite) or, with root_is_spacecraft, on its top-level body (satellite too)
 };
 
 struct ArmSource {
+  // Whether the satellite (mass, inertia, mounting) is the file's, not the scenario's.
+  bool satellite_from_file() const {
+    return kind == ArmSourceKind::UrdfTree || (kind == ArmSourceKind::Mjcf && root_is_spacecraft);
+  }
+
   ArmSourceKind kind = ArmSourceKind::Builtin;
   std::string urdf_text;
   std::string base_link, tip_link;
-  std::vector<std::string> end_effectors;  // UrdfTree: as named (empty: the tree's leaves)
+  std::string mjcf_text;
+  bool root_is_spacecraft = false;         // Mjcf: the satellite comes from the file
+  std::vector<std::string> end_effectors;  // UrdfTree, Mjcf: as named (empty: the tree's leaves)
   DhArmSpec dh;
   // One +1/-1 per joint (Arm::controller_joint_sign); file arms only, empty: all +1.
   std::vector<double> controller_joint_sign;
