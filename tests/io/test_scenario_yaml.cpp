@@ -893,7 +893,13 @@ TEST(ScenarioYamlErrors, FileRobots) {
   expect_error_at(dh_with_row(kRow + "}") +
                       "desired:\n  r_ee_m: [0.3, 0, 0]\n"
                       "testbed:\n  kind: mujoco\n  friction: true\n",
-                  "testbed.friction", 13, {"7-joint iiwa 14 only", "1 joints", "friction: false"});
+                  "testbed.friction", 13,
+                  {"built-in iiwa 14 robots only", "is from a file", "friction: false"});
+  // So is a 7-joint file arm's, even when the file is the iiwa's own URDF.
+  expect_error("robot:\n  urdf: " + data + "\n  base_link: link_0\n  tip_link: link_ee\n"
+               "initial:\n  theta_deg: [0, 30, 0, -60, 0, 30, 0]\n"
+               "testbed:\n  kind: mujoco\n  friction: true\n",
+               "testbed.friction", {"built-in iiwa 14 robots only", "from a file"}, "dir/bad.yaml");
   EXPECT_NO_THROW(load_scenario_string(
       dh_with_row(kRow + "}") + "desired:\n  r_ee_m: [0.3, 0, 0]\ntestbed:\n  kind: mujoco\n",
       "ok.yaml"));

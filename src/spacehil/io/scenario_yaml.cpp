@@ -1304,10 +1304,15 @@ void check_cross_section(const Section& top, const Section& plant, const Section
                                        num(sc.control_period) + " s)");
   }
   // The test-bed's friction is the iiwa 14's identification (mujoco/testbed.cpp).
-  if (sc.testbed.kind == TestbedKind::Mujoco && sc.testbed.friction && sc.system.arm.n != 7) {
-    testbed.fail("friction", "friction data exist for the 7-joint iiwa 14 only, robot '" +
-                                 sc.robot + "' has " + std::to_string(sc.system.arm.n) +
-                                 " joints; set testbed.friction: false");
+  // A file arm with 7 joints is not therefore an iiwa: only the built-in robots get it.
+  if (sc.testbed.kind == TestbedKind::Mujoco && sc.testbed.friction &&
+      (sc.arm_source.kind != ArmSourceKind::Builtin || sc.system.arm.n != 7)) {
+    testbed.fail("friction", "friction data exist for the built-in iiwa 14 robots only (its "
+                             "identification), robot '" + sc.robot + "' is " +
+                                 (sc.arm_source.kind != ArmSourceKind::Builtin
+                                      ? std::string("from a file")
+                                      : std::to_string(sc.system.arm.n) + " joints") +
+                                 "; set testbed.friction: false");
   }
   const double nyquist = 0.5 / sc.control_period;
   if (sc.plant.derivative_cutoff_hz >= nyquist) {

@@ -80,7 +80,7 @@
 //   duration_s: > 0    control_period_s: > 0, <= duration_s    seed: int >= 0
 //
 // Any key given in two forms (theta_deg and theta_rad, ...) is an error. The MuJoCo test-bed's
-// friction exists for 7-joint arms only (the iiwa 14's identification). Labels are not taken
+// friction exists for the built-in iiwa 14 robots only (its identification; not for file arms). Labels are not taken
 // from the paper: a missing `name` is the file's stem (of source_name for strings), a missing
 // `description` is empty. The paper's joint angles are in robot "iiwa14"'s convention, so for any
 // other robot (a file arm too, whatever its name) initial.theta_* is required. The desired pose
