@@ -239,11 +239,27 @@ TEST_P(CliTreeExample, EveryDrivenEndEffectorConvergesAndTheLogStandsAlone) {
   for (int i = 0; i < n; ++i)
     if (!(sc.controller.active_joints >> i & 1u))
       EXPECT_EQ(theta(log.records - 1, i), theta(0, i)) << sc.system.arm.links[i].joint_name;
+  // With a hardware_arm the test-bed moves that chain only: its joints have torque sensors
+  // (gravity holds them), the ideal joints report none.
+  EXPECT_EQ(sc.hardware_ee, original.hardware_ee);
+  if (sc.hardware_ee >= 0) {
+    const Eigen::MatrixXd& tau = log.array("tau_measured");
+    for (int i = 0; i < n; ++i) {
+      const bool on_robot =
+          sc.system.arm.supports(i, sc.system.arm.end_effectors[sc.hardware_ee].link);
+      const double peak = tau.col(i).cwiseAbs().maxCoeff();
+      if (on_robot) {
+        EXPECT_GT(peak, 1e-3) << sc.system.arm.links[i].joint_name;
+      } else {
+        EXPECT_EQ(peak, 0.0) << sc.system.arm.links[i].joint_name;
+      }
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, CliTreeExample,
                          ::testing::Values("two_arm_servicer", "large_spacecraft",
-                                           "mjcf_servicer"));
+                                           "mjcf_servicer", "two_arm_hil"));
 namespace {
 // `spacehil ARGS` in a child process (stdout and stderr to /dev/null); its exit code and its
 // peak resident set (getrusage's ru_maxrss of that child alone, kB).

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "spacehil/mujoco/testbed.hpp"
+#include "spacehil/robot/composite_robot.hpp"
 #include "spacehil/robot/ideal_robot.hpp"
 
 namespace spacehil {
@@ -32,8 +33,24 @@ RobotSpec parse_robot_spec(const std::string& text) {
 RobotUnderTest make_robot(const Scenario& sc, const RobotSpec& spec, bool realtime,
                           const volatile bool* interrupt) {
   RobotUnderTest r;
+  // A named hardware_arm: the robot is that end effector's chain, the other joints are ideal.
+  const Arm* arm = &sc.system.arm;
+  VectorJ theta_initial = sc.theta_initial;
+  std::vector<int> joints;
+  if (sc.hardware_ee >= 0) {
+    r.hardware_arm = std::make_unique<Arm>(arm_of_end_effector(sc.system.arm, sc.hardware_ee, joints));
+    arm = r.hardware_arm.get();
+    theta_initial.resize(arm->n);
+    for (int i = 0; i < arm->n; ++i) theta_initial[i] = sc.theta_initial[joints[static_cast<std::size_t>(i)]];
+  }
+  auto compose = [&](std::unique_ptr<RobotInterface> robot) -> std::unique_ptr<RobotInterface> {
+    if (sc.hardware_ee < 0) return robot;
+    return std::make_unique<CompositeRobot>(sc.system.arm, sc.theta_initial, std::move(robot), joints);
+  };
   if (!spec.fri) {
-    auto sim = make_simulated_robot(sc.system.arm, sc.theta_initial, sc.testbed, sc.seed);
+    std::unique_ptr<SimulatedRobot> sim = make_simulated_robot(*arm, theta_initial, sc.testbed, sc.seed);
+    if (sc.hardware_ee >= 0) sim = std::make_unique<CompositeRobot>(sc.system.arm, sc.theta_initial,
+                                                                    std::move(sim), joints);
     r.simulated = sim.get();
     r.robot = std::move(sim);
   } else {
@@ -46,10 +63,10 @@ RobotUnderTest make_robot(const Scenario& sc, const RobotSpec& spec, bool realti
          << ") with --robot fri: the robot's messages pace the loop";
       throw std::invalid_argument(os.str());
     }
-    auto fri = std::make_unique<FriRobot>(sc.system.arm, sc.fri, spec.endpoint);
+    auto fri = std::make_unique<FriRobot>(*arm, sc.fri, spec.endpoint);
     fri->set_interrupt(interrupt);
     r.fri = fri.get();
-    r.robot = std::move(fri);
+    r.robot = compose(std::move(fri));
   }
   r.pacer = make_pacer(r.simulated, realtime);
   return r;

@@ -32,6 +32,8 @@ struct RobotSpec {
 RobotSpec parse_robot_spec(const std::string& text);
 
 struct RobotUnderTest {
+  // The chain the robot plays when the scenario names a hardware_arm (outlives the robot).
+  std::unique_ptr<Arm> hardware_arm;
   std::unique_ptr<RobotInterface> robot;
   SimulatedRobot* simulated = nullptr;  // the same robot when its time is simulated
   FriRobot* fri = nullptr;              // the same robot when it is an FRI client

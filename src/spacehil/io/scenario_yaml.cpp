@@ -73,8 +73,9 @@ std::string num_list(const double* v, int n) {
 const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
   static const std::vector<std::pair<std::string, std::vector<std::string>>> s = {
       {"",
-       {"name", "description", "robot", "satellite", "initial", "desired", "controller", "plant",
-        "testbed", "fri", "faults", "output", "duration_s", "control_period_s", "seed"}},
+       {"name", "description", "robot", "hardware_arm", "satellite", "initial", "desired",
+        "controller", "plant", "testbed", "fri", "faults", "output", "duration_s",
+        "control_period_s", "seed"}},
       {"satellite",
        {"mass_kg", "inertia_kgm2", "r_q_m", "mount_rotation_deg", "mount_rotation_rad",
         "mount_rotation_matrix", "mount_axis_angle"}},
@@ -1290,6 +1291,23 @@ void read_timing(const Section& top, Scenario& sc) {
   top.read("seed", &Reader::unsigned64, sc.seed);
 }
 
+// hardware_arm: the end effector whose joints the robot moves (the others are ideal).
+void read_hardware_arm(const Section& top, Scenario& sc) {
+  const Reader& rd = top.reader();
+  sc.hardware_ee = -1;
+  top.read("hardware_arm", [&](const YAML::Node& n, const std::string& p) {
+    const std::string name = rd.nonempty_string(n, p);
+    const Arm& arm = sc.system.arm;
+    std::string names;
+    for (int k = 0; k < arm.n_ee; ++k) {
+      if (arm.end_effectors[k].name == name) sc.hardware_ee = k;
+      names += (k ? ", " : "") + arm.end_effectors[k].name;
+    }
+    if (sc.hardware_ee < 0)
+      rd.fail(n, p, "names no end effector of robot '" + sc.robot + "' (it has " + names + ")");
+  });
+}
+
 // Values that are each valid alone but not together; reported at the key the file gave.
 void check_cross_section(const Section& top, const Section& plant, const Section& testbed,
                          const Scenario& sc) {
@@ -1357,6 +1375,7 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
   const Section desired(rd, top.get("desired"), "desired", "desired", ee_keys);
   read_desired(desired, sc);
   check_workspace(desired, sc);
+  read_hardware_arm(top, sc);
   const Section plant = top.section("plant");
   read_plant(plant, sc.plant);
   const Section testbed = top.section("testbed");
@@ -1539,6 +1558,8 @@ std::string scenario_to_yaml(const Scenario& s) {
   o << "name: " << quoted(s.name) << "\n";
   o << "description: " << quoted(s.description) << "\n";
   write_robot(o, s);
+  if (s.hardware_ee >= 0)
+    o << "hardware_arm: " << quoted(s.system.arm.end_effectors[s.hardware_ee].name) << "\n";
   if (!s.arm_source.satellite_from_file()) {  // else the file's root body
     o << "satellite:\n";
     o << "  mass_kg: " << num(sat.mass) << "\n";

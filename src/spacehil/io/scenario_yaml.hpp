@@ -37,6 +37,9 @@
 //                           (limits not given: unlimited)
 //         flange_to_ee: {p_m: [3], rotation_deg | rotation_rad: [3] (ZYX) | rotation_matrix}
 //       name: string (default dh_arm)    controller_joint_sign: as above
+//   hardware_arm: end-effector name    (the robot, test-bed or FRI, moves only the joints that
+//                                       move this end effector, as one serial arm; every other
+//                                       joint follows its command exactly; default: all joints)
 //   satellite:
 //     mass_kg: > 0
 //     inertia_kgm2: [Ixx, Iyy, Izz] | 3x3   (about the CoM, satellite axes; physical)

@@ -82,6 +82,38 @@ void make_serial(Arm& arm, const Matrix3d& R_last_ee, const Vector3d& p_last_ee,
   arm.end_effectors[0] = EndEffector{ee_name, arm.n - 1, R_last_ee, p_last_ee};
 }
 
+Arm arm_of_end_effector(const Arm& arm, int ee, std::vector<int>& joints) {
+  if (ee < 0 || ee >= arm.n_ee)
+    throw ModelError("arm '" + arm.name + "': no end effector " + std::to_string(ee) + " (it has " +
+                     std::to_string(arm.n_ee) + ")");
+  const EndEffector& e = arm.end_effectors[static_cast<std::size_t>(ee)];
+  joints.clear();
+  for (int i = e.link; i >= 0; i = arm.links[i].parent) joints.insert(joints.begin(), i);
+  Arm sub;
+  sub.name = arm.name + ":" + e.name;
+  sub.n = static_cast<int>(joints.size());
+  for (int i = 0; i < sub.n; ++i) {
+    const int j = joints[static_cast<std::size_t>(i)];
+    sub.links[i] = arm.links[j];
+    sub.links[i].parent = i - 1;  // the placement stays: it is relative to the same parent
+    sub.controller_joint_sign[i] = arm.controller_joint_sign[j];
+  }
+  sub.n_ee = 1;
+  sub.end_effectors[0] = EndEffector{e.name, sub.n - 1, e.R_link_ee, e.p_link_ee};
+  for (const NamedFrame& f : arm.frames) {
+    if (f.link < 0) {
+      sub.frames.push_back(f);
+      continue;
+    }
+    for (int i = 0; i < sub.n; ++i)
+      if (joints[static_cast<std::size_t>(i)] == f.link) sub.frames.push_back({f.name, i, f.R_link_frame, f.p_link_frame});
+  }
+  sub.notes = arm.notes;
+  sub.notes.push_back("the " + std::to_string(sub.n) + " joints that move end effector '" + e.name +
+                      "' of the " + std::to_string(arm.n) + "-joint tree");
+  return sub;
+}
+
 void validate(const Arm& arm) {
   const std::string who = "arm '" + arm.name + "'";
   if (arm.n < 1 || arm.n > kMaxJoints) {

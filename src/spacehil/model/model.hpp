@@ -102,6 +102,12 @@ struct Arm {
 void make_serial(Arm& arm, const Matrix3d& R_last_ee, const Vector3d& p_last_ee,
                  const std::string& ee_name = "ee");
 
+// What one physical robot plays of a tree: the chain of joints that move end effector `ee` (its
+// link and every ancestor, root first) as a serial arm whose one end effector is that one, with
+// the chain links' own bodies (side branches are not on that robot). joints[i] is the index in
+// `arm` of the chain's joint i. Throws ModelError for an end effector the arm does not have.
+Arm arm_of_end_effector(const Arm& arm, int ee, std::vector<int>& joints);
+
 // The satellite (base) body. Its body frame Pi_sat has its origin at the satellite CoM.
 struct Satellite {
   double mass = 0.0;

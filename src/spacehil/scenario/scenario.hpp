@@ -88,6 +88,9 @@ struct Scenario {
   }
 
   ControllerOptions controller;
+  // The end effector whose chain of joints the robot (test-bed or FRI) moves, the others
+  // following their commands ideally (CompositeRobot); -1: the robot moves every joint.
+  int hardware_ee = -1;
   PlantOptions plant;
   TestbedOptions testbed;
   FriOptions fri;  // the KUKA FRI client (`spacehil run --robot fri`)

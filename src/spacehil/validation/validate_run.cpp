@@ -149,6 +149,51 @@ ColumnStats column_stats(const MatrixXd& x) {
   return s;
 }
 
+namespace {
+
+// The joints of one chain of a trajectory over the whole tree (joints[i]: index in the tree).
+class GatheredTrajectory final : public TrajectoryApproximation {
+ public:
+  GatheredTrajectory(const TrajectoryApproximation& whole, const std::vector<int>& joints)
+      : whole_(whole), joints_(joints) {
+    n_ = static_cast<int>(joints.size());
+  }
+  void evaluate(double t, VectorJ& theta, VectorJ& dtheta, VectorJ& ddtheta) const override {
+    VectorJ a, b, c;
+    whole_.evaluate(t, a, b, c);
+    theta.resize(n_);
+    dtheta.resize(n_);
+    ddtheta.resize(n_);
+    for (int i = 0; i < n_; ++i) {
+      const int j = joints_[static_cast<std::size_t>(i)];
+      theta[i] = a[j];
+      dtheta[i] = b[j];
+      ddtheta[i] = c[j];
+    }
+  }
+  std::string name() const override { return whole_.name(); }
+
+ private:
+  const TrajectoryApproximation& whole_;
+  const std::vector<int>& joints_;
+};
+
+// A chain's torque analysis in the tree's columns (the others zero) and joint numbers.
+TorqueAnalysis scatter(TorqueAnalysis chain, const std::vector<int>& joints, int n) {
+  auto widen = [&](Eigen::MatrixXd& m) {
+    Eigen::MatrixXd w = Eigen::MatrixXd::Zero(m.rows(), n);
+    for (std::size_t i = 0; i < joints.size(); ++i) w.col(joints[i]) = m.col(static_cast<Eigen::Index>(i));
+    m = std::move(w);
+  };
+  for (Eigen::MatrixXd* m : {&chain.tau_id, &chain.tau_mujoco, &chain.tau_measured, &chain.diff}) widen(*m);
+  if (chain.tau_id_friction) widen(*chain.tau_id_friction);
+  if (chain.diff_friction) widen(*chain.diff_friction);
+  for (TorquePeak& p : chain.peaks) p.joint = joints[static_cast<std::size_t>(p.joint - 1)] + 1;
+  return chain;
+}
+
+}  // namespace
+
 std::string validation_path_for(const std::string& log_path) {
   std::filesystem::path p(log_path);
   return (p.parent_path() / (p.stem().string() + ".validation.h5")).string();
@@ -231,19 +276,36 @@ ValidationResult validate_run(const io::RunLog& log, const ValidationOptions& o)
     r.free_floating_polynomial =
         compare(log, r.t_log, r.scenario.system, poly, o, "free-floating simulation (polynomial)");
 
-  // Fixed-base arm as the test-bed mounts it.
+  // Fixed-base arm as the test-bed mounts it: with a hardware_arm, the chain the robot plays
+  // (the other joints have no hardware, hence no torques; their columns stay zero).
   FixedBaseModel fixed;
-  fixed.arm = r.scenario.system.arm;
+  std::vector<int> joints;
+  if (r.scenario.hardware_ee >= 0) {
+    fixed.arm = arm_of_end_effector(r.scenario.system.arm, r.scenario.hardware_ee, joints);
+  } else {
+    fixed.arm = r.scenario.system.arm;
+    for (int i = 0; i < n; ++i) joints.push_back(i);
+  }
   fixed.R_ine_base = r.scenario.testbed.R_world_base;
   fixed.gravity_ine = r.scenario.testbed.gravity_world;
   std::optional<FrictionModel> friction;
-  if (o.friction && n == 7) {
+  if (o.friction && fixed.arm.n == 7) {
     const JointFriction jf = iiwa14_friction();
     friction = FrictionModel{jf.viscous, jf.coulomb, MujocoTestbed::kFrictionSmoothing};
   }
   if (o.progress) o.progress("joint-torque analysis", 0.0);
-  r.torque = analyse_torques(fixed, spline, r.t_log, log.array("tau_measured"), r.period,
-                             r.scenario.control_period, friction, o.peaks);
+  const Eigen::MatrixXd& tau_log = log.array("tau_measured");
+  if (fixed.arm.n == n) {
+    r.torque = analyse_torques(fixed, spline, r.t_log, tau_log, r.period, r.scenario.control_period,
+                               friction, o.peaks);
+  } else {
+    const GatheredTrajectory chain(spline, joints);
+    Eigen::MatrixXd tau_chain(tau_log.rows(), fixed.arm.n);
+    for (int i = 0; i < fixed.arm.n; ++i) tau_chain.col(i) = tau_log.col(joints[static_cast<std::size_t>(i)]);
+    r.torque = scatter(analyse_torques(fixed, chain, r.t_log, tau_chain, r.period,
+                                       r.scenario.control_period, friction, o.peaks),
+                       joints, n);
+  }
   if (o.progress) o.progress("joint-torque analysis", 1.0);
 
   // ---- summary ----
