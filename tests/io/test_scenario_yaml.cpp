@@ -932,5 +932,32 @@ TEST(ScenarioYamlTree, ControllerJointsSelectTheMovingJoints) {
   EXPECT_EQ(again.controller.active_joints, all.controller.active_joints);
 }
 
+TEST(ScenarioYamlTree, HardwareArmNamesAnEndEffector) {
+  const std::string base = (scenario_dir() / "two_arm_hil.yaml").string();
+  const Scenario sc = io::load_scenario_file(base);
+  EXPECT_EQ(sc.hardware_ee, 0);  // left_tcp
+  const Scenario again =
+      io::load_scenario_string(io::scenario_to_yaml(sc), (scenario_dir() / "again.yaml").string());
+  EXPECT_EQ(again.hardware_ee, 0);
+  std::ifstream in(base);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string yaml = ss.str();
+  const std::string key = "\nhardware_arm: left_tcp";
+  const std::size_t at = yaml.find(key);
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, key.size(), "\nhardware_arm: left_hand");
+  try {
+    io::load_scenario_string(yaml, base);
+    ADD_FAILURE() << "an unknown hardware_arm was accepted";
+  } catch (const io::ScenarioError& e) {
+    EXPECT_EQ(e.key(), "hardware_arm");
+    EXPECT_NE(std::string(e.what()).find("names no end effector of robot 'two_arm_servicer' (it has "
+                                         "left_tcp, right_tcp)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace spacehil
