@@ -932,6 +932,38 @@ TEST(ScenarioYamlTree, ControllerJointsSelectTheMovingJoints) {
   EXPECT_EQ(again.controller.active_joints, all.controller.active_joints);
 }
 
+// A tree URDF with a CAD tensor that breaks A + B >= C: refused by default, repaired on request
+// (noted, physical, and kept through the scenario's round trip).
+TEST(ScenarioYamlTree, MakeInertiaPhysicalRepairsAFileTensor) {
+  const std::string urdf =
+      "<robot name=\"bad_cad\">"
+      "<link name=\"bus\"><inertial><mass value=\"100\"/><inertia ixx=\"10\" iyy=\"10\" "
+      "izz=\"10\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>"
+      "<link name=\"boom\"><inertial><origin xyz=\"0 0 0.5\"/><mass value=\"5\"/><inertia "
+      "ixx=\"0.1\" iyy=\"0.1\" izz=\"0.3\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>"
+      "<joint name=\"j\" type=\"continuous\"><parent link=\"bus\"/><child link=\"boom\"/>"
+      "<origin xyz=\"1 0 0\"/><axis xyz=\"0 1 0\"/></joint><link name=\"tip\"/>"
+      "<joint name=\"t\" type=\"fixed\"><parent link=\"boom\"/><child link=\"tip\"/>"
+      "<origin xyz=\"0 0 1\"/></joint></robot>";
+  const std::string yaml = "robot:\n  root_is_spacecraft: true\n  urdf_text: '" + urdf +
+                           "'\ninitial:\n  theta_rad: [0.2]\ndesired:\n  r_ee_m: [1.3, 0, 0.9]\n";
+  try {
+    io::load_scenario_string(yaml, "bad.yaml");
+    ADD_FAILURE() << "a non-physical tensor was accepted";
+  } catch (const io::ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("triangle"), std::string::npos) << e.what();
+  }
+  const std::string fixed = std::string(yaml).insert(yaml.find("  urdf_text"),
+                                                      "  make_inertia_physical: true\n");
+  const Scenario sc = io::load_scenario_string(fixed, "fixed.yaml");
+  EXPECT_TRUE(satisfies_triangle_inequality(sc.system.arm.links[0].inertia.I_com_F, 1e-12));
+  bool noted = false;
+  for (const std::string& n : sc.system.arm.notes) noted |= n.find("A + B >= C") != std::string::npos;
+  EXPECT_TRUE(noted);
+  const Scenario again = io::load_scenario_string(io::scenario_to_yaml(sc), "again.yaml");
+  EXPECT_EQ(again.system.arm.links[0].inertia.I_com_F, sc.system.arm.links[0].inertia.I_com_F);
+}
+
 TEST(ScenarioYamlTree, HardwareArmNamesAnEndEffector) {
   const std::string base = (scenario_dir() / "two_arm_hil.yaml").string();
   const Scenario sc = io::load_scenario_file(base);

@@ -108,7 +108,8 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
       // A file arm (robot: {...}); rows of the DH table share one schema.
       {"robot",
        {"name", "urdf", "urdf_text", "mjcf", "mjcf_text", "base_link", "tip_link",
-        "root_is_spacecraft", "end_effectors", "dh", "controller_joint_sign"}},
+        "root_is_spacecraft", "end_effectors", "make_inertia_physical", "dh",
+        "controller_joint_sign"}},
       {"robot.dh", {"convention", "inertia_frame", "rows", "flange_to_ee"}},
       {"robot.dh.rows[]",
        {"a_m", "alpha_deg", "alpha_rad", "d_m", "theta_offset_deg", "theta_offset_rad", "mass_kg",
@@ -796,9 +797,14 @@ Arm read_urdf_robot(const Section& s, const std::string& key, ArmSource& src,
     src.urdf_text = rd.string(s.at(key), s.key_path(key));
   }
   try {
-    if (!tree) return arm_from_urdf_string(src.urdf_text, src.base_link, src.tip_link, where);
+    if (!tree) {
+      UrdfOptions so;
+      so.make_inertia_physical = src.make_inertia_physical;
+      return arm_from_urdf_string(src.urdf_text, src.base_link, src.tip_link, where, so);
+    }
     UrdfTreeOptions o;
     o.end_effectors = src.end_effectors;
+    o.make_inertia_physical = src.make_inertia_physical;
     UrdfSystem sys = system_from_urdf_string(src.urdf_text, where, o);
     satellite = sys.satellite;
     return std::move(sys.arm);
@@ -825,6 +831,7 @@ Arm read_mjcf_robot(const Section& s, const std::string& key, ArmSource& src,
   MjcfOptions o;
   o.root_is_spacecraft = src.root_is_spacecraft;
   o.end_effectors = src.end_effectors;
+  o.make_inertia_physical = src.make_inertia_physical;
   MjcfSystem sys;
   try {
     if (key == "mjcf") {
@@ -883,8 +890,12 @@ void read_file_robot(const Section& s, Scenario& sc) {
             "mjcf_text (an MJCF document), dh (a DH table)");
   std::string name;
   s.read("name", &Reader::nonempty_string, name);
+  s.read("make_inertia_physical", &Reader::boolean, src.make_inertia_physical);
   Arm arm;
   if (key == "dh") {
+    if (s.has("make_inertia_physical"))
+      s.fail("make_inertia_physical", "belongs to a URDF or MJCF robot (a DH table's inertias "
+                                      "must be physical as given)");
     for (const char* k : {"base_link", "tip_link"})
       if (s.has(k)) s.fail(k, "belongs to a URDF robot (urdf or urdf_text), not to robot.dh");
     src.kind = ArmSourceKind::Dh;
@@ -1461,6 +1472,7 @@ void write_robot(std::ostringstream& o, const Scenario& s) {
   }
   o << "robot:\n";
   o << "  name: " << quoted(s.robot) << "\n";
+  if (a.make_inertia_physical) o << "  make_inertia_physical: true\n";
   if (a.kind == ArmSourceKind::Urdf) {
     o << "  base_link: " << quoted(a.base_link) << "\n";
     o << "  tip_link: " << quoted(a.tip_link) << "\n";

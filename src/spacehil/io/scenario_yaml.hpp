@@ -13,6 +13,8 @@
 //       | urdf_text: string            (the URDF document itself; what scenario_to_yaml writes)
 //       base_link: name    tip_link: name    (the chain; io/urdf.hpp's rules)
 //       name: string                   (the robot's label; default: the URDF's robot name)
+//       make_inertia_physical: bool    (false; URDF and MJCF robots: raise a tensor that breaks
+//                                       A + B >= C minimally, noted, instead of refusing it)
 //       controller_joint_sign: [n] of +1 | -1   (Arm::controller_joint_sign; default all +1)
 //   | robot:                           (MJCF read by MuJoCo's parser, io/mjcf_import.hpp)
 //       mjcf: PATH | mjcf_text: string (as for urdf; MuJoCo resolves the file's includes and

@@ -55,6 +55,9 @@ struct ArmSource {
   std::string urdf_text;
   std::string base_link, tip_link;
   std::string mjcf_text;
+  // URDF and MJCF: raise inertia tensors that break A + B >= C minimally (noted in Arm::notes)
+  // instead of refusing the file.
+  bool make_inertia_physical = false;
   bool root_is_spacecraft = false;         // Mjcf: the satellite comes from the file
   std::vector<std::string> end_effectors;  // UrdfTree, Mjcf: as named (empty: the tree's leaves)
   DhArmSpec dh;
