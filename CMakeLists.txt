@@ -45,8 +45,20 @@ add_library(spacehil_warnings INTERFACE)
 target_compile_options(spacehil_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
   -Wno-sign-conversion)
 
+# Python bindings (`import spacehil`, python/) link the core's static libraries into a shared
+# module, so every library is position-independent. -fno-semantic-interposition keeps what PIC
+# would otherwise cost the executables (calls within a library bound, inlined, as without PIC).
+option(SPACEHIL_BUILD_PYTHON "Build the Python bindings" ON)
+if(SPACEHIL_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
+
 add_subdirectory(src)
 add_subdirectory(apps)
+if(SPACEHIL_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(SPACEHIL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,0 +1,85 @@
+#pragma once
+// Shared by the translation units of the _spacehil extension: argument conversion with the
+// size checks the core leaves to its callers (Eigen does not check sizes in a release build),
+// and the owners that keep a model alive for the objects that hold references into it.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "spacehil/model/data.hpp"
+#include "spacehil/model/rotations.hpp"
+#include "spacehil/scenario/scenario.hpp"
+
+namespace spacehil::python {
+
+namespace py = pybind11;
+
+using RefVec = Eigen::Ref<const Eigen::VectorXd>;
+using RefMat = Eigen::Ref<const Eigen::MatrixXd>;
+
+// Python's ValueError with the argument's name, like the CLI's messages.
+inline void check_size(const char* name, Eigen::Index got, Eigen::Index want) {
+  if (got != want)
+    throw py::value_error(std::string(name) + ": expected " + std::to_string(want) +
+                          " values, got " + std::to_string(got));
+}
+
+template <class Out>
+inline Out sized(const char* name, const RefVec& v, Eigen::Index want) {
+  check_size(name, v.size(), want);
+  return Out(v);
+}
+
+inline Vector3d vec3(const char* name, const RefVec& v) { return sized<Vector3d>(name, v, 3); }
+
+inline Matrix3d mat3(const char* name, const RefMat& m) {
+  if (m.rows() != 3 || m.cols() != 3)
+    throw py::value_error(std::string(name) + ": expected a 3x3 matrix, got " +
+                          std::to_string(m.rows()) + "x" + std::to_string(m.cols()));
+  return Matrix3d(m);
+}
+
+// Satellite pose from r_s_ine and either ZYX angles Theta_s_ine [rad] or R_ine_sat.
+inline SatellitePose pose_of(const RefVec& r_s_ine, const RefVec& Theta_s_ine) {
+  SatellitePose p;
+  p.r_s_ine = vec3("r_s_ine", r_s_ine);
+  p.R_ine_sat = matrix_from_euler_zyx(vec3("Theta_s_ine", Theta_s_ine));
+  return p;
+}
+
+// A std::vector handed to numpy without a copy: the array owns it through a capsule.
+inline py::array_t<double> to_numpy(std::vector<double>&& v) {
+  auto* owned = new std::vector<double>(std::move(v));
+  py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::vector<double>*>(p); });
+  return py::array_t<double>({static_cast<py::ssize_t>(owned->size())}, {sizeof(double)},
+                             owned->data(), free_when_done);
+}
+
+// An Eigen matrix handed to numpy without a copy (column-major strides).
+inline py::array_t<double> to_numpy(Eigen::MatrixXd&& m) {
+  auto* owned = new Eigen::MatrixXd(std::move(m));
+  py::capsule free_when_done(owned, [](void* p) { delete static_cast<Eigen::MatrixXd*>(p); });
+  return py::array_t<double>(
+      {static_cast<py::ssize_t>(owned->rows()), static_cast<py::ssize_t>(owned->cols())},
+      {static_cast<py::ssize_t>(sizeof(double)),
+       static_cast<py::ssize_t>(sizeof(double) * static_cast<std::size_t>(owned->rows()))},
+      owned->data(), free_when_done);
+}
+
+// A loaded scenario, shared by the objects built from it (the plant, the controller and the
+// robots keep references to its model).
+struct ScenarioHandle {
+  std::shared_ptr<Scenario> sc;
+};
+
+void bind_models(py::module_& m);
+void bind_loop(py::module_& m);
+void bind_data(py::module_& m);
+
+}  // namespace spacehil::python
