@@ -59,3 +59,17 @@ add_test(NAME example.fri_torque_loopback
   COMMAND sh ${PROJECT_SOURCE_DIR}/scenarios/fri_torque_loopback.sh $<TARGET_FILE:spacehil>
           ${CMAKE_CURRENT_BINARY_DIR}/example_fri_torque)
 set_tests_properties(example.fri_torque_loopback PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE)
+
+# Python bindings (python/, `import spacehil`): pytest against the CLI built here, and the
+# shipped example (a model, the paper's run, a figure).
+if(TARGET spacehil_python)
+  set(_pyenv "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;SPACEHIL_CLI=$<TARGET_FILE:spacehil>;SPACEHIL_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
+  add_test(NAME python.bindings
+    COMMAND ${SPACEHIL_PYTHON} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest_tmp
+            ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.bindings PROPERTIES TIMEOUT 300 ENVIRONMENT "${_pyenv}")
+  add_test(NAME example.python_quickstart
+    COMMAND ${SPACEHIL_PYTHON} ${PROJECT_SOURCE_DIR}/examples/python_quickstart.py
+            --out ${CMAKE_CURRENT_BINARY_DIR}/python_quickstart)
+  set_tests_properties(example.python_quickstart PROPERTIES TIMEOUT 120 ENVIRONMENT "${_pyenv}")
+endif()

@@ -8,6 +8,7 @@
 #include <pybind11/stl.h>
 
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,6 +23,12 @@ namespace py = pybind11;
 
 using RefVec = Eigen::Ref<const Eigen::VectorXd>;
 using RefMat = Eigen::Ref<const Eigen::MatrixXd>;
+
+// A float64 C-order array: a numpy array of that kind is used in place, anything else numpy
+// converts is converted. Cheaper to take than an Eigen::Ref (the per-call overhead matters,
+// docs/performance.md).
+using Arr = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using OptArr = std::optional<Arr>;
 
 // Python's ValueError with the argument's name, like the CLI's messages.
 inline void check_size(const char* name, Eigen::Index got, Eigen::Index want) {
@@ -38,19 +45,44 @@ inline Out sized(const char* name, const RefVec& v, Eigen::Index want) {
 
 inline Vector3d vec3(const char* name, const RefVec& v) { return sized<Vector3d>(name, v, 3); }
 
+// The values of a 1-D array of `want` entries.
+inline Eigen::Map<const Eigen::VectorXd> values(const char* name, const Arr& a, Eigen::Index want) {
+  if (a.ndim() != 1) {
+    throw py::value_error(std::string(name) + ": expected a 1-D array of " + std::to_string(want) +
+                          " values, got " + std::to_string(a.ndim()) + " dimensions");
+  }
+  check_size(name, static_cast<Eigen::Index>(a.shape(0)), want);
+  return Eigen::Map<const Eigen::VectorXd>(a.data(), want);
+}
+
+// Satellite pose from r_s_ine (none: the origin) and ZYX angles Theta_s_ine [rad] (none: aligned).
+inline SatellitePose pose_of(const OptArr& r_s_ine, const OptArr& Theta_s_ine) {
+  SatellitePose p;
+  if (r_s_ine) p.r_s_ine = values("r_s_ine", *r_s_ine, 3);
+  if (Theta_s_ine) p.R_ine_sat = matrix_from_euler_zyx(Vector3d(values("Theta_s_ine", *Theta_s_ine, 3)));
+  return p;
+}
+
+// New numpy arrays (C order) holding a copy of an Eigen vector or matrix: one allocation.
+template <class V>
+py::array_t<double> out_vector(const V& v) {
+  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
+  Eigen::Map<Eigen::VectorXd>(a.mutable_data(), v.size()) = v;
+  return a;
+}
+template <class M>
+py::array_t<double> out_matrix(const M& m) {
+  py::array_t<double> a({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())});
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      a.mutable_data(), m.rows(), m.cols()) = m;
+  return a;
+}
+
 inline Matrix3d mat3(const char* name, const RefMat& m) {
   if (m.rows() != 3 || m.cols() != 3)
     throw py::value_error(std::string(name) + ": expected a 3x3 matrix, got " +
                           std::to_string(m.rows()) + "x" + std::to_string(m.cols()));
   return Matrix3d(m);
-}
-
-// Satellite pose from r_s_ine and either ZYX angles Theta_s_ine [rad] or R_ine_sat.
-inline SatellitePose pose_of(const RefVec& r_s_ine, const RefVec& Theta_s_ine) {
-  SatellitePose p;
-  p.r_s_ine = vec3("r_s_ine", r_s_ine);
-  p.R_ine_sat = matrix_from_euler_zyx(vec3("Theta_s_ine", Theta_s_ine));
-  return p;
 }
 
 // A std::vector handed to numpy without a copy: the array owns it through a capsule.

@@ -259,15 +259,14 @@ there, r_s_ine / R_ine_sat / v_s_ine / omega_s_ine the satellite's state (inerti
           "unless given.")
       .def(
           "update",
-          [](Plant& p, const RefVec& theta, double dt) {
-            check_size("theta_measured", theta.size(), p.sc->system.arm.n);
-            return p.plant.update(VectorJ(theta), dt);
+          [](Plant& p, const Arr& theta, double dt) {
+            return p.plant.update(VectorJ(values("theta_measured", theta, p.sc->system.arm.n)), dt);
           },
           py::arg("theta_measured"), py::arg("dt"),
           "One iteration; False (state unchanged) for non-finite input or dt <= 0.")
-      .def("r_ee_ine", [](const Plant& p, int k) { return Vector3d(p.ee(k).r_ee_ine); }, py::arg("ee") = 0)
-      .def("R_ine_ee", [](const Plant& p, int k) { return Matrix3d(p.ee(k).R_ine_ee); }, py::arg("ee") = 0)
-      .def("J_d", [](const Plant& p, int k) { return Eigen::MatrixXd(p.ee(k).J_d); }, py::arg("ee") = 0,
+      .def("r_ee_ine", [](const Plant& p, int k) { return out_vector(p.ee(k).r_ee_ine); }, py::arg("ee") = 0)
+      .def("R_ine_ee", [](const Plant& p, int k) { return out_matrix(p.ee(k).R_ine_ee); }, py::arg("ee") = 0)
+      .def("J_d", [](const Plant& p, int k) { return out_matrix(p.ee(k).J_d); }, py::arg("ee") = 0,
            "(6, n) Dynamic Jacobian at the last measurement, inertial axes")
       .def_property_readonly("dtheta_estimated", [](const Plant& p) { return Eigen::VectorXd(p.plant.output().dtheta_estimated); },
                              "(n,) [rad/s] numerical derivative of the measurements")
@@ -285,11 +284,11 @@ for one end effector from arrays. `last` holds the cycle's diagnostics.)")
       .def("reset", [](Controller& c) { c.law.reset(); })
       .def(
           "step",
-          [](Controller& c, const Plant& p, const RefVec& theta, double dt) {
-            check_size("theta_m", theta.size(), c.sc->system.arm.n);
+          [](Controller& c, const Plant& p, const Arr& theta, double dt) {
             if (p.sc->system.arm.n != c.sc->system.arm.n) throw py::value_error("plant: another arm");
-            c.law.update(p.plant.output().ee, VectorJ(theta), c.targets, dt, c.out);
-            return Eigen::VectorXd(c.out.dtheta_desired);
+            c.law.update(p.plant.output().ee, VectorJ(values("theta_m", theta, c.sc->system.arm.n)),
+                         c.targets, dt, c.out);
+            return out_vector(c.out.dtheta_desired);
           },
           py::arg("plant"), py::arg("theta_m"), py::arg("dt"))
       .def(
@@ -322,16 +321,16 @@ advance(dt) moves simulated time on by dt [s]. Model joint convention (the paper
              r.check(r.robot->read(r.state), "read");
              py::dict d;
              d["t"] = r.state.t;
-             d["theta_measured"] = Eigen::VectorXd(r.state.theta_measured);
-             d["theta_commanded"] = Eigen::VectorXd(r.state.theta_commanded);
-             d["tau_measured"] = Eigen::VectorXd(r.state.tau_measured);
-             d["R_base_flange"] = Matrix3d(r.state.R_base_flange);
-             d["r_flange_base"] = Vector3d(r.state.r_flange_base);
+             d["theta_measured"] = out_vector(r.state.theta_measured);
+             d["theta_commanded"] = out_vector(r.state.theta_commanded);
+             d["tau_measured"] = out_vector(r.state.tau_measured);
+             d["R_base_flange"] = out_matrix(r.state.R_base_flange);
+             d["r_flange_base"] = out_vector(r.state.r_flange_base);
              return d;
            })
       .def("write",
-           [](Robot& r, const RefVec& dtheta) {
-             r.command.dtheta_desired = sized<VectorJ>("dtheta_desired", dtheta, r.robot->n());
+           [](Robot& r, const Arr& dtheta) {
+             r.command.dtheta_desired = values("dtheta_desired", dtheta, r.robot->n());
              r.check(r.robot->write(r.command), "write");
            },
            py::arg("dtheta_desired"))

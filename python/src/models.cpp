@@ -53,8 +53,9 @@ class Model {
   const SystemModel& system() const { return system_; }
   const io::ModelReportRequest& defaults() const { return defaults_; }
 
+  VectorJ theta(const Arr& a) const { return VectorJ(values("theta_m", a, n())); }
   VectorJ theta(const RefVec& v) const { return sized<VectorJ>("theta_m", v, n()); }
-  VectorV qv(const char* name, const RefVec& v) const { return sized<VectorV>(name, v, 6 + n()); }
+  VectorV qv(const char* name, const Arr& a) const { return VectorV(values(name, a, 6 + n())); }
   int ee(int k) const {
     if (k < 0 || k >= n_ee())
       throw py::index_error("ee: end effector " + std::to_string(k) + " of " +
@@ -63,56 +64,52 @@ class Model {
   }
 
   // Eqs. 5-8 at one state: FK, J_s, J_m, H2, H3, J_d of every end effector.
-  const Data& plant(const RefVec& theta_m, const RefVec& r_s, const RefVec& Theta_s) {
+  const Data& plant(const Arr& theta_m, const OptArr& r_s, const OptArr& Theta_s) {
     compute_model_plant(system_, d_, pose_of(r_s, Theta_s), theta(theta_m));
     return d_;
   }
-  const Data& plant_fast(const VectorJ& theta_m, const SatellitePose& pose) {
-    compute_model_plant(system_, d_, pose, theta_m);
-    return d_;
-  }
 
-  py::tuple fk(const RefVec& t, const RefVec& r, const RefVec& T, int k) {
+  py::tuple fk(const Arr& t, const OptArr& r, const OptArr& T, int k) {
     ee(k);
     SatellitePose pose = pose_of(r, T);
     forward_kinematics(system_, d_, pose, theta(t));
-    return py::make_tuple(Vector3d(d_.ee[k].r_ee_ine), Matrix3d(d_.ee[k].R_ine_ee));
+    return py::make_tuple(out_vector(d_.ee[k].r_ee_ine), out_matrix(d_.ee[k].R_ine_ee));
   }
-  py::tuple fk_base(const RefVec& t, const RefVec& r, const RefVec& T, int k) {
+  py::tuple fk_base(const Arr& t, const OptArr& r, const OptArr& T, int k) {
     ee(k);
     forward_kinematics(system_, d_, pose_of(r, T), theta(t));
     Matrix3d R;
     Vector3d p;
     ee_in_base(d_, R, p, k);
-    return py::make_tuple(p, R);
+    return py::make_tuple(out_vector(p), out_matrix(R));
   }
 
-  Eigen::MatrixXd M(const RefVec& t, const RefVec& r, const RefVec& T) {
+  py::array_t<double> M(const Arr& t, const OptArr& r, const OptArr& T) {
     crba(system_, d_, pose_of(r, T), theta(t));
-    return d_.M;
+    return out_matrix(d_.M);
   }
-  Eigen::VectorXd C_qv(const RefVec& t, const RefVec& q_v, const RefVec& r, const RefVec& T) {
+  py::array_t<double> C_qv(const Arr& t, const Arr& q_v, const OptArr& r, const OptArr& T) {
     nonlinear_effects(system_, d_, pose_of(r, T), theta(t), qv("q_v", q_v));
-    return d_.nle;
+    return out_vector(d_.nle);
   }
-  Eigen::VectorXd G_fixed_base(const RefVec& t) {
+  py::array_t<double> G_fixed_base(const Arr& t) {
     gravity_torques(ground_, dg_, theta(t));
-    return dg_.tau.head(n());
+    return out_vector(dg_.tau.head(n()));
   }
-  Eigen::VectorXd inverse_dynamics(const RefVec& t, const RefVec& q_v, const RefVec& dq_v,
-                                   const RefVec& r, const RefVec& T) {
+  py::array_t<double> inverse_dynamics(const Arr& t, const Arr& q_v, const Arr& dq_v,
+                                   const OptArr& r, const OptArr& T) {
     rnea(system_, d_, pose_of(r, T), theta(t), qv("q_v", q_v), qv("dq_v", dq_v));
-    return d_.tau;
+    return out_vector(d_.tau);
   }
-  Eigen::VectorXd forward_dynamics_(const RefVec& t, const RefVec& q_v, const RefVec& Q,
-                                    const RefVec& r, const RefVec& T) {
+  py::array_t<double> forward_dynamics_(const Arr& t, const Arr& q_v, const Arr& Q,
+                                    const OptArr& r, const OptArr& T) {
     forward_dynamics(system_, d_, pose_of(r, T), theta(t), qv("q_v", q_v), qv("Q", Q));
-    return d_.qdd;
+    return out_vector(d_.qdd);
   }
-  Eigen::VectorXd satellite_velocity_(const RefVec& t, const RefVec& dtheta, const RefVec& r,
-                                      const RefVec& T) {
+  py::array_t<double> satellite_velocity_(const Arr& t, const Arr& dtheta, const OptArr& r,
+                                      const OptArr& T) {
     plant(t, r, T);
-    return satellite_velocity(d_, sized<VectorJ>("dtheta_m", dtheta, n()));
+    return out_vector(satellite_velocity(d_, VectorJ(values("dtheta_m", dtheta, n()))));
   }
 
   // What `spacehil model` prints, as its JSON text (the Python layer parses it).
@@ -141,7 +138,7 @@ class Model {
   // Many configurations in one call (rows of `thetas`), the GIL released: out[i] = J_d (or
   // M) at thetas[i], C order (N, 6, n) / (N, 6+n, 6+n).
   py::array_t<double> J_d_batch(py::array_t<double, py::array::c_style | py::array::forcecast> thetas,
-                                const RefVec& r, const RefVec& T, int k) {
+                                const OptArr& r, const OptArr& T, int k) {
     ee(k);
     const auto [N, pose] = batch_args(thetas, r, T);
     py::array_t<double> out({N, py::ssize_t{6}, py::ssize_t{n()}});
@@ -160,7 +157,7 @@ class Model {
     return out;
   }
   py::array_t<double> M_batch(py::array_t<double, py::array::c_style | py::array::forcecast> thetas,
-                              const RefVec& r, const RefVec& T) {
+                              const OptArr& r, const OptArr& T) {
     const auto [N, pose] = batch_args(thetas, r, T);
     const int nv = 6 + n();
     py::array_t<double> out({N, py::ssize_t{nv}, py::ssize_t{nv}});
@@ -172,7 +169,9 @@ class Model {
       for (py::ssize_t i = 0; i < N; ++i) {
         th = Eigen::Map<const Eigen::VectorXd>(in + i * n(), n());
         crba(system_, d_, pose, th);
-        Eigen::Map<Eigen::MatrixXd>(o + i * nv * nv, nv, nv) = d_.M;  // symmetric: order moot
+        // Row-major: M is symmetric only up to rounding, and out[i] must be M exactly.
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+            o + i * nv * nv, nv, nv) = d_.M;
       }
     }
     return out;
@@ -180,7 +179,7 @@ class Model {
 
   // The C++ side of the per-call benchmark: `calls` evaluations of the model plant (eqs. 5-8,
   // what the quantities J_d, H2, H3 cost) at theta_m, timed in C++; seconds per call.
-  double cpp_seconds_per_plant_call(const RefVec& t, long calls) {
+  double cpp_seconds_per_plant_call(const Arr& t, long calls) {
     const VectorJ th = theta(t);
     const SatellitePose pose;
     py::gil_scoped_release release;
@@ -194,7 +193,7 @@ class Model {
 
  private:
   std::pair<py::ssize_t, SatellitePose> batch_args(const py::array_t<double>& thetas,
-                                                   const RefVec& r, const RefVec& T) const {
+                                                   const OptArr& r, const OptArr& T) const {
     if (thetas.ndim() != 2 || thetas.shape(1) != n())
       throw py::value_error("thetas: expected an array of shape (N, " + std::to_string(n()) +
                             "), one configuration per row");
@@ -219,7 +218,7 @@ std::string doc(const std::string& what) { return what + "\n\n" + kPoseArgs; }
 }  // namespace
 
 void bind_models(py::module_& m) {
-  const Eigen::VectorXd zero3 = Eigen::VectorXd::Zero(3);
+  const py::none zero3;  // the satellite at the origin, aligned with Pi_ine
   py::class_<Model>(m, "Model", R"(The satellite-manipulator system of the paper (section 2).
 
 Free floating in orbit (gravity zero) for FK, J_s, J_m, H2, H3, J_d, M, C_qv, ID and FD; the same
@@ -284,8 +283,8 @@ inertial axes at the end-effector origin. SI units, radians.)")
            "pose as `spacehil model` does (the pose changes it by rounding only).")
       .def(
           "J_s",
-          [](Model& x, const RefVec& t, const RefVec& r, const RefVec& T, int k) {
-            return Matrix6d(x.plant(t, r, T).ee[x.ee(k)].J_s);
+          [](Model& x, const Arr& t, const OptArr& r, const OptArr& T, int k) {
+            return out_matrix(x.plant(t, r, T).ee[x.ee(k)].J_s);
           },
           py::arg("theta_m"), py::arg("r_s_ine") = zero3, py::arg("Theta_s_ine") = zero3,
           py::arg("ee") = 0,
@@ -293,8 +292,8 @@ inertial axes at the end-effector origin. SI units, radians.)")
               "inertial axes.").c_str())
       .def(
           "J_m",
-          [](Model& x, const RefVec& t, const RefVec& r, const RefVec& T, int k) {
-            return Eigen::MatrixXd(x.plant(t, r, T).ee[x.ee(k)].J_m);
+          [](Model& x, const Arr& t, const OptArr& r, const OptArr& T, int k) {
+            return out_matrix(x.plant(t, r, T).ee[x.ee(k)].J_m);
           },
           py::arg("theta_m"), py::arg("r_s_ine") = zero3, py::arg("Theta_s_ine") = zero3,
           py::arg("ee") = 0,
@@ -302,23 +301,23 @@ inertial axes at the end-effector origin. SI units, radians.)")
               "inertial axes.").c_str())
       .def(
           "H2",
-          [](Model& x, const RefVec& t, const RefVec& r, const RefVec& T) {
-            return Matrix6d(x.plant(t, r, T).H2);
+          [](Model& x, const Arr& t, const OptArr& r, const OptArr& T) {
+            return out_matrix(x.plant(t, r, T).H2);
           },
           py::arg("theta_m"), py::arg("r_s_ine") = zero3, py::arg("Theta_s_ine") = zero3,
           doc("(6, 6) momentum matrix H2 of eq. 6 (= M_s), momentum [P; L about the satellite "
               "CoM] per [v_s; omega_s], inertial axes [kg, kg m, kg m^2].").c_str())
       .def(
           "H3",
-          [](Model& x, const RefVec& t, const RefVec& r, const RefVec& T) {
-            return Eigen::MatrixXd(x.plant(t, r, T).H3);
+          [](Model& x, const Arr& t, const OptArr& r, const OptArr& T) {
+            return out_matrix(x.plant(t, r, T).H3);
           },
           py::arg("theta_m"), py::arg("r_s_ine") = zero3, py::arg("Theta_s_ine") = zero3,
           doc("(6, n) momentum matrix H3 of eq. 6 (= M_sm), momentum per dtheta_m.").c_str())
       .def(
           "J_d",
-          [](Model& x, const RefVec& t, const RefVec& r, const RefVec& T, int k) {
-            return Eigen::MatrixXd(x.plant(t, r, T).ee[x.ee(k)].J_d);
+          [](Model& x, const Arr& t, const OptArr& r, const OptArr& T, int k) {
+            return out_matrix(x.plant(t, r, T).ee[x.ee(k)].J_d);
           },
           py::arg("theta_m"), py::arg("r_s_ine") = zero3, py::arg("Theta_s_ine") = zero3,
           py::arg("ee") = 0,
@@ -326,7 +325,7 @@ inertial axes at the end-effector origin. SI units, radians.)")
               "dtheta_m at zero momentum, inertial axes.").c_str())
       .def(
           "model_plant",
-          [](Model& x, const RefVec& t, const RefVec& r, const RefVec& T) {
+          [](Model& x, const Arr& t, const OptArr& r, const OptArr& T) {
             const Data& d = x.plant(t, r, T);
             py::dict out;
             out["H2"] = Matrix6d(d.H2);
