@@ -36,7 +36,7 @@ def main():
 
     # 2. The paper's experiment (section 4.2) on the MuJoCo virtual test-bed, as `spacehil run`.
     summary = spacehil.run(None, out=args.out, duration=args.duration)
-    print("run %s: final error %.3f mm, %.3f deg; satellite drift %.1f mm; log %s"
+    print("run %s: final error %.3g mm, %.3g deg; satellite drift %.1f mm; log %s"
           % (summary["status"], summary["final_position_error"] * 1e3,
              np.degrees(summary["final_orientation_error"]), summary["satellite_drift"] * 1e3,
              summary["log_path"]))

@@ -107,3 +107,21 @@ def test_mujoco_testbed_reads_and_writes():
     assert abs(st2["tau_measured"][1]) > 1.0
     with pytest.raises(ValueError, match="dtheta_desired: expected 7 values, got 3"):
         robot.write(np.zeros(3))
+
+
+def test_controller_update_from_arrays_equals_step():
+    sc = spacehil.Scenario.paper()
+    plant = spacehil.ModelPlant(sc)
+    plant.reset(sc.theta_initial)
+    a, b = spacehil.Controller(sc), spacehil.Controller(sc)
+    w1 = a.step(plant, sc.theta_initial, sc.control_period)
+    w2 = b.update(plant.J_d(), plant.r_ee_ine(), plant.R_ine_ee(), sc.theta_initial,
+                  sc.control_period)
+    np.testing.assert_array_equal(w1, w2)
+    assert w1.shape == (7,) and np.linalg.norm(w1) > 0
+    last = a.last
+    assert last["valid"] and last["error"].shape == (6,)
+    # eq. 10 at K = 1: the desired twist is the pose error (no integral or derivative terms).
+    np.testing.assert_allclose(last["twist_desired"], last["error"], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(last["error"][:3], sc.r_ee_desired_ine - plant.r_ee_ine(),
+                               rtol=0, atol=1e-15)

@@ -63,3 +63,53 @@ def test_run_takes_yaml_text_and_scenario_objects(tmp_path):
     s2 = spacehil.run(sc.to_yaml(), out=tmp_path / "b")
     assert s1["cycles"] == s2["cycles"] == 200
     assert s1["final_position_error"] == s2["final_position_error"]
+
+
+def test_run_releases_the_gil(tmp_path):
+    import threading
+    import time
+    done = threading.Event()
+    ticks = [0]
+
+    def count():
+        while not done.is_set():
+            ticks[0] += 1
+            time.sleep(0.001)
+    t = threading.Thread(target=count)
+    t.start()
+    try:
+        s = spacehil.run(scenario_path("ideal.yaml"), out=tmp_path, duration=2.0)
+    finally:
+        done.set()
+        t.join()
+    assert s["status"] == "completed"
+    # The counter ran while the loop did (a held GIL would leave it near zero).
+    assert ticks[0] > 0.1 * s["wall_time"] / 0.001
+
+
+def test_ctrl_c_stops_the_run_and_closes_the_log(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    code = ("import spacehil\n"
+            "try:\n"
+            "    spacehil.run(%r, out=%r, duration=3600, write_log=True)\n"
+            "except KeyboardInterrupt:\n"
+            "    print('KeyboardInterrupt')\n" % (scenario_path("ideal.yaml"), str(tmp_path)))
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True,
+                         env=dict(os.environ))
+    log_path = tmp_path / "ideal.h5"
+    for _ in range(200):
+        if log_path.exists():
+            break
+        time.sleep(0.05)
+    time.sleep(0.5)
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=60)
+    assert "KeyboardInterrupt" in out
+    log = spacehil.read_log(log_path)
+    assert log.complete, log.warnings          # closed cleanly
+    assert 0 < log.records < 3600 * 1000        # stopped early
+    assert log.summary["status"] == 4            # RunStatus::Interrupted
