@@ -37,10 +37,17 @@ def csv(v):
     return ",".join(repr(float(x)) for x in v)
 
 
+# One scenario per file format the C++ side reads: a URDF chain, URDF trees (one with a
+# prismatic joint), an MJCF tree; the DH table is test_dh_scenario_from_yaml_text.
+SCENARIO_FILES = ["file_arm.yaml", "two_arm_servicer.yaml", "large_spacecraft.yaml",
+                  "mjcf_servicer.yaml"]
+N_CONFIGS = len(spacehil.robot_names()) + len(SCENARIO_FILES)
+
+
 def configurations():
     """(label, model, CLI args selecting the same system)."""
     out = [("builtin " + r, spacehil.model(r), ["--robot", r]) for r in spacehil.robot_names()]
-    for name in ["file_arm.yaml", "two_arm_servicer.yaml", "large_spacecraft.yaml"]:
+    for name in SCENARIO_FILES:
         p = scenario_path(name)
         out.append((name, spacehil.model(scenario=p), ["--scenario", p]))
     return out
@@ -58,11 +65,9 @@ def state(model, seed):
             rng.uniform(-0.5, 0.5, 3))
 
 
-@pytest.fixture(scope="module", params=range(5), ids=lambda i: "config%d" % i)
-def case(request, tmp_path_factory):
+@pytest.fixture(scope="module", params=range(N_CONFIGS), ids=lambda i: "config%d" % i)
+def case(request):
     configs = configurations()
-    if request.param >= len(configs):
-        pytest.skip("fewer configurations")
     label, model, sel = configs[request.param]
     theta, dtheta, r_s, Theta_s = state(model, 11 + request.param)
     ref = cli_json("model", *sel, "--theta-rad", csv(theta), "--dtheta-rad-s", csv(dtheta),
@@ -71,8 +76,8 @@ def case(request, tmp_path_factory):
 
 
 def test_configurations_cover_every_source():
-    labels = [c[0] for c in configurations()]
-    assert len(labels) <= 5 and len(labels) >= 4  # the `case` fixture's params cover them all
+    assert len(configurations()) == N_CONFIGS
+    assert spacehil.model(scenario=scenario_path("mjcf_servicer.yaml")).n == 7  # arm + array drive
 
 
 def test_kinematics_and_momentum_equal_cli(case):
