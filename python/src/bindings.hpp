@@ -24,11 +24,54 @@ namespace py = pybind11;
 using RefVec = Eigen::Ref<const Eigen::VectorXd>;
 using RefMat = Eigen::Ref<const Eigen::MatrixXd>;
 
-// A float64 C-order array: a numpy array of that kind is used in place, anything else numpy
-// converts is converted. Cheaper to take than an Eigen::Ref (the per-call overhead matters,
-// docs/performance.md).
-using Arr = py::array_t<double, py::array::c_style | py::array::forcecast>;
+// An array argument: a float64 C-order numpy array is used in place (checked, not passed through
+// numpy's conversion), anything else numpy converts is converted once. The per-call overhead
+// matters (docs/performance.md), and this is its largest part after pybind11's dispatch.
+struct Arr {
+  py::object keep;  // the array (borrowed or converted)
+  const double* ptr = nullptr;
+  py::ssize_t dims = 0, rows = 0;
+  const double* data() const { return ptr; }
+  py::ssize_t ndim() const { return dims; }
+  py::ssize_t shape(int) const { return rows; }
+};
 using OptArr = std::optional<Arr>;
+
+}  // namespace spacehil::python
+
+namespace pybind11::detail {
+template <>
+struct type_caster<spacehil::python::Arr> {
+  PYBIND11_TYPE_CASTER(spacehil::python::Arr, const_name("numpy.ndarray[numpy.float64]"));
+  bool load(handle src, bool convert) {
+    if (array_t<double, array::c_style>::check_(src)) {
+      set(reinterpret_borrow<array>(src));
+      return true;
+    }
+    if (!convert) return false;
+    auto a = array_t<double, array::c_style | array::forcecast>::ensure(src);
+    if (!a) {
+      PyErr_Clear();
+      return false;
+    }
+    set(a);
+    return true;
+  }
+  static handle cast(const spacehil::python::Arr& v, return_value_policy, handle) {
+    return v.keep.inc_ref();
+  }
+
+ private:
+  void set(const array& a) {
+    value.keep = a;
+    value.ptr = static_cast<const double*>(a.data());
+    value.dims = a.ndim();
+    value.rows = a.ndim() > 0 ? a.shape(0) : 0;
+  }
+};
+}  // namespace pybind11::detail
+
+namespace spacehil::python {
 
 // Python's ValueError with the argument's name, like the CLI's messages.
 inline void check_size(const char* name, Eigen::Index got, Eigen::Index want) {
