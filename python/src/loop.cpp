@@ -51,8 +51,9 @@ struct Controller {
 };
 
 struct Robot {
-  std::shared_ptr<Scenario> sc;
-  std::unique_ptr<SimulatedRobot> robot;
+  std::shared_ptr<Scenario> sc;  // owns the arm the robot refers to
+  RobotUnderTest rut;            // what `spacehil run` builds (a hardware_arm: the composite)
+  SimulatedRobot* robot = nullptr;
   RobotState state;
   RobotCommand command;
   void check(RobotStatus s, const char* what) const {
@@ -346,21 +347,24 @@ advance(dt) moves simulated time on by dt [s]. Model joint convention (the paper
   m.def(
       "testbed",
       [](const ScenarioHandle& h, std::optional<std::string> kind, std::optional<std::uint64_t> seed) {
-        TestbedOptions o = h.sc->testbed;
+        auto sc = std::make_shared<Scenario>(*h.sc);
         if (kind) {
           if (*kind != "ideal" && *kind != "mujoco")
             throw py::value_error("kind: expected ideal or mujoco, got '" + *kind + "'");
-          o.kind = *kind == "ideal" ? TestbedKind::Ideal : TestbedKind::Mujoco;
+          sc->testbed.kind = *kind == "ideal" ? TestbedKind::Ideal : TestbedKind::Mujoco;
         }
+        if (seed) sc->seed = *seed;
         Robot r;
-        r.sc = h.sc;
-        r.robot = make_simulated_robot(h.sc->system.arm, h.sc->theta_initial, o, seed.value_or(h.sc->seed));
-        r.command.dtheta_desired.setZero(h.sc->system.arm.n);
+        r.sc = sc;
+        r.rut = make_robot(*sc, RobotSpec{}, false, nullptr);
+        r.robot = r.rut.simulated;
+        r.command.dtheta_desired.setZero(sc->system.arm.n);
         return r;
       },
       py::arg("scenario"), py::arg("kind") = py::none(), py::arg("seed") = py::none(),
-      "The scenario's simulated robot at its initial joints (kind: 'ideal' or 'mujoco'; default "
-      "the scenario's testbed.kind).");
+      "The scenario's simulated robot at its initial joints, as `spacehil run` makes it (kind: "
+      "'ideal' or 'mujoco'; default the scenario's testbed.kind; with a hardware_arm the "
+      "test-bed plays that chain and the other joints follow ideally).");
 
   m.def("_run", &run, py::arg("scenario"), py::arg("out") = "", py::arg("seed") = py::none(),
         py::arg("duration") = py::none(), py::arg("realtime") = false, py::arg("write_log") = true,

@@ -56,9 +56,11 @@ def test_numpy_control_law_converges_on_the_paper_scenario():
     assert np.linalg.norm(plant.r_s_ine - sc.r_s_initial_ine) > 1e-3
 
 
-def test_python_loop_over_the_cpp_parts_equals_run(tmp_path):
-    sc = spacehil.Scenario.load(scenario_path("ideal.yaml"))
-    sc.duration = 1.0
+@pytest.mark.parametrize("scenario,duration", [("ideal.yaml", 1.0), ("two_arm_hil.yaml", 0.3)])
+def test_python_loop_over_the_cpp_parts_equals_run(tmp_path, scenario, duration):
+    # two_arm_hil: one arm on the MuJoCo test-bed, the other ideal (hardware_arm), two targets.
+    sc = spacehil.Scenario.load(scenario_path(scenario))
+    sc.duration = duration
     s = spacehil.run(sc, out=tmp_path)
     log = spacehil.read_log(s["log_path"])
     robot = spacehil.testbed(sc)
@@ -77,14 +79,16 @@ def test_python_loop_over_the_cpp_parts_equals_run(tmp_path):
         dtheta = law.step(plant, st["theta_measured"], dt)
         if k in (0, n_cycles // 2, n_cycles):
             np.testing.assert_array_equal(st["theta_measured"], log["theta_measured"][k])
-            np.testing.assert_array_equal(plant.r_ee_ine(), log["r_ee_ine"][k])
+            if scenario == "ideal.yaml":
+                np.testing.assert_array_equal(plant.r_ee_ine(), log["r_ee_ine"][k])
             np.testing.assert_array_equal(plant.r_s_ine, log["r_s_ine"][k])
             np.testing.assert_array_equal(dtheta, log["dtheta_desired"][k])
         robot.write(dtheta)
         if k < n_cycles:
             robot.advance(dt)
-    r_des = sc.r_ee_desired_ine
-    assert np.linalg.norm(r_des - plant.r_ee_ine()) == s["final_position_error"]
+    if scenario == "ideal.yaml":
+        r_des = sc.r_ee_desired_ine
+        assert np.linalg.norm(r_des - plant.r_ee_ine()) == s["final_position_error"]
 
 
 def test_mujoco_testbed_reads_and_writes():
