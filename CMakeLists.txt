@@ -37,6 +37,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Threads REQUIRED)
+# Physically consistent parameter identification (nonlinear least squares).
+find_package(Ceres REQUIRED)
 # Campaigns on a cluster (`mpirun ... spacehil campaign --mpi`); without it campaigns run locally.
 find_package(MPI COMPONENTS C)
 

@@ -104,3 +104,11 @@ target_compile_definitions(spacehil_validation PRIVATE SPACEHIL_VERSION="${PROJE
 target_link_libraries(spacehil_validation PUBLIC spacehil_mujoco spacehil_io spacehil_runtime
   PRIVATE spacehil_warnings)
 target_compile_options(spacehil_validation PRIVATE -O3)
+
+# Dynamic-parameter identification: regressor data from run logs, least squares, the physically
+# consistent estimate (Ceres), excitation design.
+spacehil_sources(_identification identification)
+add_library(spacehil_identification STATIC ${_identification})
+target_link_libraries(spacehil_identification PUBLIC spacehil_validation spacehil_io spacehil_runtime
+  PRIVATE Ceres::ceres spacehil_warnings)
+target_compile_options(spacehil_identification PRIVATE -O3)

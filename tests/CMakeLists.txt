@@ -7,7 +7,7 @@ add_library(spacehil_test_support STATIC support/test_support.cpp support/cli.cp
   support/fri_samples.cpp support/fri_fake.cpp support/planar_arm.cpp)
 target_include_directories(spacehil_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(spacehil_test_support PUBLIC spacehil_experiment spacehil_validation
-  GTest::gtest)
+  spacehil_identification GTest::gtest)
 target_compile_definitions(spacehil_test_support PUBLIC
   SPACEHIL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
   SPACEHIL_CLI="$<TARGET_FILE:spacehil>")
@@ -15,7 +15,7 @@ add_library(spacehil_allocation_counter OBJECT support/allocation_counter.cpp)
 target_include_directories(spacehil_allocation_counter PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # One test executable per module; files are picked up from tests/<module>/.
-foreach(module util model kinematics dynamics control plant scenario robot runtime io mujoco fri experiment validation campaign render apps)
+foreach(module util model kinematics dynamics control plant scenario robot runtime io mujoco fri experiment validation identification campaign render apps)
   file(GLOB _sources CONFIGURE_DEPENDS ${module}/*.cpp)
   if(_sources)
     add_executable(test_${module} ${_sources} $<TARGET_OBJECTS:spacehil_allocation_counter>)
