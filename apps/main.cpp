@@ -7,7 +7,9 @@
 #include <iostream>
 
 #include "campaign_command.hpp"
+#include "excite_command.hpp"
 #include "export_command.hpp"
+#include "identify_command.hpp"
 #include "model_command.hpp"
 #include "render_command.hpp"
 #include "report_command.hpp"
@@ -32,6 +34,10 @@ int main(int argc, char** argv) {
   spacehil::app::add_report_command(app, report_options, std::cout, std::cerr);
   spacehil::app::TestbedCommandOptions testbed_options;
   spacehil::app::add_testbed_command(app, testbed_options, std::cout, std::cerr);
+  spacehil::app::ExciteCommandOptions excite_options;
+  spacehil::app::add_excite_command(app, excite_options, std::cout, std::cerr);
+  spacehil::app::IdentifyCommandOptions identify_options;
+  spacehil::app::add_identify_command(app, identify_options, std::cout, std::cerr);
   spacehil::app::CampaignCommandOptions campaign_options;
   spacehil::app::add_campaign_command(app, campaign_options, std::cout, std::cerr);
   try {

@@ -75,7 +75,8 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
       {"",
        {"name", "description", "robot", "hardware_arm", "satellite", "initial", "desired",
         "controller", "plant", "testbed", "fri", "faults", "output", "duration_s",
-        "control_period_s", "seed"}},
+        "control_period_s", "seed", "trajectory"}},
+      {"trajectory", {"kind", "period_s", "q0_rad", "a_rad_s", "b_rad_s"}},
       {"satellite",
        {"mass_kg", "inertia_kgm2", "r_q_m", "mount_rotation_deg", "mount_rotation_rad",
         "mount_rotation_matrix", "mount_axis_angle"}},
@@ -1280,6 +1281,61 @@ void read_faults(const Section& s, FaultOptions& f) {
   }
 }
 
+// trajectory: the joint-trajectory mode (scenario/joint_trajectory.hpp), as `spacehil excite`
+// writes it. It must start where the robot starts (initial.theta_*).
+void read_trajectory(const Section& s, Scenario& sc) {
+  if (!s.node().IsDefined() || s.node().IsNull()) return;
+  const Reader& rd = s.reader();
+  const int n = sc.system.arm.n;
+  JointTrajectory& tr = sc.trajectory;
+  const std::string kind = s.has("kind") ? rd.nonempty_string(s.at("kind"), s.key_path("kind")) : "fourier";
+  if (kind != "fourier") rd.fail(s.at("kind"), s.key_path("kind"), "unknown value '" + kind + "' (expected: fourier)");
+  tr.period = rd.positive(s.required("period_s", "the base period of the Fourier series [s]"), s.key_path("period_s"));
+  const YAML::Node& q0 = s.required("q0_rad", "one offset per joint [rad]");
+  rd.need_sequence(q0, s.key_path("q0_rad"), static_cast<std::size_t>(n), "one offset per joint");
+  tr.q0.resize(n);
+  for (int j = 0; j < n; ++j) tr.q0[j] = rd.number(q0[j], s.key_path("q0_rad") + "[" + std::to_string(j) + "]");
+  int harmonics = -1;
+  for (const char* key : {"a_rad_s", "b_rad_s"}) {
+    const YAML::Node& m = s.required(key, "one list of harmonic coefficients per joint [rad/s]");
+    const std::string p = s.key_path(key);
+    rd.need_sequence(m, p, static_cast<std::size_t>(n), "one list of coefficients per joint");
+    for (int j = 0; j < n; ++j) {
+      const YAML::Node& row = m[j];
+      const std::string pj = p + "[" + std::to_string(j) + "]";
+      if (!row.IsSequence() || row.size() == 0 || row.size() > static_cast<std::size_t>(kMaxHarmonics))
+        rd.fail(row, pj, "must be a list of 1.." + std::to_string(kMaxHarmonics) + " coefficients");
+      if (harmonics < 0) {
+        harmonics = static_cast<int>(row.size());
+        tr.a.resize(n, harmonics);
+        tr.b.resize(n, harmonics);
+      } else if (static_cast<int>(row.size()) != harmonics) {
+        rd.fail(row, pj, "has " + std::to_string(row.size()) + " coefficients, the others " + std::to_string(harmonics));
+      }
+      for (int l = 0; l < harmonics; ++l)
+        (key[0] == 'a' ? tr.a : tr.b)(j, l) = rd.number(row[l], pj + "[" + std::to_string(l) + "]");
+    }
+  }
+  tr.enabled = true;
+  VectorJ q;
+  tr.position(0.0, q);
+  for (int j = 0; j < n; ++j) {
+    if (std::abs(q[j] - sc.theta_initial[j]) > 1e-6)
+      rd.fail(s.node(), s.path(),
+              "starts at " + num(q[j]) + " rad on joint " + std::to_string(j + 1) + ", the robot at initial.theta " +
+                  num(sc.theta_initial[j]) + " rad: set initial.theta_rad to the trajectory's start");
+    const JointLimits& lim = sc.system.arm.links[j].limits;
+    // The series' extreme values are checked on a fine grid (the limits are the robot's).
+    for (int k = 0; k <= 2000; ++k) {
+      tr.position(tr.period * k / 2000.0, q);
+      if (q[j] < lim.position_min || q[j] > lim.position_max)
+        rd.fail(s.node(), s.path(),
+                "leaves joint " + std::to_string(j + 1) + "'s position range at t = " + num(tr.period * k / 2000.0) +
+                    " s (" + num(q[j]) + " rad)");
+    }
+  }
+}
+
 void read_output(const Section& s, OutputOptions& o) {
   s.read("directory", &Reader::nonempty_string, o.directory);
   s.read_int("log_every", 1, o.log_every);
@@ -1384,6 +1440,7 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
   read_faults(top.section("faults"), sc.faults);
   read_output(top.section("output"), sc.output);
   read_timing(top, sc);
+  read_trajectory(top.section("trajectory"), sc);
   check_cross_section(top, plant, testbed, sc);
   check_system(rd, sc.system);
   return sc;
@@ -1663,6 +1720,20 @@ std::string scenario_to_yaml(const Scenario& s) {
   o << "duration_s: " << num(s.duration) << "\n";
   o << "control_period_s: " << num(s.control_period) << "\n";
   o << "seed: " << s.seed << "\n";
+  if (s.trajectory.enabled) {
+    const JointTrajectory& tr = s.trajectory;
+    const int n = static_cast<int>(tr.q0.size());
+    o << "trajectory:\n  kind: fourier\n  period_s: " << num(tr.period) << "\n";
+    o << "  q0_rad: " << num_list(tr.q0.data(), n) << "\n";
+    for (const char* key : {"a_rad_s", "b_rad_s"}) {
+      o << "  " << key << ":\n";
+      for (int j = 0; j < n; ++j) {
+        std::vector<double> row;
+        for (int l = 0; l < tr.harmonics(); ++l) row.push_back((key[0] == 'a' ? tr.a : tr.b)(j, l));
+        o << "    - " << num_list(row.data(), tr.harmonics()) << "\n";
+      }
+    }
+  }
   return o.str();
 }
 

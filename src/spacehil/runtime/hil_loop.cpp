@@ -124,6 +124,16 @@ bool HilLoop::update_plant(double dt) {
 }
 
 void HilLoop::compute_control() {
+  if (sc_.trajectory.enabled) {
+    // Joint-trajectory mode: the mean velocity of the given trajectory over the next period.
+    sc_.trajectory.position(static_cast<double>(cycle_) * period_, q_now_);
+    sc_.trajectory.position(static_cast<double>(cycle_ + 1) * period_, q_next_);
+    ctrl_.dtheta_desired = (q_next_ - q_now_) / period_;
+    ctrl_.valid = ctrl_.dtheta_desired.allFinite();
+    ctrl_.velocity_limited = false;
+    ctrl_.joint_limit_active = false;
+    return;
+  }
   const ModelPlantOutput& po = plant_.output();
   controller_.update(po.ee, state_.theta_measured, targets_, period_, ctrl_);
 }

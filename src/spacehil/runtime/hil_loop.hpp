@@ -95,6 +95,7 @@ class HilLoop {
   ModelPlant plant_;
   DynamicJacobianController controller_;
   ControllerOutput ctrl_;
+  VectorJ q_now_, q_next_;  // joint-trajectory mode (inline storage: no allocation)
   RobotState state_;
   RobotCommand command_;
   LogRecord record_;

@@ -12,6 +12,7 @@
 #include "spacehil/model/model.hpp"
 #include "spacehil/plant/model_plant.hpp"
 #include "spacehil/scenario/fri_options.hpp"
+#include "spacehil/scenario/joint_trajectory.hpp"
 #include "spacehil/scenario/testbed_options.hpp"
 
 namespace spacehil {
@@ -96,6 +97,9 @@ struct Scenario {
   FriOptions fri;  // the KUKA FRI client (`spacehil run --robot fri`)
   FaultOptions faults;
   OutputOptions output;
+  // Joint-trajectory mode (key `trajectory`): when enabled the loop commands this trajectory's
+  // velocities instead of the control law's.
+  JointTrajectory trajectory;
 
   double duration = 20.0;         // s
   double control_period = 0.001;  // s (1 kHz, KUKA FRI's fastest rate)
