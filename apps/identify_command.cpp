@@ -8,7 +8,10 @@
 
 #include "model_command.hpp"  // UsageError
 #include "spacehil/identification/identify.hpp"
+#include "spacehil/io/robots.hpp"
 #include "spacehil/io/run_log_reader.hpp"
+#include "spacehil/io/urdf.hpp"
+#include "spacehil/kinematics/kinematics.hpp"
 #include "spacehil/io/urdf_writer.hpp"
 #include "spacehil/model/error.hpp"
 
@@ -33,6 +36,35 @@ io::RunLog read_log(const std::string& path, std::ostream& err) {
   }
 }
 
+// The prior named on the command line, with the log robot's mounting; its kinematics must be
+// the log robot's (the flange at random joint angles within 0.1 mm), else the regressor would
+// describe another arm.
+FixedBaseModel named_prior(const std::string& name, const std::string& tip, const FixedBaseModel& log_model) {
+  FixedBaseModel m = log_model;
+  try {
+    const bool file = name.find('/') != std::string::npos || name.find(".urdf") != std::string::npos;
+    m.arm = file ? io::arm_from_urdf_file(name, "base_link", tip) : io::robot_by_name(name);
+  } catch (const std::exception& e) {
+    throw UsageError(std::string("--prior: ") + e.what());
+  }
+  if (m.arm.n != log_model.arm.n)
+    throw UsageError("--prior " + name + " has " + std::to_string(m.arm.n) + " joints, the logged robot " +
+                     std::to_string(log_model.arm.n));
+  Data d1(m), d2(log_model);
+  VectorJ q(m.arm.n);
+  for (int k = 0; k < 5; ++k) {
+    for (int j = 0; j < m.arm.n; ++j) q[j] = std::sin(1.7 * k + 0.9 * j);
+    forward_kinematics(m, d1, q);
+    forward_kinematics(log_model, d2, q);
+    if ((d1.ee[0].r_ee_ine - d2.ee[0].r_ee_ine).norm() > 1e-4)
+      throw UsageError("--prior " + name + ": its kinematics are not the logged robot's (flange " +
+                       fmt("%.4f", (d1.ee[0].r_ee_ine - d2.ee[0].r_ee_ine).norm()) +
+                       " m apart at the same joint angles); identification needs the same joint frames");
+  }
+  m.arm.notes.push_back("prior of spacehil identify: " + name);
+  return m;
+}
+
 }  // namespace
 
 void run_identify_command(const IdentifyCommandOptions& o, std::ostream& out, std::ostream& err) {
@@ -50,7 +82,10 @@ void run_identify_command(const IdentifyCommandOptions& o, std::ostream& out, st
   try {
     for (std::size_t k = 0; k < o.logs.size(); ++k) {
       const io::RunLog log = read_log(o.logs[k], err);
-      if (k == 0) prior = identification::prior_from_log(log);
+      if (k == 0) {
+        prior = identification::prior_from_log(log);
+        if (!o.prior.empty()) prior = named_prior(o.prior, o.prior_tip, prior);
+      }
       data.push_back(identification::prepare_log(log, prior.arm.n, po));
     }
     for (const std::string& v : o.validate) {
@@ -209,6 +244,9 @@ CLI::App* add_identify_command(CLI::App& app, IdentifyCommandOptions& o, std::os
       ->type_name("RUN.h5 ...");
   cmd->add_option("--out", o.out_path, "identified model (URDF)")->required()->type_name("MODEL.urdf");
   cmd->add_option("--validate", o.validate, "run logs to predict the torques of (not used for identifying)");
+  cmd->add_option("--prior", o.prior,
+                  "a-priori model: a built-in robot or a URDF (default: the robot of the first log's scenario)");
+  cmd->add_option("--prior-tip", o.prior_tip, "tip link of a --prior URDF (default flange)");
   cmd->add_option("--json", o.json_path, "results file (default: MODEL.identification.json next to --out)");
   cmd->add_flag("--no-friction", o.no_friction, "no friction columns (viscous, Coulomb, offset)");
   cmd->add_flag("--least-squares", o.least_squares_only, "write the weighted least-squares estimate instead");

@@ -16,7 +16,11 @@ struct IdentifyCommandOptions {
   std::vector<std::string> logs;
   std::vector<std::string> validate;  // logs only predicted, not identified from
   std::string out_path;
-  std::string json_path;  // default: OUT without extension + .identification.json
+  std::string json_path;
+  // The a-priori model: a built-in robot name or a URDF (base_link / tip link as spacehil writes
+  // them); empty: the robot of the first log's scenario. Its kinematics must be the log robot's.
+  std::string prior;
+  std::string prior_tip = "flange";  // default: OUT without extension + .identification.json
   bool no_friction = false;
   bool least_squares_only = false;  // write the WLS estimate (prior-nearest arm) instead
   double prior_weight = 10.0;

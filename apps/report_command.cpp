@@ -92,6 +92,22 @@ std::string run_report_command(const ReportCommandOptions& o, std::ostream& out,
     return campaign_report(h5, o, out);
   }
   if (campaign::is_campaign_h5(o.log_path)) return campaign_report(o.log_path, o, out);
+  // An identification's results (spacehil identify): its own page.
+  if (o.log_path.size() > 20 && o.log_path.substr(o.log_path.size() - 20) == ".identification.json") {
+    const fs::path res(o.log_path);
+    const fs::path dir = o.out_dir.empty() ? res.parent_path() / (res.stem().stem().string() + "_identification_report")
+                                           : fs::path(o.out_dir);
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec || !fs::is_directory(dir)) throw UsageError("--out: cannot create directory '" + dir.string() + "'");
+    const int rc = run_python(report_python_dir(), {"--results", res.string(), "--out", dir.string()},
+                              "spacehil_report.identification_report");
+    if (rc == 2) throw UsageError("report: no identification page could be made from '" + res.string() + "' (see above)");
+    if (rc != 0) throw RunFailure("report: /usr/bin/python3 -m spacehil_report.identification_report exited with " + std::to_string(rc), 1);
+    const std::string index = (dir / "index.html").string();
+    out << "report: " << index << '\n';
+    return index;
+  }
   const fs::path log(o.log_path);
   const fs::path dir = o.out_dir.empty() ? log.parent_path() / (log.stem().string() + "_report") : fs::path(o.out_dir);
   std::error_code ec;

@@ -59,3 +59,11 @@ add_test(NAME example.fri_torque_loopback
   COMMAND sh ${PROJECT_SOURCE_DIR}/scenarios/fri_torque_loopback.sh $<TARGET_FILE:spacehil>
           ${CMAKE_CURRENT_BINARY_DIR}/example_fri_torque)
 set_tests_properties(example.fri_torque_loopback PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE)
+
+# The shipped identification example (README, docs/identification.md): excite the test-bed's
+# changed iiwa, identify it from the paper's prior, predict a second trajectory's torques.
+add_test(NAME example.identification
+  COMMAND sh ${PROJECT_SOURCE_DIR}/scenarios/identification_example.sh $<TARGET_FILE:spacehil>
+          ${CMAKE_CURRENT_BINARY_DIR}/example_identification)
+set_tests_properties(example.identification PROPERTIES TIMEOUT 120
+  ENVIRONMENT "MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
