@@ -5,7 +5,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
-#include <cstdlib>
 #include <memory>
 #include <vector>
 
@@ -194,7 +193,7 @@ ConsistentSolution solve_consistent(const ConsistentProblem& pr) {
   if (nf > 0) s.full.tail(nf) = f;
   s.iterations = static_cast<int>(summary.iterations.size());
   s.converged = summary.termination_type == ceres::CONVERGENCE;
-  s.report = std::getenv("SPACEHIL_CERES_FULL") ? summary.FullReport() : summary.BriefReport();
+  s.report = summary.BriefReport();
   return s;
 }
 

@@ -136,7 +136,7 @@ namespace {
 FourierTrajectory scaled_into_limits(FourierTrajectory tr, const FixedBaseModel& prior, const BaseParameters& base,
                                      const RegressorOptions& regressor, const ExcitationLimits& lim) {
   for (int k = 0; k < 40; ++k) {
-    const ExcitationCheck c = check_excitation(prior, base, regressor, tr, lim, 80);
+    const ExcitationCheck c = check_excitation(prior, base, regressor, tr, lim, 200);
     if (c.violation == 0.0) return tr;
     tr.a *= 0.8;
     tr.b *= 0.8;
@@ -219,7 +219,14 @@ ExcitationDesign design_excitation(const FixedBaseModel& prior, const Excitation
       best.trajectory = tr;
     }
   }
+  // The search saw `samples` instants per period; a peak between them may pass a limit a
+  // little: shrink the amplitudes (which keeps the rest conditions) until the fine check holds.
   best.check = check_excitation(prior, base, o.regressor, best.trajectory, lim, 400);
+  for (int k = 0; k < 60 && best.check.violation > 0.0; ++k) {
+    best.trajectory.a *= 0.98;
+    best.trajectory.b *= 0.98;
+    best.check = check_excitation(prior, base, o.regressor, best.trajectory, lim, 400);
+  }
   return best;
 }
 
