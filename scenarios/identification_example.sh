@@ -1,7 +1,7 @@
 #!/bin/sh
 # Dynamic-parameter identification on the virtual test-bed (docs/identification.md): the test-bed
-# plays robots/iiwa14_payload.urdf (inertias off by up to 20 %, a 1.5 kg payload, friction,
-# 0.3 N m torque-sensor noise); we excite it, identify it starting from the paper's parameters
+# plays robots/iiwa14_payload.urdf (inertias off by up to 20 %, a 1.5 kg payload, 0.3 N m
+# torque-sensor noise); we excite it, identify it starting from the paper's parameters
 # (--prior iiwa14) and predict the torques of a second, random trajectory. CI runs it small
 # (ctest example.identification); pass bigger numbers for a real design:
 #   scenarios/identification_example.sh [SPACEHIL] [OUT] [RESTARTS] [ITERATIONS]

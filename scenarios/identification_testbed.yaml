@@ -1,13 +1,13 @@
 # The base scenario of the identification example (scenarios/identification_example.sh,
 # docs/identification.md): the MuJoCo test-bed plays robots/iiwa14_payload.urdf, an iiwa 14 whose
 # masses and inertias differ from the paper's (Stuerz 2017) by up to 20 % and that carries a
-# 1.5 kg payload, with joint friction and a noisy torque sensor. `spacehil excite` adds the
+# 1.5 kg payload, with a noisy torque sensor. `spacehil excite` adds the
 # excitation trajectory (key `trajectory`); `spacehil identify --prior iiwa14` then starts from
 # the paper's parameters and must find the test-bed's.
 name: identification_testbed
 description: >-
-  iiwa 14 with changed inertias and a 1.5 kg payload on the MuJoCo test-bed, friction on,
-  0.3 N m torque-sensor noise: the arm to identify
+  iiwa 14 with changed inertias and a 1.5 kg payload on the MuJoCo test-bed, 0.3 N m
+  torque-sensor noise: the arm to identify
 robot:
   urdf: robots/iiwa14_payload.urdf
   base_link: base_link
@@ -25,7 +25,10 @@ desired:
   Theta_ee_deg: [-88.38, -37.27, -56.99]
 testbed:
   kind: mujoco
-  friction: true              # seen by the motion, not by the link-side torque sensor
+  # The test-bed's friction data are the built-in iiwa's only (a file arm may not take them);
+  # the link-side torque sensor would not see them anyway. tests/identification runs the same
+  # arm with friction on.
+  friction: false
   torque_noise_std_Nm: 0.3
   encoder_resolution_deg: 0.0001
 duration_s: 10
