@@ -74,7 +74,8 @@ bool DynamicJacobianController::begin(const VectorJ& theta_m, double dt, Control
 // Eq. 10 with the PI/PID extensions the paper's discussion asks for, for task slot `slot`.
 Vector6d DynamicJacobianController::task_twist(int slot, const Vector3d& r_ee_ine,
                                                const Matrix3d& R_ine_ee, const Vector3d& r_des,
-                                               const Matrix3d& R_des, double dt,
+                                               const Matrix3d& R_des,
+                                               const Vector6d& twist_ff, double dt,
                                                ControllerOutput& out) {
   const auto k = static_cast<std::size_t>(slot);
   if (R_des != R_des_cached_[k]) {
@@ -93,8 +94,8 @@ Vector6d DynamicJacobianController::task_twist(int slot, const Vector3d& r_ee_in
   K_p << options_.K_v, options_.K_omega;
   K_i << options_.K_i_v, options_.K_i_omega;
   K_d << options_.K_d_v, options_.K_d_omega;
-  const Vector6d twist =
-      K_p.cwiseProduct(error) + K_i.cwiseProduct(integral) + K_d.cwiseProduct(derivative);
+  const Vector6d twist = K_p.cwiseProduct(error) + K_i.cwiseProduct(integral) +
+                         K_d.cwiseProduct(derivative) + twist_ff;
   out.task_error[k] = error;
   out.task_twist_desired[k] = twist;
   if (slot == 0) {
@@ -108,11 +109,13 @@ void DynamicJacobianController::update(const Matrix6J& J_d, const Vector3d& r_ee
                                        const Matrix3d& R_ine_ee, const VectorJ& theta_m,
                                        const Vector3d& r_ee_des_ine,
                                        const Matrix3d& R_ine_ee_des, double dt,
-                                       ControllerOutput& out) {
+                                       ControllerOutput& out, const Vector6d& twist_ff_ine) {
   if (!begin(theta_m, dt, out)) return;
-  out.valid = J_d.allFinite() && r_ee_ine.allFinite() && R_ine_ee.allFinite();
+  out.valid = J_d.allFinite() && r_ee_ine.allFinite() && R_ine_ee.allFinite() &&
+              twist_ff_ine.allFinite();
   if (!out.valid) return;
-  const Vector6d twist = task_twist(0, r_ee_ine, R_ine_ee, r_ee_des_ine, R_ine_ee_des, dt, out);
+  const Vector6d twist =
+      task_twist(0, r_ee_ine, R_ine_ee, r_ee_des_ine, R_ine_ee_des, twist_ff_ine, dt, out);
   has_previous_ = true;
   if (options_.active_joints == ~0u) {
     solve<Matrix6J, Vector6d, Matrix6d>(J_d, twist, v_min_, theta_m, out);
@@ -132,7 +135,7 @@ void DynamicJacobianController::update(
   if (n_task == 1) {
     const auto e = static_cast<std::size_t>(options_.task_ee[0]);
     update(ee[e].J_d, ee[e].r_ee_ine, ee[e].R_ine_ee, theta_m, targets[e].r_ee_des_ine,
-           targets[e].R_ine_ee_des, dt, out);
+           targets[e].R_ine_ee_des, dt, out, targets[e].twist_ff_ine);
     return;
   }
   if (!begin(theta_m, dt, out)) return;
@@ -140,11 +143,11 @@ void DynamicJacobianController::update(
   for (int t = 0; t < n_task; ++t) {
     const auto e = static_cast<std::size_t>(options_.task_ee[static_cast<std::size_t>(t)]);
     out.valid = out.valid && ee[e].J_d.allFinite() && ee[e].r_ee_ine.allFinite() &&
-                ee[e].R_ine_ee.allFinite();
+                ee[e].R_ine_ee.allFinite() && targets[e].twist_ff_ine.allFinite();
     if (!out.valid) return;
-    twist.segment<6>(6 * t) = task_twist(t, ee[e].r_ee_ine, ee[e].R_ine_ee,
-                                          targets[e].r_ee_des_ine, targets[e].R_ine_ee_des, dt,
-                                          out);
+    twist.segment<6>(6 * t) =
+        task_twist(t, ee[e].r_ee_ine, ee[e].R_ine_ee, targets[e].r_ee_des_ine,
+                   targets[e].R_ine_ee_des, targets[e].twist_ff_ine, dt, out);
     J_task_.middleRows<6>(6 * t) = ee[e].J_d;
   }
   has_previous_ = true;

@@ -47,10 +47,15 @@ struct ControllerOptions {
   std::uint32_t active_joints = ~0u;
 };
 
-// Desired pose of one end effector, inertial frame.
+// Desired pose of one end effector, inertial frame, and a feed-forward twist added to eq. 10's
+// (the paper's target is constant: zero). For a moving target it is the target's twist; with
+// non-zero system momentum the caller subtracts the plant's drift twist J_s H2^-1 [P; L]
+// (ModelPlantOutput::ee_twist_drift_ine), which is the momentum term of the Dynamic Jacobian
+// law: dtheta = J_d^+ (twist_des - J_s H2^-1 [P; L]).
 struct EndEffectorTarget {
   Vector3d r_ee_des_ine = Vector3d::Zero();
   Matrix3d R_ine_ee_des = Matrix3d::Identity();
+  Vector6d twist_ff_ine = Vector6d::Zero();  // [v; omega], inertial axes
 };
 
 struct ControllerOutput {
@@ -81,7 +86,7 @@ class DynamicJacobianController {
   // desired pose and the period dt. Non-finite input gives zero velocities and valid = false.
   void update(const Matrix6J& J_d, const Vector3d& r_ee_ine, const Matrix3d& R_ine_ee,
               const VectorJ& theta_m, const Vector3d& r_ee_des_ine, const Matrix3d& R_ine_ee_des,
-              double dt, ControllerOutput& out);
+              double dt, ControllerOutput& out, const Vector6d& twist_ff_ine = Vector6d::Zero());
   // The same for the task of the options: ee[e] and targets[e] are indexed by the arm's end
   // effectors (inertial frame); J_d of those the task drives are stacked.
   void update(const std::array<EndEffectorState, kMaxEndEffectors>& ee, const VectorJ& theta_m,
@@ -92,8 +97,8 @@ class DynamicJacobianController {
  private:
   bool begin(const VectorJ& theta_m, double dt, ControllerOutput& out);
   Vector6d task_twist(int slot, const Vector3d& r_ee_ine, const Matrix3d& R_ine_ee,
-                      const Vector3d& r_des, const Matrix3d& R_des, double dt,
-                      ControllerOutput& out);
+                      const Vector3d& r_des, const Matrix3d& R_des, const Vector6d& twist_ff,
+                      double dt, ControllerOutput& out);
   template <class MatJ, class Vec, class MatA>
   void solve(const MatJ& J, const Vec& twist, Vec& v_min, const VectorJ& theta_m,
              ControllerOutput& out);

@@ -38,17 +38,42 @@ void ModelPlant::reset(const SatellitePose& pose, const VectorJ& theta) {
   r_s_ine_ = pose.r_s_ine;
   q_ine_sat_ = Eigen::Quaterniond(pose.R_ine_sat).normalized();
   first_ = true;
+  P_ine_.setZero();
+  L_ine_.setZero();
   out_.dtheta_estimated.setZero(model_.arm.n);
-  out_.v_s_ine.setZero();
-  out_.omega_s_ine.setZero();
   compute_model_plant(model_, data_, kSatFrame, theta);
   evaluate_at_current();
 }
 
-Vector6d ModelPlant::body_velocity(const VectorJ& theta, const VectorJ& dtheta) {
+ModelPlant::Eq7 ModelPlant::eq7_of(const Data& d, const VectorJ& dtheta) {
+  Eq7 e;
+  e.m = d.m_total;
+  e.c = d.c_sys;
+  e.I_inv = d.I_sys_inv;
+  e.h3_rate.noalias() = d.H3 * dtheta;
+  return e;
+}
+
+ModelPlant::Eq7 ModelPlant::eq7_at(const VectorJ& theta, const VectorJ& dtheta) {
   forward_kinematics(model_, scratch_, kSatFrame, theta);
   compute_momentum_matrices(model_, scratch_);
-  return satellite_velocity(scratch_, dtheta);
+  return eq7_of(scratch_, dtheta);
+}
+
+// Eq. 7, general form, in satellite axes: y = R^T [P; L_O - r_s x P] - H3 dtheta, then H2^-1 y
+// (solve_H2's 3x3 form). With P = L_O = 0 this is exactly -H2^-1 H3 dtheta.
+Vector6d ModelPlant::body_velocity(const Eq7& e, const Eigen::Vector4d& q,
+                                   const Vector3d& r) const {
+  Vector6d y = -e.h3_rate;
+  if (!P_ine_.isZero(0.0) || !L_ine_.isZero(0.0)) {
+    const Matrix3d Rt = rotation_of(q).transpose();
+    y.head<3>() += Rt * P_ine_;
+    y.tail<3>() += Rt * (L_ine_ - r.cross(P_ine_));
+  }
+  Vector6d x;
+  x.tail<3>() = e.I_inv * (y.tail<3>() - e.c.cross(y.head<3>()));
+  x.head<3>() = y.head<3>() / e.m + e.c.cross(x.tail<3>());
+  return x;
 }
 
 bool ModelPlant::update(const VectorJ& theta, double dt) {
@@ -64,51 +89,76 @@ bool ModelPlant::update(const VectorJ& theta, double dt) {
   first_ = false;
   out_.dtheta_estimated = dtheta_filtered_;
 
-  // Step 3: RK4 in time on eq. 7 along the linear joint path (momentum-consistent). The body
-  // rates at the start come from the previous evaluation (data_ still holds H2, H3 at
-  // theta_prev), those at the end from this cycle's full evaluation (needed for step 4 anyway):
-  // one extra momentum evaluation per sub-step, at its midpoint.
-  const Vector6d u_start = satellite_velocity(data_, rate);
+  // Step 3: RK4 in time on eq. 7 along the linear joint path (momentum-consistent). H2, H3 at
+  // the start come from the previous evaluation (data_ still holds them at theta_prev), those
+  // at the end from this cycle's full evaluation (needed for step 4 anyway): one extra momentum
+  // evaluation per sub-step, at its midpoint. The stages evaluate the momentum term at their
+  // own satellite pose.
+  Eq7 e0 = eq7_of(data_, rate);
   compute_model_plant(model_, data_, kSatFrame, theta);  // step 4's quantities, satellite frame
-  const Vector6d u_end = satellite_velocity(data_, rate);
+  const Eq7 e_end = eq7_of(data_, rate);
   Eigen::Vector4d q(q_ine_sat_.w(), q_ine_sat_.x(), q_ine_sat_.y(), q_ine_sat_.z());
   Vector3d r = r_s_ine_;
   const double h = dt / substeps_;
-  Vector6d u0 = u_start;
   for (int s = 0; s < substeps_; ++s) {
     const double a = static_cast<double>(s) / substeps_;
     const double b = static_cast<double>(s + 1) / substeps_;
-    const Vector6d um = body_velocity(theta_prev_ + (0.5 * (a + b)) * (theta - theta_prev_), rate);
-    const Vector6d u1 =
-        s + 1 == substeps_ ? u_end : body_velocity(theta_prev_ + b * (theta - theta_prev_), rate);
-    // Stages: k1 at (t, q), k2, k3 at the midpoint, k4 at the end; body rates depend on t only.
-    const Eigen::Vector4d k1 = quat_rate(q, u0.tail<3>());
+    const Eq7 em = eq7_at(theta_prev_ + (0.5 * (a + b)) * (theta - theta_prev_), rate);
+    const Eq7 e1 = s + 1 == substeps_ ? e_end : eq7_at(theta_prev_ + b * (theta - theta_prev_), rate);
+    // Stages: k1 at (t, q), k2, k3 at the midpoint, k4 at the end. Position: dr/dt = R(q) v_b.
+    const Vector6d u1 = body_velocity(e0, q, r);
+    const Eigen::Vector4d k1 = quat_rate(q, u1.tail<3>());
+    const Vector3d l1 = rotation_of(q) * u1.head<3>();
     const Eigen::Vector4d q2 = q + 0.5 * h * k1;
-    const Eigen::Vector4d k2 = quat_rate(q2, um.tail<3>());
+    const Vector3d r2 = r + 0.5 * h * l1;
+    const Vector6d u2 = body_velocity(em, q2, r2);
+    const Eigen::Vector4d k2 = quat_rate(q2, u2.tail<3>());
+    const Vector3d l2 = rotation_of(q2) * u2.head<3>();
     const Eigen::Vector4d q3 = q + 0.5 * h * k2;
-    const Eigen::Vector4d k3 = quat_rate(q3, um.tail<3>());
+    const Vector3d r3 = r + 0.5 * h * l2;
+    const Vector6d u3 = body_velocity(em, q3, r3);
+    const Eigen::Vector4d k3 = quat_rate(q3, u3.tail<3>());
+    const Vector3d l3 = rotation_of(q3) * u3.head<3>();
     const Eigen::Vector4d q4 = q + h * k3;
-    const Eigen::Vector4d k4 = quat_rate(q4, u1.tail<3>());
-    // Position: dr/dt = R(q(t)) v_b(t), with the same stages.
-    const Vector3d l1 = rotation_of(q) * u0.head<3>();
-    const Vector3d l2 = rotation_of(q2) * um.head<3>();
-    const Vector3d l3 = rotation_of(q3) * um.head<3>();
-    const Vector3d l4 = rotation_of(q4) * u1.head<3>();
+    const Vector3d r4 = r + h * l3;
+    const Vector6d u4 = body_velocity(e1, q4, r4);
+    const Eigen::Vector4d k4 = quat_rate(q4, u4.tail<3>());
+    const Vector3d l4 = rotation_of(q4) * u4.head<3>();
     q += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     q.normalize();
     r += (h / 6.0) * (l1 + 2.0 * l2 + 2.0 * l3 + l4);
-    u0 = u1;
+    e0 = e1;
   }
   q_ine_sat_ = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
   r_s_ine_ = r;
   theta_prev_ = theta;
-
-  const Vector6d u = cutoff_hz_ > 0.0 ? satellite_velocity(data_, dtheta_filtered_) : u_end;
-  const Matrix3d R = q_ine_sat_.toRotationMatrix();
-  out_.v_s_ine = R * u.head<3>();
-  out_.omega_s_ine = R * u.tail<3>();
   evaluate_at_current();
   return true;
+}
+
+bool ModelPlant::set_momentum(const Vector3d& P_ine, const Vector3d& L_O_ine) {
+  if (!P_ine.allFinite() || !L_O_ine.allFinite()) return false;
+  P_ine_ = P_ine;
+  L_ine_ = L_O_ine;
+  evaluate_at_current();
+  return true;
+}
+
+bool ModelPlant::capture(int ee, double mass, const Vector3d& r_com_ine,
+                         const Matrix3d& R_ine_body, const Matrix3d& I_com_body,
+                         const Vector3d& P_body_ine, const Vector3d& L_body_O_ine) {
+  if (ee < 0 || ee >= data_.n_ee || !r_com_ine.allFinite() || !R_ine_body.allFinite() ||
+      !P_body_ine.allFinite() || !L_body_O_ine.allFinite())
+    return false;
+  const EndEffectorState& e = out_.ee[static_cast<std::size_t>(ee)];
+  RigidBodyInertia b;
+  b.mass = mass;
+  b.com_F = e.R_ine_ee.transpose() * (r_com_ine - e.r_ee_ine);
+  const Matrix3d R_ee_body = e.R_ine_ee.transpose() * R_ine_body;
+  b.I_com_F = R_ee_body * I_com_body * R_ee_body.transpose();
+  const Vector3d P = P_ine_ + P_body_ine, L = L_ine_ + L_body_O_ine;
+  if (!attach_payload(ee, b)) return false;
+  return set_momentum(P, L);
 }
 
 bool ModelPlant::attach_payload(int ee, const RigidBodyInertia& b) {
@@ -131,6 +181,17 @@ bool ModelPlant::release_payload(int ee) {
 
 void ModelPlant::evaluate_at_current() {
   const Matrix3d R = q_ine_sat_.toRotationMatrix();
+  const Eigen::Vector4d q(q_ine_sat_.w(), q_ine_sat_.x(), q_ine_sat_.y(), q_ine_sat_.z());
+  // Satellite velocity (eq. 7) at the current measurement with step 2's joint rates, and the
+  // part of it that the momentum alone gives (the drift the control law compensates).
+  const Vector6d u = body_velocity(eq7_of(data_, dtheta_filtered_), q, r_s_ine_);
+  Eq7 momentum_only = eq7_of(data_, dtheta_filtered_);
+  momentum_only.h3_rate.setZero();
+  const Vector6d u_drift = body_velocity(momentum_only, q, r_s_ine_);
+  out_.v_s_ine = R * u.head<3>();
+  out_.omega_s_ine = R * u.tail<3>();
+  out_.P_ine = P_ine_;
+  out_.L_ine = L_ine_;
   out_.q_ine_sat = q_ine_sat_;
   out_.satellite.r_s_ine = r_s_ine_;
   out_.satellite.R_ine_sat = R;
@@ -143,6 +204,10 @@ void ModelPlant::evaluate_at_current() {
     e.J_d.resize(6, model_.arm.n);
     e.J_d.topRows<3>() = R * e_sat.J_d.topRows<3>();
     e.J_d.bottomRows<3>() = R * e_sat.J_d.bottomRows<3>();
+    // J_s u_drift: the satellite's twist carried to the end effector (r_s = 0 in data_).
+    Vector6d& drift = out_.ee_twist_drift_ine[static_cast<std::size_t>(k)];
+    drift.head<3>() = R * (u_drift.head<3>() + u_drift.tail<3>().cross(e_sat.r_ee_ine));
+    drift.tail<3>() = R * u_drift.tail<3>();
   }
 }
 

@@ -9,6 +9,12 @@
 // are integrated with RK4 in time (joint angles at the start, the midpoint and the end: one
 // extra momentum evaluation per sub-step). The result conserves the momentum of the measured
 // joint path to the integration accuracy.
+//
+// Eq. 7 in its general form: [v_s; omega_s] = H2^-1 ([P; L_s] - H3 dtheta), with the system's
+// linear momentum P and angular momentum L_O about the inertial origin held constant (no
+// external force); L_s = L_O - r_s x P about the satellite CoM. The paper's case is P = L_O = 0
+// (reset()); a grasp (capture()) makes them non-zero. Then the satellite velocity depends on
+// its pose too, and the RK4 stages evaluate it at theirs.
 #include "spacehil/model/data.hpp"
 
 namespace spacehil {
@@ -33,6 +39,13 @@ struct ModelPlantOutput {
   // Step 4 (eq. 12): every end effector's pose, inertial frame, and its Dynamic Jacobian there
   // (R_ine_ee, r_ee_ine, J_d of each entry; J_s and J_m are not filled).
   std::array<EndEffectorState, kMaxEndEffectors> ee;
+  // The twist each end effector has at zero joint rates, from the system momentum alone:
+  // J_s H2^-1 [P; L_s] (inertial axes). The full twist is J_d dtheta + this: the Dynamic
+  // Jacobian law subtracts it from the desired twist (zero in the paper's zero-momentum case).
+  std::array<Vector6d, kMaxEndEffectors> ee_twist_drift_ine{};
+  // The conserved system momentum: P and L about the inertial origin, inertial axes.
+  Vector3d P_ine = Vector3d::Zero();
+  Vector3d L_ine = Vector3d::Zero();
 };
 
 class ModelPlant {
@@ -49,12 +62,34 @@ class ModelPlant {
   // non-finite or non-positive mass.
   bool attach_payload(int ee, const RigidBodyInertia& inertia_ee);
   bool release_payload(int ee);
+  // The system now has momentum P_ine and angular momentum L_O_ine about the inertial origin
+  // (eq. 7's general form), from the last measurement on: the satellite velocity is recomputed
+  // at once. False (and unchanged) for non-finite input.
+  bool set_momentum(const Vector3d& P_ine, const Vector3d& L_O_ine);
+  // A grasp: the free body (mass, CoM and attitude in the inertial frame, momentum P_body_ine
+  // and L_body_O_ine about the origin) becomes a payload of end effector `ee` where it is now,
+  // and its momentum is added to the system's, so servicer + body momentum is conserved across
+  // the grasp (an inelastic impact: the velocities jump). No allocation.
+  bool capture(int ee, double mass, const Vector3d& r_com_ine, const Matrix3d& R_ine_body,
+               const Matrix3d& I_com_body, const Vector3d& P_body_ine,
+               const Vector3d& L_body_O_ine);
+  // The joint rates the satellite velocity was last computed with (step 2's estimate).
+  const VectorJ& joint_rates() const { return dtheta_filtered_; }
   const ModelPlantOutput& output() const { return out_; }
   const SystemModel& model() const { return model_; }
 
  private:
-  // Body-frame satellite velocity [v; omega] (eq. 7) for joint angles theta and rates dtheta.
-  Vector6d body_velocity(const VectorJ& theta, const VectorJ& dtheta);
+  // What eq. 7 needs of one joint configuration: H2^-1 in its solve_H2 form, and H3 dtheta.
+  struct Eq7 {
+    double m = 1.0;
+    Vector3d c = Vector3d::Zero();
+    Matrix3d I_inv = Matrix3d::Identity();
+    Vector6d h3_rate = Vector6d::Zero();
+  };
+  static Eq7 eq7_of(const Data& d, const VectorJ& dtheta);
+  Eq7 eq7_at(const VectorJ& theta, const VectorJ& dtheta);
+  // Body-frame satellite velocity [v; omega] with the satellite at (q, r).
+  Vector6d body_velocity(const Eq7& e, const Eigen::Vector4d& q, const Vector3d& r) const;
   void evaluate_at_current();
 
   const SystemModel& model_;
@@ -67,6 +102,8 @@ class ModelPlant {
   Vector6d u_body_prev_ = Vector6d::Zero();  // body velocity per unit joint rate at theta_prev
   Eigen::Quaterniond q_ine_sat_ = Eigen::Quaterniond::Identity();
   Vector3d r_s_ine_ = Vector3d::Zero();
+  Vector3d P_ine_ = Vector3d::Zero();  // conserved: linear momentum, inertial axes
+  Vector3d L_ine_ = Vector3d::Zero();  // conserved: angular momentum about the origin
   bool first_ = true;
   ModelPlantOutput out_;
 };
