@@ -103,6 +103,27 @@ void print_summary(const Scenario& sc, const RunCommandOptions& opts, const Expe
       << "satellite drift   " << s.satellite_drift * 1e3 << " mm, " << s.satellite_rotation * kDeg << " deg\n"
       << "loop compute      p50 " << us(s.compute_p50) << ", p99 " << us(s.compute_p99) << ", max "
       << us(s.compute_max) << "\n";
+  if (s.capture.enabled) {
+    const CaptureOutcome& c = s.capture;
+    out << "capture           " << (c.success ? "success" : "no success") << ", ended in "
+        << to_string(c.final_phase)
+        << (c.abort_reason == CaptureAbort::None ? "" : std::string(" (") + to_string(c.abort_reason) + ")")
+        << "\n";
+    if (c.grasped) {
+      const double dh = (c.momentum_after - c.momentum_before).norm() /
+                        std::max(1e-300, c.momentum_before.norm());
+      out << "  grasp           at " << c.time_to_grasp << " s; momentum change " << std::scientific
+          << std::setprecision(1) << dh << " (relative), kinetic energy " << std::fixed
+          << std::setprecision(3) << c.energy_before * 1e3 << " -> " << c.energy_after * 1e3
+          << " mJ\n"
+          << "  residual rates  " << std::setprecision(4) << c.residual_relative_rate * kDeg
+          << " deg/s relative, " << c.residual_stack_rate * kDeg << " deg/s stack\n"
+          << std::setprecision(2);
+    }
+    out << "  tracking        max " << c.max_tracking_error * 1e3 << " mm, rms "
+        << c.rms_tracking_error * 1e3 << " mm (synchronised phases)\n"
+        << "  attitude        excursion " << c.attitude_excursion * kDeg << " deg\n";
+  }
   if (over_fri) out << "FRI session       " << fri_session_text(*r.fri) << "\n";
   if (opts.realtime && over_fri)
     out << "scheduling        " << (s.realtime_scheduling ? "SCHED_FIFO" : "normal priority")

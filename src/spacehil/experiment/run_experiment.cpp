@@ -60,6 +60,26 @@ std::map<std::string, double> summary_attributes(const RunSummary& s, const FriS
       {"cycles", static_cast<double>(s.cycles)},
       {"status", static_cast<double>(static_cast<int>(s.status))},
   };
+  if (s.capture.enabled) {
+    const CaptureOutcome& c = s.capture;
+    m["capture_success"] = c.success ? 1.0 : 0.0;
+    m["capture_grasped"] = c.grasped ? 1.0 : 0.0;
+    m["capture_final_phase"] = static_cast<double>(c.final_phase);
+    m["capture_abort_reason"] = static_cast<double>(c.abort_reason);
+    m["capture_time_to_grasp"] = c.time_to_grasp;
+    m["capture_time_to_done"] = c.time_to_done;
+    m["capture_residual_relative_rate"] = c.residual_relative_rate;
+    m["capture_residual_stack_rate"] = c.residual_stack_rate;
+    m["capture_attitude_excursion"] = c.attitude_excursion;
+    m["capture_max_tracking_error"] = c.max_tracking_error;
+    m["capture_rms_tracking_error"] = c.rms_tracking_error;
+    m["capture_energy_before"] = c.energy_before;
+    m["capture_energy_after"] = c.energy_after;
+    const Vector6d& hb = c.momentum_before;
+    const Vector6d& ha = c.momentum_after;
+    m["capture_momentum_change"] =
+        hb.norm() > 0.0 ? (ha - hb).norm() / hb.norm() : (ha - hb).norm();
+  }
   if (fri != nullptr) {
     const FriStats& st = *fri;
     m["fri_monitoring_received"] = static_cast<double>(st.monitoring_received);

@@ -117,6 +117,38 @@ constexpr std::array kFields{
                        "damped-least-squares lambda used this cycle"),
     SPACEHIL_LOG_FIELD(velocity_scale, Float32, 1, "1", "", "", "control",
                        "factor (<= 1) applied to the joint velocities to respect their limits"),
+    SPACEHIL_LOG_FIELD(capture_phase, UInt32, 1, "1", "", "", "capture",
+                       "capture phase: 0 off, 1 approach, 2 synchronise, 3 final approach, "
+                       "4 grasp, 5 detumble, 6 done, 7 retreat, 8 aborted"),
+    SPACEHIL_LOG_FIELD(capture_abort, UInt32, 1, "1", "", "", "capture",
+                       "abort reason: 0 none, 1 timeout, 2 lost tracking, 3 limits, "
+                       "4 grasp rejected"),
+    SPACEHIL_LOG_FIELD(r_target_ine, Float64, 3, "m", "", "x,y,z", "target",
+                       "target CoM position in Pi_ine"),
+    SPACEHIL_LOG_FIELD(q_ine_target, Float64, 4, "1", "", "w,x,y,z", "target",
+                       "target attitude as a unit quaternion"),
+    SPACEHIL_LOG_FIELD(v_target_ine, Float64, 3, "m/s", "", "x,y,z", "target",
+                       "target CoM velocity, inertial"),
+    SPACEHIL_LOG_FIELD(omega_target_ine, Float64, 3, "rad/s", "", "x,y,z", "target",
+                       "target angular velocity, inertial axes"),
+    SPACEHIL_LOG_FIELD(r_fixture_ine, Float64, 3, "m", "", "x,y,z", "target",
+                       "grasp fixture position in Pi_ine"),
+    SPACEHIL_LOG_FIELD(Theta_fixture_ine, Float64, 3, "rad", "", "z,y,x", "target",
+                       "grasp fixture orientation in Pi_ine, ZYX Euler angles"),
+    SPACEHIL_LOG_FIELD(capture_pose_error, Float64, 6, "m (columns 1-3), rad (columns 4-6)",
+                       "m,m,m,rad,rad,rad", "x,y,z,rot_x,rot_y,rot_z", "capture",
+                       "fixture pose relative to the end effector [r_f - r_ee; rotation vector "
+                       "of R_f R_ee^T], inertial axes"),
+    SPACEHIL_LOG_FIELD(capture_twist_error, Float64, 6, "m/s (columns 1-3), rad/s (4-6)",
+                       "m/s,m/s,m/s,rad/s,rad/s,rad/s", "x,y,z,rot_x,rot_y,rot_z", "capture",
+                       "fixture twist at the end-effector point minus the end effector's"),
+    SPACEHIL_LOG_FIELD(standoff, Float64, 1, "m", "", "", "capture",
+                       "current stand-off distance before the fixture"),
+    SPACEHIL_LOG_FIELD(momentum, Float64, 6, "N s (columns 1-3), N m s (4-6)",
+                       "N s,N s,N s,N m s,N m s,N m s", "x,y,z,x,y,z", "capture",
+                       "servicer + target momentum [P; L about the inertial origin]"),
+    SPACEHIL_LOG_FIELD(kinetic_energy, Float64, 1, "J", "", "", "capture",
+                       "servicer + target kinetic energy"),
 };
 #undef SPACEHIL_LOG_FIELD
 

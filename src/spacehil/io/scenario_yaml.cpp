@@ -74,8 +74,21 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
   static const std::vector<std::pair<std::string, std::vector<std::string>>> s = {
       {"",
        {"name", "description", "robot", "hardware_arm", "satellite", "initial", "desired",
-        "controller", "plant", "testbed", "fri", "faults", "output", "duration_s",
-        "control_period_s", "seed"}},
+        "controller", "plant", "testbed", "fri", "faults", "output", "target", "capture",
+        "duration_s", "control_period_s", "seed"}},
+      {"target",
+       {"mass_kg", "inertia_kgm2", "r_m", "Theta_deg", "Theta_rad", "R_matrix", "v_m_s",
+        "omega_deg_s", "omega_rad_s", "fixture", "half_extents_m", "max_step_s"}},
+      {"target.fixture", {"r_m", "Theta_deg", "Theta_rad", "R_matrix"}},
+      {"capture",
+       {"standoff_m", "approach_speed_m_s", "sync_time_s", "sync_position_tolerance_m",
+        "sync_orientation_tolerance_deg", "sync_orientation_tolerance_rad",
+        "grasp_position_tolerance_m", "grasp_orientation_tolerance_deg",
+        "grasp_orientation_tolerance_rad", "grasp_velocity_tolerance_m_s",
+        "grasp_rate_tolerance_deg_s", "grasp_rate_tolerance_rad_s", "timeout_s",
+        "lost_position_m", "lost_orientation_deg", "lost_orientation_rad", "limit_time_s",
+        "predict", "prediction_s", "joint_deceleration_deg_s2", "joint_deceleration_rad_s2",
+        "attitude_excursion_limit_deg", "attitude_excursion_limit_rad"}},
       {"satellite",
        {"mass_kg", "inertia_kgm2", "r_q_m", "mount_rotation_deg", "mount_rotation_rad",
         "mount_rotation_matrix", "mount_axis_angle"}},
@@ -1285,6 +1298,62 @@ void read_output(const Section& s, OutputOptions& o) {
   s.read_int("log_every", 1, o.log_every);
 }
 
+// The capture target (scenario/capture_options.hpp): present means a capture run.
+void read_target(const Section& s, TargetOptions& t) {
+  const Reader& rd = s.reader();
+  t.enabled = true;
+  s.read("mass_kg", &Reader::positive, t.mass);
+  s.read("inertia_kgm2", [&](const YAML::Node& n, const std::string& p) {
+    t.I_com_body = rd.inertia_tensor(n, p, {t.mass, Vector3d::Zero(), Matrix3d::Zero()});
+  });
+  s.read("r_m", &Reader::vec3, t.r_ine);
+  read_rotation(s, "Theta_deg", "Theta_rad", "R_matrix", "", t.R_ine_body);
+  s.read("v_m_s", &Reader::vec3, t.v_ine);
+  const std::string w = s.one_of({"omega_deg_s", "omega_rad_s"});
+  if (!w.empty()) t.omega_body = rd.vec3(s.at(w), s.key_path(w)) * (w == "omega_deg_s" ? kDeg : 1.0);
+  const Section f = s.section("fixture");
+  f.read("r_m", &Reader::vec3, t.r_body_fixture);
+  read_rotation(f, "Theta_deg", "Theta_rad", "R_matrix", "", t.R_body_fixture);
+  s.read("half_extents_m", [&](const YAML::Node& n, const std::string& p) {
+    t.half_extents = rd.vec3(n, p);
+    if (!(t.half_extents.minCoeff() > 0.0)) rd.fail(n, p, "must be three positive lengths");
+  });
+  s.read("max_step_s", &Reader::positive, t.max_step);
+}
+
+void read_capture(const Section& s, CaptureOptions& c) {
+  s.read("standoff_m", &Reader::nonnegative, c.standoff);
+  s.read("approach_speed_m_s", &Reader::positive, c.approach_speed);
+  s.read("sync_time_s", &Reader::nonnegative, c.sync_time);
+  s.read("sync_position_tolerance_m", &Reader::positive, c.sync_position_tolerance);
+  read_angle(s, "sync_orientation_tolerance", &Reader::positive, c.sync_orientation_tolerance);
+  s.read("grasp_position_tolerance_m", &Reader::positive, c.grasp_position_tolerance);
+  read_angle(s, "grasp_orientation_tolerance", &Reader::positive, c.grasp_orientation_tolerance);
+  s.read("grasp_velocity_tolerance_m_s", &Reader::positive, c.grasp_velocity_tolerance);
+  read_in_units(s, "grasp_rate_tolerance_deg_s", kDeg, "grasp_rate_tolerance_rad_s", 1.0,
+                &Reader::positive, c.grasp_rate_tolerance);
+  s.read("timeout_s", &Reader::positive, c.timeout);
+  s.read("lost_position_m", &Reader::positive, c.lost_position);
+  read_angle(s, "lost_orientation", &Reader::positive, c.lost_orientation);
+  s.read("limit_time_s", &Reader::positive, c.limit_time);
+  s.read("predict", &Reader::boolean, c.predict);
+  s.read("prediction_s", &Reader::nonnegative, c.prediction);
+  read_in_units(s, "joint_deceleration_deg_s2", kDeg, "joint_deceleration_rad_s2", 1.0,
+                &Reader::positive, c.joint_deceleration);
+  read_angle(s, "attitude_excursion_limit", &Reader::positive, c.attitude_excursion_limit);
+  if (c.sync_position_tolerance < c.grasp_position_tolerance)
+    s.fail(s.has("sync_position_tolerance_m") ? "sync_position_tolerance_m"
+                                              : "grasp_position_tolerance_m",
+           "the sync tolerance (" + num(c.sync_position_tolerance) +
+               " m) must not be tighter than the grasp tolerance (" +
+               num(c.grasp_position_tolerance) + " m)");
+  if (c.lost_position <= c.sync_position_tolerance)
+    s.fail(s.has("lost_position_m") ? "lost_position_m" : "sync_position_tolerance_m",
+           "lost_position_m (" + num(c.lost_position) +
+               " m) must be larger than the sync tolerance (" + num(c.sync_position_tolerance) +
+               " m)");
+}
+
 void read_timing(const Section& top, Scenario& sc) {
   top.read("duration_s", &Reader::positive, sc.duration);
   top.read("control_period_s", &Reader::positive, sc.control_period);
@@ -1383,6 +1452,14 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
   read_fri(top.section("fri"), sc.fri);
   read_faults(top.section("faults"), sc.faults);
   read_output(top.section("output"), sc.output);
+  if (top.has("target")) {
+    if (top.at("target").IsNull()) top.fail("target", "must be a mapping (the target body's keys)");
+    read_target(top.section("target"), sc.target_body);
+  }
+  if (top.has("capture")) {
+    if (!sc.target_body.enabled) top.fail("capture", "needs a target: section (the body to capture)");
+    read_capture(top.section("capture"), sc.capture);
+  }
   read_timing(top, sc);
   check_cross_section(top, plant, testbed, sc);
   check_system(rd, sc.system);
@@ -1660,6 +1737,40 @@ std::string scenario_to_yaml(const Scenario& s) {
   o << "output:\n";
   o << "  directory: " << quoted(s.output.directory) << "\n";
   o << "  log_every: " << s.output.log_every << "\n";
+  if (s.target_body.enabled) {
+    const TargetOptions& tg = s.target_body;
+    const CaptureOptions& cp = s.capture;
+    o << "target:\n";
+    o << "  mass_kg: " << num(tg.mass) << "\n";
+    o << "  inertia_kgm2: " << m3(tg.I_com_body) << "\n";
+    o << "  r_m: " << v3(tg.r_ine) << "\n";
+    o << "  R_matrix: " << m3(tg.R_ine_body) << "\n";
+    o << "  v_m_s: " << v3(tg.v_ine) << "\n";
+    o << "  omega_rad_s: " << v3(tg.omega_body) << "\n";
+    o << "  fixture:\n";
+    o << "    r_m: " << v3(tg.r_body_fixture) << "\n";
+    o << "    R_matrix: " << m3(tg.R_body_fixture) << "\n";
+    o << "  half_extents_m: " << v3(tg.half_extents) << "\n";
+    o << "  max_step_s: " << num(tg.max_step) << "\n";
+    o << "capture:\n";
+    o << "  standoff_m: " << num(cp.standoff) << "\n";
+    o << "  approach_speed_m_s: " << num(cp.approach_speed) << "\n";
+    o << "  sync_time_s: " << num(cp.sync_time) << "\n";
+    o << "  sync_position_tolerance_m: " << num(cp.sync_position_tolerance) << "\n";
+    o << "  sync_orientation_tolerance_rad: " << num(cp.sync_orientation_tolerance) << "\n";
+    o << "  grasp_position_tolerance_m: " << num(cp.grasp_position_tolerance) << "\n";
+    o << "  grasp_orientation_tolerance_rad: " << num(cp.grasp_orientation_tolerance) << "\n";
+    o << "  grasp_velocity_tolerance_m_s: " << num(cp.grasp_velocity_tolerance) << "\n";
+    o << "  grasp_rate_tolerance_rad_s: " << num(cp.grasp_rate_tolerance) << "\n";
+    o << "  timeout_s: " << num(cp.timeout) << "\n";
+    o << "  lost_position_m: " << num(cp.lost_position) << "\n";
+    o << "  lost_orientation_rad: " << num(cp.lost_orientation) << "\n";
+    o << "  limit_time_s: " << num(cp.limit_time) << "\n";
+    o << "  predict: " << b(cp.predict) << "\n";
+    if (cp.prediction >= 0.0) o << "  prediction_s: " << num(cp.prediction) << "\n";
+    o << "  joint_deceleration_rad_s2: " << num(cp.joint_deceleration) << "\n";
+    o << "  attitude_excursion_limit_rad: " << num(cp.attitude_excursion_limit) << "\n";
+  }
   o << "duration_s: " << num(s.duration) << "\n";
   o << "control_period_s: " << num(s.control_period) << "\n";
   o << "seed: " << s.seed << "\n";

@@ -43,7 +43,9 @@ HilLoop::HilLoop(const Scenario& scenario, double period, RobotInterface& robot,
       robot_(robot), pacer_(pacer), opt_(std::move(options)),
       plant_(scenario.system, scenario.plant),
       controller_(scenario.system.arm, scenario.controller),
+      capture_(scenario, period, scenario.faults.command_delay_cycles * period),
       ee_logged_(scenario.controller.task_ee[0]) {
+  for (Vector6d& v : twist_ff_) v.setZero();
   for (int k = 0; k < scenario.system.arm.n_ee; ++k)
     targets_[static_cast<std::size_t>(k)] = scenario.target(k);
   Theta_ee_desired_ine_ =
@@ -68,6 +70,7 @@ RunSummary HilLoop::run() {
   }
   plant_.reset(sc_.satellite_initial, state_.theta_measured);
   controller_.reset();
+  capture_.reset(sc_.satellite_initial);
   t_robot_start_ = state_.t;
   double t_prev = state_.t;
   pacer_.start();
@@ -96,6 +99,14 @@ RunSummary HilLoop::run() {
     const std::uint32_t faults = send_command();
     log_cycle(dt, compute, faults);
     if (cycle_ == cycles_) break;
+    // A capture that has come to rest (done, or stopped after an abort) ends the run.
+    if (capture_.finished()) {
+      end(RunStatus::Completed, std::string("capture ") + to_string(capture_.phase()) +
+                                    (capture_.abort_reason() == CaptureAbort::None
+                                         ? std::string()
+                                         : std::string(": ") + to_string(capture_.abort_reason())));
+      break;
+    }
     pacer_.wait();
     if (opt_.progress != nullptr)
       opt_.progress->store(static_cast<double>(cycle_) / static_cast<double>(cycles_),
@@ -124,8 +135,23 @@ bool HilLoop::update_plant(double dt) {
 }
 
 void HilLoop::compute_control() {
+  bool track = true;
+  const auto e = static_cast<std::size_t>(ee_logged_);
+  if (capture_.enabled())
+    track = capture_.before_control(state_.t - t_robot_start_, state_.theta_measured, plant_,
+                                    targets_[e], twist_ff_[e]);
+  // After a grasp the plant has changed: read it only now.
   const ModelPlantOutput& po = plant_.output();
-  controller_.update(po.ee, state_.theta_measured, targets_, period_, ctrl_);
+  for (int k = 0; k < sc_.system.arm.n_ee; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    targets_[kk].twist_ff_ine = twist_ff_[kk] - po.ee_twist_drift_ine[kk];
+  }
+  if (track) {
+    controller_.update(po.ee, state_.theta_measured, targets_, period_, ctrl_);
+    if (capture_.enabled()) capture_.after_control(ctrl_, period_);
+  } else {
+    capture_.stop_command(period_, ctrl_);
+  }
 }
 
 std::uint32_t HilLoop::send_command() {
@@ -154,9 +180,13 @@ void HilLoop::log_cycle(double dt, double compute, std::uint32_t faults) {
   c.wake_lateness = pacer_.last_lateness();
   c.faults = faults;
   c.deadline_misses = static_cast<std::uint32_t>(pacer_.deadline_misses());
+  if (capture_.enabled())
+    Theta_ee_desired_ine_ =
+        euler_zyx_from_matrix(targets_[static_cast<std::size_t>(ee_logged_)].R_ine_ee_des);
   fill_log_record(c, state_, plant_.output(), ctrl_, ee_logged_,
                   targets_[static_cast<std::size_t>(ee_logged_)].r_ee_des_ine, Theta_ee_desired_ine_,
                   record_);
+  if (capture_.enabled()) fill_capture_record(capture_.cycle(), capture_.abort_reason(), record_);
   if (!opt_.log(record_)) ++summary_.log_records_rejected;
 }
 
@@ -195,6 +225,7 @@ void HilLoop::summarise(double wall_start) {
   summary_.bare_lateness_p99 = p.bare_lateness_p99;
   summary_.bare_lateness_max = p.bare_lateness_max;
   summary_.deadline_misses = p.deadline_misses;
+  summary_.capture = capture_.finish(plant_);
 }
 
 RunSummary run_hil_loop(const Scenario& sc, RobotInterface& robot, Pacer& pacer,

@@ -18,6 +18,7 @@
 #include "spacehil/control/controller.hpp"
 #include "spacehil/plant/model_plant.hpp"
 #include "spacehil/robot/robot_interface.hpp"
+#include "spacehil/runtime/capture.hpp"
 #include "spacehil/runtime/log_record.hpp"
 #include "spacehil/runtime/pacing.hpp"
 #include "spacehil/scenario/scenario.hpp"
@@ -50,6 +51,7 @@ struct RunSummary {
   std::uint64_t velocity_limited_cycles = 0, joint_limit_cycles = 0;
   std::uint64_t log_records_rejected = 0;
   bool realtime_scheduling = false;  // SCHED_FIFO + mlockall obtained
+  CaptureOutcome capture;  // a capture scenario's outcome (capture.enabled false otherwise)
 };
 
 struct LoopOptions {
@@ -100,6 +102,10 @@ class HilLoop {
   LogRecord record_;
   Vector3d Theta_ee_desired_ine_;  // of the logged end effector
   std::array<EndEffectorTarget, kMaxEndEffectors> targets_{};
+  // Feed-forward twist of each end effector's target (a capture's fixture); the loop subtracts
+  // the plant's momentum drift from it (the Dynamic Jacobian law's momentum term).
+  std::array<Vector6d, kMaxEndEffectors> twist_ff_{};
+  CaptureManoeuvre capture_;
   int ee_logged_ = 0;  // the task's first end effector
   double t_robot_start_ = 0.0;
   std::uint64_t cycle_ = 0;

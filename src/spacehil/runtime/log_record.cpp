@@ -1,6 +1,7 @@
 #include "spacehil/runtime/log_record.hpp"
 
 #include "spacehil/model/rotations.hpp"
+#include "spacehil/runtime/capture.hpp"
 
 namespace spacehil {
 namespace {
@@ -45,6 +46,25 @@ void fill_log_record(const CycleInfo& c, const RobotState& state, const ModelPla
   rec.sigma_min = ctrl.sigma_min;
   rec.damping = ctrl.damping;
   rec.velocity_scale = ctrl.velocity_scale;
+}
+
+void fill_capture_record(const CaptureCycle& c, CaptureAbort abort, LogRecord& rec) {
+  rec.capture_phase = static_cast<std::uint32_t>(c.phase);
+  rec.capture_abort = static_cast<std::uint32_t>(abort);
+  copy3(rec.r_target_ine, c.target.r_ine);
+  const Eigen::Quaterniond& q = c.target.q_ine_body;
+  rec.q_ine_target = {q.w(), q.x(), q.y(), q.z()};
+  copy3(rec.v_target_ine, c.target.v_ine);
+  copy3(rec.omega_target_ine, c.omega_target_ine);
+  copy3(rec.r_fixture_ine, c.r_fixture_ine);
+  copy3(rec.Theta_fixture_ine, euler_zyx_from_matrix(c.R_ine_fixture));
+  for (int i = 0; i < 6; ++i) {
+    rec.capture_pose_error[static_cast<std::size_t>(i)] = c.pose_error[i];
+    rec.capture_twist_error[static_cast<std::size_t>(i)] = c.twist_error[i];
+    rec.momentum[static_cast<std::size_t>(i)] = c.momentum[i];
+  }
+  rec.standoff = c.standoff;
+  rec.kinetic_energy = c.kinetic_energy;
 }
 
 }  // namespace spacehil

@@ -58,6 +58,21 @@ struct LogRecord {
   double sigma_min = 0.0;
   double damping = 0.0;
   double velocity_scale = 1.0;
+
+  // Capture of a tumbling target (runtime/capture.hpp); zeros when the scenario has none.
+  std::uint32_t capture_phase = 0;     // CapturePhase
+  std::uint32_t capture_abort = 0;     // CaptureAbort
+  Vec3Array r_target_ine{};            // target CoM, inertial
+  std::array<double, 4> q_ine_target{};  // w, x, y, z
+  Vec3Array v_target_ine{};
+  Vec3Array omega_target_ine{};
+  Vec3Array r_fixture_ine{};
+  Vec3Array Theta_fixture_ine{};       // ZYX
+  std::array<double, 6> capture_pose_error{};   // fixture - end effector [m; rad]
+  std::array<double, 6> capture_twist_error{};  // fixture twist - end-effector twist
+  double standoff = 0.0;               // m
+  std::array<double, 6> momentum{};    // servicer + target [P; L about the origin]
+  double kinetic_energy = 0.0;         // J
 };
 
 static_assert(std::is_trivially_copyable_v<LogRecord>);
@@ -79,5 +94,10 @@ struct CycleInfo {
 void fill_log_record(const CycleInfo& cycle, const RobotState& state, const ModelPlantOutput& plant,
                      const ControllerOutput& control, int ee, const Vector3d& r_ee_desired_ine,
                      const Vector3d& Theta_ee_desired_ine, LogRecord& record);
+
+struct CaptureCycle;
+enum class CaptureAbort : std::uint32_t;
+// The capture's part of a record (runtime/capture.hpp).
+void fill_capture_record(const CaptureCycle& capture, CaptureAbort abort, LogRecord& record);
 
 }  // namespace spacehil

@@ -11,6 +11,7 @@
 #include "spacehil/model/dh.hpp"
 #include "spacehil/model/model.hpp"
 #include "spacehil/plant/model_plant.hpp"
+#include "spacehil/scenario/capture_options.hpp"
 #include "spacehil/scenario/fri_options.hpp"
 #include "spacehil/scenario/testbed_options.hpp"
 
@@ -96,6 +97,10 @@ struct Scenario {
   FriOptions fri;  // the KUKA FRI client (`spacehil run --robot fri`)
   FaultOptions faults;
   OutputOptions output;
+  // A capture (target.enabled): the desired pose follows the target's fixture (the `desired`
+  // pose is then unused) through the phases of runtime/capture.hpp.
+  TargetOptions target_body;
+  CaptureOptions capture;
 
   double duration = 20.0;         // s
   double control_period = 0.001;  // s (1 kHz, KUKA FRI's fastest rate)
