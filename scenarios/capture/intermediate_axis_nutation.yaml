@@ -38,6 +38,7 @@ capture:
   approach_speed_m_s: 0.03
   sync_time_s: 1.0
   timeout_s: 30
+  attitude_excursion_limit_deg: 30     # the nutating target pulls the arm further
 
 duration_s: 40
 control_period_s: 0.005

@@ -59,7 +59,7 @@ const char* to_string(CaptureAbort r) {
 CaptureManoeuvre::CaptureManoeuvre(const Scenario& sc, double period, double command_delay)
     : sc_(sc), opt_(sc.target_body), co_(sc.capture), ee_(sc.controller.task_ee[0]),
       period_(period), data_(sc.system) {
-  horizon_ = !co_.predict ? 0.0 : co_.prediction >= 0.0 ? co_.prediction : period + command_delay;
+  horizon_ = !co_.predict ? 0.0 : co_.prediction >= 0.0 ? co_.prediction : 0.5 * period + command_delay;
   out_.enabled = opt_.enabled;
 }
 
@@ -121,7 +121,8 @@ void CaptureManoeuvre::account(const ModelPlant& plant) {
 }
 
 bool CaptureManoeuvre::before_control(double t, const VectorJ& theta, ModelPlant& plant,
-                                      EndEffectorTarget& target, Vector6d& twist_ff) {
+                                      EndEffectorTarget& target, Vector6d& twist_ff,
+                                      EndEffectorState& ee_predicted) {
   if (phase_ == CapturePhase::Off) return true;
   const double dt = std::max(0.0, t - t_);
   t_ = t;
@@ -241,7 +242,13 @@ bool CaptureManoeuvre::before_control(double t, const VectorJ& theta, ModelPlant
   Matrix3d Rp_f = R_f;
   double d = standoff_;
   const bool closing = phase_ == CapturePhase::FinalApproach;
+  ee_predicted.r_ee_ine = e.r_ee_ine;
+  ee_predicted.R_ine_ee = e.R_ine_ee;
   if (horizon_ > 0.0) {
+    ee_predicted.r_ee_ine += horizon_ * ee_twist.head<3>();
+    const Vector3d dphi = horizon_ * ee_twist.tail<3>();
+    const double a = dphi.norm();
+    if (a > 0.0) ee_predicted.R_ine_ee = Eigen::AngleAxisd(a, dphi / a).toRotationMatrix() * e.R_ine_ee;
     predicted_ = body_;
     predicted_.advance(horizon_);
     fixture_at(predicted_, rp_f, Rp_f, vp_t, wp_t, rp_t);

@@ -90,8 +90,12 @@ class CaptureManoeuvre {
   // moves between phases (a grasp attaches the target to `plant`) and sets the desired pose and
   // the feed-forward twist of end effector `ee_` (targets[ee]). Returns true when the law is to
   // run, false when the command is the stop ramp (stop_command()).
+  // ee_predicted: the end-effector pose the law is to compare with the desired one; with
+  // prediction it is the measured pose carried forward by the end effector's own twist over the
+  // same horizon (both sides of the error at t + prediction: aiming only the fixture ahead would
+  // leave the arm a constant v * prediction in front of it).
   bool before_control(double t, const VectorJ& theta, ModelPlant& plant,
-                      EndEffectorTarget& target, Vector6d& twist_ff);
+                      EndEffectorTarget& target, Vector6d& twist_ff, EndEffectorState& ee_predicted);
   // After the law (tracking phases): its limit flags count towards the limits abort.
   void after_control(const ControllerOutput& ctrl, double dt);
   // The stop ramp: each joint's rate towards zero by at most joint_deceleration * dt.

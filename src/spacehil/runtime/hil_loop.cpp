@@ -137,9 +137,12 @@ bool HilLoop::update_plant(double dt) {
 void HilLoop::compute_control() {
   bool track = true;
   const auto e = static_cast<std::size_t>(ee_logged_);
-  if (capture_.enabled())
+  if (capture_.enabled()) {
+    ee_for_law_ = plant_.output().ee;
     track = capture_.before_control(state_.t - t_robot_start_, state_.theta_measured, plant_,
-                                    targets_[e], twist_ff_[e]);
+                                    targets_[e], twist_ff_[e], ee_for_law_[e]);
+    ee_for_law_[e].J_d = plant_.output().ee[e].J_d;  // after a grasp the plant has changed
+  }
   // After a grasp the plant has changed: read it only now.
   const ModelPlantOutput& po = plant_.output();
   for (int k = 0; k < sc_.system.arm.n_ee; ++k) {
@@ -147,7 +150,8 @@ void HilLoop::compute_control() {
     targets_[kk].twist_ff_ine = twist_ff_[kk] - po.ee_twist_drift_ine[kk];
   }
   if (track) {
-    controller_.update(po.ee, state_.theta_measured, targets_, period_, ctrl_);
+    controller_.update(capture_.enabled() ? ee_for_law_ : po.ee, state_.theta_measured, targets_,
+                       period_, ctrl_);
     if (capture_.enabled()) capture_.after_control(ctrl_, period_);
   } else {
     capture_.stop_command(period_, ctrl_);

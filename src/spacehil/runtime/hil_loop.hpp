@@ -106,6 +106,7 @@ class HilLoop {
   // the plant's momentum drift from it (the Dynamic Jacobian law's momentum term).
   std::array<Vector6d, kMaxEndEffectors> twist_ff_{};
   CaptureManoeuvre capture_;
+  std::array<EndEffectorState, kMaxEndEffectors> ee_for_law_;  // a capture's predicted poses
   int ee_logged_ = 0;  // the task's first end effector
   double t_robot_start_ = 0.0;
   std::uint64_t cycle_ = 0;
