@@ -42,7 +42,8 @@ constexpr std::array<const char*, kOutcomeCount> kOutcomeNames = {
     "max_position_error_m",   "satellite_drift_m",           "satellite_rotation_rad",
     "velocity_limited_cycles", "joint_limit_cycles",          "long_iterations",
     "dropped_commands",       "delayed_commands",            "cycles",
-    "simulated_time_s",
+    "simulated_time_s",       "capture_success",             "time_to_grasp_s",
+    "residual_rate_rad_s",    "attitude_excursion_rad",
 };
 
 // ---- YAML trees by key path -----------------------------------------------------------------

@@ -184,6 +184,14 @@ RunRecord execute_run(const Campaign& c, const Design& design, std::uint64_t ind
   set(Outcome::DelayedCommands, static_cast<double>(s.delayed_commands));
   set(Outcome::Cycles, static_cast<double>(s.cycles));
   set(Outcome::SimulatedTime, s.simulated_time);
+  if (s.capture.enabled) {
+    set(Outcome::CaptureSuccess, s.capture.success ? 1.0 : 0.0);
+    set(Outcome::TimeToGrasp, s.capture.time_to_grasp);
+    // The target's rate relative to the servicer once grasped; the whole stack's otherwise.
+    set(Outcome::ResidualRate, s.capture.grasped ? s.capture.residual_relative_rate
+                                                 : HUGE_VAL);
+    set(Outcome::AttitudeExcursion, s.capture.attitude_excursion);
+  }
   return finish();
 }
 
