@@ -59,3 +59,23 @@ add_test(NAME example.fri_torque_loopback
   COMMAND sh ${PROJECT_SOURCE_DIR}/scenarios/fri_torque_loopback.sh $<TARGET_FILE:spacehil>
           ${CMAKE_CURRENT_BINARY_DIR}/example_fri_torque)
 set_tests_properties(example.fri_torque_loopback PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE)
+
+# The capture examples (docs/capture.md): one on the MuJoCo test-bed through the CLI, and the
+# campaign over spin rates (the ideal-robot examples run in tests/runtime/test_capture.cpp).
+add_test(NAME example.capture_mujoco
+  COMMAND $<TARGET_FILE:spacehil> run ${PROJECT_SOURCE_DIR}/scenarios/capture/major_axis_spin_mujoco.yaml
+          --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/example_capture)
+set_tests_properties(example.capture_mujoco PROPERTIES TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "capture +success, ended in done" FIXTURES_SETUP capture_log)
+# The capture figure from that log (python/spacehil_report/capture.py).
+add_test(NAME report.capture
+  COMMAND ${SPACEHIL_PYTHON} -m spacehil_report.capture
+          ${CMAKE_CURRENT_BINARY_DIR}/example_capture/capture_major_axis_spin_mujoco.h5
+          --out ${CMAKE_CURRENT_BINARY_DIR}/example_capture/figures)
+set_tests_properties(report.capture PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED capture_log
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
+add_test(NAME example.capture_campaign
+  COMMAND $<TARGET_FILE:spacehil> campaign ${PROJECT_SOURCE_DIR}/scenarios/campaigns/capture_spin_rates.yaml
+          --out ${CMAKE_CURRENT_BINARY_DIR}/example_capture_campaign)
+set_tests_properties(example.capture_campaign PROPERTIES TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "capture_success")

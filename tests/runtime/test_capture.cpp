@@ -194,4 +194,36 @@ TEST(Capture, PredictionReducesTheTrackingErrorUnderThePapersLoop) {
   EXPECT_LT(with, 0.95 * without);
 }
 
+// Bad capture keys get file:line: key: reason, and a scenario written out reads back the same.
+TEST(CaptureScenario, KeysAreCheckedAndRoundTrip) {
+  auto error_of = [](const std::string& yaml) {
+    try {
+      io::load_scenario_string(yaml, "capture.yaml");
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  std::string e = error_of("target:\n  mass_kg: 10\n  spin_deg_s: [0, 0, 1]\n");
+  EXPECT_NE(e.find("capture.yaml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("target.spin_deg_s"), std::string::npos) << e;
+  e = error_of("target:\n  mass_kg: -1\n");
+  EXPECT_NE(e.find("capture.yaml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("target.mass_kg"), std::string::npos) << e;
+  e = error_of("capture:\n  standoff_m: 0.1\n");
+  EXPECT_NE(e.find("needs a target"), std::string::npos) << e;
+  e = error_of("target: {mass_kg: 5}\ncapture:\n  lost_position_m: 0.001\n");
+  EXPECT_NE(e.find("capture.lost_position_m"), std::string::npos) << e;
+
+  const Scenario a = shipped("intermediate_axis_nutation");
+  const Scenario b = io::load_scenario_string(io::scenario_to_yaml(a), "again.yaml");
+  EXPECT_TRUE(b.target_body.enabled);
+  EXPECT_EQ(b.target_body.mass, a.target_body.mass);
+  EXPECT_LT((b.target_body.omega_body - a.target_body.omega_body).norm(), 1e-15);
+  EXPECT_LT((b.target_body.R_ine_body - a.target_body.R_ine_body).norm(), 1e-15);
+  EXPECT_LT((b.target_body.r_body_fixture - a.target_body.r_body_fixture).norm(), 1e-15);
+  EXPECT_EQ(b.capture.attitude_excursion_limit, a.capture.attitude_excursion_limit);
+  EXPECT_EQ(b.capture.standoff, a.capture.standoff);
+}
+
 }  // namespace
