@@ -79,6 +79,24 @@ LogRecord synthetic_record(std::uint64_t i) {
   r.sigma_min = x * 0.5;
   r.damping = static_cast<double>(i % 3) * 0.25;
   r.velocity_scale = 1.0 - static_cast<double>(i % 4) * 0.125;
+  r.capture_phase = static_cast<std::uint32_t>(i % 9);
+  r.capture_abort = static_cast<std::uint32_t>(i % 5);
+  for (std::size_t k = 0; k < 3; ++k) {
+    const double kk = static_cast<double>(k);
+    r.r_target_ine[k] = 6.0 + kk + x / 128.0;
+    r.v_target_ine[k] = -6.0 - kk + x / 256.0;
+    r.omega_target_ine[k] = 7.0 + kk - x / 512.0;
+    r.r_fixture_ine[k] = -7.0 - kk - x / 8.0;
+    r.Theta_fixture_ine[k] = 8.0 + kk + x * 0.25;
+  }
+  for (std::size_t k = 0; k < 4; ++k) r.q_ine_target[k] = static_cast<double>(k) * 0.5 - x * 0.25;
+  for (std::size_t k = 0; k < 6; ++k) {
+    r.capture_pose_error[k] = static_cast<double>(k) + x * 0.125;
+    r.capture_twist_error[k] = -static_cast<double>(k) + x * 0.03125;
+    r.momentum[k] = static_cast<double>(k) * 2.0 - x;
+  }
+  r.standoff = x * 0.001953125;
+  r.kinetic_energy = x * 4.0;
   return r;
 }
 
@@ -132,6 +150,25 @@ const std::map<std::string, std::pair<int, Accessor>>& accessors(int n) {
   m["sigma_min"] = {0, [](const LogRecord& r, int) { return r.sigma_min; }};
   m["damping"] = {0, [](const LogRecord& r, int) { return r.damping; }};
   m["velocity_scale"] = {0, [](const LogRecord& r, int) { return r.velocity_scale; }};
+  m["capture_phase"] = {0, [](const LogRecord& r, int) { return static_cast<double>(r.capture_phase); }};
+  m["capture_abort"] = {0, [](const LogRecord& r, int) { return static_cast<double>(r.capture_abort); }};
+  m["r_target_ine"] = {3, v3(&LogRecord::r_target_ine)};
+  m["q_ine_target"] = {4, [](const LogRecord& r, int c) {
+                         return r.q_ine_target[static_cast<std::size_t>(c)];
+                       }};
+  m["v_target_ine"] = {3, v3(&LogRecord::v_target_ine)};
+  m["omega_target_ine"] = {3, v3(&LogRecord::omega_target_ine)};
+  m["r_fixture_ine"] = {3, v3(&LogRecord::r_fixture_ine)};
+  m["Theta_fixture_ine"] = {3, v3(&LogRecord::Theta_fixture_ine)};
+  m["capture_pose_error"] = {6, [](const LogRecord& r, int c) {
+                               return r.capture_pose_error[static_cast<std::size_t>(c)];
+                             }};
+  m["capture_twist_error"] = {6, [](const LogRecord& r, int c) {
+                                return r.capture_twist_error[static_cast<std::size_t>(c)];
+                              }};
+  m["standoff"] = {0, [](const LogRecord& r, int) { return r.standoff; }};
+  m["momentum"] = {6, [](const LogRecord& r, int c) { return r.momentum[static_cast<std::size_t>(c)]; }};
+  m["kinetic_energy"] = {0, [](const LogRecord& r, int) { return r.kinetic_energy; }};
   return m;
 }
 
@@ -241,7 +278,10 @@ expected = {"cycle","t","t_robot","period","compute_time","wake_lateness","fault
   "deadline_misses","theta_measured","theta_commanded","dtheta_estimated","dtheta_desired",
   "tau_measured","r_s_ine","Theta_s_ine","q_ine_sat","v_s_ine","omega_s_ine","r_ee_ine",
   "Theta_ee_ine","r_ee_base","Theta_ee_base","r_ee_desired_ine","Theta_ee_desired_ine","error",
-  "manipulability","sigma_min","damping","velocity_scale"}
+  "manipulability","sigma_min","damping","velocity_scale","capture_phase","capture_abort",
+  "r_target_ine","q_ine_target","v_target_ine","omega_target_ine","r_fixture_ine",
+  "Theta_fixture_ine","capture_pose_error","capture_twist_error","standoff","momentum",
+  "kinetic_energy"}
 assert names == expected, ("names", sorted(names ^ expected))
 def s(a):
     return a.decode() if isinstance(a, bytes) else str(a)
@@ -283,7 +323,7 @@ single = {"period", "compute_time", "wake_lateness", "dtheta_estimated", "tau_me
 for k in expected:
     if k in single:
         assert f[k].dtype == np.float32, (k, f[k].dtype)
-    elif k not in ("cycle", "faults", "deadline_misses"):
+    elif k not in ("cycle", "faults", "deadline_misses", "capture_phase", "capture_abort"):
         assert f[k].dtype == np.float64, (k, f[k].dtype)
 assert np.array_equal(f["faults"][:rows], (np.arange(rows) % 64).astype(np.uint32))
 print("OK", rows)
