@@ -236,6 +236,8 @@ struct SceneRenderer::Impl {
   mjvCamera cam{};
   CameraView view;
   std::vector<mjvGeom> ghost;
+  bool box_visible = false;
+  mjvGeom box{};
   std::vector<unsigned char> pixels;
 
   Impl(SceneKind k, const RenderOptions& o, const std::string& xml)
@@ -337,6 +339,7 @@ struct SceneRenderer::Impl {
         if (scn.ngeom >= scn.maxgeom) break;
         scn.geoms[scn.ngeom++] = g;
       }
+      if (box_visible && scn.ngeom < scn.maxgeom) scn.geoms[scn.ngeom++] = box;
     }
     scn.flags[mjRND_SHADOW] = options.shadows ? 1 : 0;
     scn.flags[mjRND_REFLECTION] = options.reflections ? 1 : 0;
@@ -447,6 +450,25 @@ void SceneRenderer::set_ghost(const SatellitePose& pose) {
 }
 
 void SceneRenderer::clear_ghost() { impl_->ghost.clear(); }
+
+void SceneRenderer::set_box(const Vector3d& c, const Matrix3d& R, const Vector3d& half) {
+  if (!c.allFinite() || !R.allFinite() || !half.allFinite())
+    throw std::invalid_argument("render: the box pose or size is not finite");
+  mjtNum size[3] = {half.x(), half.y(), half.z()};
+  mjtNum pos[3] = {c.x(), c.y(), c.z()};
+  mjtNum mat[9];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) mat[3 * i + j] = R(i, j);  // row-major
+  const float rgba[4] = {0.85f, 0.55f, 0.2f, 1.0f};
+  mjvGeom& g = impl_->box;
+  mjv_initGeom(&g, mjGEOM_BOX, size, pos, mat, rgba);
+  g.objtype = mjOBJ_UNKNOWN;
+  g.objid = -1;
+  g.segid = -1;
+  impl_->box_visible = true;
+}
+
+void SceneRenderer::clear_box() { impl_->box_visible = false; }
 
 Vector3d SceneRenderer::arm_base() const {
   const mjModel* m = impl_->mj.model();

@@ -118,6 +118,11 @@ class SceneRenderer {
   // frame (clear_ghost() removes it). Throws std::logic_error for the test-bed scene.
   void set_ghost(const SatellitePose& pose);
   void clear_ghost();
+  // A box drawn in every later frame at a pose in the scene's world frame (a capture's target,
+  // docs/capture.md); clear_box() removes it. Hidden with the robot (render(robot = false)).
+  void set_box(const Vector3d& center_world, const Matrix3d& R_world_box,
+               const Vector3d& half_extents);
+  void clear_box();
 
   // World positions of the arm's base frame and of the end-effector site in the current
   // configuration (for the choice of viewpoint).

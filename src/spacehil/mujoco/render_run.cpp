@@ -36,7 +36,16 @@ class Track {
   Track(const io::RunLog& log, bool need_satellite) : n_(log.n_joints) {
     t_ = &log.scalar("t");  // RunLogError (names file and dataset) if absent
     theta_ = &log.array("theta_measured");
-    if (need_satellite) {
+    // A capture's target (logs from before have no such columns; runs without one log zeros).
+    if (log.has("capture_phase") && log.has("r_target_ine") && log.has("q_ine_target")) {
+      const std::vector<double>& phase = log.scalar("capture_phase");
+      target_ = std::any_of(phase.begin(), phase.end(), [](double p) { return p != 0.0; });
+      if (target_) {
+        rt_ = &log.array("r_target_ine");
+        qt_ = &log.array("q_ine_target");
+      }
+    }
+    if (need_satellite || target_) {
       r_ = &log.array("r_s_ine");
       q_ = &log.array("q_ine_sat");
       if (r_->cols() != 3 || q_->cols() != 4) {
@@ -90,6 +99,19 @@ class Track {
     return p;
   }
 
+  bool has_target() const { return target_; }
+  // The target's CoM pose in the inertial frame.
+  std::pair<Vector3d, Matrix3d> target(double t) const {
+    const auto [i, a] = locate(t);
+    const Vector3d r = (1 - a) * rt_->row(i).transpose() + a * rt_->row(next(i)).transpose();
+    Eigen::Vector4d q0 = qt_->row(i).transpose(), q1 = qt_->row(next(i)).transpose();
+    if (q0.dot(q1) < 0) q1 = -q1;
+    Eigen::Vector4d q = (1 - a) * q0 + a * q1;
+    if (!(q.norm() > 0.0)) q = Eigen::Vector4d(1, 0, 0, 0);
+    q.normalize();
+    return {r, Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix()};
+  }
+
   // Every k-th record (at most ~max_samples of them, and the last).
   std::vector<double> sample_times(std::size_t max_samples) const {
     const std::size_t step = std::max<std::size_t>(1, records_ / max_samples);
@@ -103,6 +125,10 @@ class Track {
   // Times requested as 20 for a log ending at 19.9999999 (floating-point sums of the period)
   // are inside; nothing visibly different is drawn within this slack.
   static constexpr double kTimeSlack = 1e-6;
+
+  bool target_ = false;
+  const Eigen::MatrixXd* rt_ = nullptr;
+  const Eigen::MatrixXd* qt_ = nullptr;
 
   std::size_t next(std::size_t i) const { return std::min(i + 1, records_ - 1); }
 
@@ -302,12 +328,37 @@ void set_configuration(SceneRenderer& r, const Track& track, double t) {
   }
 }
 
+// Where the target box goes in a scene's world: the inertial frame itself in the satellite
+// scene; in the test-bed's, the target's pose relative to the arm base (as the model says),
+// with the base at the test-bed's origin and mounting.
+struct TargetView {
+  bool on = false;
+  Vector3d half_extents = Vector3d::Zero();
+  Vector3d r_q_sat = Vector3d::Zero();
+  Matrix3d R_sat_base = Matrix3d::Identity();
+  Matrix3d R_world_base = Matrix3d::Identity();
+};
+
+void place_target(SceneRenderer& r, const Track& track, double t, const TargetView& tv) {
+  if (!tv.on || !track.has_target()) return;
+  auto [r_t, R_t] = track.target(t);
+  if (r.kind() == SceneKind::Testbed) {
+    const SatellitePose sat = track.pose(t);
+    const Matrix3d R_ine_base = sat.R_ine_sat * tv.R_sat_base;
+    const Vector3d r_base = sat.r_s_ine + sat.R_ine_sat * tv.r_q_sat;
+    r_t = tv.R_world_base * (R_ine_base.transpose() * (r_t - r_base));
+    R_t = tv.R_world_base * R_ine_base.transpose() * R_t;
+  }
+  r.set_box(r_t, R_t, tv.half_extents);
+}
+
 // The frames of every scene at time t, in row order (test-bed first).
 std::vector<Image> render_scenes(std::vector<Scene>& scenes, const Track& track, double t,
-                                 const std::string& label) {
+                                 const std::string& label, const TargetView& tv) {
   std::vector<Image> frames;
   for (Scene& s : scenes) {
     set_configuration(*s.renderer, track, t);
+    place_target(*s.renderer, track, t, tv);
     frames.push_back(s.renderer->render(label, s.caption));
   }
   return frames;
@@ -316,12 +367,25 @@ std::vector<Image> render_scenes(std::vector<Scene>& scenes, const Track& track,
 // Fixes the scene's camera for the whole run: the viewpoint from the arm's mean reach direction
 // (default_view) and the framing from the robot's bounds over the sampled configurations.
 void frame_scene(SceneRenderer& r, const Track& track, const std::vector<double>& times,
-                 double aspect) {
+                 double aspect, const TargetView& tv) {
   std::vector<Vector3d> pts;
   Vector3d reach = Vector3d::Zero();
   for (double t : times) {
     set_configuration(r, track, t);
     r.append_bounds(pts);
+    if (tv.on && track.has_target()) {  // the target's bounding sphere, as its box's corners
+      place_target(r, track, t, tv);
+      auto [r_t, R_t] = track.target(t);
+      if (r.kind() == SceneKind::Testbed) {
+        const SatellitePose sat = track.pose(t);
+        const Matrix3d R_ine_base = sat.R_ine_sat * tv.R_sat_base;
+        r_t = tv.R_world_base * (R_ine_base.transpose() *
+                                 (r_t - sat.r_s_ine - sat.R_ine_sat * tv.r_q_sat));
+      }
+      const double h = tv.half_extents.norm();
+      for (int c = 0; c < 8; ++c)
+        pts.push_back(r_t + h * Vector3d(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1));
+    }
     Vector3d d = r.end_effector() - r.arm_base();
     d.z() = 0.0;
     if (d.norm() > 1e-6) reach += d.normalized();
@@ -403,6 +467,12 @@ RunRenderResult render_run(const RunRenderRequest& rq, const RunRenderProgress& 
   make_directory(rq.out_dir, "--out");
 
   const int width = rq.frame.width, height = rq.frame.height;
+  TargetView target_view;
+  target_view.on = sc.target_body.enabled;
+  target_view.half_extents = sc.target_body.half_extents;
+  target_view.r_q_sat = sc.system.satellite.r_q_sat;
+  target_view.R_sat_base = sc.system.satellite.R_sat_base;
+  target_view.R_world_base = sc.testbed.R_world_base;
   std::vector<Scene> scenes;
   // The camera is fixed for the run and frames the robot over the whole log (every record would
   // be overkill: ~400 samples catch the swept volume), so the frames compare like photographs.
@@ -416,12 +486,12 @@ RunRenderResult render_run(const RunRenderRequest& rq, const RunRenderProgress& 
     fb.gravity_ine = sc.testbed.gravity_world;
     scenes.push_back({"testbed", "virtual test-bed: measured joints",
                       std::make_unique<SceneRenderer>(fb, rq.frame)});
-    frame_scene(*scenes.back().renderer, *track, framing_times, aspect);
+    frame_scene(*scenes.back().renderer, *track, framing_times, aspect, target_view);
   }
   if (rq.satellite) {
     scenes.push_back({"satellite", "model: free-floating satellite (ghost: t = 0)",
                       std::make_unique<SceneRenderer>(sc.system, rq.frame)});
-    frame_scene(*scenes.back().renderer, *track, framing_times, aspect);
+    frame_scene(*scenes.back().renderer, *track, framing_times, aspect, target_view);
     scenes.back().renderer->set_ghost(track->pose(track->start()));
   }
   for (const Scene& s : scenes) result.scenes.push_back(s.name);
@@ -430,8 +500,9 @@ RunRenderResult render_run(const RunRenderRequest& rq, const RunRenderProgress& 
   std::vector<std::vector<Image>> columns;
   for (std::size_t k = 0; k < rq.times.size(); ++k) {
     const double t = rq.times[k];
-    std::vector<Image> frames = render_scenes(
-        scenes, *track, std::clamp(t, track->start(), track->end()), time_label(t, decimals));
+    std::vector<Image> frames =
+        render_scenes(scenes, *track, std::clamp(t, track->start(), track->end()),
+                      time_label(t, decimals), target_view);
     for (std::size_t s = 0; s < frames.size(); ++s) {
       const std::string file =
           (fs::path(rq.out_dir) / ("fig07_" + scenes[s].name + "_t" + tags[k] + ".png")).string();
@@ -465,7 +536,7 @@ RunRenderResult render_run(const RunRenderRequest& rq, const RunRenderProgress& 
     const auto started = std::chrono::steady_clock::now();
     for (std::size_t k = 0; k < frames; ++k) {
       const double t = std::min(track->start() + static_cast<double>(k) / rq.fps, track->end());
-      const std::vector<Image> parts = render_scenes(scenes, *track, t, time_label(t, 2));
+      const std::vector<Image> parts = render_scenes(scenes, *track, t, time_label(t, 2), target_view);
       for (std::size_t s = 0; s < parts.size(); ++s) {
         blit(parts[s], frame, static_cast<int>(s) * width, 0);
       }
