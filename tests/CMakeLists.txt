@@ -74,8 +74,10 @@ add_test(NAME report.capture
           --out ${CMAKE_CURRENT_BINARY_DIR}/example_capture/figures)
 set_tests_properties(report.capture PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED capture_log
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
+# (a fresh directory each time: a campaign refuses to overwrite results without --resume)
 add_test(NAME example.capture_campaign
-  COMMAND $<TARGET_FILE:spacehil> campaign ${PROJECT_SOURCE_DIR}/scenarios/campaigns/capture_spin_rates.yaml
-          --out ${CMAKE_CURRENT_BINARY_DIR}/example_capture_campaign)
+  COMMAND sh -c "rm -rf \"$1\" && \"$0\" campaign \"$2\" --out \"$1\""
+          $<TARGET_FILE:spacehil> ${CMAKE_CURRENT_BINARY_DIR}/example_capture_campaign
+          ${PROJECT_SOURCE_DIR}/scenarios/campaigns/capture_spin_rates.yaml)
 set_tests_properties(example.capture_campaign PROPERTIES TIMEOUT 120
   PASS_REGULAR_EXPRESSION "capture_success")
