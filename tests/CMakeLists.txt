@@ -80,3 +80,24 @@ add_test(NAME example.identification
           ${CMAKE_CURRENT_BINARY_DIR}/example_identification)
 set_tests_properties(example.identification PROPERTIES TIMEOUT 120
   ENVIRONMENT "MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
+# The capture examples (docs/capture.md): one on the MuJoCo test-bed through the CLI, and the
+# campaign over spin rates (the ideal-robot examples run in tests/runtime/test_capture.cpp).
+add_test(NAME example.capture_mujoco
+  COMMAND $<TARGET_FILE:spacehil> run ${PROJECT_SOURCE_DIR}/scenarios/capture/major_axis_spin_mujoco.yaml
+          --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/example_capture)
+set_tests_properties(example.capture_mujoco PROPERTIES TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "capture +success, ended in done" FIXTURES_SETUP capture_log)
+# The capture figure from that log (python/spacehil_report/capture.py).
+add_test(NAME report.capture
+  COMMAND ${SPACEHIL_PYTHON} -m spacehil_report.capture
+          ${CMAKE_CURRENT_BINARY_DIR}/example_capture/capture_major_axis_spin_mujoco.h5
+          --out ${CMAKE_CURRENT_BINARY_DIR}/example_capture/figures)
+set_tests_properties(report.capture PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED capture_log
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
+# (a fresh directory each time: a campaign refuses to overwrite results without --resume)
+add_test(NAME example.capture_campaign
+  COMMAND sh -c "rm -rf \"$1\" && \"$0\" campaign \"$2\" --out \"$1\""
+          $<TARGET_FILE:spacehil> ${CMAKE_CURRENT_BINARY_DIR}/example_capture_campaign
+          ${PROJECT_SOURCE_DIR}/scenarios/campaigns/capture_spin_rates.yaml)
+set_tests_properties(example.capture_campaign PROPERTIES TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "capture_success")

@@ -11,6 +11,7 @@
 #include "spacehil/model/dh.hpp"
 #include "spacehil/model/model.hpp"
 #include "spacehil/plant/model_plant.hpp"
+#include "spacehil/scenario/capture_options.hpp"
 #include "spacehil/scenario/fri_options.hpp"
 #include "spacehil/scenario/joint_trajectory.hpp"
 #include "spacehil/scenario/testbed_options.hpp"
@@ -103,6 +104,10 @@ struct Scenario {
   // Joint-trajectory mode (key `trajectory`): when enabled the loop commands this trajectory's
   // velocities instead of the control law's.
   JointTrajectory trajectory;
+  // A capture (target.enabled): the desired pose follows the target's fixture (the `desired`
+  // pose is then unused) through the phases of runtime/capture.hpp.
+  TargetOptions target_body;
+  CaptureOptions capture;
 
   double duration = 20.0;         // s
   double control_period = 0.001;  // s (1 kHz, KUKA FRI's fastest rate)
