@@ -77,8 +77,8 @@ def test_campaign_results_equal_csv(tmp_path):
         for j, row in enumerate(body):
             if col.dtype == object:
                 assert col[j] == row[i]
-            elif row[i] == "":
-                assert np.isnan(col[j])
+            elif row[i] in ("", "nan"):  # empty, or an outcome that does not apply
+                assert np.isnan(col[j]), name
             else:
                 assert col[j] == float(row[i]), name
     mass = [c for c in header if "mass" in c]
