@@ -3,19 +3,9 @@
 #include <Eigen/Cholesky>
 #include <cmath>
 
+#include "spacehil/model/rotations.hpp"
+
 namespace spacehil {
-namespace {
-
-// dq/dt = 1/2 q (x) [0, omega_b], as 4-vectors (w, x, y, z).
-Eigen::Vector4d quat_rate(const Eigen::Vector4d& q, const Vector3d& w) {
-  const double qw = q[0], qx = q[1], qy = q[2], qz = q[3];
-  return 0.5 * Eigen::Vector4d(-qx * w.x() - qy * w.y() - qz * w.z(),
-                               qw * w.x() + qy * w.z() - qz * w.y(),
-                               qw * w.y() - qx * w.z() + qz * w.x(),
-                               qw * w.z() + qx * w.y() - qy * w.x());
-}
-
-}  // namespace
 
 FreeBody::FreeBody(const FreeBodyParameters& p, const FreeBodyState& s0) : p_(p), s_(s0) {
   const Matrix3d& I = p.I_com_body;
@@ -58,16 +48,16 @@ void FreeBody::step(double h) {
                           s_.q_ine_body.z());
   const Vector3d w = s_.omega_body;
   const Vector3d a1 = wdot(w);
-  const Eigen::Vector4d k1 = quat_rate(q, w);
+  const Eigen::Vector4d k1 = quaternion_rate(q, w);
   const Vector3d w2 = w + 0.5 * h * a1;
   const Vector3d a2 = wdot(w2);
-  const Eigen::Vector4d k2 = quat_rate(q + 0.5 * h * k1, w2);
+  const Eigen::Vector4d k2 = quaternion_rate(q + 0.5 * h * k1, w2);
   const Vector3d w3 = w + 0.5 * h * a2;
   const Vector3d a3 = wdot(w3);
-  const Eigen::Vector4d k3 = quat_rate(q + 0.5 * h * k2, w3);
+  const Eigen::Vector4d k3 = quaternion_rate(q + 0.5 * h * k2, w3);
   const Vector3d w4 = w + h * a3;
   const Vector3d a4 = wdot(w4);
-  const Eigen::Vector4d k4 = quat_rate(q + h * k3, w4);
+  const Eigen::Vector4d k4 = quaternion_rate(q + h * k3, w4);
   Eigen::Vector4d qn = q + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   qn.normalize();
   s_.q_ine_body = Eigen::Quaterniond(qn[0], qn[1], qn[2], qn[3]);

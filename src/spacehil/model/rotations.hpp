@@ -73,6 +73,16 @@ inline bool T_Theta(const Vector3d& Theta, Matrix3d& T) {
   return true;
 }
 
+// Quaternion rate for a body-frame angular velocity: dq/dt = 1/2 q (x) [0, omega_b], as
+// 4-vectors (w, x, y, z) (the satellite's and a free body's attitude integration).
+inline Eigen::Vector4d quaternion_rate(const Eigen::Vector4d& q, const Vector3d& w) {
+  const double qw = q[0], qx = q[1], qy = q[2], qz = q[3];
+  return 0.5 * Eigen::Vector4d(-qx * w.x() - qy * w.y() - qz * w.z(),
+                               qw * w.x() + qy * w.z() - qz * w.y(),
+                               qw * w.y() - qx * w.z() + qz * w.x(),
+                               qw * w.z() + qx * w.y() - qy * w.x());
+}
+
 // Rotation vector (axis * angle) of R, angle in [0, pi].
 inline Vector3d rotation_vector(const Matrix3d& R) {
   const Eigen::AngleAxisd aa(R);

@@ -5,20 +5,12 @@
 
 #include "spacehil/dynamics/momentum.hpp"
 #include "spacehil/kinematics/kinematics.hpp"
+#include "spacehil/model/rotations.hpp"
 
 namespace spacehil {
 namespace {
 
 const SatellitePose kSatFrame{};  // the satellite frame itself: r_s = 0, R = I
-
-// Quaternion rate for body-frame angular velocity: dq = 1/2 q (x) [0, omega_b].
-Eigen::Vector4d quat_rate(const Eigen::Vector4d& q, const Vector3d& w) {
-  const double qw = q[0], qx = q[1], qy = q[2], qz = q[3];
-  return 0.5 * Eigen::Vector4d(-qx * w.x() - qy * w.y() - qz * w.z(),
-                               qw * w.x() + qy * w.z() - qz * w.y(),
-                               qw * w.y() - qx * w.z() + qz * w.x(),
-                               qw * w.z() + qx * w.y() - qy * w.x());
-}
 
 Matrix3d rotation_of(const Eigen::Vector4d& q) {
   return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
@@ -107,22 +99,22 @@ bool ModelPlant::update(const VectorJ& theta, double dt) {
     const Eq7 e1 = s + 1 == substeps_ ? e_end : eq7_at(theta_prev_ + b * (theta - theta_prev_), rate);
     // Stages: k1 at (t, q), k2, k3 at the midpoint, k4 at the end. Position: dr/dt = R(q) v_b.
     const Vector6d u1 = body_velocity(e0, q, r);
-    const Eigen::Vector4d k1 = quat_rate(q, u1.tail<3>());
+    const Eigen::Vector4d k1 = quaternion_rate(q, u1.tail<3>());
     const Vector3d l1 = rotation_of(q) * u1.head<3>();
     const Eigen::Vector4d q2 = q + 0.5 * h * k1;
     const Vector3d r2 = r + 0.5 * h * l1;
     const Vector6d u2 = body_velocity(em, q2, r2);
-    const Eigen::Vector4d k2 = quat_rate(q2, u2.tail<3>());
+    const Eigen::Vector4d k2 = quaternion_rate(q2, u2.tail<3>());
     const Vector3d l2 = rotation_of(q2) * u2.head<3>();
     const Eigen::Vector4d q3 = q + 0.5 * h * k2;
     const Vector3d r3 = r + 0.5 * h * l2;
     const Vector6d u3 = body_velocity(em, q3, r3);
-    const Eigen::Vector4d k3 = quat_rate(q3, u3.tail<3>());
+    const Eigen::Vector4d k3 = quaternion_rate(q3, u3.tail<3>());
     const Vector3d l3 = rotation_of(q3) * u3.head<3>();
     const Eigen::Vector4d q4 = q + h * k3;
     const Vector3d r4 = r + h * l3;
     const Vector6d u4 = body_velocity(e1, q4, r4);
-    const Eigen::Vector4d k4 = quat_rate(q4, u4.tail<3>());
+    const Eigen::Vector4d k4 = quaternion_rate(q4, u4.tail<3>());
     const Vector3d l4 = rotation_of(q4) * u4.head<3>();
     q += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     q.normalize();
