@@ -223,6 +223,7 @@ void run_identify_command(const IdentifyCommandOptions& o, std::ostream& out, st
   j["wls"] = est(r.wls);
   j["consistent"] = est(r.consistent);
   j["ceres"] = r.ceres_report;
+  j["ceres_converged"] = r.ceres_converged;
   j["written"] = o.least_squares_only ? "wls" : "consistent";
   j["predictions"] = jval;
   {

@@ -66,7 +66,11 @@ TEST(GroundTruth, RecoversTrueBaseParametersAndPredictsTorques) {
   std::printf("worst |WLS - truth| / std: %.2f\n", worst);
 
   ASSERT_TRUE(r.consistent.valid);
+  EXPECT_TRUE(r.ceres_converged) << r.ceres_report;
   EXPECT_TRUE(r.consistent.physical());
+  // The consistent estimate's uncertainty includes the prior's information: never wider than WLS.
+  for (int k = 0; k < r.base.rank; ++k)
+    EXPECT_LE(r.consistent.base_std[k], r.wls.base_std[k] * (1.0 + 1e-6)) << r.base_names[k];
   EXPECT_LT(chi2_consistent, rank + 4.0 * std::sqrt(2.0 * rank));
   // Least squares alone fixes only the base parameters; the arm nearest the prior with those
   // base parameters (what one gets by writing the LS estimate into the prior's links) is not

@@ -51,6 +51,17 @@ void log_cholesky_map(const T* x, T* pi) {
   pi[9] = tr - J[7];
 }
 
+// d pi / d x of one link (10 x 10), by forward-mode differentiation of the map.
+Eigen::Matrix<double, 10, 10> log_cholesky_jacobian(const Vector10d& x) {
+  using Jet = ceres::Jet<double, 10>;
+  Jet xj[10], pj[10];
+  for (int k = 0; k < 10; ++k) xj[k] = Jet(x[k], k);
+  log_cholesky_map(xj, pj);
+  Eigen::Matrix<double, 10, 10> d;
+  for (int k = 0; k < 10; ++k) d.row(k) = pj[k].v.transpose();
+  return d;
+}
+
 // The prior as a regulariser: a Gaussian on the log-Cholesky coordinates about the prior's,
 //   sum_k ((x_k - x0_k) / s_k)^2,  s = 1 for alpha, d1..d3 (logarithms: relative changes),
 //   s = l for the shears and t (lengths: t is the CoM, s_ij / e^d the spread's shape),
@@ -81,15 +92,10 @@ class DataResidual final : public ceres::CostFunction {
     const Eigen::Index r = M_.rows();
     Eigen::VectorXd full(10 * n_ + nf_);
     std::vector<Eigen::Matrix<double, 10, 10>> dpi(static_cast<std::size_t>(n_));
-    using Jet = ceres::Jet<double, 10>;
     for (int i = 0; i < n_; ++i) {
-      Jet xj[10], pj[10];
-      for (int k = 0; k < 10; ++k) xj[k] = Jet(x[i][k], k);
-      log_cholesky_map(xj, pj);
-      for (int k = 0; k < 10; ++k) {
-        full[10 * i + k] = pj[k].a;
-        dpi[static_cast<std::size_t>(i)].row(k) = pj[k].v.transpose();
-      }
+      const Eigen::Map<const Vector10d> xi(x[i]);
+      log_cholesky_map(xi.data(), full.data() + 10 * i);
+      dpi[static_cast<std::size_t>(i)] = log_cholesky_jacobian(xi);
     }
     for (int k = 0; k < nf_; ++k) full[10 * n_ + k] = x[n_][k];
     Eigen::Map<Eigen::VectorXd>(residuals, r) = M_ * full - e_;
@@ -123,11 +129,13 @@ Vector10d parameters_from_log_cholesky(const Vector10d& x) {
 
 Vector10d log_cholesky_from_parameters(const Vector10d& pi) {
   Matrix4d J = pseudo_inertia(pi);
-  // A prior that is not physical (or only just) starts from the nearest positive-definite
-  // pseudo-inertia: eigenvalues raised to a small fraction of the largest.
+  // A prior that is not physical (or only just) starts from a positive-definite pseudo-inertia
+  // near it: eigenvalues raised to a fraction of the largest. A physical one is kept as it is
+  // (its spread's eigenvalues, in kg m^2, are often well below 1 % of its mass in kg).
   Eigen::SelfAdjointEigenSolver<Matrix4d> es(J);
-  const double floor = 1e-2 * std::max(1e-12, es.eigenvalues().maxCoeff());
-  if (es.eigenvalues().minCoeff() < floor) {
+  const double largest = std::max(1e-12, es.eigenvalues().maxCoeff());
+  const double floor = 1e-2 * largest;
+  if (es.eigenvalues().minCoeff() <= 1e-9 * largest) {
     const Eigen::Vector4d ev = es.eigenvalues().cwiseMax(floor);
     J = es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
   }
@@ -142,6 +150,36 @@ Vector10d log_cholesky_from_parameters(const Vector10d& pi) {
       U(1, 2) / ea, U(0, 2) / ea, U(0, 3) / ea, U(1, 3) / ea, U(2, 3) / ea;
   return x;
 }
+
+namespace {
+
+// The prior residual's weights w / s_k (PriorResidual) of one link.
+Vector10d res_weights(const ConsistentProblem& pr) {
+  const double w = std::sqrt(std::max(0.0, pr.prior_weight));
+  Vector10d r;
+  for (int k = 0; k < 10; ++k) r[k] = w / (k < 4 ? 1.0 : pr.prior_length);
+  return r;
+}
+
+// Cov(full) = D H^-1 D^T, H = (M D)^T (M D) + P^T P: M D the data residual's Jacobian in x
+// (M^T M = K^T A K, the weighted normal matrix), P the prior's (diagonal); D = d full / d x.
+// The friction block has no prior: where the data does not fix it, H is singular there and the
+// pseudo-inverse leaves those directions out.
+Eigen::MatrixXd laplace_covariance(const Eigen::MatrixXd& M, const std::vector<Vector10d>& x, int nf,
+                                   const Vector10d& prior_w) {
+  const auto n = static_cast<int>(x.size());
+  const int p = 10 * n + nf;
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(p, p);
+  for (int i = 0; i < n; ++i) D.block<10, 10>(10 * i, 10 * i) = log_cholesky_jacobian(x[static_cast<std::size_t>(i)]);
+  if (nf > 0) D.bottomRightCorner(nf, nf).setIdentity();
+  const Eigen::MatrixXd J = M * D;
+  Eigen::MatrixXd H = J.transpose() * J;
+  for (int i = 0; i < n; ++i) H.diagonal().segment<10>(10 * i) += prior_w.cwiseAbs2();
+  const Eigen::MatrixXd H_inv = H.completeOrthogonalDecomposition().pseudoInverse();
+  return D * H_inv * D.transpose();
+}
+
+}  // namespace
 
 ConsistentSolution solve_consistent(const ConsistentProblem& pr) {
   const int n = pr.n;
@@ -184,10 +222,15 @@ ConsistentSolution solve_consistent(const ConsistentProblem& pr) {
   so.parameter_tolerance = 1e-10;
   so.logging_type = ceres::SILENT;
   so.num_threads = 1;
-  so.use_nonmonotonic_steps = true;
+  // Dogleg, monotone: Levenberg-Marquardt crept along the log-Cholesky valleys (step quality
+  // ~0.25 for hundreds of iterations) and stopped at its limit; dogleg's Gauss-Newton steps
+  // reach the function tolerance in tens of iterations at a lower cost (docs/identification.md).
+  so.trust_region_strategy_type = ceres::DOGLEG;
+  so.use_nonmonotonic_steps = false;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   ConsistentSolution s;
+  s.full_covariance = laplace_covariance(M, x, nf, res_weights(pr));
   s.full.resize(p);
   for (int i = 0; i < n; ++i) s.full.segment<10>(10 * i) = parameters_from_log_cholesky(x[static_cast<std::size_t>(i)]);
   if (nf > 0) s.full.tail(nf) = f;

@@ -27,6 +27,9 @@ struct ConsistentProblem {
 
 struct ConsistentSolution {
   Eigen::VectorXd full;
+  // p x p: the covariance of `full` by the Laplace approximation at the estimate (the inverse
+  // Gauss-Newton Hessian of data + prior in log-Cholesky coordinates, mapped to full parameters).
+  Eigen::MatrixXd full_covariance;
   int iterations = 0;
   bool converged = false;
   std::string report;

@@ -307,10 +307,11 @@ IdentificationResult identify(const FixedBaseModel& prior, const std::vector<Mea
     cp.max_iterations = o.max_iterations;
     const ConsistentSolution cs = solve_consistent(cp);
     r.consistent.full = cs.full;
-    // Standard deviations: those of the weighted LS (the constraint only narrows them where it
-    // is active, which a linearised covariance cannot show).
-    fill(r.consistent, r.base.K * cs.full, Aw_inv);
+    // Standard deviations: the Laplace approximation at the estimate (data + prior); where the
+    // constraint is active it narrows them further, which a linearised covariance cannot show.
+    fill(r.consistent, r.base.K * cs.full, r.base.K * cs.full_covariance * r.base.K.transpose());
     r.ceres_iterations = cs.iterations;
+    r.ceres_converged = cs.converged;
     r.ceres_report = cs.report;
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -322,15 +323,16 @@ std::string summary_table(const IdentificationResult& r) {
   s << "identification: " << r.samples << " samples, " << r.base.rank << " base parameters of " << r.base.columns
     << ", condition number " << fmt(r.condition_number) << ", " << fmt(r.seconds, "%.2f") << " s\n";
   char line[256];
-  std::snprintf(line, sizeof line, "%-34s %11s %11s %9s %11s %9s %11s\n", "base parameter", "prior", "OLS", "+-",
-                "WLS", "+-", "consistent");
+  std::snprintf(line, sizeof line, "%-34s %11s %11s %9s %11s %9s %11s %9s\n", "base parameter", "prior", "OLS", "+-",
+                "WLS", "+-", "consistent", "+-");
   s << line;
   for (int k = 0; k < r.base.rank; ++k) {
     std::string name = r.base_names[static_cast<std::size_t>(k)];
     if (name.size() > 34) name = name.substr(0, 31) + "...";
-    std::snprintf(line, sizeof line, "%-34s %11.4g %11.4g %9.2g %11.4g %9.2g %11.4g\n", name.c_str(), r.prior_base[k],
-                  r.ols.base[k], r.ols.base_std[k], r.wls.base[k], r.wls.base_std[k],
-                  r.consistent.valid ? r.consistent.base[k] : NAN);
+    const bool c = r.consistent.valid;
+    std::snprintf(line, sizeof line, "%-34s %11.4g %11.4g %9.2g %11.4g %9.2g %11.4g %9.2g\n", name.c_str(),
+                  r.prior_base[k], r.ols.base[k], r.ols.base_std[k], r.wls.base[k], r.wls.base_std[k],
+                  c ? r.consistent.base[k] : NAN, c ? r.consistent.base_std[k] : NAN);
     s << line;
   }
   s << "torque residual RMS per joint [N m] (identification data):\n";
@@ -352,7 +354,12 @@ std::string summary_table(const IdentificationResult& r) {
   phys("OLS       ", r.ols);
   phys("WLS       ", r.wls);
   phys("consistent", r.consistent);
-  if (!r.ceres_report.empty()) s << "  Ceres: " << r.ceres_report << '\n';
+  if (!r.ceres_report.empty()) {
+    s << "  Ceres: " << r.ceres_report << '\n';
+    if (!r.ceres_converged)
+      s << "  warning: the consistent estimate stopped at its iteration limit, not at a "
+           "tolerance: compare its torque residuals with WLS's above\n";
+  }
   return s.str();
 }
 

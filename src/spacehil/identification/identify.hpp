@@ -100,6 +100,7 @@ struct IdentificationResult {
   // is not known from it; `consistent.full` is physical by construction.
   Estimate ols, wls, consistent;
   int ceres_iterations = 0;
+  bool ceres_converged = false;  // Ceres stopped on a tolerance, not at max_iterations
   std::string ceres_report;
   double seconds = 0.0;  // wall time of identify()
 };
