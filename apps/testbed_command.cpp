@@ -135,7 +135,7 @@ CLI::App* add_testbed_command(CLI::App& app, TestbedCommandOptions& o, std::ostr
                   "cycles of a bare sleep loop measured first, for reference (default 1000, at "
                   "most 1 s)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_flag("--quiet", o.quiet, "no status line and no event lines");
+  cmd->add_flag("--quiet", o.quiet, "no status line and no event lines but an aborted overlay's");
   cmd->add_option("--command-mode", o.command_mode,
                   "client command mode the overlay announces: position, torque (joint positions + "
                   "additional joint torques) or wrench (joint positions + a wrench at the flange)")
@@ -320,8 +320,10 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
   std::atomic<bool> quit{false}, done{false};
   auto drain_events = [&] {
     fri::FriEvent e;
+    // An aborted overlay is printed even when quiet: it is why a client's run ended.
     while (controller->next_event(e))
-      if (!o.quiet) err << (tty ? "\r\033[K" : "") << "testbed: " << fri::describe(e) << "\n";
+      if (!o.quiet || e.type == fri::FriEventType::OverlayAborted)
+        err << (tty ? "\r\033[K" : "") << "testbed: " << fri::describe(e) << "\n";
   };
   std::thread companion([&] {
     std::string stdin_line;
