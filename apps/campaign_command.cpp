@@ -240,7 +240,7 @@ void run_campaign_command(const CampaignCommandOptions& o, std::ostream& out, st
   }
   std::uint64_t shard = 0, shards = 1;
   if (!o.shard.empty()) {
-    if (o.mpi || o.run) throw UsageError("--shard k/K: not with --mpi or --run (a shard runs on its own pool)");
+    if (o.run) throw UsageError("--shard k/K: not with --run (which makes one run)");
     std::tie(shard, shards) = parse_shard(o.shard);
   }
   if (o.run) {
@@ -261,7 +261,7 @@ void run_campaign_command(const CampaignCommandOptions& o, std::ostream& out, st
     if (!campaign::mpi_built()) throw UsageError("--mpi: this spacehil was built without MPI");
     campaign::mpi_init();
     if (campaign::mpi_rank() != 0) eo.progress = nullptr;
-    const campaign::MpiResult r = campaign::run_mpi(c, o.out_dir, o.resume, eo);
+    const campaign::MpiResult r = campaign::run_mpi(c, o.out_dir, o.resume, eo, shard, shards);
     campaign::mpi_finalize();
     if (!r.coordinator) return;
     if (tty) err << "\n";

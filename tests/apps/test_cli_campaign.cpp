@@ -68,6 +68,16 @@ std::string campaign(const fs::path& file, const fs::path& out, const std::strin
   return r.out + r.err;
 }
 
+// `spacehil campaign FILE --out OUT --no-figure --mpi MORE` under mpirun with 3 ranks (a
+// coordinator and two workers) over shared memory, as root too; its output in LOG. The exit code.
+int mpi_campaign(const fs::path& file, const fs::path& out, const std::string& more, const fs::path& log) {
+  const std::string mpirun =
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader "
+      "mpirun --allow-run-as-root --oversubscribe -n 3 " SPACEHIL_CLI " campaign " + file.string() +
+      " --out " + out.string() + " --no-figure --mpi " + more + " > " + log.string() + " 2>&1; echo $?";
+  return std::stoi(spacehil::test::shell_output(mpirun));
+}
+
 }  // namespace
 
 TEST(CliCampaign, TableIsTheSameBytesForOneTwoWorkersAndMpi) {
@@ -86,12 +96,7 @@ TEST(CliCampaign, TableIsTheSameBytesForOneTwoWorkersAndMpi) {
   EXPECT_NE(o1.find("95 % Wilson interval"), std::string::npos) << o1;
 
   // MPI over shared memory on this machine: 3 ranks (a coordinator and two workers).
-  const std::string mpirun =
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader "
-      "mpirun --allow-run-as-root --oversubscribe -n 3 " SPACEHIL_CLI " campaign " + c.string() +
-      " --out " + (d / "mpi").string() + " --no-figure --mpi > " + (d / "mpi.txt").string() + " 2>&1; echo $?";
-  const std::string rc = spacehil::test::shell_output(mpirun);
-  ASSERT_EQ(rc, "0\n") << slurp(d / "mpi.txt");
+  ASSERT_EQ(mpi_campaign(c, d / "mpi", "", d / "mpi.txt"), 0) << slurp(d / "mpi.txt");
   EXPECT_NE(slurp(d / "mpi.txt").find("3 ranks"), std::string::npos) << slurp(d / "mpi.txt");
   EXPECT_EQ(t1, slurp(d / "mpi" / "results.csv"));
   fs::remove_all(d);
@@ -405,16 +410,12 @@ void wait_for_file(const fs::path& p) {
 
 }  // namespace
 
-TEST(CliCampaign, RunPastItsTimeLimitIsRecordedAsTimeoutAndTheCampaignGoesOn) {
-  const fs::path d = temp_dir("timeout");
-  const fs::path c = write_long_campaign(d, "time_limit_s: 0.3\n");
-  int code = -1;
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::string o = campaign(c, d / "out", "--workers 2", &code);
-  ASSERT_EQ(code, 0) << o;
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30)) << "the runs were not stopped";
-  const std::string t = slurp(d / "out" / "results.csv");
-  EXPECT_EQ(lines(d / "out" / "results.csv"), 7) << t;
+namespace {
+
+// Every one of the 6 rows of OUT/results.csv is a failed run stopped at its 0.3 s time limit.
+void expect_all_timed_out(const fs::path& out) {
+  const std::string t = slurp(out / "results.csv");
+  EXPECT_EQ(lines(out / "results.csv"), 7) << t;
   std::istringstream rows(t);
   std::string row;
   std::getline(rows, row);
@@ -422,6 +423,39 @@ TEST(CliCampaign, RunPastItsTimeLimitIsRecordedAsTimeoutAndTheCampaignGoesOn) {
     EXPECT_NE(row.find(",timeout,wall time beyond time_limit_s (0.3 s),"), std::string::npos) << row;
     EXPECT_EQ(row.substr(row.size() - 2), ",0") << row;  // failed
   }
+}
+
+}  // namespace
+
+TEST(CliCampaign, RunPastItsTimeLimitIsRecordedAsTimeoutAndTheCampaignGoesOn) {
+  const fs::path d = temp_dir("timeout");
+  const fs::path c = write_long_campaign(d, "time_limit_s: 0.3\n");
+  int code = -1;
+  auto t0 = std::chrono::steady_clock::now();
+  const std::string o = campaign(c, d / "out", "--workers 2", &code);
+  ASSERT_EQ(code, 0) << o;
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30)) << "the runs were not stopped";
+  expect_all_timed_out(d / "out");
+  // The same on MPI workers: each rank's watchdog stops its run, rank 0 records the reason.
+  t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(mpi_campaign(c, d / "mpi", "", d / "mpi.txt"), 0) << slurp(d / "mpi.txt");
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(40)) << "the MPI runs were not stopped";
+  expect_all_timed_out(d / "mpi");
+  fs::remove_all(d);
+}
+
+// A job-array task that is itself an MPI job: --shard with --mpi makes the shard's runs, the
+// same rows as the shard made by a local pool.
+TEST(CliCampaign, ShardUnderMpiHoldsTheSameRowsAsTheLocalShard) {
+  const fs::path d = temp_dir("mpi_shard");
+  const fs::path c = write_campaign(d, 10);
+  int code = -1;
+  const std::string o = campaign(c, d / "local", "--workers 2 --shard 1/3", &code);
+  ASSERT_EQ(code, 0) << o;
+  ASSERT_EQ(mpi_campaign(c, d / "mpi", "--shard 1/3", d / "mpi.txt"), 0) << slurp(d / "mpi.txt");
+  EXPECT_EQ(lines(d / "mpi" / "results.csv"), 1 + 3) << slurp(d / "mpi" / "results.csv");  // runs 1, 4, 7
+  EXPECT_EQ(slurp(d / "local" / "results.csv"), slurp(d / "mpi" / "results.csv"));
+  EXPECT_NE(slurp(d / "mpi.txt").find("shard             1/3"), std::string::npos) << slurp(d / "mpi.txt");
   fs::remove_all(d);
 }
 

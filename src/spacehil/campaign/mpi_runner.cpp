@@ -50,7 +50,8 @@ int mpi_rank() {
   return r;
 }
 
-MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, const ExecutionOptions& opt) {
+MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, const ExecutionOptions& opt,
+                  std::uint64_t shard, std::uint64_t shards) {
   MpiResult out;
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
@@ -65,7 +66,7 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
     int ok = 1;
     try {
       store = std::make_unique<ResultsStore>(c, out_dir, resume);
-      todo = store->missing(c.runs);
+      todo = store->missing(c.runs, shard, shards);
     } catch (const std::exception& e) {
       out.error = e.what();
       ok = 0;
@@ -212,7 +213,7 @@ bool mpi_built() { return false; }
 void mpi_init() {}
 void mpi_finalize() {}
 int mpi_rank() { return 0; }
-MpiResult run_mpi(const Campaign&, const std::string&, bool, const ExecutionOptions&) {
+MpiResult run_mpi(const Campaign&, const std::string&, bool, const ExecutionOptions&, std::uint64_t, std::uint64_t) {
   MpiResult r;
   r.error = "this spacehil was built without MPI (install libopenmpi-dev and rebuild)";
   r.coordinator = true;

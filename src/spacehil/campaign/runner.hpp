@@ -63,6 +63,9 @@ bool mpi_built();
 void mpi_init();
 void mpi_finalize();
 int mpi_rank();
-MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, const ExecutionOptions& options);
+// shard k of `shards`: only the runs whose index % shards == k (a job-array task that is itself
+// an MPI job), as run_local's todo from ResultsStore::missing.
+MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, const ExecutionOptions& options,
+                  std::uint64_t shard = 0, std::uint64_t shards = 1);
 
 }  // namespace spacehil::campaign
