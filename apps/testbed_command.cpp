@@ -418,7 +418,8 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
       << " send errors, " << k.lost_to_client.load() << " lost by injection)\n"
       << "answers           " << k.answers.load() << " ("
       << (answers > 0 ? 100.0 * static_cast<double>(k.on_time.load()) / answers : 0.0)
-      << " % on time, " << k.lost_from_client.load() << " lost by injection, " << k.stale.load()
+      << " % on time, " << k.answers.load() - std::min(k.answers.load(), k.on_time.load()) << " late, "
+      << k.lost_from_client.load() << " lost by injection, " << k.stale.load()
       << " reflecting unknown messages)\n"
       << "answer latency    p50 " << ms(lat.percentile(0.5)) << ", p99 " << ms(lat.percentile(0.99))
       << ", max " << ms(lat.max()) << " (deadline " << ms(controller->quality_monitor().deadline(), 1)
