@@ -230,24 +230,35 @@ struct E2e {
   fs::path scenario;
 };
 
+// Writes the client's scenario in `dir` with the client's UDP port; its path.
+using ScenarioMaker = std::function<fs::path(const fs::path& dir, int client_port)>;
+
+// The paper's experiment (every key at its default) with the client's port. These tests are
+// about the protocol, not timing: a receive timeout of 500 ms on the client and an answer
+// deadline of 20 ms on the test-bed (default: one send period), so that a scheduling hiccup of
+// a shared 2-core machine (three processes here, the relay among them) is not a loss of the
+// connection. The timing at 1 kHz with the defaults is measured in docs/performance.md.
+fs::path paper_scenario(const fs::path& dir, int client_port) {
+  const fs::path p = dir / "e2e.yaml";
+  std::ofstream(p) << "fri:\n  client_port: " << client_port << "\n  receive_timeout_ms: 500\n";
+  return p;
+}
+
 // One experiment: test-bed, relay, client for `duration` s of experiment.
-E2e run_e2e(const std::string& name, double duration, Fault fault = {}, bool quit_after = true) {
+E2e run_e2e(const std::string& name, double duration, Fault fault = {}, bool quit_after = true,
+            const ScenarioMaker& make_scenario = paper_scenario, bool testbed_plays_scenario = false) {
   E2e r;
   const fs::path dir = temp_dir(name);
   const int client_port = test::free_udp_port(), testbed_port = test::free_udp_port(),
             control_port = test::free_udp_port();
-  // The paper's experiment (every key at its default) with the client's port. These tests are
-  // about the protocol, not timing: a receive timeout of 500 ms on the client and an answer
-  // deadline of 20 ms on the test-bed (default: one send period), so that a scheduling hiccup of
-  // a shared 2-core machine (three processes here, the relay among them) is not a loss of the
-  // connection. The timing at 1 kHz with the defaults is measured in docs/performance.md.
-  r.scenario = dir / "e2e.yaml";
-  std::ofstream(r.scenario) << "fri:\n  client_port: " << client_port << "\n  receive_timeout_ms: 500\n";
+  r.scenario = make_scenario(dir, client_port);
   Relay relay(testbed_port, client_port, fault);
-  Testbed testbed({"--port", std::to_string(relay.testbed_side()), "--local-port", std::to_string(testbed_port),
-                   "--overlay-after", "0.2", "--control-port", std::to_string(control_port),
-                   "--bare-loop-cycles", "0", "--duration", "60", "--answer-deadline-ms", "20", "--quiet"},
-                  dir);
+  std::vector<std::string> args{"--port", std::to_string(relay.testbed_side()), "--local-port",
+                                std::to_string(testbed_port), "--overlay-after", "0.2", "--control-port",
+                                std::to_string(control_port), "--bare-loop-cycles", "0", "--duration", "60",
+                                "--answer-deadline-ms", "20", "--quiet"};
+  if (testbed_plays_scenario) args.insert(args.begin(), r.scenario.string());  // its robot, initial joints
+  Testbed testbed(args, dir);
   relay.start(Context{testbed.pid(), control_port});
   r.client = test::run_cli("run " + r.scenario.string() + " --realtime --robot fri:127.0.0.1:" +
                            std::to_string(relay.client_side()) + " --quiet --duration " +
@@ -259,7 +270,7 @@ E2e run_e2e(const std::string& name, double duration, Fault fault = {}, bool qui
   r.fault_reached = relay.fault_reached();
   r.states = relay.states;
   r.sent = relay.sent;
-  r.log = dir / "e2e.h5";
+  r.log = dir / (r.scenario.stem().string() + ".h5");
   return r;
 }
 
@@ -268,9 +279,10 @@ E2e run_e2e(const std::string& name, double duration, Fault fault = {}, bool qui
 // out, before the test's own fault. Such a run says nothing about the protocol: it is repeated
 // (at most twice more), and said so.
 E2e run_e2e_until_timing_allows(const std::string& name, double duration, const Fault& fault = {},
-                                bool quit_after = true) {
+                                bool quit_after = true, const ScenarioMaker& make_scenario = paper_scenario,
+                                bool testbed_plays_scenario = false) {
   for (int attempt = 1;; ++attempt) {
-    E2e r = run_e2e(name, duration, fault, quit_after);
+    E2e r = run_e2e(name, duration, fault, quit_after, make_scenario, testbed_plays_scenario);
     const bool lost_early = r.client.exit_code == 4 && !r.fault_reached;
     if (!lost_early || attempt == 3) return r;
     std::printf("[ note     ] attempt %d lost the session to timing before the test's fault, repeating: %s",
@@ -349,6 +361,57 @@ TEST(E2eFri, PaperExperimentOverLoopbackMatchesTheInProcessRun) {
               "final error %.2f vs %.2f mm\n",
               1e3 * max_diff("r_ee_ine"), max_diff("theta_measured"), 1e3 * max_diff("r_s_ine"),
               1e3 * a.summary.at("final_position_error"), 1e3 * b.summary.at("final_position_error"));
+}
+
+// A random excitation of `spacehil excite` for the paper's robot, with the client's port.
+fs::path excitation_scenario(const fs::path& dir, int client_port) {
+  const fs::path base = dir / "base.yaml", p = dir / "playback_excitation.yaml";  // excite names it so
+  std::ofstream(base) << "name: playback\nfri:\n  client_port: " << client_port << "\n  receive_timeout_ms: 500\n";
+  const test::CliRun e = test::run_cli("excite " + base.string() + " --out " + p.string() +
+                                       " --random --period 2 --harmonics 3 --periods 1 --seed 4 --quiet");
+  EXPECT_EQ(e.exit_code, 0) << e.out << e.err;
+  return p;
+}
+
+// Identification's joint-trajectory mode on a robot over FRI (issue 16: `spacehil excite` writes
+// a scenario that the runtime plays on the virtual test-bed or a real iiwa): the test-bed starts
+// at the trajectory's start, the client plays it; the commands stay within the limits, and the
+// arm moves as in the in-process run of the same scenario.
+TEST(E2eFri, ExcitationTrajectoryPlaysOverFriAsInProcess) {
+  const E2e f = run_e2e_until_timing_allows("playback", 2.0, {}, true, excitation_scenario, true);
+  ASSERT_EQ(f.client.exit_code, 0) << f.client.out << f.client.err << f.testbed_output;
+  expect_counters(f.sent);
+  expect_no_command_beyond_a_limit(f.sent);
+
+  const fs::path dir = temp_dir("playback_local");
+  const test::CliRun local = test::run_cli("run " + f.scenario.string() + " --quiet --duration 2 --out " + dir.string());
+  ASSERT_EQ(local.exit_code, 0) << local.err;
+  const io::RunLog a = io::read_run_log(f.log.string());
+  const io::RunLog b = io::read_run_log((dir / "playback_excitation.h5").string());
+  ASSERT_TRUE(a.complete);
+  ASSERT_EQ(a.records, b.records);
+  const Eigen::MatrixXd qa = a.array("theta_measured"), qb = b.array("theta_measured");
+  // The trajectory moves: otherwise agreement would say nothing.
+  const double travel = (qb.colwise().maxCoeff() - qb.colwise().minCoeff()).maxCoeff();
+  EXPECT_GT(travel, 0.2);
+  const double diff = (qa - qb).cwiseAbs().maxCoeff();
+  std::printf("playback over FRI vs in-process (2 s): max |theta| difference %.4f rad, largest joint travel %.3f rad\n",
+              diff, travel);
+  EXPECT_LT(diff, 0.05);
+}
+
+// A robot that is not at the trajectory's start (here the test-bed at the paper's initial pose):
+// the client refuses before commanding anything, naming both poses.
+TEST(E2eFri, ExcitationTrajectoryIsRefusedWhenTheRobotIsNotAtItsStart) {
+  const E2e f = run_e2e_until_timing_allows("playback_away", 2.0, {}, true, excitation_scenario, false);
+  EXPECT_NE(f.client.exit_code, 0) << f.client.out << f.client.err;
+  const std::string all = f.client.out + f.client.err;
+  EXPECT_NE(all.find("the robot is at [-26.2"), std::string::npos) << all;  // the paper's initial joints
+  EXPECT_NE(all.find(" deg, the trajectory starts at ["), std::string::npos) << all;
+  EXPECT_NE(all.find("move the robot to the trajectory's start first"), std::string::npos) << all;
+  for (const Sent& x : f.sent)
+    if (x.state == COMMANDING_ACTIVE)
+      for (std::size_t i = 0; i < x.q.size(); ++i) ASSERT_NEAR(x.q[i], x.ipo[i], 1e-9) << "a command moved joint " << i + 1;
 }
 
 void expect_lost(const E2e& f, const char* text) {

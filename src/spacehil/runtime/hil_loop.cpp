@@ -1,7 +1,9 @@
 #include "spacehil/runtime/hil_loop.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <numbers>
 #include <optional>
 
 #include "spacehil/model/rotations.hpp"
@@ -68,6 +70,10 @@ RunSummary HilLoop::run() {
     robot_.stop();
     return summary_;
   }
+  if (sc_.trajectory.enabled && !trajectory_starts_here()) {
+    robot_.stop();
+    return summary_;
+  }
   plant_.reset(sc_.satellite_initial, state_.theta_measured);
   controller_.reset();
   capture_.reset(sc_.satellite_initial);
@@ -127,6 +133,37 @@ bool HilLoop::read_robot() {
   } else {
     end(status_of(rs), robot_.error());
   }
+  return false;
+}
+
+bool HilLoop::trajectory_starts_here() {
+  // The mode commands the trajectory's velocity from wherever the robot is: a robot elsewhere
+  // (a real one not moved to the start, a test-bed started at another pose) would play it
+  // shifted, outside the limits and clearances it was designed in.
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  constexpr double kStartToleranceRad = 1.0 * kDeg;
+  sc_.trajectory.position(0.0, q_now_);
+  const int n = sc_.system.arm.n;
+  int worst = 0;
+  for (int i = 1; i < n; ++i)
+    if (std::abs(state_.theta_measured[i] - q_now_[i]) > std::abs(state_.theta_measured[worst] - q_now_[worst]))
+      worst = i;
+  const double off = std::abs(state_.theta_measured[worst] - q_now_[worst]);
+  if (off <= kStartToleranceRad) return true;
+  char num[32];
+  const auto deg = [&](const VectorJ& q) {
+    std::string t = "[";
+    for (int i = 0; i < n; ++i) {
+      std::snprintf(num, sizeof num, "%s%.2f", i ? ", " : "", q[i] / kDeg);
+      t += num;
+    }
+    return t + "]";
+  };
+  std::snprintf(num, sizeof num, "%.2f", off / kDeg);
+  end(RunStatus::ControllerFault,
+      "joint trajectory: the robot is at " + deg(state_.theta_measured) + " deg, the trajectory starts at " +
+          deg(q_now_) + " deg (joint " + std::to_string(worst + 1) + " off by " + num +
+          " deg, tolerance 1 deg): move the robot to the trajectory's start first; nothing was commanded");
   return false;
 }
 

@@ -80,6 +80,7 @@ class HilLoop {
 
  private:
   bool read_robot();           // step 1
+  bool trajectory_starts_here();  // before the first cycle; ends the run when not
   bool update_plant(double dt);  // steps 2-4
   void compute_control();      // step 5
   std::uint32_t send_command();  // step 6; the cycle's fault flags
