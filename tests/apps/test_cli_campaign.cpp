@@ -328,7 +328,7 @@ for i, r in enumerate(rows):
         assert int(f["criteria"][k][i]) == int(r[k]), k
 s = f["statistics"]
 assert s.attrs["runs"] == 6 and s.attrs["passed"] == sum(int(r["pass"]) for r in rows)
-assert s["spearman"].shape == (18, len(inputs)) and s["first_order"].shape == (18, len(inputs))
+assert s["spearman"].shape == (19, len(inputs)) and s["first_order"].shape == (19, len(inputs))
 print("ok")
 )";
   const std::string o = spacehil::test::shell_output("/usr/bin/python3 " + script.string() + " " + (d / "out").string() + " 2>&1");

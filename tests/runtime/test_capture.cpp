@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <vector>
 
@@ -126,6 +127,42 @@ TEST(Capture, TooFastATargetEndsInACleanAbortWithTheArmAtRest) {
   EXPECT_LE(worst, sc.capture.joint_deceleration * (1 + 1e-9));
 }
 
+// Detumbling within the joint torque limits: the torques a detumble demands of the servicer +
+// target (eq. 4) are checked against the arm's limits. An aggressive deceleration (a stop in
+// 1 ms cycle) demands more than the arm can give; unlimited, the outcome says so, limited to
+// half the limits, the ramp slows down, stays within them and still ends in done.
+TEST(Capture, AnAggressiveDetumbleIsLimitedToTheJointTorques) {
+  Scenario sc = shipped("major_axis_spin");
+  sc.control_period = 0.001;               // a 1 kHz loop
+  sc.capture.joint_deceleration = 1000.0;  // rad/s^2: every rate to zero in a cycle
+  sc.capture.detumble_torque_fraction = 0.0;  // not limited
+  const CaptureRun wild = run(sc);
+  ASSERT_TRUE(wild.summary.capture.grasped);
+  std::printf("[capture] detumble in one cycle: peak torque ratio %.2f\n",
+              wild.summary.capture.detumble_torque_ratio);
+  EXPECT_GT(wild.summary.capture.detumble_torque_ratio, 1.0);
+  EXPECT_EQ(wild.summary.capture.detumble_limited_cycles, 0u);
+
+  sc.capture.detumble_torque_fraction = 0.5;
+  const CaptureRun tame = run(sc);
+  const CaptureOutcome& c = tame.summary.capture;
+  std::printf("[capture] limited to 0.5: peak torque ratio %.3f, %llu limited cycles, done at %.2f s\n",
+              c.detumble_torque_ratio, static_cast<unsigned long long>(c.detumble_limited_cycles),
+              c.time_to_done);
+  EXPECT_EQ(c.final_phase, CapturePhase::Done);
+  EXPECT_TRUE(c.success);
+  EXPECT_GT(c.detumble_limited_cycles, 0u);
+  EXPECT_LE(c.detumble_torque_ratio, 0.5 + 1e-9);
+  EXPECT_GT(c.detumble_torque_ratio, 0.1);  // it did use what it was allowed
+  EXPECT_GT(c.time_to_done, wild.summary.capture.time_to_done);
+
+  // The shipped deceleration stays far inside the limits (the examples are not limited).
+  const CaptureRun plain = run(shipped("major_axis_spin"));
+  EXPECT_GT(plain.summary.capture.detumble_torque_ratio, 0.0);
+  EXPECT_LT(plain.summary.capture.detumble_torque_ratio, 1.0);
+  EXPECT_EQ(plain.summary.capture.detumble_limited_cycles, 0u);
+}
+
 TEST(Capture, TheCyclesAllocateNothing) {
   ASSERT_TRUE(test::allocation_counter_works());
   auto allocations = [](double duration) {
@@ -214,8 +251,11 @@ TEST(CaptureScenario, KeysAreCheckedAndRoundTrip) {
   EXPECT_NE(e.find("needs a target"), std::string::npos) << e;
   e = error_of("target: {mass_kg: 5}\ncapture:\n  lost_position_m: 0.001\n");
   EXPECT_NE(e.find("capture.lost_position_m"), std::string::npos) << e;
+  e = error_of("target: {mass_kg: 5}\ncapture:\n  detumble_torque_fraction: -0.5\n");
+  EXPECT_NE(e.find("capture.detumble_torque_fraction"), std::string::npos) << e;
 
-  const Scenario a = shipped("intermediate_axis_nutation");
+  Scenario a = shipped("intermediate_axis_nutation");
+  a.capture.detumble_torque_fraction = 0.7;
   const Scenario b = io::load_scenario_string(io::scenario_to_yaml(a), "again.yaml");
   EXPECT_TRUE(b.target_body.enabled);
   EXPECT_EQ(b.target_body.mass, a.target_body.mass);
@@ -224,6 +264,7 @@ TEST(CaptureScenario, KeysAreCheckedAndRoundTrip) {
   EXPECT_LT((b.target_body.r_body_fixture - a.target_body.r_body_fixture).norm(), 1e-15);
   EXPECT_EQ(b.capture.attitude_excursion_limit, a.capture.attitude_excursion_limit);
   EXPECT_EQ(b.capture.standoff, a.capture.standoff);
+  EXPECT_EQ(b.capture.detumble_torque_fraction, 0.7);
 }
 
 }  // namespace

@@ -95,5 +95,102 @@ TEST(FreeFloatingSimulation, FollowsAKnownTrajectoryToThirdOrder) {
   EXPECT_GT(mom[0] / mom[1], 3.0);
 }
 
+// A grasped target (docs/capture.md): a payload on the end effector, in MuJoCo a body welded to
+// the flange that MuJoCo merges by its own rules.
+FreeFloatingSystem grasped_system(double momentum_scale) {
+  FreeFloatingSystem s;
+  s.payload_ee = 0;
+  s.payload.mass = 60.0;
+  s.payload.com_F = Vector3d(0.02, -0.03, 0.33);
+  const Matrix3d R = test::random_rotation();
+  s.payload.I_com_F = R * Vector3d(2.0, 2.5, 3.5).asDiagonal() * R.transpose();
+  s.P_ine = test::random_vector3(momentum_scale);
+  s.L_O_ine = test::random_vector3(momentum_scale);
+  return s;
+}
+
+// Momentum [P; L about the origin] of MuJoCo's state from MuJoCo alone (mj_subtreeVel of the
+// satellite body, the root of the whole system).
+Vector6d mujoco_momentum(mujoco::MujocoModel& mj) {
+  const mjModel* m = mj.model();
+  mjData* d = mj.data();
+  mj_forward(m, d);
+  mj_subtreeVel(m, d);
+  const int b = 1;  // the satellite: the world's only child body that moves
+  const double mass = m->body_subtreemass[b];
+  const Vector3d c(d->subtree_com[3 * b], d->subtree_com[3 * b + 1], d->subtree_com[3 * b + 2]);
+  const Vector3d P = mass * Vector3d(d->subtree_linvel[3 * b], d->subtree_linvel[3 * b + 1],
+                                     d->subtree_linvel[3 * b + 2]);
+  const Vector3d L_c(d->subtree_angmom[3 * b], d->subtree_angmom[3 * b + 1], d->subtree_angmom[3 * b + 2]);
+  return (Vector6d() << P, L_c + c.cross(P)).finished();
+}
+
+// Eq. 4 and eq. 7 in their general form with a payload: the satellite velocity carries the
+// system's momentum (MuJoCo's own subtree momentum says so) and MuJoCo's forward dynamics of
+// the welded model, driven by our torques, returns the requested joint accelerations and our
+// satellite acceleration.
+TEST(FreeFloatingInverseDynamics, WithPayloadAndMomentumAgreesWithMujoco) {
+  const SystemModel model = builtin::paper_system();
+  for (int trial = 0; trial < 20; ++trial) {
+    const FreeFloatingSystem sys = grasped_system(5.0);
+    FreeFloatingInverseDynamics id(model, sys);
+    mujoco::MjcfOptions mo;
+    mo.motors = false;
+    mo.payload_ee = sys.payload_ee;
+    mo.payload = sys.payload;
+    mujoco::MujocoModel mj(model, mo);
+    const VectorJ th = test::random_joints(model.arm);
+    const VectorJ dth = test::random_joint_velocities(7, 0.5);
+    const VectorJ ddth = test::random_joint_velocities(7, 2.0);
+    const SatellitePose pose = test::random_pose(2.0);
+    const VectorJ tau = id.torques(pose, th, dth, ddth);
+    VectorV q_v(13), Q = VectorV::Zero(13);
+    q_v << id.satellite_velocity(), dth;
+    mj.clear_inputs();
+    mj.set_state(pose, th, q_v);
+    const Vector6d h = mujoco_momentum(mj);
+    const Vector6d h_sys = (Vector6d() << sys.P_ine, sys.L_O_ine).finished();
+    EXPECT_LT((h - h_sys).norm(), 1e-9 * h_sys.norm()) << "trial " << trial;
+    Q.tail(7) = tau;
+    mj.set_generalized_force(Q);
+    mj.forward();
+    const VectorV acc = mj.acceleration();
+    EXPECT_LT((acc.tail(7) - ddth).cwiseAbs().maxCoeff(), 1e-9 * (1 + ddth.cwiseAbs().maxCoeff()))
+        << "trial " << trial;
+    EXPECT_LT((acc.head<6>() - id.satellite_acceleration()).cwiseAbs().maxCoeff(),
+              1e-9 * (1 + id.satellite_acceleration().cwiseAbs().maxCoeff()));
+  }
+  // Without the payload in our model the torques differ by far more: the check sees it.
+  const FreeFloatingSystem sys = grasped_system(5.0);
+  FreeFloatingSystem bare = sys;
+  bare.payload_ee = -1;
+  FreeFloatingInverseDynamics with(model, sys), without(model, bare);
+  const VectorJ th = test::random_joints(model.arm), dth = test::random_joint_velocities(7, 0.5),
+                ddth = test::random_joint_velocities(7, 2.0);
+  const SatellitePose pose = test::random_pose(2.0);
+  EXPECT_GT((with.torques(pose, th, dth, ddth) - without.torques(pose, th, dth, ddth)).norm(), 1.0);
+}
+
+// The open-loop simulation with a payload and momentum: the simulated state keeps the system's
+// momentum (our eq. 6 of MuJoCo's state) and the joints follow the trajectory.
+TEST(FreeFloatingSimulation, KeepsTheMomentumOfAGraspedSystem) {
+  const SystemModel model = builtin::paper_system();
+  const SineTrajectory traj(builtin::paper_scenario().theta_initial);
+  const FreeFloatingSystem sys = grasped_system(3.0);
+  FreeFloatingSimOptions o;
+  o.step = 0.005;
+  o.end_at_t1 = true;
+  const auto r = simulate_free_floating(model, traj, test::random_pose(1.0), 0.0, 2.0031, o, sys);
+  EXPECT_NEAR(r.sim.t.back(), 2.0031, 1e-12);  // the shorter last step
+  EXPECT_LT(r.momentum.cwiseAbs().maxCoeff(), 1e-6 * (sys.P_ine.norm() + sys.L_O_ine.norm()));
+  VectorJ th, dth, ddth;
+  double e = 0.0;
+  for (std::size_t i = 0; i < r.sim.t.size(); ++i) {
+    traj.evaluate(r.sim.t[i], th, dth, ddth);
+    e = std::max(e, (r.sim.theta.row(static_cast<Eigen::Index>(i)).transpose() - th).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(e, 1e-5);
+}
+
 }  // namespace
 }  // namespace spacehil::validation

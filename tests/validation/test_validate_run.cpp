@@ -144,6 +144,69 @@ TEST(Validate, TorqueAnalysisReproducesTheTestbedTorques) {
   EXPECT_GT(r.torque.diff_friction->cwiseAbs().maxCoeff(), 0.05);
 }
 
+// A capture (docs/capture.md): after the grasp the system carries the target's momentum and
+// the target as a payload. Validation simulates the servicer alone up to the grasp and the
+// servicer + welded target with that momentum after it; on the ideal robot the simulation then
+// agrees with the HIL log as closely as on a paper run, while the zero-momentum simulation of
+// the bare servicer (the paper's assumption) departs by degrees. Independent checks: the logged
+// momentum (eq. 6 of the capture's own at each state) is conserved after the grasp, and the
+// simulated state keeps the logged momentum.
+TEST(Validate, CaptureRunUsesTheMomentumAndPayloadAfterTheGrasp) {
+  const fs::path dir = temp_dir("capture");
+  // A slow detumble (1 deg/s^2), so that the stack moves for a few seconds after the grasp.
+  std::ifstream in(repo_root() / "scenarios/capture/major_axis_spin.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find("\ncapture:\n");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + 10, "  joint_deceleration_deg_s2: 1\n");
+  const fs::path path = run_scenario(dir, text, "capture_major_axis_spin");
+  const io::RunLog log = io::read_run_log(path.string());
+  ValidationOptions o;
+  o.polynomial_simulation = false;
+  const ValidationResult r = validate_run(log, o);
+  const auto s = summary(r);
+  ASSERT_TRUE(s["free_floating"].contains("grasp")) << r.summary_json;
+  const double t_grasp = s["free_floating"]["grasp"]["t_s"];
+  const auto h_grasp = s["free_floating"]["grasp"]["momentum"].get<std::vector<double>>();
+  const double h_norm = std::hypot(std::hypot(h_grasp[0], h_grasp[1], h_grasp[2]),
+                                   std::hypot(h_grasp[3], h_grasp[4], h_grasp[5]));
+  ASSERT_GT(h_norm, 1e-3);
+  // The logged momentum after the grasp stays the grasp's (conservation in the HIL run).
+  const Eigen::MatrixXd& h_log = log.array("momentum");
+  double drift = 0.0;
+  for (Eigen::Index k = 0; k < h_log.rows(); ++k) {
+    if (r.t_log[static_cast<std::size_t>(k)] < t_grasp) continue;
+    for (int j = 0; j < 6; ++j) drift = std::max(drift, std::abs(h_log(k, j) - h_grasp[static_cast<std::size_t>(j)]));
+  }
+  EXPECT_LT(drift, 1e-6 * h_norm);
+  // The simulation keeps it too (to the 3rd-order integrator's accuracy).
+  EXPECT_LT(s["free_floating"]["momentum_max"].get<double>(), 1e-5 * h_norm);
+  const double ee_pos = s["verdict"]["ee_position_max_m"], sat_rot = s["verdict"]["sat_rotation_max_rad"];
+  std::printf("[validate] capture: grasp at %.3f s, |h| %.3g, ee %.4f mm, satellite %.4f deg\n", t_grasp, h_norm,
+              ee_pos * 1e3, sat_rot / kDeg);
+  EXPECT_LT(ee_pos, 1e-3);
+  EXPECT_LT(sat_rot, 0.05 * kDeg);
+  // The paper's zero-momentum simulation of the bare servicer over the whole run does not.
+  SmoothingSplineTrajectory spline(r.t_log, r.theta_measured, [] {
+    SplineOptions so;
+    so.cutoff_hz = 10.0;
+    return so;
+  }());
+  SatellitePose initial;
+  initial.r_s_ine = log.array("r_s_ine").row(0).transpose();
+  const Eigen::MatrixXd& q0 = log.array("q_ine_sat");
+  initial.R_ine_sat = Eigen::Quaterniond(q0(0, 0), q0(0, 1), q0(0, 2), q0(0, 3)).normalized().toRotationMatrix();
+  const auto naive = simulate_free_floating(r.scenario.system, spline, initial, r.t_log.front(), r.t_log.back());
+  const Eigen::Index last = static_cast<Eigen::Index>(naive.sim.t.size()) - 1;
+  const Eigen::Quaterniond qn(naive.sim.q_ine_sat(last, 0), naive.sim.q_ine_sat(last, 1), naive.sim.q_ine_sat(last, 2),
+                              naive.sim.q_ine_sat(last, 3));
+  const Eigen::Index end = q0.rows() - 1;
+  const Eigen::Quaterniond ql(q0(end, 0), q0(end, 1), q0(end, 2), q0(end, 3));
+  const double naive_rot = Eigen::AngleAxisd(qn.conjugate() * ql.normalized()).angle();
+  std::printf("[validate] capture, zero-momentum bare servicer: satellite %.3f deg at the end\n", naive_rot / kDeg);
+  EXPECT_GT(naive_rot, 20.0 * sat_rot);
+}
+
 TEST(Validate, FileLayoutReadsBackWithH5py) {
   const fs::path out = runs().dir / "paper.validation.h5";
   const auto r = test::run_cli("validate '" + runs().paper.string() + "' --quiet");

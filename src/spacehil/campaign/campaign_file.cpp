@@ -43,7 +43,7 @@ constexpr std::array<const char*, kOutcomeCount> kOutcomeNames = {
     "velocity_limited_cycles", "joint_limit_cycles",          "long_iterations",
     "dropped_commands",       "delayed_commands",            "cycles",
     "simulated_time_s",       "capture_success",             "time_to_grasp_s",
-    "residual_rate_rad_s",    "attitude_excursion_rad",
+    "residual_rate_rad_s",    "attitude_excursion_rad",      "detumble_torque_ratio",
 };
 
 // ---- YAML trees by key path -----------------------------------------------------------------

@@ -49,10 +49,11 @@ enum class Outcome {
   FinalPositionError, FinalOrientationError, TimeToConverge, MaxPositionError, SatelliteDrift,
   SatelliteRotation, VelocityLimitedCycles, JointLimitCycles, LongIterations, DroppedCommands,
   DelayedCommands, Cycles, SimulatedTime,
-  // A capture scenario's (NaN in runs without a target): 1/0, s, rad/s, rad.
-  CaptureSuccess, TimeToGrasp, ResidualRate, AttitudeExcursion,
+  // A capture scenario's (NaN in runs without a target): 1/0, s, rad/s, rad, and the peak
+  // detumbling joint torque over the limit (docs/capture.md).
+  CaptureSuccess, TimeToGrasp, ResidualRate, AttitudeExcursion, DetumbleTorqueRatio,
 };
-inline constexpr int kOutcomeCount = 17;
+inline constexpr int kOutcomeCount = 18;
 const char* outcome_name(Outcome o);  // e.g. final_position_error_m
 std::optional<Outcome> outcome_by_name(const std::string& name);
 

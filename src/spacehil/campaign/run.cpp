@@ -191,6 +191,7 @@ RunRecord execute_run(const Campaign& c, const Design& design, std::uint64_t ind
     set(Outcome::ResidualRate, s.capture.grasped ? s.capture.residual_relative_rate
                                                  : HUGE_VAL);
     set(Outcome::AttitudeExcursion, s.capture.attitude_excursion);
+    set(Outcome::DetumbleTorqueRatio, s.capture.detumble_torque_ratio);
   }
   return finish();
 }

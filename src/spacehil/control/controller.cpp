@@ -130,11 +130,17 @@ void DynamicJacobianController::update(const Matrix6J& J_d, const Vector3d& r_ee
 void DynamicJacobianController::update(
     const std::array<EndEffectorState, kMaxEndEffectors>& ee, const VectorJ& theta_m,
     const std::array<EndEffectorTarget, kMaxEndEffectors>& targets, double dt,
-    ControllerOutput& out) {
+    ControllerOutput& out, const EndEffectorPoseOverride& ov) {
   const int n_task = options_.task_n_ee;
+  auto r_of = [&](std::size_t e) -> const Vector3d& {
+    return static_cast<int>(e) == ov.ee ? ov.r_ee_ine : ee[e].r_ee_ine;
+  };
+  auto R_of = [&](std::size_t e) -> const Matrix3d& {
+    return static_cast<int>(e) == ov.ee ? ov.R_ine_ee : ee[e].R_ine_ee;
+  };
   if (n_task == 1) {
     const auto e = static_cast<std::size_t>(options_.task_ee[0]);
-    update(ee[e].J_d, ee[e].r_ee_ine, ee[e].R_ine_ee, theta_m, targets[e].r_ee_des_ine,
+    update(ee[e].J_d, r_of(e), R_of(e), theta_m, targets[e].r_ee_des_ine,
            targets[e].R_ine_ee_des, dt, out, targets[e].twist_ff_ine);
     return;
   }
@@ -142,11 +148,11 @@ void DynamicJacobianController::update(
   VectorT twist(6 * n_task);
   for (int t = 0; t < n_task; ++t) {
     const auto e = static_cast<std::size_t>(options_.task_ee[static_cast<std::size_t>(t)]);
-    out.valid = out.valid && ee[e].J_d.allFinite() && ee[e].r_ee_ine.allFinite() &&
-                ee[e].R_ine_ee.allFinite() && targets[e].twist_ff_ine.allFinite();
+    out.valid = out.valid && ee[e].J_d.allFinite() && r_of(e).allFinite() &&
+                R_of(e).allFinite() && targets[e].twist_ff_ine.allFinite();
     if (!out.valid) return;
     twist.segment<6>(6 * t) =
-        task_twist(t, ee[e].r_ee_ine, ee[e].R_ine_ee, targets[e].r_ee_des_ine,
+        task_twist(t, r_of(e), R_of(e), targets[e].r_ee_des_ine,
                    targets[e].R_ine_ee_des, targets[e].twist_ff_ine, dt, out);
     J_task_.middleRows<6>(6 * t) = ee[e].J_d;
   }

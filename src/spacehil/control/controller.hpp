@@ -58,6 +58,14 @@ struct EndEffectorTarget {
   Vector6d twist_ff_ine = Vector6d::Zero();  // [v; omega], inertial axes
 };
 
+// The pose the law compares with for one end effector instead of its own (a capture's pose
+// carried forward over the prediction horizon); ee < 0: none.
+struct EndEffectorPoseOverride {
+  int ee = -1;
+  Vector3d r_ee_ine = Vector3d::Zero();
+  Matrix3d R_ine_ee = Matrix3d::Identity();
+};
+
 struct ControllerOutput {
   VectorJ dtheta_desired;         // rad/s, after limits
   // Of the task's first end effector (the others in task_error / task_twist_desired):
@@ -89,9 +97,10 @@ class DynamicJacobianController {
               double dt, ControllerOutput& out, const Vector6d& twist_ff_ine = Vector6d::Zero());
   // The same for the task of the options: ee[e] and targets[e] are indexed by the arm's end
   // effectors (inertial frame); J_d of those the task drives are stacked.
+  // pose_override: end effector pose_override.ee is taken at that pose (its J_d stays ee's).
   void update(const std::array<EndEffectorState, kMaxEndEffectors>& ee, const VectorJ& theta_m,
               const std::array<EndEffectorTarget, kMaxEndEffectors>& targets, double dt,
-              ControllerOutput& out);
+              ControllerOutput& out, const EndEffectorPoseOverride& pose_override = {});
   const ControllerOptions& options() const { return options_; }
 
  private:

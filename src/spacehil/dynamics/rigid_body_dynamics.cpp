@@ -167,6 +167,20 @@ void forward_dynamics(const SystemModel& model, Data& d, const SatellitePose& po
   solve_mass_matrix(d, d.qdd);
 }
 
+void free_floating_joint_torques(const SystemModel& model, Data& d, const SatellitePose& pose,
+                                 const VectorJ& theta_m, const VectorV& q_v,
+                                 const VectorJ& ddtheta_m, Vector6d& a_s, VectorJ& tau_m) {
+  const int n = d.n;
+  crba(model, d, pose, theta_m);
+  nonlinear_effects(model, d, pose, theta_m, q_v);
+  Vector6d rhs = d.nle.head<6>();
+  rhs.noalias() += d.M.topRightCorner(6, n) * ddtheta_m;
+  a_s = -d.M.topLeftCorner<6, 6>().ldlt().solve(rhs);
+  tau_m = d.nle.tail(n);
+  tau_m.noalias() += d.M.bottomLeftCorner(n, 6) * a_s;
+  tau_m.noalias() += d.M.bottomRightCorner(n, n) * ddtheta_m;
+}
+
 void crba(const FixedBaseModel& model, Data& d, const VectorJ& theta_m) {
   prepare_fixed(model, d, theta_m);
   crba_joints(d, 0);

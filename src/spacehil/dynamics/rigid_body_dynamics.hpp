@@ -20,6 +20,14 @@ void nonlinear_effects(const SystemModel& model, Data& data, const SatellitePose
 void forward_dynamics(const SystemModel& model, Data& data, const SatellitePose& pose,
                       const VectorJ& theta_m, const VectorV& q_v, const VectorV& Q);
 
+// Eq. 4 with no force on the satellite (a free-floating servicer's motors only): the joint
+// torques that give the joints ddtheta_m at (pose, theta_m, q_v). Rows 1-6, M_s a_s + M_sm
+// ddtheta + c_s = 0, give the satellite's acceleration a_s (inertial axes); rows 7.., tau_m =
+// M_sm^T a_s + M_m ddtheta + c_m. A payload in data is part of the system. No allocation.
+void free_floating_joint_torques(const SystemModel& model, Data& data, const SatellitePose& pose,
+                                 const VectorJ& theta_m, const VectorV& q_v,
+                                 const VectorJ& ddtheta_m, Vector6d& a_s, VectorJ& tau_m);
+
 // ---- Fixed-base arm in gravity (nv = n) ----
 void crba(const FixedBaseModel& model, Data& data, const VectorJ& theta_m);
 void rnea(const FixedBaseModel& model, Data& data, const VectorJ& theta_m,

@@ -12,12 +12,16 @@ namespace spacehil {
 
 std::unique_ptr<SimulatedRobot> make_simulated_robot(const Arm& arm, const VectorJ& theta_initial,
                                                      const TestbedOptions& options,
-                                                     std::uint64_t seed) {
+                                                     std::uint64_t seed,
+                                                     const Vector3d& target_half_extents) {
   switch (options.kind) {
     case TestbedKind::Ideal:
       return std::make_unique<IdealRobot>(arm, theta_initial);
-    case TestbedKind::Mujoco:
-      return std::make_unique<MujocoTestbed>(arm, theta_initial, options, seed);
+    case TestbedKind::Mujoco: {
+      MujocoTestbedSettings settings;
+      settings.target_half_extents = target_half_extents;
+      return std::make_unique<MujocoTestbed>(arm, theta_initial, options, seed, settings);
+    }
   }
   throw std::invalid_argument("make_simulated_robot: unknown TestbedKind");
 }
@@ -48,7 +52,9 @@ RobotUnderTest make_robot(const Scenario& sc, const RobotSpec& spec, bool realti
     return std::make_unique<CompositeRobot>(sc.system.arm, sc.theta_initial, std::move(robot), joints);
   };
   if (!spec.fri) {
-    std::unique_ptr<SimulatedRobot> sim = make_simulated_robot(*arm, theta_initial, sc.testbed, sc.seed);
+    std::unique_ptr<SimulatedRobot> sim = make_simulated_robot(
+        *arm, theta_initial, sc.testbed, sc.seed,
+        sc.target_body.enabled ? sc.target_body.half_extents : Vector3d::Zero());
     if (sc.hardware_ee >= 0) sim = std::make_unique<CompositeRobot>(sc.system.arm, sc.theta_initial,
                                                                     std::move(sim), joints);
     r.simulated = sim.get();

@@ -17,10 +17,13 @@ namespace spacehil {
 // TestbedKind::Ideal: IdealRobot(arm, theta_initial) (the other options and the seed are not
 // used); TestbedKind::Mujoco: MujocoTestbed(arm, theta_initial, options, seed), the fixed-base arm
 // in gravity with its joint servo (friction data: the iiwa 14's, see mujoco/testbed.hpp).
-// Throws std::invalid_argument on an unknown kind and whatever the robot's constructor throws.
+// target_half_extents > 0: the MuJoCo test-bed's scene gets a capture's target box as a mocap
+// body (RobotInterface::show_target). Throws std::invalid_argument on an unknown kind and
+// whatever the robot's constructor throws.
 std::unique_ptr<SimulatedRobot> make_simulated_robot(const Arm& arm, const VectorJ& theta_initial,
                                                      const TestbedOptions& options,
-                                                     std::uint64_t seed);
+                                                     std::uint64_t seed,
+                                                     const Vector3d& target_half_extents = Vector3d::Zero());
 
 // Which robot: `spacehil run --robot` ("" or "testbed", "fri[:HOST[:PORT]]").
 struct RobotSpec {

@@ -75,6 +75,8 @@ std::map<std::string, double> summary_attributes(const RunSummary& s, const FriS
     m["capture_rms_tracking_error"] = c.rms_tracking_error;
     m["capture_energy_before"] = c.energy_before;
     m["capture_energy_after"] = c.energy_after;
+    m["capture_detumble_torque_ratio"] = c.detumble_torque_ratio;
+    m["capture_detumble_limited_cycles"] = static_cast<double>(c.detumble_limited_cycles);
     const Vector6d& hb = c.momentum_before;
     const Vector6d& ha = c.momentum_after;
     m["capture_momentum_change"] =

@@ -89,6 +89,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
         "grasp_rate_tolerance_deg_s", "grasp_rate_tolerance_rad_s", "timeout_s",
         "lost_position_m", "lost_orientation_deg", "lost_orientation_rad", "limit_time_s",
         "predict", "prediction_s", "joint_deceleration_deg_s2", "joint_deceleration_rad_s2",
+        "detumble_torque_fraction",
         "attitude_excursion_limit_deg", "attitude_excursion_limit_rad"}},
       {"satellite",
        {"mass_kg", "inertia_kgm2", "r_q_m", "mount_rotation_deg", "mount_rotation_rad",
@@ -1407,6 +1408,7 @@ void read_capture(const Section& s, CaptureOptions& c) {
   s.read("prediction_s", &Reader::nonnegative, c.prediction);
   read_in_units(s, "joint_deceleration_deg_s2", kDeg, "joint_deceleration_rad_s2", 1.0,
                 &Reader::positive, c.joint_deceleration);
+  s.read("detumble_torque_fraction", &Reader::nonnegative, c.detumble_torque_fraction);
   read_angle(s, "attitude_excursion_limit", &Reader::positive, c.attitude_excursion_limit);
   if (c.sync_position_tolerance < c.grasp_position_tolerance)
     s.fail(s.has("sync_position_tolerance_m") ? "sync_position_tolerance_m"
@@ -1838,6 +1840,7 @@ std::string scenario_to_yaml(const Scenario& s) {
     o << "  predict: " << b(cp.predict) << "\n";
     if (cp.prediction >= 0.0) o << "  prediction_s: " << num(cp.prediction) << "\n";
     o << "  joint_deceleration_rad_s2: " << num(cp.joint_deceleration) << "\n";
+    o << "  detumble_torque_fraction: " << num(cp.detumble_torque_fraction) << "\n";
     o << "  attitude_excursion_limit_rad: " << num(cp.attitude_excursion_limit) << "\n";
   }
   o << "duration_s: " << num(s.duration) << "\n";

@@ -178,6 +178,14 @@ void write_link(std::ostringstream& os, int d, const Arm& arm, int i, const Mjcf
     if (e.link != i) continue;
     os << indent(d + 1) << "<site name=\"" << names.ee_sites[k] << "\" pos=\""
        << vec3(e.p_link_ee) << "\" quat=\"" << quat(e.R_link_ee) << "\" size=\"0.01\"/>\n";
+    if (k == opt.payload_ee && opt.payload.mass > 0.0) {
+      os << indent(d + 1) << "<body name=\"payload\" pos=\"" << vec3(e.p_link_ee) << "\" quat=\""
+         << quat(e.R_link_ee) << "\">\n";
+      os << indent(d + 2) << "<inertial pos=\"" << vec3(opt.payload.com_F) << "\" mass=\""
+         << num(opt.payload.mass) << "\" " << inertia_attributes(opt.payload.I_com_F, opt.full_inertia)
+         << "/>\n";
+      os << indent(d + 1) << "</body>\n";
+    }
   }
   for (int c = i + 1; c < arm.n; ++c)
     if (arm.links[c].parent == i) write_link(os, d + 1, arm, c, names, opt);
@@ -197,6 +205,12 @@ void write_arm(std::ostringstream& os, int depth, const Arm& arm, const MjcfName
 
 void write_footer(std::ostringstream& os, const Arm& arm, const MjcfNames& names,
                   const MjcfOptions& opt) {
+  if ((opt.target_half_extents.array() > 0.0).all()) {
+    os << "    <body name=\"" << kTargetBody << "\" mocap=\"true\">\n";
+    os << "      <geom type=\"box\" size=\"" << vec3(opt.target_half_extents) << "\"" << kVisualGeom
+       << " rgba=\"0.85 0.3 0.25 1\"/>\n";
+    os << "    </body>\n";
+  }
   os << "  </worldbody>\n";
   if (opt.motors && arm.n > 0) {
     os << "  <actuator>\n";

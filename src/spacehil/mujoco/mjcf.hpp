@@ -19,6 +19,8 @@
 //                         end effectors' sites carry their (sanitised) names
 //     qpos = [r_s_ine; quat(R_ine_sat) (w,x,y,z); theta_m], qvel = [v_s; R_ine_sat^T omega_s;
 //     dtheta_m] (MuJoCo's free-joint convention, see mujoco_model.hpp).
+//                 body <payload> (MjcfOptions::payload_ee only) at the site's frame, no joint
+//     body <capture_target> (MjcfOptions::target_half_extents only) mocap, child of the world
 //   fixed base (FixedBaseModel): the same without the satellite; the arm-base body sits in the
 //     world at (r_base_ine, R_ine_base); qpos = theta_m, qvel = dtheta_m.
 // Contacts are disabled, joints carry no damping, armature, friction or stiffness, and joint
@@ -42,7 +44,20 @@ struct MjcfOptions {
   // machine precision, so MuJoCo's compiled tensors equal ours to ~1e-16.
   bool full_inertia = false;
   std::string model_name;              // empty: the arm's name
+  // A capture's target (docs/capture.md): all > 0 adds a mocap body kTargetBody under the world
+  // with a box of these half extents (no mass, no contact: a kinematic body placed through
+  // mjData::mocap_pos / mocap_quat, which the physics does not see).
+  Vector3d target_half_extents = Vector3d::Zero();
+  // A payload welded to end effector `payload_ee` (>= 0): a jointless body at the end
+  // effector's frame carrying `payload` (inertia in the end-effector frame, Data::payload's
+  // convention). MuJoCo merges it into the link's composite body by its own rules, an
+  // independent check of our parallel-axis merge (a grasped target, docs/capture.md).
+  int payload_ee = -1;
+  RigidBodyInertia payload;
 };
+
+// The mocap body of MjcfOptions::target_half_extents.
+inline constexpr const char* kTargetBody = "capture_target";
 
 // Names of the generated elements (sanitised model names; see sanitize_mjcf_name).
 struct MjcfNames {

@@ -19,9 +19,11 @@
 #include <optional>
 #include <sstream>
 #include <system_error>
+#include <tuple>
 
 #include "spacehil/io/run_log_reader.hpp"
 #include "spacehil/io/scenario_yaml.hpp"
+#include "spacehil/runtime/capture.hpp"
 
 extern char** environ;
 
@@ -334,22 +336,29 @@ void set_configuration(SceneRenderer& r, const Track& track, double t) {
 struct TargetView {
   bool on = false;
   Vector3d half_extents = Vector3d::Zero();
-  Vector3d r_q_sat = Vector3d::Zero();
-  Matrix3d R_sat_base = Matrix3d::Identity();
+  Satellite satellite;  // its mounting of the arm base
   Matrix3d R_world_base = Matrix3d::Identity();
 };
 
-void place_target(SceneRenderer& r, const Track& track, double t, const TargetView& tv) {
-  if (!tv.on || !track.has_target()) return;
-  auto [r_t, R_t] = track.target(t);
+// The target's pose in the scene's world at time t (false: none to draw).
+bool target_in_scene(const SceneRenderer& r, const Track& track, double t, const TargetView& tv,
+                     Vector3d& r_t, Matrix3d& R_t) {
+  if (!tv.on || !track.has_target()) return false;
+  std::tie(r_t, R_t) = track.target(t);
   if (r.kind() == SceneKind::Testbed) {
-    const SatellitePose sat = track.pose(t);
-    const Matrix3d R_ine_base = sat.R_ine_sat * tv.R_sat_base;
-    const Vector3d r_base = sat.r_s_ine + sat.R_ine_sat * tv.r_q_sat;
-    r_t = tv.R_world_base * (R_ine_base.transpose() * (r_t - r_base));
-    R_t = tv.R_world_base * R_ine_base.transpose() * R_t;
+    Matrix3d R_base_t;
+    Vector3d r_t_base;
+    target_in_base(tv.satellite, track.pose(t), r_t, R_t, R_base_t, r_t_base);
+    r_t = tv.R_world_base * r_t_base;
+    R_t = tv.R_world_base * R_base_t;
   }
-  r.set_box(r_t, R_t, tv.half_extents);
+  return true;
+}
+
+void place_target(SceneRenderer& r, const Track& track, double t, const TargetView& tv) {
+  Vector3d r_t;
+  Matrix3d R_t;
+  if (target_in_scene(r, track, t, tv, r_t, R_t)) r.set_box(r_t, R_t, tv.half_extents);
 }
 
 // The frames of every scene at time t, in row order (test-bed first).
@@ -373,15 +382,9 @@ void frame_scene(SceneRenderer& r, const Track& track, const std::vector<double>
   for (double t : times) {
     set_configuration(r, track, t);
     r.append_bounds(pts);
-    if (tv.on && track.has_target()) {  // the target's bounding sphere, as its box's corners
-      place_target(r, track, t, tv);
-      auto [r_t, R_t] = track.target(t);
-      if (r.kind() == SceneKind::Testbed) {
-        const SatellitePose sat = track.pose(t);
-        const Matrix3d R_ine_base = sat.R_ine_sat * tv.R_sat_base;
-        r_t = tv.R_world_base * (R_ine_base.transpose() *
-                                 (r_t - sat.r_s_ine - sat.R_ine_sat * tv.r_q_sat));
-      }
+    Vector3d r_t;
+    Matrix3d R_t;
+    if (target_in_scene(r, track, t, tv, r_t, R_t)) {  // its bounding sphere, as a box's corners
       const double h = tv.half_extents.norm();
       for (int c = 0; c < 8; ++c)
         pts.push_back(r_t + h * Vector3d(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1));
@@ -470,8 +473,7 @@ RunRenderResult render_run(const RunRenderRequest& rq, const RunRenderProgress& 
   TargetView target_view;
   target_view.on = sc.target_body.enabled;
   target_view.half_extents = sc.target_body.half_extents;
-  target_view.r_q_sat = sc.system.satellite.r_q_sat;
-  target_view.R_sat_base = sc.system.satellite.R_sat_base;
+  target_view.satellite = sc.system.satellite;
   target_view.R_world_base = sc.testbed.R_world_base;
   std::vector<Scene> scenes;
   // The camera is fixed for the run and frames the robot over the whole log (every record would

@@ -42,7 +42,7 @@ FixedBaseModel testbed_model(const Arm& arm, const TestbedOptions& o) {
   return m;
 }
 
-mujoco::MjcfOptions testbed_mjcf_options(const TestbedOptions& o) {
+mujoco::MjcfOptions testbed_mjcf_options(const TestbedOptions& o, const MujocoTestbedSettings& s) {
   mujoco::MjcfOptions mo;
   mo.timestep = o.physics_step;
   mo.integrator = "RK4";
@@ -51,6 +51,7 @@ mujoco::MjcfOptions testbed_mjcf_options(const TestbedOptions& o) {
   mo.motor_torque_limits = false;  // the servo clips; MuJoCo must not hide a missed clip
   mo.visual_geoms = false;
   mo.model_name = "spacehil_testbed";
+  mo.target_half_extents = s.target_half_extents;
   return mo;
 }
 
@@ -86,7 +87,7 @@ MujocoTestbed::MujocoTestbed(const Arm& arm, const VectorJ& theta_initial,
                              const MujocoTestbedSettings& settings)
     : model_(testbed_model(arm, options)),
       options_(options),
-      mj_(model_, testbed_mjcf_options(options)),
+      mj_(model_, testbed_mjcf_options(options, settings)),
       data_(model_),
       servo_inertia_(settings.servo_inertia),
       rng_(seed) {
@@ -186,6 +187,8 @@ void MujocoTestbed::init(const VectorJ& theta0, const JointFriction* friction) {
   lambda_.setIdentity();
   error_.reserve(256);
 
+  if (const int body = mj_name2id(m, mjOBJ_BODY, mujoco::kTargetBody); body >= 0)
+    target_mocap_ = m->body_mocapid[body];
   mj_.clear_inputs();
   mj_.set_state(theta0, VectorJ::Zero(n_));
   mj_.forward();
@@ -508,6 +511,34 @@ RobotStatus MujocoTestbed::write_wrench(const Vector6d& w) {
   wrench_ = w;
   servo_valid_ = false;
   return RobotStatus::Ok;
+}
+
+void MujocoTestbed::show_target(const Matrix3d& R_base_target, const Vector3d& r_target_base) {
+  if (target_mocap_ < 0 || !R_base_target.allFinite() || !r_target_base.allFinite()) return;
+  const Matrix3d& R_wb = model_.R_ine_base;
+  const Vector3d r = model_.r_base_ine + R_wb * r_target_base;
+  const Eigen::Quaterniond q(R_wb * R_base_target);
+  mjData* d = mj_.data();
+  double* pos = d->mocap_pos + 3 * target_mocap_;
+  double* quat = d->mocap_quat + 4 * target_mocap_;
+  for (int k = 0; k < 3; ++k) pos[k] = r[k];
+  quat[0] = q.w();
+  quat[1] = q.x();
+  quat[2] = q.y();
+  quat[3] = q.z();
+}
+
+void MujocoTestbed::target_pose_world(Matrix3d& R_world_target, Vector3d& r_target_world) const {
+  if (target_mocap_ < 0) {
+    R_world_target.setIdentity();
+    r_target_world.setZero();
+    return;
+  }
+  const mjData* d = mj_.data();
+  const double* pos = d->mocap_pos + 3 * target_mocap_;
+  const double* quat = d->mocap_quat + 4 * target_mocap_;
+  r_target_world = Vector3d(pos[0], pos[1], pos[2]);
+  R_world_target = Eigen::Quaterniond(quat[0], quat[1], quat[2], quat[3]).normalized().toRotationMatrix();
 }
 
 void MujocoTestbed::stop() {

@@ -171,6 +171,9 @@ struct MujocoTestbedSettings {
   ServoInertia servo_inertia = ServoInertia::Matrix;
   // Friction coefficients when TestbedOptions::friction; empty: iiwa14_friction() (7 joints).
   std::optional<JointFriction> friction;
+  // A capture's target box (half extents, all > 0): a kinematic mocap body in the scene, moved
+  // by show_target() to where the model says the target is relative to the arm base. Zero: none.
+  Vector3d target_half_extents = Vector3d::Zero();
 };
 
 // The law the servo follows (see above).
@@ -225,6 +228,14 @@ class MujocoTestbed final : public SimulatedRobot {
   // size, non-finite values or time, or after stop().
   RobotStatus write_position(const VectorJ& theta_target, double interpolation_time);
   void stop() override;
+  // Places the target's mocap body (MujocoTestbedSettings::target_half_extents) at this pose of
+  // the arm base frame, i.e. at (R_world_base r, R_world_base R) in MuJoCo's world; it shows from
+  // the next kinematics pass on (every advance()). Ignored without a target or for non-finite
+  // input. No allocation.
+  void show_target(const Matrix3d& R_base_target, const Vector3d& r_target_base) override;
+  bool has_target() const { return target_mocap_ >= 0; }
+  // The mocap body's pose in MuJoCo's world as last placed (mjData::mocap_pos / mocap_quat).
+  void target_pose_world(Matrix3d& R_world_target, Vector3d& r_target_world) const;
   // Selects the servo's law (setup time; allocation-free afterwards). Throws
   // std::invalid_argument for a wrong-sized or negative stiffness or a damping outside 0..1.
   void set_servo_law(ServoLaw law, const ImpedanceSettings& settings = {});
@@ -326,6 +337,7 @@ class MujocoTestbed final : public SimulatedRobot {
   VectorJ accel_ref_, nle_, f0_, dfdv_, dv_;
   VectorJ tau_gravity_, tau_motor_, tau_friction_, tau_transmitted_, tau_sensed_;
   std::uint32_t joint_limit_mask_step_ = 0;
+  int target_mocap_ = -1;  // mocap index of the target body, -1: none
 
   // Newest measurement sample.
   RobotState sample_;

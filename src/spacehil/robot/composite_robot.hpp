@@ -27,6 +27,8 @@ class CompositeRobot final : public SimulatedRobot {
   RobotStatus read(RobotState& state) override;
   RobotStatus write(const RobotCommand& command) override;
   void stop() override;
+  // The hardware chain starts at the tree's arm base: the same frame.
+  void show_target(const Matrix3d& R, const Vector3d& r) override { robot_->show_target(R, r); }
   std::string error() const override { return robot_->error(); }
   std::uint32_t flags() const override { return robot_->flags(); }
   // Advances the robot when its time is simulated (a real robot keeps its own).

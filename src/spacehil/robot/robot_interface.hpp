@@ -40,6 +40,13 @@ class RobotInterface {
   // What the robot itself did to the latest command (LogRecord FaultFlags bits: velocity
   // clipped, held at a joint limit); 0 when it executed it as sent.
   virtual std::uint32_t flags() const { return 0; }
+  // A capture's target as the model says it is, in the robot's base frame, once per cycle: the
+  // virtual test-bed moves a kinematic body there (its render and video show the approach and
+  // the grasp); a robot without a scene ignores it. Allocation-free.
+  virtual void show_target(const Matrix3d& R_base_target, const Vector3d& r_target_base) {
+    (void)R_base_target;
+    (void)r_target_base;
+  }
 };
 
 // A robot whose time is simulated: the runtime advances it by the simulated duration of each

@@ -56,11 +56,22 @@ const char* to_string(CaptureAbort r) {
   return "unknown";
 }
 
+void target_in_base(const Satellite& satellite, const SatellitePose& sat, const Vector3d& r_t_ine,
+                    const Matrix3d& R_ine_t, Matrix3d& R_base_t, Vector3d& r_t_base) {
+  const Matrix3d R_ine_base = sat.R_ine_sat * satellite.R_sat_base;
+  const Vector3d r_base_ine = sat.r_s_ine + sat.R_ine_sat * satellite.r_q_sat;
+  R_base_t.noalias() = R_ine_base.transpose() * R_ine_t;
+  r_t_base.noalias() = R_ine_base.transpose() * (r_t_ine - r_base_ine);
+}
+
 CaptureManoeuvre::CaptureManoeuvre(const Scenario& sc, double period, double command_delay)
     : sc_(sc), opt_(sc.target_body), co_(sc.capture), ee_(sc.controller.task_ee[0]),
       period_(period), data_(sc.system) {
   horizon_ = !co_.predict ? 0.0 : co_.prediction >= 0.0 ? co_.prediction : 0.5 * period + command_delay;
   out_.enabled = opt_.enabled;
+  const int n = sc.system.arm.n;
+  theta_ = sc.theta_initial;
+  for (VectorJ* v : {&tau_, &tau_rest_, &ddtheta_, &dtheta_stop_}) v->setZero(n);
 }
 
 void CaptureManoeuvre::reset(const SatellitePose& sat0) {
@@ -122,7 +133,7 @@ void CaptureManoeuvre::account(const ModelPlant& plant) {
 
 bool CaptureManoeuvre::before_control(double t, const VectorJ& theta, ModelPlant& plant,
                                       EndEffectorTarget& target, Vector6d& twist_ff,
-                                      EndEffectorState& ee_predicted) {
+                                      EndEffectorPoseOverride& ee_predicted) {
   if (phase_ == CapturePhase::Off) return true;
   const double dt = std::max(0.0, t - t_);
   t_ = t;
@@ -242,6 +253,7 @@ bool CaptureManoeuvre::before_control(double t, const VectorJ& theta, ModelPlant
   Matrix3d Rp_f = R_f;
   double d = standoff_;
   const bool closing = phase_ == CapturePhase::FinalApproach;
+  ee_predicted.ee = ee_;
   ee_predicted.r_ee_ine = e.r_ee_ine;
   ee_predicted.R_ine_ee = e.R_ine_ee;
   if (horizon_ > 0.0) {
@@ -269,12 +281,54 @@ void CaptureManoeuvre::after_control(const ControllerOutput& ctrl, double dt) {
   last_command_norm_ = ctrl.dtheta_desired.norm();
 }
 
-void CaptureManoeuvre::stop_command(double dt, ControllerOutput& ctrl) {
+const VectorJ& CaptureManoeuvre::joint_torques(const ModelPlant& plant, const VectorJ& ddtheta) {
+  const ModelPlantOutput& po = plant.output();
+  VectorV qv(6 + sc_.system.arm.n);
+  qv << po.v_s_ine, po.omega_s_ine, plant.joint_rates();
+  Vector6d a_s;
+  free_floating_joint_torques(sc_.system, data_, po.satellite, theta_, qv, ddtheta, a_s, tau_);
+  return tau_;
+}
+
+void CaptureManoeuvre::stop_command(double dt, const ModelPlant& plant, ControllerOutput& ctrl) {
   const double step = co_.joint_deceleration * dt;
-  for (int i = 0; i < ctrl.dtheta_desired.size(); ++i) {
-    double& v = ctrl.dtheta_desired[i];
-    v -= std::clamp(v, -step, step);
+  const int n = static_cast<int>(ctrl.dtheta_desired.size());
+  for (int i = 0; i < n; ++i) {
+    const double v = ctrl.dtheta_desired[i];
+    dtheta_stop_[i] = v - std::clamp(v, -step, step);
   }
+  // The grasp's own cycle already stops with the target on (the plant has it).
+  const bool detumbling = phase_ == CapturePhase::Grasp || phase_ == CapturePhase::Detumble;
+  if (out_.grasped && detumbling && dt > 0.0) {
+    // Torques are affine in the joint accelerations: tau(s) = tau_rest + s (tau_full - tau_rest)
+    // for the fraction s of this cycle's rate change. The largest s that keeps every joint
+    // within its share of the limit (a joint over it at s = 0 cannot be helped by the ramp).
+    ddtheta_.setZero();
+    tau_rest_ = joint_torques(plant, ddtheta_);
+    ddtheta_ = (dtheta_stop_ - ctrl.dtheta_desired) / dt;
+    joint_torques(plant, ddtheta_);
+    double s = 1.0;
+    if (co_.detumble_torque_fraction > 0.0) {
+      for (int i = 0; i < n; ++i) {
+        const double limit = co_.detumble_torque_fraction * sc_.system.arm.links[i].limits.torque_max;
+        const double b = tau_rest_[i], d = tau_[i] - tau_rest_[i];
+        if (!std::isfinite(limit) || std::abs(b) >= limit || std::abs(b + d) <= limit) continue;
+        s = std::min(s, ((d > 0.0 ? limit : -limit) - b) / d);
+      }
+      s = std::clamp(s, 0.0, 1.0);
+    }
+    if (s < 1.0) {
+      ++out_.detumble_limited_cycles;
+      dtheta_stop_ = ctrl.dtheta_desired + s * (dtheta_stop_ - ctrl.dtheta_desired);
+      tau_ = tau_rest_ + s * (tau_ - tau_rest_);
+    }
+    for (int i = 0; i < n; ++i) {
+      const double tmax = sc_.system.arm.links[i].limits.torque_max;
+      if (std::isfinite(tmax) && tmax > 0.0)
+        out_.detumble_torque_ratio = std::max(out_.detumble_torque_ratio, std::abs(tau_[i]) / tmax);
+    }
+  }
+  ctrl.dtheta_desired = dtheta_stop_;
   ctrl.valid = true;
   ctrl.velocity_limited = false;
   ctrl.joint_limit_active = false;

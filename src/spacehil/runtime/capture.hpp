@@ -77,7 +77,17 @@ struct CaptureOutcome {
   double rms_tracking_error = 0.0;  // m, over the synchronised phases
   Vector6d momentum_before = Vector6d::Zero(), momentum_after = Vector6d::Zero();  // at grasp
   double energy_before = 0.0, energy_after = 0.0;  // J, at the grasp
+  // Detumbling: the largest joint torque it demanded (eq. 4 of servicer + target) over the
+  // joint's torque limit, and the cycles whose deceleration was scaled down to stay within
+  // detumble_torque_fraction of the limits.
+  double detumble_torque_ratio = 0.0;
+  std::uint64_t detumble_limited_cycles = 0;
 };
+
+// A target's pose (CoM frame) in the arm base frame from its inertial pose and the satellite's:
+// eq. 12's mounting read backwards. What the virtual test-bed shows and the render draws.
+void target_in_base(const Satellite& satellite, const SatellitePose& sat, const Vector3d& r_t_ine,
+                    const Matrix3d& R_ine_t, Matrix3d& R_base_t, Vector3d& r_t_base);
 
 class CaptureManoeuvre {
  public:
@@ -90,16 +100,24 @@ class CaptureManoeuvre {
   // moves between phases (a grasp attaches the target to `plant`) and sets the desired pose and
   // the feed-forward twist of end effector `ee_` (targets[ee]). Returns true when the law is to
   // run, false when the command is the stop ramp (stop_command()).
-  // ee_predicted: the end-effector pose the law is to compare with the desired one; with
-  // prediction it is the measured pose carried forward by the end effector's own twist over the
-  // same horizon (both sides of the error at t + prediction: aiming only the fixture ahead would
-  // leave the arm a constant v * prediction in front of it).
+  // ee_predicted: the end-effector pose the law is to compare with the desired one (its ee set
+  // to the manoeuvre's); with prediction it is the measured pose carried forward by the end
+  // effector's own twist over the same horizon (both sides of the error at t + prediction:
+  // aiming only the fixture ahead would leave the arm a constant v * prediction in front of it).
   bool before_control(double t, const VectorJ& theta, ModelPlant& plant,
-                      EndEffectorTarget& target, Vector6d& twist_ff, EndEffectorState& ee_predicted);
+                      EndEffectorTarget& target, Vector6d& twist_ff,
+                      EndEffectorPoseOverride& ee_predicted);
   // After the law (tracking phases): its limit flags count towards the limits abort.
   void after_control(const ControllerOutput& ctrl, double dt);
-  // The stop ramp: each joint's rate towards zero by at most joint_deceleration * dt.
-  void stop_command(double dt, ControllerOutput& ctrl);
+  // The stop ramp: each joint's rate towards zero by at most joint_deceleration * dt; while
+  // detumbling, scaled down so that the joint torques it demands of the servicer + target
+  // (eq. 4 at the plant's state) stay within detumble_torque_fraction of the limits.
+  void stop_command(double dt, const ModelPlant& plant, ControllerOutput& ctrl);
+  // Eq. 4 of the system the capture knows (servicer, + target once grasped) with no force on the
+  // satellite: the joint torques that give the joints ddtheta at the plant's state (its pose,
+  // satellite velocity and joint rates). Into detumble_torques(). No allocation.
+  const VectorJ& joint_torques(const ModelPlant& plant, const VectorJ& ddtheta);
+  const VectorJ& detumble_torques() const { return tau_; }
   // End of run: the outcome (residual rates from the plant's last state).
   CaptureOutcome finish(const ModelPlant& plant);
   const CaptureCycle& cycle() const { return cyc_; }
@@ -130,6 +148,7 @@ class CaptureManoeuvre {
   double standoff_ = 0.0;
   double last_command_norm_ = 0.0;
   VectorJ theta_;
+  VectorJ tau_, tau_rest_, ddtheta_, dtheta_stop_;  // detumble torque check
   Vector3d r_rel_ee_ = Vector3d::Zero();  // after the grasp: target CoM in the EE frame
   Matrix3d R_ee_body_ = Matrix3d::Identity();
   Matrix3d R_sat0_ = Matrix3d::Identity();

@@ -50,6 +50,7 @@ class FaultInjectingRobot final : public RobotInterface {
   // its previous command.
   RobotStatus write(const RobotCommand& command) override;
   void stop() override { robot_.stop(); }
+  void show_target(const Matrix3d& R, const Vector3d& r) override { robot_.show_target(R, r); }
   std::string error() const override { return robot_.error(); }
   // This cycle's injected faults and the robot's own flags.
   std::uint32_t flags() const override { return flags_ | robot_.flags(); }

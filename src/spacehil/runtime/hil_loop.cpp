@@ -148,10 +148,8 @@ void HilLoop::compute_control() {
   bool track = true;
   const auto e = static_cast<std::size_t>(ee_logged_);
   if (capture_.enabled()) {
-    ee_for_law_ = plant_.output().ee;
     track = capture_.before_control(state_.t - t_robot_start_, state_.theta_measured, plant_,
-                                    targets_[e], twist_ff_[e], ee_for_law_[e]);
-    ee_for_law_[e].J_d = plant_.output().ee[e].J_d;  // after a grasp the plant has changed
+                                    targets_[e], twist_ff_[e], pose_for_law_);
   }
   // After a grasp the plant has changed: read it only now.
   const ModelPlantOutput& po = plant_.output();
@@ -160,11 +158,21 @@ void HilLoop::compute_control() {
     targets_[kk].twist_ff_ine = twist_ff_[kk] - po.ee_twist_drift_ine[kk];
   }
   if (track) {
-    controller_.update(capture_.enabled() ? ee_for_law_ : po.ee, state_.theta_measured, targets_,
-                       period_, ctrl_);
+    // A capture's end effector at its predicted pose, with the plant's J_d of now (after a
+    // grasp: of the changed system).
+    controller_.update(po.ee, state_.theta_measured, targets_, period_, ctrl_, pose_for_law_);
     if (capture_.enabled()) capture_.after_control(ctrl_, period_);
   } else {
-    capture_.stop_command(period_, ctrl_);
+    capture_.stop_command(period_, plant_, ctrl_);
+  }
+  if (capture_.enabled()) {
+    // The robot's scene shows the target where the model has it relative to the arm base.
+    const FreeBodyState& tb = capture_.cycle().target;
+    Matrix3d R_base_t;
+    Vector3d r_t_base;
+    target_in_base(sc_.system.satellite, po.satellite, tb.r_ine, tb.q_ine_body.toRotationMatrix(),
+                   R_base_t, r_t_base);
+    robot_.show_target(R_base_t, r_t_base);
   }
 }
 

@@ -107,7 +107,8 @@ class HilLoop {
   // the plant's momentum drift from it (the Dynamic Jacobian law's momentum term).
   std::array<Vector6d, kMaxEndEffectors> twist_ff_{};
   CaptureManoeuvre capture_;
-  std::array<EndEffectorState, kMaxEndEffectors> ee_for_law_;  // a capture's predicted poses
+  // A capture's predicted pose of its end effector (the plant's output is not copied: ~16 kB).
+  EndEffectorPoseOverride pose_for_law_;
   int ee_logged_ = 0;  // the task's first end effector
   double t_robot_start_ = 0.0;
   std::uint64_t cycle_ = 0;

@@ -49,6 +49,10 @@ struct CaptureOptions {
   // Detumbling after the grasp and the stop of a retreat: joint rates brought to rest at no
   // more than this deceleration (the joint torque limit's proxy).
   double joint_deceleration = 0.5;    // rad/s^2
+  // The detumble's joint torques (eq. 4 of servicer + target, at the plant's state) kept within
+  // this fraction of each joint's torque limit: a deceleration that would demand more is scaled
+  // down for the cycle (a limited rate). 0: not limited (the peak ratio is still reported).
+  double detumble_torque_fraction = 1.0;
   double attitude_excursion_limit = 20.0 * std::numbers::pi / 180.0;  // rad, success criterion
 };
 

@@ -13,26 +13,42 @@
 
 namespace spacehil::validation {
 
-FreeFloatingInverseDynamics::FreeFloatingInverseDynamics(const SystemModel& model)
-    : model_(model), data_(model) {}
+FreeFloatingInverseDynamics::FreeFloatingInverseDynamics(const SystemModel& model,
+                                                         const FreeFloatingSystem& system)
+    : model_(model), system_(system), data_(model) {
+  if (system.payload_ee >= 0) {
+    if (system.payload_ee >= model.arm.n_ee)
+      throw std::invalid_argument("free-floating inverse dynamics: no end effector " +
+                                  std::to_string(system.payload_ee) + " for the payload");
+    data_.payload[static_cast<std::size_t>(system.payload_ee)] = {true, system.payload};
+  }
+}
 
 const VectorJ& FreeFloatingInverseDynamics::torques(const VectorJ& theta, const VectorJ& dtheta,
                                                     const VectorJ& ddtheta) {
+  if (!system_.zero_momentum())
+    throw std::logic_error("free-floating inverse dynamics: with momentum the satellite pose is an input");
+  return torques(SatellitePose{}, theta, dtheta, ddtheta);
+}
+
+const VectorJ& FreeFloatingInverseDynamics::torques(const SatellitePose& pose, const VectorJ& theta,
+                                                    const VectorJ& dtheta, const VectorJ& ddtheta) {
   const int n = model_.arm.n;
-  const SatellitePose identity;
-  forward_kinematics(model_, data_, identity, theta);
+  forward_kinematics(model_, data_, pose, theta);
   compute_momentum_matrices(model_, data_);
-  v_sat_ = spacehil::satellite_velocity(data_, dtheta);  // eq. 7, zero momentum
+  if (system_.zero_momentum()) {
+    v_sat_ = spacehil::satellite_velocity(data_, dtheta);  // eq. 7, zero momentum
+  } else {
+    // Eq. 7, general form (inertial axes at this pose; H2, H3 about the satellite CoM).
+    Vector6d y;
+    y.head<3>() = system_.P_ine;
+    y.tail<3>() = system_.L_O_ine - pose.r_s_ine.cross(system_.P_ine);
+    y.noalias() -= data_.H3 * dtheta;
+    v_sat_ = solve_H2(data_, y);
+  }
   VectorV q_v(6 + n);
   q_v << v_sat_, dtheta;
-  crba(model_, data_, identity, theta);
-  nonlinear_effects(model_, data_, identity, theta, q_v);
-  // Rows 1-6 of eq. 4 with no satellite force: M_s a_s + M_sm ddtheta + c_s = 0.
-  const Matrix6d M_s = data_.M.topLeftCorner<6, 6>();
-  const Vector6d rhs = -(data_.M.topRightCorner(6, n) * ddtheta + data_.nle.head<6>());
-  a_sat_ = M_s.ldlt().solve(rhs);
-  tau_ = data_.M.bottomLeftCorner(n, 6) * a_sat_ + data_.M.bottomRightCorner(n, n) * ddtheta +
-         data_.nle.tail(n);
+  free_floating_joint_torques(model_, data_, pose, theta, q_v, ddtheta, a_sat_, tau_);
   return tau_;
 }
 
@@ -61,7 +77,8 @@ void put_quaternion(Eigen::MatrixXd& m, Eigen::Index row, const Eigen::Quaternio
 FreeFloatingSimResult simulate_free_floating(const SystemModel& model,
                                              const TrajectoryApproximation& trajectory,
                                              const SatellitePose& initial, double t0, double t1,
-                                             const FreeFloatingSimOptions& options) {
+                                             const FreeFloatingSimOptions& options,
+                                             const FreeFloatingSystem& system) {
   const int n = model.arm.n;
   if (trajectory.n() != n) throw std::invalid_argument("free-floating simulation: the trajectory has " +
                                                        std::to_string(trajectory.n()) + " joints, the model " +
@@ -69,7 +86,10 @@ FreeFloatingSimResult simulate_free_floating(const SystemModel& model,
   const double h = options.step;
   if (!(h > 0.0) || !std::isfinite(h)) throw std::invalid_argument("free-floating simulation: step must be > 0");
   if (!(t1 > t0)) throw std::invalid_argument("free-floating simulation: empty time span");
-  const auto steps = static_cast<Eigen::Index>(std::floor((t1 - t0) / h + 1e-9));
+  auto steps = static_cast<Eigen::Index>(std::floor((t1 - t0) / h + 1e-9));
+  const double rest = (t1 - t0) - static_cast<double>(steps) * h;
+  const bool partial = options.end_at_t1 && rest > 1e-9 * h;
+  if (partial) ++steps;
 
   mujoco::MjcfOptions mo;
   mo.motors = false;
@@ -77,6 +97,8 @@ FreeFloatingSimResult simulate_free_floating(const SystemModel& model,
   mo.visual_geoms = false;
   mo.timestep = h;
   mo.model_name = "spacehil_validation_free_floating";
+  mo.payload_ee = system.payload_ee;
+  mo.payload = system.payload;
   mujoco::MujocoModel mj(model, mo);
   mjModel* m = mj.model();
   mjData* d = mj.data();
@@ -84,15 +106,21 @@ FreeFloatingSimResult simulate_free_floating(const SystemModel& model,
   const int ee = mj.ee_site();
   if (ee < 0) throw std::runtime_error("free-floating simulation: the MJCF has no end-effector site");
 
-  FreeFloatingInverseDynamics id(model);
+  FreeFloatingInverseDynamics id(model, system);
+  const bool general = !system.zero_momentum();
   VectorJ th, dth, ddth;
   trajectory.evaluate(t0, th, dth, ddth);
-  id.torques(th, dth, ddth);
-  // Initial state: zero momentum; id's satellite velocity is in satellite axes = inertial
-  // axes turned by R_ine_sat.
   VectorV q_v(6 + n);
-  q_v.head<3>() = initial.R_ine_sat * id.satellite_velocity().head<3>();
-  q_v.segment<3>(3) = initial.R_ine_sat * id.satellite_velocity().tail<3>();
+  if (general) {  // the system's momentum: eq. 7 at the initial pose, inertial axes
+    id.torques(initial, th, dth, ddth);
+    q_v.head<6>() = id.satellite_velocity();
+  } else {
+    // Zero momentum: id's satellite velocity is in satellite axes = inertial axes turned by
+    // R_ine_sat.
+    id.torques(th, dth, ddth);
+    q_v.head<3>() = initial.R_ine_sat * id.satellite_velocity().head<3>();
+    q_v.segment<3>(3) = initial.R_ine_sat * id.satellite_velocity().tail<3>();
+  }
   q_v.tail(n) = dth;
   mj.set_state(initial, th, q_v);
 
@@ -110,10 +138,12 @@ FreeFloatingSimResult simulate_free_floating(const SystemModel& model,
   r.tau_drive.setZero(steps + 1, n);
   r.momentum.setZero(steps + 1, 6);
   Data core(model);
+  if (system.payload_ee >= 0) core.payload[static_cast<std::size_t>(system.payload_ee)] = {true, system.payload};
 
   auto accelerate = [&](double t) {  // qacc at the state in d, torques of time t
     trajectory.evaluate(t, th, dth, ddth);
-    const VectorJ& tau = id.torques(th, dth, ddth);
+    // With momentum the torques depend on the satellite's pose: the simulated one.
+    const VectorJ& tau = general ? id.torques(mj.satellite_pose(), th, dth, ddth) : id.torques(th, dth, ddth);
     mju_zero(d->qfrc_applied, nv);
     for (int j = 0; j < n; ++j) d->qfrc_applied[6 + j] = tau[j];
     mj_forward(m, d);
@@ -135,16 +165,23 @@ FreeFloatingSimResult simulate_free_floating(const SystemModel& model,
     r.sim.r_ee_ine.row(k) = r_ee.transpose();
     put_quaternion(r.sim.q_ine_ee, k, Eigen::Quaterniond(R_ee));
     r.sim.Theta_ee_ine.row(k) = euler_zyx_from_matrix(R_ee).transpose();
-    // Momentum of the simulated state by our core (conservation check: stays zero).
+    // Momentum of the simulated state by our core, about the origin, less the system's
+    // (conservation check: stays zero).
     forward_kinematics(model, core, pose, theta);
     compute_momentum_matrices(model, core);
-    r.momentum.row(k) = momentum(core, mj.velocity()).transpose();
+    Vector6d hk = momentum(core, mj.velocity());
+    hk.tail<3>() += pose.r_s_ine.cross(hk.head<3>());
+    hk.head<3>() -= system.P_ine;
+    hk.tail<3>() -= system.L_O_ine;
+    r.momentum.row(k) = hk.transpose();
   };
 
   record(0, t0);
   int last_percent = -1;
   for (Eigen::Index k = 0; k < steps; ++k) {
     const double t = t0 + static_cast<double>(k) * h;
+    const bool last_partial = partial && k + 1 == steps;
+    const double hk = last_partial ? rest : h;
     mju_copy(qpos0.data(), d->qpos, nq);
     mju_copy(qvel0.data(), d->qvel, nv);
     for (int s = 0; s < S; ++s) {
@@ -156,11 +193,11 @@ FreeFloatingSimResult simulate_free_floating(const SystemModel& model,
             a += Tableau::a[s][j] * ka[j][static_cast<std::size_t>(i)];
           }
           comb[static_cast<std::size_t>(i)] = v;
-          d->qvel[i] = qvel0[static_cast<std::size_t>(i)] + h * a;
+          d->qvel[i] = qvel0[static_cast<std::size_t>(i)] + hk * a;
         }
         mju_copy(d->qpos, qpos0.data(), nq);
-        mj_integratePos(m, d->qpos, comb.data(), h);
-        accelerate(t + Tableau::c[s] * h);
+        mj_integratePos(m, d->qpos, comb.data(), hk);
+        accelerate(t + Tableau::c[s] * hk);
       } else if (k == 0) {
         accelerate(t);
       }  // stage 0 of later steps: d already holds f(t, x) from record()
@@ -174,16 +211,16 @@ FreeFloatingSimResult simulate_free_floating(const SystemModel& model,
         a += Tableau::b[j] * ka[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)];
       }
       comb[static_cast<std::size_t>(i)] = v;
-      d->qvel[i] = qvel0[static_cast<std::size_t>(i)] + h * a;
+      d->qvel[i] = qvel0[static_cast<std::size_t>(i)] + hk * a;
     }
     mju_copy(d->qpos, qpos0.data(), nq);
-    mj_integratePos(m, d->qpos, comb.data(), h);
+    mj_integratePos(m, d->qpos, comb.data(), hk);
     mju_normalize4(d->qpos + 3);
     for (int i = 0; i < nq; ++i)
       if (!std::isfinite(d->qpos[i]))
         throw std::runtime_error("free-floating simulation: MuJoCo state not finite at t = " +
-                                 std::to_string(t + h) + " s");
-    record(k + 1, t + h);
+                                 std::to_string(t + hk) + " s");
+    record(k + 1, t + hk);
     if (options.progress) {
       const int percent = static_cast<int>(100 * (k + 1) / steps);
       if (percent != last_percent) {

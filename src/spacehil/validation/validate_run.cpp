@@ -13,6 +13,7 @@
 #include "spacehil/io/scenario_yaml.hpp"
 #include "spacehil/model/rotations.hpp"
 #include "spacehil/mujoco/testbed.hpp"
+#include "spacehil/runtime/capture.hpp"
 
 namespace spacehil::validation {
 namespace {
@@ -79,17 +80,85 @@ FreeFloatingSeries resample_log(const io::RunLog& log, const std::vector<double>
   return s;
 }
 
+// A capture's grasp in the log: from its record on, the target is a payload of the end
+// effector and the system carries the momentum logged there (servicer + target, eq. 6).
+struct GraspSplit {
+  double t = 0.0;
+  FreeFloatingSystem after;
+};
+
+std::optional<GraspSplit> grasp_of(const io::RunLog& log, const std::vector<double>& t_log,
+                                   const Scenario& sc) {
+  if (!sc.target_body.enabled || !log.has("capture_phase") || !log.has("momentum") ||
+      !log.has("r_target_ine") || !log.has("q_ine_target"))
+    return std::nullopt;
+  const std::vector<double>& phase = log.scalar("capture_phase");
+  const auto it = std::find(phase.begin(), phase.end(), static_cast<double>(CapturePhase::Grasp));
+  if (it == phase.end()) return std::nullopt;
+  const auto k = static_cast<Eigen::Index>(it - phase.begin());
+  GraspSplit g;
+  g.t = t_log[static_cast<std::size_t>(k)];
+  // The target's pose in the end-effector frame at the grasp (as ModelPlant::capture puts it).
+  const Matrix3d R_ee = matrix_from_euler_zyx(log.array("Theta_ee_ine").row(k).transpose());
+  const Vector3d r_ee = log.array("r_ee_ine").row(k).transpose();
+  const Matrix3d R_t = quat_row(log.array("q_ine_target"), k).toRotationMatrix();
+  const Vector3d r_t = log.array("r_target_ine").row(k).transpose();
+  const Matrix3d R_ee_t = R_ee.transpose() * R_t;
+  g.after.payload_ee = sc.controller.task_ee[0];
+  g.after.payload.mass = sc.target_body.mass;
+  g.after.payload.com_F = R_ee.transpose() * (r_t - r_ee);
+  g.after.payload.I_com_F = R_ee_t * sc.target_body.I_com_body * R_ee_t.transpose();
+  const Eigen::RowVectorXd h = log.array("momentum").row(k);
+  g.after.P_ine = h.head<3>().transpose();
+  g.after.L_O_ine = h.tail<3>().transpose();
+  return g;
+}
+
+// b's rows after its first (the instant a ends at) appended to a.
+void append(FreeFloatingSimResult& a, const FreeFloatingSimResult& b) {
+  auto stack = [](Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
+    Eigen::MatrixXd z(x.rows() + y.rows() - 1, x.cols());
+    z << x, y.bottomRows(y.rows() - 1);
+    x = std::move(z);
+  };
+  a.sim.t.insert(a.sim.t.end(), b.sim.t.begin() + 1, b.sim.t.end());
+  using Pair = std::pair<Eigen::MatrixXd*, const Eigen::MatrixXd*>;
+  for (const Pair& p : {Pair{&a.sim.theta, &b.sim.theta}, Pair{&a.sim.r_s_ine, &b.sim.r_s_ine},
+                        Pair{&a.sim.q_ine_sat, &b.sim.q_ine_sat}, Pair{&a.sim.Theta_s_ine, &b.sim.Theta_s_ine},
+                        Pair{&a.sim.r_ee_ine, &b.sim.r_ee_ine}, Pair{&a.sim.q_ine_ee, &b.sim.q_ine_ee},
+                        Pair{&a.sim.Theta_ee_ine, &b.sim.Theta_ee_ine}, Pair{&a.tau_drive, &b.tau_drive},
+                        Pair{&a.momentum, &b.momentum}})
+    stack(*p.first, *p.second);
+}
+
 ComparisonSet compare(const io::RunLog& log, const std::vector<double>& t_log, const SystemModel& model,
                       const TrajectoryApproximation& traj, const ValidationOptions& o,
-                      const std::string& stage) {
+                      const std::string& stage, const std::optional<GraspSplit>& grasp) {
   ComparisonSet c;
   SatellitePose initial;
   initial.r_s_ine = log.array("r_s_ine").row(0).transpose();
   initial.R_ine_sat = quat_row(log.array("q_ine_sat"), 0).toRotationMatrix();
   FreeFloatingSimOptions so;
   so.step = o.step;
-  if (o.progress) so.progress = [&](double f) { o.progress(stage, f); };
-  c.sim = simulate_free_floating(model, traj, initial, t_log.front(), t_log.back(), so);
+  const double t0 = t_log.front(), t1 = t_log.back();
+  if (!grasp || !(grasp->t > t0 + o.step && grasp->t < t1 - o.step)) {
+    if (o.progress) so.progress = [&](double f) { o.progress(stage, f); };
+    c.sim = simulate_free_floating(model, traj, initial, t0, t1, so);
+  } else {
+    // The servicer alone (zero momentum) up to the grasp; from the pose it has reached there,
+    // the servicer with the target welded on and the momentum both had (eq. 7, general form).
+    const double split = (grasp->t - t0) / (t1 - t0);
+    if (o.progress) so.progress = [&](double f) { o.progress(stage, split * f); };
+    so.end_at_t1 = true;
+    c.sim = simulate_free_floating(model, traj, initial, t0, grasp->t, so);
+    SatellitePose at_grasp;
+    const Eigen::Index last = static_cast<Eigen::Index>(c.sim.sim.t.size()) - 1;
+    at_grasp.r_s_ine = c.sim.sim.r_s_ine.row(last).transpose();
+    at_grasp.R_ine_sat = quat_row(c.sim.sim.q_ine_sat, last).toRotationMatrix();
+    if (o.progress) so.progress = [&](double f) { o.progress(stage, split + (1.0 - split) * f); };
+    so.end_at_t1 = false;
+    append(c.sim, simulate_free_floating(model, traj, at_grasp, grasp->t, t1, so, grasp->after));
+  }
   const int n = model.arm.n;
   c.hil = resample_log(log, t_log, c.sim.sim.t, n);
   const auto K = static_cast<Eigen::Index>(c.sim.sim.t.size());
@@ -271,10 +340,12 @@ ValidationResult validate_run(const io::RunLog& log, const ValidationOptions& o)
   r.sim_spline_error = r.sim_spline_theta - r.theta_measured;
   if (o.progress) o.progress("approximating joint trajectories", 1.0);
 
-  r.free_floating = compare(log, r.t_log, r.scenario.system, spline_sim, o, "free-floating simulation (spline)");
+  const std::optional<GraspSplit> grasp = grasp_of(log, r.t_log, r.scenario);
+  r.free_floating =
+      compare(log, r.t_log, r.scenario.system, spline_sim, o, "free-floating simulation (spline)", grasp);
   if (o.polynomial_simulation)
-    r.free_floating_polynomial =
-        compare(log, r.t_log, r.scenario.system, poly, o, "free-floating simulation (polynomial)");
+    r.free_floating_polynomial = compare(log, r.t_log, r.scenario.system, poly, o,
+                                         "free-floating simulation (polynomial)", grasp);
 
   // Fixed-base arm as the test-bed mounts it: with a hardware_arm, the chain the robot plays
   // (the other joints have no hardware, hence no torques; their columns stay zero).
@@ -352,6 +423,17 @@ ValidationResult validate_run(const io::RunLog& log, const ValidationOptions& o)
   r.notes.push_back("free-floating simulation vs HIL log: end effector within " + fmt("%.3g", ee_pos * 1e3) +
                     " mm and " + fmt("%.3g", ee_rot * deg) + " deg, satellite attitude within " +
                     fmt("%.3g", s_rot * deg) + " deg");
+  if (grasp) {
+    const Vector6d h = (Vector6d() << grasp->after.P_ine, grasp->after.L_O_ine).finished();
+    s["free_floating"]["grasp"] = {{"t_s", grasp->t},
+                                   {"payload_mass_kg", grasp->after.payload.mass},
+                                   {"momentum", std::vector<double>(h.data(), h.data() + 6)}};
+    r.notes.push_back("a capture: the simulation runs the servicer alone (zero momentum) up to the "
+                      "grasp at " + fmt("%.3f", grasp->t) + " s, then the servicer with the target "
+                      "welded to its end effector and the momentum of both (|P| = " +
+                      fmt("%.3g", grasp->after.P_ine.norm()) + " N s, |L_O| = " +
+                      fmt("%.3g", grasp->after.L_O_ine.norm()) + " N m s; eq. 7 in its general form)");
+  }
   if (noise || delay) {
     r.notes.push_back(std::string("this run had ") + (noise ? "measurement noise" : "") +
                       (noise && delay ? " and " : "") + (delay ? "injected delay/loop faults" : "") +
