@@ -36,17 +36,19 @@ def quat_angle(q, q0):
     return 2.0 * np.arccos(np.clip(d, -1.0, 1.0))
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(prog="spacehil_report.capture")
-    ap.add_argument("log")
-    ap.add_argument("--out", default=None)
-    a = ap.parse_args(argv)
-    d = read(a.log)
-    if "capture_phase" not in d or not np.any(d["capture_phase"]):
-        print(f"{a.log}: no capture in this run log", file=sys.stderr)
-        return 2
-    import matplotlib
-    matplotlib.use("Agg")
+def has_capture(d):
+    """True when the log's datasets (read()) hold a capture: a phase other than off."""
+    return "capture_phase" in d and bool(np.any(d["capture_phase"]))
+
+
+def grasp_time(d):
+    """Time of the first cycle in the grasp phase, or None."""
+    grasp = d["t"][d["capture_phase"].astype(int) == 4]
+    return float(grasp[0]) if len(grasp) else None
+
+
+def capture_figure(d, title):
+    """The six panels (module docstring) as a matplotlib figure."""
     import matplotlib.pyplot as plt
 
     t = d["t"]
@@ -61,8 +63,7 @@ def main(argv=None):
     T = d["kinetic_energy"]
     w_rel = np.linalg.norm(d["omega_target_ine"] - d["omega_s_ine"], axis=1)
     att = quat_angle(d["q_ine_sat"], d["q_ine_sat"][0])
-    grasp = t[ph == 4]
-    t_g = grasp[0] if len(grasp) else None
+    t_g = grasp_time(d)
 
     fig, ax = plt.subplots(3, 2, figsize=(10.5, 8.0), sharex=True)
     tiny = 1e-9
@@ -88,8 +89,24 @@ def main(argv=None):
         a_.grid(True, alpha=0.3)
     for a_ in ax[2]:
         a_.set_xlabel("time [s]")
-    fig.suptitle(os.path.basename(a.log) + ("" if t_g is None else f" (grasp at {t_g:.2f} s)"))
+    fig.suptitle(title + ("" if t_g is None else f" (grasp at {t_g:.2f} s)"))
     fig.tight_layout()
+    return fig
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="spacehil_report.capture")
+    ap.add_argument("log")
+    ap.add_argument("--out", default=None)
+    a = ap.parse_args(argv)
+    d = read(a.log)
+    if not has_capture(d):
+        print(f"{a.log}: no capture in this run log", file=sys.stderr)
+        return 2
+    import matplotlib
+    matplotlib.use("Agg")
+
+    fig = capture_figure(d, os.path.basename(a.log))
     out = a.out or os.path.dirname(os.path.abspath(a.log))
     os.makedirs(out, exist_ok=True)
     for ext in ("png", "svg"):

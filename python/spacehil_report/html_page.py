@@ -465,9 +465,53 @@ def frames_block(rows, out_dir):
             "paper's camera frames at t = 0, 6.6, 13.3 and 20 s.</p>" + items)
 
 
-def contents(specs, frames):
+CAPTURE_PHASES = ["off", "approach", "synchronise", "final approach", "grasp", "detumble",
+                  "done", "retreat", "aborted"]
+CAPTURE_ABORTS = ["none", "timeout before the grasp", "lost tracking of the fixture",
+                  "velocity or joint limits engaged too long", "the model plant rejected the grasp"]
+
+
+def _name(names, value):
+    i = int(value)
+    return names[i] if 0 <= i < len(names) else str(i)
+
+
+def capture_section(log, out_dir, stem):
+    """The capture's outcomes (run summary attributes) and its figure (capture.capture_figure)."""
+    a = log.attrs
+
+    def g(key):
+        return float(a.get(f"summary_capture_{key}", float("nan")))
+
+    rows = [("success", "yes" if g("success") == 1 else "no"),
+            ("final phase", _name(CAPTURE_PHASES, g("final_phase"))),
+            ("abort reason", _name(CAPTURE_ABORTS, g("abort_reason"))),
+            ("time to grasp / to done", f"{fmt(g('time_to_grasp'))} / {fmt(g('time_to_done'))} s"),
+            ("tracking error once synchronised: max / RMS",
+             f"{_mm(g('max_tracking_error'))} / {_mm(g('rms_tracking_error'))} mm"),
+            ("momentum change across the grasp (relative)", fmt(g("momentum_change"))),
+            ("kinetic energy before / after the grasp",
+             f"{fmt(g('energy_before'))} / {fmt(g('energy_after'))} J"),
+            ("residual rate relative to the servicer / of the stack",
+             f"{_deg(g('residual_relative_rate'))} / {_deg(g('residual_stack_rate'))} deg/s"),
+            ("servicer attitude excursion", f"{_deg(g('attitude_excursion'))} deg")]
+    if "summary_capture_detumble_torque_ratio" in a:
+        rows.append(("peak detumbling torque / joint torque limit", fmt(g("detumble_torque_ratio"))))
+    png, svg = f"{stem}.png", f"{stem}.svg"
+    fig = (f"<figure id='capture_figure'><img src='{data_uri(os.path.join(out_dir, png))}' "
+           f"alt='capture'><figcaption><b>Capture.</b> The fixture relative to the end effector "
+           f"(log scale), the phase timeline, servicer + target momentum relative to its start "
+           f"and the kinetic energy across the grasp (dashed line), the target's rate relative "
+           f"to the servicer (detumbling) and the servicer's attitude excursion. "
+           f"<a href='{esc(svg)}'>SVG</a> | <a href='{esc(png)}'>PNG</a></figcaption></figure>")
+    return "<h2 id='capture'>Capture of the target</h2>" + kv_table(rows) + fig
+
+
+def contents(specs, frames, capture=False):
     links = [("scenario", "Scenario"), ("run", "Run summary"), ("paper", "Paper vs ours"),
              ("validation", "Validation summary"), ("disturbances", "Delay and noise")]
+    if capture:
+        links.append(("capture", "Capture"))
     if frames is not None:
         links.append(("fig07", "Figure 7"))
     links += [(f"fig{s.number:02d}", f"Figure {s.number}") for s in specs]

@@ -25,6 +25,7 @@ from .scenario import disturbances, parse_scenario_yaml
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 FIGURE_COUNT = 10  # paper figures 8-17 (figures.FIGURES; checked by the tests)
+CAPTURE_STEM = "capture"  # a capture run's figure (capture.py, docs/capture.md)
 
 
 class Progress:
@@ -145,6 +146,18 @@ def build(args, progress):
     dist = disturbances(settings, log.data["faults"], ctx.long.index.size, ctx.long.nominal,
                         val.summary.get("verdict"))
     tables = summary_html(ctx, settings, dist)
+    from . import capture
+    cap = capture.read(args.log)
+    has_capture = capture.has_capture(cap)
+    if has_capture:
+        progress.total += 1
+        progress.step("capture figure")
+        try:
+            save_figure(capture.capture_figure(cap, os.path.basename(args.log)), args.out,
+                        CAPTURE_STEM)
+        except OSError as e:
+            raise ReportError(os.path.join(args.out, CAPTURE_STEM), f"cannot write ({e.strerror})")
+        tables.append(hp.capture_section(log, args.out, CAPTURE_STEM))
     for spec in FIGURES:
         progress.step(f"figure {spec.number}: {spec.stem}")
         try:
@@ -155,7 +168,7 @@ def build(args, progress):
     frames = copy_frames(frame_paths, args.out) if frame_paths is not None else None
     created = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     rows = None if frames is None else group_rows(frames)
-    body = [hp.header_section(log, val, created), hp.contents(FIGURES, frames), *tables,
+    body = [hp.header_section(log, val, created), hp.contents(FIGURES, frames, has_capture), *tables,
             "<h2 id='figures'>Figures</h2>", hp.frames_block(rows, args.out),
             *(hp.figure_block(spec, args.out) for spec in FIGURES)]
     index = os.path.join(args.out, "index.html")

@@ -120,15 +120,20 @@ class Fixture:
     real_validation = False
 
 
+def run_scenario(scenario, out_dir):
+    """`spacehil run SCENARIO --out OUT_DIR`; raises when it fails."""
+    run = subprocess.run([spacehil_cli(), "run", scenario, "--out", out_dir, "--quiet"],
+                         capture_output=True, text=True, timeout=120)
+    if run.returncode != 0:
+        raise RuntimeError(f"spacehil run failed ({run.returncode}): {run.stderr}")
+
+
 def setUpModule():
     Fixture.tmp = tempfile.mkdtemp(prefix="spacehil_report_test_")
     scenario = os.path.join(Fixture.tmp, "report_test.yaml")
     with open(scenario, "w") as f:
         f.write(SCENARIO)
-    run = subprocess.run([spacehil_cli(), "run", scenario, "--out", Fixture.tmp, "--quiet"],
-                         capture_output=True, text=True, timeout=120)
-    if run.returncode != 0:
-        raise RuntimeError(f"spacehil run failed ({run.returncode}): {run.stderr}")
+    run_scenario(scenario, Fixture.tmp)
     Fixture.log = os.path.join(Fixture.tmp, "report_test.h5")
     Fixture.val = os.path.join(Fixture.tmp, "report_test.validation.h5")
     Fixture.real_validation = has_validate_command()
@@ -314,6 +319,53 @@ class IdealRun(unittest.TestCase):
     def test_says_torques_were_not_measured(self):
         with open(os.path.join(self.out, "index.html"), encoding="utf-8") as f:
             self.assertIn("The robot reported no joint torques", f.read())
+
+    def test_a_run_without_target_has_no_capture_section(self):
+        with open(os.path.join(self.out, "index.html"), encoding="utf-8") as f:
+            self.assertNotIn("id='capture'", f.read())
+        self.assertFalse(os.path.exists(os.path.join(self.out, "capture.png")))
+
+
+class CaptureReport(unittest.TestCase):
+    """`spacehil report` on a capture run (the ideal major-axis example, docs/capture.md): the
+    capture's outcomes and figure on the page, next to the paper's figures."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = os.path.join(Fixture.tmp, "capture")
+        run_scenario(os.path.join(REPO, "scenarios", "capture", "major_axis_spin.yaml"), cls.dir)
+        cls.log = os.path.join(cls.dir, "capture_major_axis_spin.h5")
+        cls.out = os.path.join(cls.dir, "report")
+        cls.result = subprocess.run([spacehil_cli(), "report", cls.log, "--no-frames", "--quiet",
+                                     "--out", cls.out], capture_output=True, text=True,
+                                    timeout=300)
+
+    def page(self):
+        with open(os.path.join(self.out, "index.html"), encoding="utf-8") as f:
+            return f.read()
+
+    def test_report_has_the_capture_figure(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stderr)
+        assert_png_has_data(self, os.path.join(self.out, "capture.png"))
+        texts = " ".join(e.text or "" for e in
+                         ET.parse(os.path.join(self.out, "capture.svg")).iter())
+        for title in ("fixture relative to the end effector", "phase", "momentum",
+                      "kinetic energy", "target rate relative to the servicer",
+                      "servicer attitude excursion", "grasp at"):
+            self.assertIn(title, texts)
+
+    def test_page_has_the_outcomes_from_the_log(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stderr)
+        page = self.page()
+        section = page[page.index("id='capture'"):]
+        with h5py.File(self.log, "r") as f:
+            t_grasp = float(f.attrs["summary_capture_time_to_grasp"])
+            success = float(f.attrs["summary_capture_success"])
+        self.assertEqual(success, 1.0)
+        self.assertIn("<td class='l'>yes</td>", section)
+        self.assertIn(">done<", section)
+        self.assertIn(hp.fmt(t_grasp), section)
+        self.assertIn("href='#capture'", page)
 
 
 class Progress(unittest.TestCase):
