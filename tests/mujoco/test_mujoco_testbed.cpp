@@ -696,7 +696,10 @@ TEST(MujocoTestbed, ReadWriteAdvanceDoNotAllocate) {
   o.encoder_resolution = 1e-5;
   o.torque_noise_std = 0.1;
   o.friction = true;
-  MujocoTestbed tb(iiwa(), theta0(), o, 1);
+  MujocoTestbedSettings with_target;  // a capture's target, moved every cycle
+  with_target.target_half_extents = Vector3d(0.2, 0.2, 0.3);
+  MujocoTestbed tb(iiwa(), theta0(), o, 1, with_target);
+  ASSERT_TRUE(tb.has_target());
   RobotState s;
   RobotCommand c;
   c.dtheta_desired = VectorJ::Zero(7);
@@ -707,6 +710,8 @@ TEST(MujocoTestbed, ReadWriteAdvanceDoNotAllocate) {
     for (int k = 0; k < 3000; ++k) {
       tb.read(s);
       for (int i = 0; i < 7; ++i) c.dtheta_desired[i] = 4.0 * std::sin(0.002 * k + i);  // clips
+      tb.show_target(Eigen::AngleAxisd(0.001 * k, Vector3d::UnitZ()).toRotationMatrix(),
+                     Vector3d(0.8, 0.001 * k, 0.5));
       tb.write(c);
       const auto t0 = std::chrono::steady_clock::now();
       tb.advance(k % 100 == 7 ? 0.00123 : 0.001);  // includes a remainder step

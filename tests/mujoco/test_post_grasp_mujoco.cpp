@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -109,8 +110,11 @@ class PrescribedJoints {
   Eigen::MatrixXd M_;
 };
 
+// From the quaternion (atan2): accurate near zero, where acos of the trace bottoms out at
+// ~2e-8 rad of round-off.
 double rotation_angle(const Matrix3d& R) {
-  return std::acos(std::clamp(0.5 * (R.trace() - 1.0), -1.0, 1.0));
+  const Eigen::Quaterniond q(R);
+  return 2.0 * std::atan2(q.vec().norm(), std::abs(q.w()));
 }
 
 }  // namespace
@@ -193,10 +197,9 @@ TEST(PostGraspMotion, PlantAgreesWithAMujocoModelOfServicerAndWeldedTarget) {
   const Agreement a = post_grasp_agreement(0.005), b = post_grasp_agreement(0.0025);
   EXPECT_GT(a.turned, 0.05);  // the momentum turns the stack: a real test of the general form
   EXPECT_LT(a.position, 1e-9);
-  EXPECT_LT(a.attitude, 1e-7);
-  // The position difference is the integration's (halving the period divides it by ~4); the
-  // attitude's, 2e-8 rad, does not depend on the period (measured; a systematic difference of
-  // the two models at ~1e-7 of the rotation, not located).
+  EXPECT_LT(a.attitude, 5e-8);
+  // What is left is the integration's: halving the period divides both by ~4 (second order:
+  // the attitude updates on the rotation group of the two RK4s differ at that order).
   EXPECT_GT(a.position / b.position, 3.0);
-  EXPECT_LT(b.attitude, 1e-7);
+  EXPECT_GT(a.attitude / b.attitude, 3.0);
 }
