@@ -19,4 +19,5 @@ criteria:
   - {outcome: time_to_grasp_s, max: 20}
   - {outcome: residual_rate_rad_s, max: 1e-6}
   - {outcome: attitude_excursion_rad, max: 0.4}
+  - {outcome: detumble_torque_ratio, max: 1}    # the space robot could detumble within its joint torques
 logs: {first: 1, failures: false}
