@@ -244,6 +244,27 @@ TEST(Render, SatelliteSceneFollowsThePoseAndDrawsTheGhost) {
   EXPECT_GT(distinct_colours(at1), 100u);
 }
 
+// A capture's target (docs/capture.md): the box drawn where it is set, as much of the frame as
+// its size says, and gone again after clear_box().
+TEST(Render, TargetBoxIsDrawnWhereSetAndCleared) {
+  mujoco::SceneRenderer r(testbed_model(), small());
+  frame(r, {theta0()});
+  r.set_configuration(theta0());
+  const mujoco::Image bare = r.render();
+  const Vector3d centre = r.end_effector() + Vector3d(0.0, 0.0, 0.3);
+  r.set_box(centre, Matrix3d::Identity(), Vector3d(0.1, 0.1, 0.1));
+  const mujoco::Image small_box = r.render();
+  r.set_box(centre, Matrix3d::Identity(), Vector3d(0.2, 0.2, 0.2));
+  const mujoco::Image big_box = r.render();
+  const std::size_t a = differing_pixels(bare, small_box), b = differing_pixels(bare, big_box);
+  EXPECT_GT(a, 50u);
+  EXPECT_GT(b, 2 * a);  // eight times the volume: about four times the area, less the robot's
+  r.set_box(centre + Vector3d(0.0, 0.0, 50.0), Matrix3d::Identity(), Vector3d(0.1, 0.1, 0.1));
+  EXPECT_LT(differing_pixels(bare, r.render()), a / 10);  // far out of view
+  r.clear_box();
+  EXPECT_EQ(differing_pixels(bare, r.render()), 0u);
+}
+
 TEST(Render, PngIsReadBackExactlyByAnIndependentDecoder) {
   mujoco::SceneRenderer r(testbed_model(), small());
   frame(r, {theta0()});
