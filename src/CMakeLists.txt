@@ -39,7 +39,8 @@ target_compile_options(spacehil_runtime PRIVATE -O3)
 spacehil_sources(_io io)
 add_library(spacehil_io STATIC ${_io})
 target_include_directories(spacehil_io PUBLIC ${urdfdom_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(spacehil_io PRIVATE SPACEHIL_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(spacehil_io PRIVATE SPACEHIL_VERSION="${PROJECT_VERSION}"
+  SPACEHIL_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/scenarios/robots")
 target_link_libraries(spacehil_io PUBLIC spacehil_runtime nlohmann_json::nlohmann_json yaml-cpp
   ${HDF5_C_LIBRARIES} PRIVATE ${urdfdom_LIBRARIES} tinyxml mujoco::mujoco spacehil_warnings)
 

@@ -216,4 +216,31 @@ TEST_F(CliRender, MissingOrFailingFfmpegIsReported) {
   EXPECT_NE(failing.err.find("exit status 1"), std::string::npos) << failing.err;
 }
 
+TEST_F(CliRender, MissingMeshIsBadInputNamingFileAndLink) {
+  // A one-joint URDF arm whose visual names a mesh next to it that is not there: the run does
+  // not need it, the render does.
+  const fs::path dir = temp_dir() / "mesh";
+  fs::create_directories(dir);
+  std::ofstream(dir / "arm.urdf")
+      << R"(<robot name="r"><link name="base"/>
+  <link name="arm"><inertial><origin xyz="0.2 0 0"/><mass value="1"/>
+  <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+  <visual><geometry><mesh filename="meshes/arm.stl"/></geometry></visual></link>
+  <link name="tip"/>
+  <joint name="j" type="continuous"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/></joint>
+  <joint name="t" type="fixed"><parent link="arm"/><child link="tip"/><origin xyz="0.4 0 0"/></joint>
+  </robot>)";
+  std::ofstream(dir / "scenario.yaml")
+      << "name: mesh\ntestbed: {kind: ideal}\nduration_s: 0.1\n"
+         "robot: {urdf: arm.urdf, base_link: base, tip_link: tip}\n"
+         "initial: {theta_deg: [10]}\ndesired: {r_ee_m: [0, 0.1, 0.3], Theta_ee_deg: [0, 0, 0]}\n";
+  const CliRun run = run_cli("run " + q(dir / "scenario.yaml") + " --quiet --out " + q(dir));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const CliRun r = run_cli("render " + q(dir / "mesh.h5") + " --out " + q(dir / "fig") +
+                           " --times 0 --width 64 --height 48");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("mesh 'meshes/arm.stl' of link 'arm' not found"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find((dir / "meshes" / "arm.stl").string()), std::string::npos) << r.err;
+}
+
 }  // namespace

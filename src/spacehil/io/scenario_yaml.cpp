@@ -123,7 +123,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
       {"robot",
        {"name", "urdf", "urdf_text", "mjcf", "mjcf_text", "base_link", "tip_link",
         "root_is_spacecraft", "end_effectors", "make_inertia_physical", "dh",
-        "controller_joint_sign"}},
+        "controller_joint_sign", "render_shapes", "mesh_dir"}},
       {"robot.dh", {"convention", "inertia_frame", "rows", "flange_to_ee"}},
       {"robot.dh.rows[]",
        {"a_m", "alpha_deg", "alpha_rad", "d_m", "theta_offset_deg", "theta_offset_rad", "mass_kg",
@@ -794,13 +794,25 @@ Arm read_urdf_robot(const Section& s, const std::string& key, ArmSource& src,
     src.tip_link = rd.nonempty_string(
         s.required("tip_link", "the URDF link that is the end effector"), s.key_path("tip_link"));
   }
+  s.read_choice("render_shapes",
+                {{"visual", RenderShapes::Visual},
+                 {"collision", RenderShapes::Collision},
+                 {"capsules", RenderShapes::Capsules}},
+                src.render_shapes);
+  const std::filesystem::path scenario_dir = std::filesystem::path(rd.source).parent_path();
+  if (s.has("mesh_dir")) {
+    if (key == "urdf")
+      s.fail("mesh_dir", "belongs to urdf_text (a URDF file's meshes resolve against its folder)");
+    const std::filesystem::path given = rd.nonempty_string(s.at("mesh_dir"), s.key_path("mesh_dir"));
+    src.mesh_dir = (given.is_absolute() ? given : scenario_dir / given).lexically_normal().string();
+  }
   std::string where = rd.source + ": robot.urdf_text";
   if (key == "urdf") {
     // Relative to the scenario file's folder, so a scenario and its robot move together.
     const std::filesystem::path given = rd.nonempty_string(s.at(key), s.key_path(key));
-    const std::filesystem::path path =
-        given.is_absolute() ? given : std::filesystem::path(rd.source).parent_path() / given;
+    const std::filesystem::path path = given.is_absolute() ? given : scenario_dir / given;
     where = path.lexically_normal().string();
+    src.mesh_dir = std::filesystem::absolute(path).lexically_normal().parent_path().string();
     std::ifstream in(path, std::ios::binary);
     if (!in) s.fail(key, "cannot open the URDF file '" + where + "'");
     std::ostringstream os;
@@ -810,18 +822,27 @@ Arm read_urdf_robot(const Section& s, const std::string& key, ArmSource& src,
   } else {
     src.urdf_text = rd.string(s.at(key), s.key_path(key));
   }
+  const UrdfShapes shapes = src.render_shapes == RenderShapes::Visual      ? UrdfShapes::Visual
+                            : src.render_shapes == RenderShapes::Collision ? UrdfShapes::Collision
+                                                                           : UrdfShapes::None;
   try {
+    Arm arm;
     if (!tree) {
       UrdfOptions so;
       so.make_inertia_physical = src.make_inertia_physical;
-      return arm_from_urdf_string(src.urdf_text, src.base_link, src.tip_link, where, so);
+      so.shapes = shapes;
+      arm = arm_from_urdf_string(src.urdf_text, src.base_link, src.tip_link, where, so);
+    } else {
+      UrdfTreeOptions o;
+      o.end_effectors = src.end_effectors;
+      o.make_inertia_physical = src.make_inertia_physical;
+      o.shapes = shapes;
+      UrdfSystem sys = system_from_urdf_string(src.urdf_text, where, o);
+      satellite = sys.satellite;
+      arm = std::move(sys.arm);
     }
-    UrdfTreeOptions o;
-    o.end_effectors = src.end_effectors;
-    o.make_inertia_physical = src.make_inertia_physical;
-    UrdfSystem sys = system_from_urdf_string(src.urdf_text, where, o);
-    satellite = sys.satellite;
-    return std::move(sys.arm);
+    arm.visual_dir = src.mesh_dir;
+    return arm;
   } catch (const ModelError& e) {
     const std::string m = e.what();
     std::string k = urdf_error_key(m, src);
@@ -906,6 +927,9 @@ void read_file_robot(const Section& s, Scenario& sc) {
   s.read("name", &Reader::nonempty_string, name);
   s.read("make_inertia_physical", &Reader::boolean, src.make_inertia_physical);
   Arm arm;
+  if (key != "urdf" && key != "urdf_text")
+    for (const char* k : {"render_shapes", "mesh_dir"})
+      if (s.has(k)) s.fail(k, "belongs to a URDF robot (urdf or urdf_text)");
   if (key == "dh") {
     if (s.has("make_inertia_physical"))
       s.fail("make_inertia_physical", "belongs to a URDF or MJCF robot (a DH table's inertias "
@@ -1607,6 +1631,12 @@ void write_robot(std::ostringstream& o, const Scenario& s) {
   o << "robot:\n";
   o << "  name: " << quoted(s.robot) << "\n";
   if (a.make_inertia_physical) o << "  make_inertia_physical: true\n";
+  if (a.kind == ArmSourceKind::Urdf || a.kind == ArmSourceKind::UrdfTree) {
+    if (a.render_shapes != RenderShapes::Visual)
+      o << "  render_shapes: "
+        << (a.render_shapes == RenderShapes::Collision ? "collision" : "capsules") << "\n";
+    if (!a.mesh_dir.empty()) o << "  mesh_dir: " << quoted(a.mesh_dir) << "\n";
+  }
   if (a.kind == ArmSourceKind::Urdf) {
     o << "  base_link: " << quoted(a.base_link) << "\n";
     o << "  tip_link: " << quoted(a.tip_link) << "\n";

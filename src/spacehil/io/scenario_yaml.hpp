@@ -16,6 +16,10 @@
 //       make_inertia_physical: bool    (false; URDF and MJCF robots: raise a tensor that breaks
 //                                       A + B >= C minimally, noted, instead of refusing it)
 //       controller_joint_sign: [n] of +1 | -1   (Arm::controller_joint_sign; default all +1)
+//       render_shapes: visual | collision | capsules   (visual; what `spacehil render` draws:
+//                                       the links' <visual> or <collision> geometry, or none)
+//       mesh_dir: PATH                 (urdf_text only: the folder mesh names resolve against;
+//                                       scenario_to_yaml writes the URDF file's folder)
 //   | robot:                           (MJCF read by MuJoCo's parser, io/mjcf_import.hpp)
 //       mjcf: PATH | mjcf_text: string (as for urdf; MuJoCo resolves the file's includes and
 //                                       meshes relative to it)

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "spacehil/io/import_common.hpp"
+#include "spacehil/io/robots.hpp"
 #include "spacehil/model/error.hpp"
 #include "spacehil/model/rotations.hpp"
 
@@ -119,6 +120,74 @@ double subtree_mass(const urdf::Link& link) {
   double m = (link.inertial && std::isfinite(link.inertial->mass)) ? link.inertial->mass : 0.0;
   for (const auto& c : link.child_links) m += subtree_mass(*c);
   return m;
+}
+
+// The drawn shapes of one URDF link whose frame is T_body_link in the frame of body `index`.
+void add_shapes(const urdf::Link& link, const Frame& T_body_link, int index, UrdfShapes which,
+                std::vector<Visual>& out, const UrdfError& fail) {
+  if (which == UrdfShapes::None) return;
+  std::vector<std::pair<urdf::GeometrySharedPtr, urdf::Pose>> shapes;
+  Eigen::Vector4d rgba(-1.0, 0.0, 0.0, 0.0);
+  if (which == UrdfShapes::Visual) {
+    for (const auto& v : link.visual_array) {
+      shapes.emplace_back(v->geometry, v->origin);
+      if (v->material && v->material->color.r >= 0.0 && shapes.size() == 1) {
+        const urdf::Color& c = v->material->color;
+        rgba = Eigen::Vector4d(c.r, c.g, c.b, c.a);
+      }
+    }
+  } else {
+    for (const auto& c : link.collision_array) shapes.emplace_back(c->geometry, c->origin);
+  }
+  const std::string who = "link '" + link.name + "': " +
+                          (which == UrdfShapes::Visual ? "<visual>" : "<collision>") + " ";
+  for (const auto& [g, origin] : shapes) {
+    if (!g) continue;
+    if (!finite_pose(origin)) fail(who + "origin has non-finite entries");
+    Visual v;
+    v.source_link = link.name;
+    v.link = index;
+    const Frame T = T_body_link * frame_from_pose(origin);
+    v.R_link_visual = T.R;
+    v.p_link_visual = T.p;
+    v.rgba = rgba;
+    auto positive = [&](const Vector3d& size, const char* what) {
+      if (!size.allFinite() || !(size.minCoeff() > 0.0))
+        fail(who + what + " must be finite and positive, got " + fmt(size));
+      return size;
+    };
+    switch (g->type) {
+      case urdf::Geometry::BOX: {
+        const auto& d = static_cast<const urdf::Box&>(*g).dim;
+        v.type = ShapeType::Box;
+        v.size = 0.5 * positive(Vector3d(d.x, d.y, d.z), "box size");
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto& c = static_cast<const urdf::Cylinder&>(*g);
+        v.type = ShapeType::Cylinder;
+        const Vector3d rl = positive(Vector3d(c.radius, c.length, 1.0), "cylinder radius, length");
+        v.size = Vector3d(rl[0], 0.5 * rl[1], 0.0);
+        break;
+      }
+      case urdf::Geometry::SPHERE: {
+        v.type = ShapeType::Sphere;
+        v.size = Vector3d(positive(Vector3d::Constant(static_cast<const urdf::Sphere&>(*g).radius),
+                                   "sphere radius")[0],
+                          0.0, 0.0);
+        break;
+      }
+      case urdf::Geometry::MESH: {
+        const auto& m = static_cast<const urdf::Mesh&>(*g);
+        v.type = ShapeType::Mesh;
+        if (m.filename.empty()) fail(who + "mesh has no filename");
+        v.mesh = m.filename;
+        v.mesh_scale = positive(Vector3d(m.scale.x, m.scale.y, m.scale.z), "mesh scale");
+        break;
+      }
+    }
+    out.push_back(std::move(v));
+  }
 }
 
 // One rigid body of the arm: the URDF links attached to `root` by fixed joints, with their
@@ -274,9 +343,13 @@ struct TreeBuilder {
   std::vector<std::string> realigned;
   std::set<std::string> visited;
 
+  UrdfShapes shapes;
+
   void record(const TreeBody& body, int index) {
     for (std::size_t k = 0; k < body.links.size(); ++k) {
       frame_of_link[body.links[k]] = {index, body.T_body_links[k]};
+      add_shapes(*model.getLink(body.links[k]), body.T_body_links[k], index, shapes, arm.visuals,
+                 fail);
       if (k > 0 || index < 0)
         arm.frames.push_back({body.links[k], index, body.T_body_links[k].R, body.T_body_links[k].p});
     }
@@ -357,7 +430,8 @@ UrdfSystem build_system(const std::string& xml, const std::string& source,
   sys.satellite.r_q_sat = -sc.com_F;
   sys.satellite.R_sat_base.setIdentity();
   const std::map<std::string, int> order = joint_document_order(xml);
-  TreeBuilder tb{*model, fail, arm, notes, {}, {}, std::move(visited), order};
+  TreeBuilder tb{*model, fail, arm, notes, {}, {}, std::move(visited), options.shapes, order};
+  arm.base_visuals_are_satellite = true;
   tb.record(base, -1);
   tb.add_children(base, -1);
   if (arm.n == 0) fail("no revolute, continuous or prismatic joint below the root link");
@@ -464,9 +538,14 @@ Arm build_arm(const std::string& xml, const std::string& base_link, const std::s
                   "'), chain '" + base_link + "' -> '" + tip_link + "', " + std::to_string(n) +
                   " joints");
 
+  auto shapes_of = [&](const Body& b, int index) {
+    for (const std::string& l : b.links)
+      add_shapes(*model->getLink(l), b.T_body_link.at(l), index, options.shapes, arm.visuals, fail);
+  };
   // Body 0: the static base.
   Body body;
   collect_body(*base, Frame{}, arm_joints[0], body, notes, fail);
+  shapes_of(body, -1);
   {
     const RigidBodyInertia b = combine(body.parts);
     if (b.mass > 0.0) {
@@ -513,6 +592,7 @@ Arm build_arm(const std::string& xml, const std::string& base_link, const std::s
     body = Body{};
     collect_body(*child, Frame{R_align.transpose(), Vector3d::Zero()},
                  i + 1 < n ? arm_joints[i + 1] : nullptr, body, notes, fail);
+    shapes_of(body, i);
     L.inertia = combine(body.parts);
     if (!(L.inertia.mass > 0.0))
       fail("link '" + child->name + "' (moved by joint '" + j.name +
@@ -595,10 +675,13 @@ Arm arm_from_urdf_file(const std::string& path, const std::string& base_link,
 Arm iiwa14_urdf() {
   UrdfOptions options;
   options.make_inertia_physical = true;
+  options.shapes = UrdfShapes::Collision;  // its visuals are COLLADA, which MuJoCo cannot read
   Arm arm = build_arm(std::string(iiwa14_urdf_text()), kIiwa14UrdfBaseLink, kIiwa14UrdfTipLink,
                       "built-in iiwa14_urdf (lbr-stack/lbr_fri_ros2_stack iiwa14.urdf)", options);
   arm.name = "kuka_lbr_iiwa14_r820 (lbr_fri_ros2_stack URDF, CAD inertias)";
   for (int i = 0; i < arm.n; ++i) arm.controller_joint_sign[i] = 1.0;  // KUKA's own readings
+  arm.visual_dir = builtin_robots_dir();
+  arm.visuals_optional = true;
   arm.notes.push_back(
       "joint angles are KUKA's controller readings (controller_joint_sign +1); they are the "
       "paper's Table 1 angles with joints 2, 4, 6 negated, and the flange frame 'link_ee' is the "

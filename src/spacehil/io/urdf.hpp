@@ -16,7 +16,10 @@
 //   joints before the first one into the first joint's placement. Links fixed to the base are
 //   static and not part of the arm (arm.notes says how much mass that is). Side branches that
 //   hang off the chain through a moving joint are ignored (noted).
-// - Meshes, visuals, collisions, dynamics (damping/friction) and transmissions are ignored.
+// - Shapes for rendering (Arm::visuals): every link's <visual> geometry (or <collision>, or
+//   none, as UrdfShapes says) in the spacehil frame of the body it is merged into: box,
+//   cylinder, sphere, mesh (file name kept as written, resolved when rendering). Dynamics
+//   (damping/friction) and transmissions are ignored.
 // Errors (malformed XML, missing link, no chain, unsupported joint type, non-positive mass,
 // non-finite or non-positive-definite inertia, ...) throw spacehil::ModelError naming the
 // source, the link or joint, and what is wrong. The result passes validate(arm).
@@ -28,7 +31,11 @@
 
 namespace spacehil::io {
 
+// Which of a link's geometry elements are drawn (render).
+enum class UrdfShapes { Visual, Collision, None };
+
 struct UrdfOptions {
+  UrdfShapes shapes = UrdfShapes::Visual;
   // Raise inertia tensors that break the triangle inequality A + B >= C minimally
   // (make_inertia_physical) instead of rejecting them; each change is recorded in arm.notes.
   bool make_inertia_physical = false;
@@ -58,6 +65,7 @@ Arm arm_from_urdf_file(const std::string& path, const std::string& base_link,
 // inverted, a loop in the tree as urdfdom reports it).
 struct UrdfTreeOptions {
   std::vector<std::string> end_effectors;
+  UrdfShapes shapes = UrdfShapes::Visual;
   bool make_inertia_physical = false;
 };
 struct UrdfSystem {

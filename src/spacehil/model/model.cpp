@@ -1,6 +1,7 @@
 #include "spacehil/model/model.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -108,6 +109,16 @@ Arm arm_of_end_effector(const Arm& arm, int ee, std::vector<int>& joints) {
     for (int i = 0; i < sub.n; ++i)
       if (joints[static_cast<std::size_t>(i)] == f.link) sub.frames.push_back({f.name, i, f.R_link_frame, f.p_link_frame});
   }
+  for (const Visual& v : arm.visuals) {
+    const auto at = std::find(joints.begin(), joints.end(), v.link);
+    // The spacecraft's own shapes are not on the robot that plays this chain.
+    if ((v.link < 0 && !arm.base_visuals_are_satellite) || at != joints.end()) {
+      sub.visuals.push_back(v);
+      if (v.link >= 0) sub.visuals.back().link = static_cast<int>(at - joints.begin());
+    }
+  }
+  sub.visual_dir = arm.visual_dir;
+  sub.visuals_optional = arm.visuals_optional;
   sub.notes = arm.notes;
   sub.notes.push_back("the " + std::to_string(sub.n) + " joints that move end effector '" + e.name +
                       "' of the " + std::to_string(arm.n) + "-joint tree");

@@ -64,6 +64,22 @@ struct NamedFrame {
   Vector3d p_link_frame = Vector3d::Zero();
 };
 
+// A shape drawn for a body (URDF <visual> or <collision> geometry; render only: no mass, no
+// contact, not used by the algorithms). Sizes are MJCF's: box half extents, cylinder (radius,
+// half length), sphere (radius).
+enum class ShapeType { Box, Cylinder, Sphere, Mesh };
+struct Visual {
+  std::string source_link;  // the file's link it belongs to (named in messages)
+  int link = -1;            // index of the link that carries it; -1: the arm base frame
+  ShapeType type = ShapeType::Box;
+  Vector3d size = Vector3d::Zero();
+  Matrix3d R_link_visual = Matrix3d::Identity();
+  Vector3d p_link_visual = Vector3d::Zero();
+  std::string mesh;  // Mesh: the file name as written (relative, absolute, file:// or package://)
+  Vector3d mesh_scale = Vector3d::Ones();
+  Eigen::Vector4d rgba{-1.0, 0.0, 0.0, 0.0};  // rgba[0] < 0: no colour given
+};
+
 // The jointed bodies on the arm base frame: one serial arm, or a kinematic tree (several arms,
 // jointed appendages), one joint per body.
 struct Arm {
@@ -73,6 +89,15 @@ struct Arm {
   int n_ee = 1;  // number of end effectors, 1..kMaxEndEffectors
   std::array<EndEffector, kMaxEndEffectors> end_effectors{};
   std::vector<NamedFrame> frames;  // not used by the algorithms
+  // Shapes to draw (render); empty: capsules along the links. Mesh names resolve against
+  // visual_dir (the file's folder). visuals_optional: draw capsules instead when a mesh is
+  // missing (the built-in robots' shipped meshes); otherwise a missing mesh is an error.
+  // base_visuals_are_satellite: the shapes on the arm base frame are the spacecraft's own (a
+  // URDF whose root is the spacecraft), drawn instead of the satellite's inertia box.
+  std::vector<Visual> visuals;
+  std::string visual_dir;
+  bool visuals_optional = false;
+  bool base_visuals_are_satellite = false;
   // Map from model joint angles to the robot controller's joint readings:
   // theta_controller = controller_joint_sign .* theta_model (KUKA iiwa vs the paper's DH: joints
   // 2, 4, 6 flip). Entries are +1 or -1.

@@ -2,10 +2,16 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
 #include <set>
 #include <sstream>
+
+#include "spacehil/model/error.hpp"
 
 namespace spacehil::mujoco {
 namespace {
@@ -114,8 +120,92 @@ void satellite_geom(std::ostringstream& os, int depth, double mass, const Matrix
      << "\"" << kVisualGeom << " rgba=\"0.75 0.75 0.8 1\"/>\n";
 }
 
+// The arm's shapes as MJCF: mesh assets (one per file and scale) and the geoms of each frame.
+struct Shapes {
+  std::vector<std::string> assets;       // <mesh .../> lines
+  // frame (link; -1: arm base; kSatelliteFrame: the satellite body) -> <geom .../>
+  std::map<int, std::vector<std::string>> geoms;
+  bool any(int link) const { return geoms.count(link) != 0; }
+};
+
+const char* kLinkRgba = "0.9 0.5 0.1 1";
+const char* kSatelliteRgba = "0.75 0.75 0.8 1";
+constexpr int kSatelliteFrame = -2;
+
+std::string lowercase_extension(const std::string& file) {
+  std::string e = std::filesystem::path(file).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+// Throws ModelError for a mesh that cannot be found or read (an optional set: returns no shapes).
+// satellite: the floating model's (its shapes go on the satellite body, so that its ghost shows
+// them); null for the fixed base.
+Shapes make_shapes(const Arm& arm, const Satellite* satellite, const MjcfOptions& opt) {
+  const bool floating = satellite != nullptr;
+  Shapes out;
+  if (!opt.visual_geoms || !opt.file_shapes) return out;
+  std::map<std::string, std::string> mesh_names;  // file + scale -> asset name
+  for (const Visual& v : arm.visuals) {
+    if (v.link < 0 && arm.base_visuals_are_satellite && !floating) continue;  // not in the lab
+    std::ostringstream g;
+    g << "<geom type=\"";
+    switch (v.type) {
+      case ShapeType::Box: g << "box\" size=\"" << vec3(v.size) << "\""; break;
+      case ShapeType::Cylinder:
+        g << "cylinder\" size=\"" << num(v.size[0]) << " " << num(v.size[1]) << "\"";
+        break;
+      case ShapeType::Sphere: g << "sphere\" size=\"" << num(v.size[0]) << "\""; break;
+      case ShapeType::Mesh: {
+        std::vector<std::string> tried;
+        const std::string file = resolve_mesh_file(v.mesh, arm.visual_dir, &tried);
+        if (file.empty()) {
+          if (arm.visuals_optional) return Shapes{};
+          std::string where;
+          for (const std::string& t : tried) where += (where.empty() ? "" : ", ") + t;
+          throw ModelError("arm '" + arm.name + "': mesh '" + v.mesh + "' of link '" +
+                           v.source_link + "' not found (looked for " + where + ")");
+        }
+        const std::string ext = lowercase_extension(file);
+        if (ext != ".stl" && ext != ".obj" && ext != ".msh") {
+          if (arm.visuals_optional) return Shapes{};
+          throw ModelError("arm '" + arm.name + "': mesh '" + file + "' of link '" +
+                           v.source_link + "' is a " + ext +
+                           " file; MuJoCo reads STL, OBJ and MSH meshes (draw the URDF's "
+                           "<collision> shapes instead: robot.render_shapes: collision)");
+        }
+        const std::string key = file + "|" + vec3(v.mesh_scale);
+        auto it = mesh_names.find(key);
+        if (it == mesh_names.end()) {
+          const std::string name = "mesh_" + std::to_string(mesh_names.size());
+          it = mesh_names.emplace(key, name).first;
+          out.assets.push_back("<mesh name=\"" + name + "\" file=\"" + file + "\" scale=\"" +
+                               vec3(v.mesh_scale) + "\"/>");
+        }
+        g << "mesh\" mesh=\"" << it->second << "\"";
+        break;
+      }
+    }
+    const bool on_satellite = v.link < 0 && arm.base_visuals_are_satellite;
+    Matrix3d R = v.R_link_visual;
+    Vector3d p = v.p_link_visual;
+    if (on_satellite) {  // arm base frame -> satellite body frame
+      R = satellite->R_sat_base * v.R_link_visual;
+      p = satellite->R_sat_base * v.p_link_visual + satellite->r_q_sat;
+    }
+    const Eigen::Vector4d& c = v.rgba;
+    g << " pos=\"" << vec3(p) << "\" quat=\"" << quat(R) << "\"" << kVisualGeom << " rgba=\""
+      << (c[0] >= 0.0 ? num(c[0]) + " " + num(c[1]) + " " + num(c[2]) + " " + num(c[3])
+                      : std::string(on_satellite ? kSatelliteRgba : kLinkRgba))
+      << "\"/>";
+    out.geoms[on_satellite ? kSatelliteFrame : v.link].push_back(g.str());
+    if (on_satellite) out.geoms[-1];  // the arm base is the spacecraft: no capsules on it
+  }
+  return out;
+}
+
 void write_header(std::ostringstream& os, const std::string& name, const Vector3d& gravity,
-                  const MjcfOptions& opt) {
+                  const MjcfOptions& opt, const Shapes& shapes) {
   os << "<mujoco model=\"" << name << "\">\n";
   os << "  <compiler angle=\"radian\" inertiafromgeom=\"false\" balanceinertia=\"false\" "
         "boundmass=\"0\" boundinertia=\"0\" settotalmass=\"-1\" fusestatic=\"false\"/>\n";
@@ -123,6 +213,11 @@ void write_header(std::ostringstream& os, const std::string& name, const Vector3
      << "\" integrator=\"" << opt.integrator << "\">\n";
   os << "    <flag contact=\"disable\"/>\n";
   os << "  </option>\n";
+  if (!shapes.assets.empty()) {
+    os << "  <asset>\n";
+    for (const std::string& a : shapes.assets) os << "    " << a << "\n";
+    os << "  </asset>\n";
+  }
   os << "  <worldbody>\n";
   if (opt.visual_geoms) {
     os << "    <light name=\"sun\" pos=\"0 0 5\" dir=\"0 0 -1\" directional=\"true\"/>\n";
@@ -150,7 +245,11 @@ void write_joint_and_inertial(std::ostringstream& os, int d, const Link& L,
 
 // Capsules from a frame (link < 0: the arm base) to everything fixed on it: its child links'
 // joint origins and its end effectors.
-void frame_geoms(std::ostringstream& os, int d, const Arm& arm, int link) {
+void frame_geoms(std::ostringstream& os, int d, const Arm& arm, int link, const Shapes& shapes) {
+  if (shapes.any(link)) {
+    for (const std::string& g : shapes.geoms.at(link)) os << indent(d) << g << "\n";
+    return;
+  }
   bool any = false;
   for (int c = link + 1; c < arm.n; ++c)
     if (arm.links[c].parent == link) {
@@ -167,12 +266,12 @@ void frame_geoms(std::ostringstream& os, int d, const Arm& arm, int link) {
 
 // Link i and its subtree (depth first, children in link order).
 void write_link(std::ostringstream& os, int d, const Arm& arm, int i, const MjcfNames& names,
-                const MjcfOptions& opt) {
+                const MjcfOptions& opt, const Shapes& shapes) {
   const Link& L = arm.links[i];
   os << indent(d) << "<body name=\"" << names.link_bodies[i] << "\" pos=\""
      << vec3(L.p_parent_link) << "\" quat=\"" << quat(L.R_parent_link) << "\">\n";
   write_joint_and_inertial(os, d + 1, L, names.joints[i], opt);
-  if (opt.visual_geoms) frame_geoms(os, d + 1, arm, i);
+  if (opt.visual_geoms) frame_geoms(os, d + 1, arm, i, shapes);
   for (int k = 0; k < arm.n_ee; ++k) {
     const EndEffector& e = arm.end_effectors[k];
     if (e.link != i) continue;
@@ -180,18 +279,19 @@ void write_link(std::ostringstream& os, int d, const Arm& arm, int i, const Mjcf
        << vec3(e.p_link_ee) << "\" quat=\"" << quat(e.R_link_ee) << "\" size=\"0.01\"/>\n";
   }
   for (int c = i + 1; c < arm.n; ++c)
-    if (arm.links[c].parent == i) write_link(os, d + 1, arm, c, names, opt);
+    if (arm.links[c].parent == i) write_link(os, d + 1, arm, c, names, opt, shapes);
   os << indent(d) << "</body>\n";
 }
 
 // Arm-base body and the tree below it, starting at `depth`.
 void write_arm(std::ostringstream& os, int depth, const Arm& arm, const MjcfNames& names,
-               const Vector3d& base_pos, const Matrix3d& base_R, const MjcfOptions& opt) {
+               const Vector3d& base_pos, const Matrix3d& base_R, const MjcfOptions& opt,
+               const Shapes& shapes) {
   os << indent(depth) << "<body name=\"" << names.base_body << "\" pos=\"" << vec3(base_pos)
      << "\" quat=\"" << quat(base_R) << "\">\n";
-  if (opt.visual_geoms) frame_geoms(os, depth + 1, arm, -1);
+  if (opt.visual_geoms) frame_geoms(os, depth + 1, arm, -1, shapes);
   for (int i = 0; i < arm.n; ++i)
-    if (arm.links[i].parent < 0) write_link(os, depth + 1, arm, i, names, opt);
+    if (arm.links[i].parent < 0) write_link(os, depth + 1, arm, i, names, opt, shapes);
   os << indent(depth) << "</body>\n";
 }
 
@@ -222,6 +322,36 @@ std::string model_name(const Arm& arm, const MjcfOptions& opt, const char* fallb
 
 }  // namespace
 
+std::string resolve_mesh_file(const std::string& name, const std::string& dir,
+                              std::vector<std::string>* tried) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> candidates;
+  const std::string package = "package://", file = "file://";
+  if (name.rfind(package, 0) == 0) {
+    const std::string rest = name.substr(package.size());
+    if (!dir.empty()) {
+      for (fs::path d = fs::absolute(dir);; d = d.parent_path()) {
+        candidates.push_back(d / rest);
+        if (d == d.parent_path()) break;
+      }
+    }
+    if (const char* rpp = std::getenv("ROS_PACKAGE_PATH"); rpp != nullptr) {
+      std::stringstream ss(rpp);
+      for (std::string entry; std::getline(ss, entry, ':');)
+        if (!entry.empty()) candidates.push_back(fs::path(entry) / rest);
+    }
+  } else {
+    const fs::path p = name.rfind(file, 0) == 0 ? fs::path(name.substr(file.size())) : fs::path(name);
+    candidates.push_back(p.is_absolute() || dir.empty() ? p : fs::path(dir) / p);
+  }
+  for (const fs::path& c : candidates) {
+    if (tried != nullptr) tried->push_back(c.string());
+    std::error_code ec;
+    if (fs::is_regular_file(c, ec)) return c.lexically_normal().string();
+  }
+  return {};
+}
+
 std::string sanitize_mjcf_name(const std::string& name, const std::string& fallback) {
   std::string out;
   out.reserve(name.size());
@@ -248,14 +378,20 @@ std::string mjcf_from_model(const SystemModel& model, const MjcfOptions& opt) {
   validate(model);
   const MjcfNames names = mjcf_names(model);
   const Satellite& s = model.satellite;
+  const Shapes shapes = make_shapes(model.arm, &model.satellite, opt);
   std::ostringstream os;
-  write_header(os, model_name(model.arm, opt, "spacehil_system"), model.gravity_ine, opt);
+  write_header(os, model_name(model.arm, opt, "spacehil_system"), model.gravity_ine, opt, shapes);
   os << "    <body name=\"" << names.satellite_body << "\" pos=\"0 0 0\">\n";
   os << "      <freejoint name=\"" << names.free_joint << "\"/>\n";
   os << "      <inertial pos=\"0 0 0\" mass=\"" << num(s.mass) << "\" "
      << inertia_attributes(s.I_com_sat, opt.full_inertia) << "/>\n";
-  if (opt.visual_geoms) satellite_geom(os, 3, s.mass, s.I_com_sat);
-  write_arm(os, 3, model.arm, names, s.r_q_sat, s.R_sat_base, opt);
+  // A spacecraft drawn by its file's shapes needs no stand-in box.
+  if (shapes.any(kSatelliteFrame)) {
+    for (const std::string& g : shapes.geoms.at(kSatelliteFrame)) os << indent(3) << g << "\n";
+  } else if (opt.visual_geoms) {
+    satellite_geom(os, 3, s.mass, s.I_com_sat);
+  }
+  write_arm(os, 3, model.arm, names, s.r_q_sat, s.R_sat_base, opt, shapes);
   os << "    </body>\n";
   write_footer(os, model.arm, names, opt);
   return os.str();
@@ -264,9 +400,10 @@ std::string mjcf_from_model(const SystemModel& model, const MjcfOptions& opt) {
 std::string mjcf_from_model(const FixedBaseModel& model, const MjcfOptions& opt) {
   validate(model);
   const MjcfNames names = mjcf_names(model);
+  const Shapes shapes = make_shapes(model.arm, nullptr, opt);
   std::ostringstream os;
-  write_header(os, model_name(model.arm, opt, "spacehil_arm"), model.gravity_ine, opt);
-  write_arm(os, 2, model.arm, names, model.r_base_ine, model.R_ine_base, opt);
+  write_header(os, model_name(model.arm, opt, "spacehil_arm"), model.gravity_ine, opt, shapes);
+  write_arm(os, 2, model.arm, names, model.r_base_ine, model.R_ine_base, opt, shapes);
   write_footer(os, model.arm, names, opt);
   return os.str();
 }

@@ -37,6 +37,10 @@ struct MjcfOptions {
   bool motors = true;                  // one motor actuator (gear 1) per joint
   bool motor_torque_limits = false;    // ctrlrange = +-torque_max where finite
   bool visual_geoms = true;            // massless, collision-free geoms for rendering
+  // With visual_geoms: draw the arm's own shapes (Arm::visuals: boxes, cylinders, spheres,
+  // STL/OBJ meshes read by MuJoCo) where it has them, capsules elsewhere. Off by default: the
+  // test-bed and cross-check models need no mesh files.
+  bool file_shapes = false;
   // Inertia tensors as `fullinertia` (MuJoCo diagonalises them, to only ~1e-8 relative in
   // 2.2.2) instead of the default: principal frame `quat` + `diaginertia` computed here to
   // machine precision, so MuJoCo's compiled tensors equal ours to ~1e-16.
@@ -64,6 +68,13 @@ MjcfNames mjcf_names(const FixedBaseModel& model);
 std::string mjcf_from_model(const SystemModel& model, const MjcfOptions& options = {});
 // MJCF text of the fixed-base arm (base at R_ine_base / r_base_ine, gravity = gravity_ine).
 std::string mjcf_from_model(const FixedBaseModel& model, const MjcfOptions& options = {});
+
+// The file a mesh name of Arm::visuals denotes, relative to `dir` (the URDF's folder):
+// absolute and file:// names as they are, relative names under dir, package://PKG/REST as
+// D/PKG/REST for D = dir or one of its ancestors, then each folder of $ROS_PACKAGE_PATH.
+// Returns the first that exists; empty if none does (`tried` lists the candidates).
+std::string resolve_mesh_file(const std::string& name, const std::string& dir,
+                              std::vector<std::string>* tried = nullptr);
 
 // Keeps [A-Za-z0-9_.-], replaces every other character by '_'; an empty result becomes
 // `fallback`.

@@ -87,6 +87,7 @@ std::string dress_mjcf(std::string xml, SceneKind kind, const FixedBaseModel* te
 MjcfOptions render_mjcf_options() {
   MjcfOptions o;
   o.visual_geoms = true;
+  o.file_shapes = true;  // the arm's own shapes (URDF visuals, meshes) where it has them
   o.motors = false;
   o.joint_limits = false;  // a logged angle must be drawn as logged, not clamped
   o.model_name = "spacehil_render";

@@ -22,6 +22,7 @@
 
 #include "spacehil/io/run_log_reader.hpp"
 #include "spacehil/io/scenario_yaml.hpp"
+#include "spacehil/model/error.hpp"
 
 extern char** environ;
 
@@ -394,6 +395,17 @@ void frame_scene(SceneRenderer& r, const Track& track, const std::vector<double>
   r.set_camera(fit_camera(pts, default_view(r.kind(), reach), r.options().fovy_deg, aspect));
 }
 
+// A mesh the robot's file names but that cannot be found or read is bad input (exit 2).
+template <class Model>
+std::unique_ptr<SceneRenderer> make_renderer(const Model& model, const RenderOptions& o,
+                                             const std::string& log_path) {
+  try {
+    return std::make_unique<SceneRenderer>(model, o);
+  } catch (const ModelError& e) {
+    throw RunRenderInputError("'" + log_path + "': the robot cannot be drawn: " + e.what());
+  }
+}
+
 }  // namespace
 
 std::string seconds_text(double seconds, int decimals) {
@@ -485,12 +497,12 @@ RunRenderResult render_run(const RunRenderRequest& rq, const RunRenderProgress& 
     fb.r_base_ine.setZero();
     fb.gravity_ine = sc.testbed.gravity_world;
     scenes.push_back({"testbed", "virtual test-bed: measured joints",
-                      std::make_unique<SceneRenderer>(fb, rq.frame)});
+                      make_renderer(fb, rq.frame, rq.log_path)});
     frame_scene(*scenes.back().renderer, *track, framing_times, aspect, target_view);
   }
   if (rq.satellite) {
     scenes.push_back({"satellite", "model: free-floating satellite (ghost: t = 0)",
-                      std::make_unique<SceneRenderer>(sc.system, rq.frame)});
+                      make_renderer(sc.system, rq.frame, rq.log_path)});
     frame_scene(*scenes.back().renderer, *track, framing_times, aspect, target_view);
     scenes.back().renderer->set_ghost(track->pose(track->start()));
   }

@@ -47,6 +47,10 @@ enum class ArmSourceKind {
             // satellite) or, with root_is_spacecraft, on its top-level body (satellite too)
 };
 
+// What `spacehil render` draws of a URDF robot: its links' <visual> or <collision> geometry, or
+// capsules along the links (robot.render_shapes).
+enum class RenderShapes { Visual, Collision, Capsules };
+
 struct ArmSource {
   // Whether the satellite (mass, inertia, mounting) is the file's, not the scenario's.
   bool satellite_from_file() const {
@@ -63,6 +67,10 @@ struct ArmSource {
   bool root_is_spacecraft = false;         // Mjcf: the satellite comes from the file
   std::vector<std::string> end_effectors;  // UrdfTree, Mjcf: as named (empty: the tree's leaves)
   DhArmSpec dh;
+  // URDF: the shapes drawn and the folder their mesh names resolve against (the URDF file's
+  // folder, absolute; robot.mesh_dir, so that a logged urdf_text still finds its meshes).
+  RenderShapes render_shapes = RenderShapes::Visual;
+  std::string mesh_dir;
   // One +1/-1 per joint (Arm::controller_joint_sign); file arms only, empty: all +1.
   std::vector<double> controller_joint_sign;
 };
