@@ -825,6 +825,18 @@ std::string dh_with_row(const std::string& row) {
 const std::string kRow =
     "{a_m: 0.3, alpha_deg: 0, d_m: 0, mass_kg: 1, com_m: [0.1, 0, 0], inertia_kgm2: [1, 1, 1]";
 
+TEST(ScenarioYamlErrors, MountAxisAngleNamesItsLine) {
+  expect_error_at("name: x\nsatellite:\n  mount_axis_angle: {angle_deg: 5}\n",
+                  "satellite.mount_axis_angle", 3, {"needs 'axis'"});
+  expect_error_at("name: x\nsatellite:\n  mount_axis_angle: {axis: [0, 0, 1]}\n",
+                  "satellite.mount_axis_angle", 3, {"needs 'angle_deg' or 'angle_rad'"});
+  // An empty value: yaml-cpp marks it on the next line; the message names the key's.
+  expect_error_at("name: x\nsatellite:\n  mount_axis_angle:\nduration_s: 3\n",
+                  "satellite.mount_axis_angle", 3, {"has no value"});
+  expect_error_at("name: x\nsatellite:\n  mount_axis_angle: {axis: [0, 0, 0], angle_deg: 5}\n",
+                  "satellite.mount_axis_angle.axis", 3, {"must not be zero"});
+}
+
 TEST(ScenarioYamlErrors, FileRobots) {
   const std::string data = test::test_data_path("lbr_iiwa14.urdf");
   expect_error_at("name: x\nrobot: {urdf: nowhere.urdf, base_link: a, tip_link: b}\n", "robot.urdf",

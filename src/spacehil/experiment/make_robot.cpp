@@ -43,14 +43,14 @@ RobotUnderTest make_robot(const Scenario& sc, const RobotSpec& spec, bool realti
     theta_initial.resize(arm->n);
     for (int i = 0; i < arm->n; ++i) theta_initial[i] = sc.theta_initial[joints[static_cast<std::size_t>(i)]];
   }
-  auto compose = [&](std::unique_ptr<RobotInterface> robot) -> std::unique_ptr<RobotInterface> {
-    if (sc.hardware_ee < 0) return robot;
-    return std::make_unique<CompositeRobot>(sc.system.arm, sc.theta_initial, std::move(robot), joints);
+  // With a hardware_arm the robot plays that chain and an ideal robot the other joints.
+  auto compose = [&](std::unique_ptr<RobotInterface> robot) {
+    return std::make_unique<CompositeRobot>(sc.system.arm, sc.theta_initial, std::move(robot),
+                                            joints);
   };
   if (!spec.fri) {
     std::unique_ptr<SimulatedRobot> sim = make_simulated_robot(*arm, theta_initial, sc.testbed, sc.seed);
-    if (sc.hardware_ee >= 0) sim = std::make_unique<CompositeRobot>(sc.system.arm, sc.theta_initial,
-                                                                    std::move(sim), joints);
+    if (sc.hardware_ee >= 0) sim = compose(std::move(sim));
     r.simulated = sim.get();
     r.robot = std::move(sim);
   } else {
@@ -66,7 +66,10 @@ RobotUnderTest make_robot(const Scenario& sc, const RobotSpec& spec, bool realti
     auto fri = std::make_unique<FriRobot>(*arm, sc.fri, spec.endpoint);
     fri->set_interrupt(interrupt);
     r.fri = fri.get();
-    r.robot = compose(std::move(fri));
+    if (sc.hardware_ee >= 0)
+      r.robot = compose(std::move(fri));
+    else
+      r.robot = std::move(fri);
   }
   r.pacer = make_pacer(r.simulated, realtime);
   return r;

@@ -479,6 +479,7 @@ class Section {
       }
       if (values_.count(key)) rd.fail(it->first, full, "duplicate key");
       values_.emplace(key, it->second);
+      keys_.emplace(key, it->first);
     }
   }
 
@@ -495,7 +496,10 @@ class Section {
   YAML::Node get(const std::string& key) const { return has(key) ? at(key) : YAML::Node(); }
   // The mapping under `key`; not given, it reads as empty: all defaults.
   Section section(const std::string& key) const { return Section(rd_, get(key), key_path(key)); }
+  // At the value's line; an empty value (`key:` and nothing) has its mark on the next line, so
+  // then at the key's.
   [[noreturn]] void fail(const std::string& key, const std::string& reason) const {
+    if (has(key) && at(key).IsNull()) rd_.fail(keys_.at(key), key_path(key), reason);
     rd_.fail(get(key), key_path(key), reason);
   }
 
@@ -545,6 +549,7 @@ class Section {
   YAML::Node node_;
   std::string path_;
   std::map<std::string, YAML::Node> values_;
+  std::map<std::string, YAML::Node> keys_;  // the key nodes, for the line of an empty value
 };
 
 // A quantity that may be given in either of two units (x_deg or x_rad, x_ms or x_s; both is an
@@ -581,13 +586,14 @@ bool read_rotation(const Section& s, const std::string& deg_key, const std::stri
   } else if (k == matrix_key) {
     R = rd.rotation_matrix(n, path);
   } else {
+    if (n.IsNull()) s.fail(k, "has no value (expected {axis: [3 numbers], angle_deg | angle_rad})");
     const Section aa(rd, n, path);
-    if (!aa.has("axis")) rd.fail(n, path, "needs 'axis' (3 numbers)");
+    if (!aa.has("axis")) s.fail(k, "needs 'axis' (3 numbers)");
     const Vector3d axis = rd.vec3(aa.at("axis"), aa.key_path("axis"));
     if (!(axis.norm() > 1e-12)) aa.fail("axis", "must not be zero");
     double angle = 0.0;
     if (read_angle(aa, "angle", &Reader::number, angle).empty())
-      rd.fail(n, path, "needs 'angle_deg' or 'angle_rad'");
+      s.fail(k, "needs 'angle_deg' or 'angle_rad'");
     R = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
   }
   return true;
