@@ -12,6 +12,7 @@
 #include "spacehil/dynamics/momentum.hpp"
 #include "spacehil/dynamics/rigid_body_dynamics.hpp"
 #include "spacehil/io/urdf.hpp"
+#include "spacehil/kinematics/kinematics.hpp"
 #include "spacehil/mujoco/mjcf.hpp"
 #include "spacehil/mujoco/mujoco_model.hpp"
 
@@ -65,51 +66,54 @@ TreeStates& states() {
   return s;
 }
 
-void BM_Tree_ModelPlantQuantities(benchmark::State& st) {
+// Runs `call(S, d, i)` over the 64 states in turn.
+template <class F>
+void over_states(benchmark::State& st, F call) {
   TreeStates& S = states();
   Data d(S.model);
   std::size_t k = 0;
-  for (auto _ : st) {
-    const std::size_t i = k++ & 63;
+  for (auto _ : st) call(S, d, k++ & 63);
+}
+
+void BM_Tree_ModelPlantQuantities(benchmark::State& st) {
+  over_states(st, [](TreeStates& S, Data& d, std::size_t i) {
     compute_model_plant(S.model, d, S.pose[i], S.theta[i]);
     benchmark::DoNotOptimize(d.ee[1].J_d);
-  }
+  });
 }
 BENCHMARK(BM_Tree_ModelPlantQuantities);
 
 void BM_Tree_ForwardDynamics(benchmark::State& st) {
-  TreeStates& S = states();
-  Data d(S.model);
-  std::size_t k = 0;
-  for (auto _ : st) {
-    const std::size_t i = k++ & 63;
+  over_states(st, [](TreeStates& S, Data& d, std::size_t i) {
     forward_dynamics(S.model, d, S.pose[i], S.theta[i], S.q_v[i], S.Q[i]);
     benchmark::DoNotOptimize(d.qdd);
-  }
+  });
 }
 BENCHMARK(BM_Tree_ForwardDynamics);
 
+// What every dynamics call starts with: link frames and the mass distribution.
+void BM_Tree_KinematicsAndMassDistribution(benchmark::State& st) {
+  over_states(st, [](TreeStates& S, Data& d, std::size_t i) {
+    forward_kinematics(S.model, d, S.pose[i], S.theta[i]);
+    update_mass_distribution(S.model.arm, &S.model.satellite, d);
+    benchmark::DoNotOptimize(d.I_sub);
+  });
+}
+BENCHMARK(BM_Tree_KinematicsAndMassDistribution);
+
 void BM_Tree_MassMatrix(benchmark::State& st) {
-  TreeStates& S = states();
-  Data d(S.model);
-  std::size_t k = 0;
-  for (auto _ : st) {
-    const std::size_t i = k++ & 63;
+  over_states(st, [](TreeStates& S, Data& d, std::size_t i) {
     crba(S.model, d, S.pose[i], S.theta[i]);
     benchmark::DoNotOptimize(d.M);
-  }
+  });
 }
 BENCHMARK(BM_Tree_MassMatrix);
 
 void BM_Tree_NonlinearEffects(benchmark::State& st) {
-  TreeStates& S = states();
-  Data d(S.model);
-  std::size_t k = 0;
-  for (auto _ : st) {
-    const std::size_t i = k++ & 63;
+  over_states(st, [](TreeStates& S, Data& d, std::size_t i) {
     nonlinear_effects(S.model, d, S.pose[i], S.theta[i], S.q_v[i]);
     benchmark::DoNotOptimize(d.nle);
-  }
+  });
 }
 BENCHMARK(BM_Tree_NonlinearEffects);
 

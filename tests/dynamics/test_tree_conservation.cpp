@@ -13,6 +13,11 @@
 #include "spacehil/dynamics/rigid_body_dynamics.hpp"
 #include "spacehil/kinematics/kinematics.hpp"
 #include "spacehil/model/rotations.hpp"
+#include "support/allocation_counter.hpp"
+
+#include <Eigen/Cholesky>
+#include <iostream>
+#include <random>
 
 namespace spacehil {
 namespace {
@@ -124,4 +129,37 @@ TEST(TreeConservation, MomentumAndEnergyToTheIntegratorsOrder) {
 }
 
 }  // namespace
+// Trees take the articulated-body algorithm: it must equal M^-1 (Q - C q_v - G) from the CRBA
+// and the RNEA (an independent route), with gravity, a satellite wrench and a payload, and use
+// no heap.
+TEST(TreeConservation, ArticulatedBodyEqualsMassMatrixRouteWithoutAllocation) {
+  SystemModel m = tree_system();
+  m.gravity_ine = Vector3d(0.3, -9.0, 1.2);
+  Data d(m);
+  d.payload[1].attached = true;
+  d.payload[1].inertia = {2.5, Vector3d(0.05, 0.0, 0.1), Vector3d(0.02, 0.03, 0.01).asDiagonal()};
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0.0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = m.arm.n;
+    SatellitePose pose;
+    pose.r_s_ine = Vector3d(u(rng), u(rng), u(rng));
+    pose.R_ine_sat = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    VectorJ theta(n);
+    VectorV q_v(6 + n), Q(6 + n);
+    for (int i = 0; i < n; ++i) theta[i] = u(rng);
+    for (int i = 0; i < 6 + n; ++i) q_v[i] = u(rng), Q[i] = 5.0 * u(rng);
+    EXPECT_EQ(test::heap_allocations_during([&] { forward_dynamics(m, d, pose, theta, q_v, Q); }), 0);
+    const VectorV qdd = d.qdd;
+    crba(m, d, pose, theta);
+    const MatrixVV M = d.M;
+    nonlinear_effects(m, d, pose, theta, q_v);
+    const VectorV ref = M.llt().solve(Q - d.nle);
+    worst = std::max(worst, (qdd - ref).norm() / ref.norm());
+  }
+  std::cout << "[ tree ABA vs CRBA + RNEA ] worst relative difference " << worst << "\n";
+  EXPECT_LT(worst, 1e-12);
+}
+
 }  // namespace spacehil

@@ -24,9 +24,10 @@ void merge_body(double& m_a, Vector3d& c_a, Matrix3d& I_a, double m_b, const Vec
 
 }  // namespace
 
-void update_mass_distribution(const Arm& arm, const Satellite* satellite, Data& d) {
+void update_mass_distribution(const Arm& arm, const Satellite* satellite, Data& d,
+                              bool composites) {
   const int n = arm.n;
-  for (int i = 0; i <= n; ++i) {
+  for (int i = 0; composites && i <= n; ++i) {
     d.m_sub[i] = 0.0;
     d.h_sub[i].setZero();
     d.I_sub[i].setZero();
@@ -51,6 +52,7 @@ void update_mass_distribution(const Arm& arm, const Satellite* satellite, Data& 
       }
     }
     d.m_link[i] = m;
+    if (!composites) continue;
     const Vector3d c = d.r_com_ine[i] - d.r_ref_ine;
     // Parallel-axis theorem: I_o = I_c + m (|c|^2 1 - c c^T).
     Matrix3d I_o = d.I_com_ine[i] - m * c * c.transpose();

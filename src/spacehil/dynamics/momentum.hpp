@@ -6,9 +6,10 @@
 
 namespace spacehil {
 
-// Link CoMs and inertias in inertial axes, then the composite bodies i..n-1 about
-// data.r_ref_ine. Needs forward_kinematics.
-void update_mass_distribution(const Arm& arm, const Satellite* satellite, Data& data);
+// Link CoMs and inertias in inertial axes, then (composites = true) the composite bodies
+// i..n-1 about data.r_ref_ine. Needs forward_kinematics.
+void update_mass_distribution(const Arm& arm, const Satellite* satellite, Data& data,
+                              bool composites = true);
 
 // H2 (6x6) and H3 (6xn) of eq. 6, and what solve_H2 needs. Needs forward_kinematics.
 void compute_momentum_matrices(const SystemModel& model, Data& data);

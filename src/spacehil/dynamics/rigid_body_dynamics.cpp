@@ -1,5 +1,7 @@
 #include "spacehil/dynamics/rigid_body_dynamics.hpp"
 
+#include <Eigen/Cholesky>
+#include <array>
 #include <cmath>
 
 #include "spacehil/dynamics/momentum.hpp"
@@ -129,6 +131,74 @@ void prepare_floating(const SystemModel& model, Data& d, const SatellitePose& po
   update_mass_distribution(model.arm, &model.satellite, d);
 }
 
+// Spatial inertia about r_ref (inertial axes) of a body of mass m, CoM at c from r_ref and
+// I_c about its CoM: [I_c + m [c]x [c]x^T, m [c]x; m [c]x^T, m 1].
+inline void spatial_inertia(double m, const Vector3d& c, const Matrix3d& I_c, Matrix6d& I) {
+  Matrix3d C;
+  C << 0.0, -c.z(), c.y(), c.z(), 0.0, -c.x(), -c.y(), c.x(), 0.0;
+  const Vector3d mc = m * c;
+  I.topLeftCorner<3, 3>().noalias() = I_c - mc * c.transpose();  // [c]x [c]x^T = |c|^2 1 - c c^T
+  I.topLeftCorner<3, 3>().diagonal().array() += mc.dot(c);
+  I.topRightCorner<3, 3>() = m * C;
+  I.bottomLeftCorner<3, 3>() = -m * C;
+  I.bottomRightCorner<3, 3>() = m * Matrix3d::Identity();
+}
+
+// Floating-base articulated-body algorithm (RBDA table 9.6) for trees, in inertial axes about
+// r_ref (the satellite CoM): every body's quantities are already in one frame, so no link-to-
+// link spatial transform is applied, and each body folds into its parent only (O(n) for any
+// tree). Gravity is folded into the base's acceleration as in the RNEA. Into data.qdd.
+void aba_floating(const SystemModel& model, Data& d, const VectorV& q_v, const VectorV& Q) {
+  const int n = d.n;
+  std::array<Matrix6d, kMaxJoints + 1> IA;  // articulated inertia; [0]: the satellite
+  std::array<Vector6d, kMaxJoints + 1> pA;  // articulated bias force
+  std::array<Vector6d, kMaxJoints> U, c;
+  std::array<double, kMaxJoints> D_inv, u;
+  const Vector3d v_s = q_v.head<3>(), w_s = q_v.segment<3>(3);
+  Vector6d& V0 = d.V[0];
+  V0 << w_s, v_s;
+  IA[0].setZero();
+  IA[0].topLeftCorner<3, 3>() = d.I_sat_ine;
+  IA[0].bottomRightCorner<3, 3>().diagonal().setConstant(model.satellite.mass);
+  pA[0] = body_force(model.satellite.mass, Vector3d::Zero(), d.I_sat_ine, V0, Vector6d::Zero());
+  pA[0].head<3>() -= Q.segment<3>(3);  // tau_s about the CoM
+  pA[0].tail<3>() -= Q.head<3>();      // F_s
+  for (int i = 0; i < n; ++i) {
+    const Vector6d& S = joint_motion(d, i);
+    const Vector6d v_joint = S * q_v[6 + i];
+    d.V[i + 1] = d.V[model.arm.links[i].parent + 1] + v_joint;
+    c[i] = cross_motion(d.V[i + 1], v_joint);
+    const Vector3d r = d.r_com_ine[i] - d.r_ref_ine;
+    spatial_inertia(d.m_link[i], r, d.I_com_ine[i], IA[i + 1]);
+    pA[i + 1] = body_force(d.m_link[i], r, d.I_com_ine[i], d.V[i + 1], Vector6d::Zero());
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    const Vector6d& S = joint_motion(d, i);
+    U[i].noalias() = IA[i + 1] * S;
+    D_inv[i] = 1.0 / S.dot(U[i]);
+    u[i] = Q[6 + i] - S.dot(pA[i + 1]);
+    // Ia = IA - U U^T / D folded into the parent without forming it: pa = pA + Ia c + U u / D.
+    const int p = model.arm.links[i].parent + 1;
+    pA[p] += pA[i + 1];
+    pA[p].noalias() += IA[i + 1] * c[i];
+    pA[p] += (D_inv[i] * (u[i] - U[i].dot(c[i]))) * U[i];
+    IA[p] += IA[i + 1];
+    IA[p].noalias() -= (D_inv[i] * U[i]) * U[i].transpose();
+  }
+  Vector6d& A0 = d.A[0];
+  A0 = -IA[0].llt().solve(pA[0]);
+  for (int i = 0; i < n; ++i) {
+    Vector6d& A = d.A[i + 1];
+    A = d.A[model.arm.links[i].parent + 1] + c[i];
+    const double qdd = D_inv[i] * (u[i] - U[i].dot(A));
+    A += joint_motion(d, i) * qdd;
+    d.qdd[6 + i] = qdd;
+  }
+  // Back from the spatial acceleration at the point fixed where the CoM is (gravity folded).
+  d.qdd.segment<3>(3) = A0.head<3>();
+  d.qdd.head<3>() = A0.tail<3>() - v_s.cross(w_s) + model.gravity_ine;
+}
+
 void prepare_fixed(const FixedBaseModel& model, Data& d, const VectorJ& theta_m) {
   forward_kinematics(model, d, theta_m);
   update_mass_distribution(model.arm, nullptr, d);
@@ -160,6 +230,13 @@ void nonlinear_effects(const SystemModel& model, Data& d, const SatellitePose& p
 
 void forward_dynamics(const SystemModel& model, Data& d, const SatellitePose& pose,
                       const VectorJ& theta_m, const VectorV& q_v, const VectorV& Q) {
+  if (!d.serial) {
+    forward_kinematics(model, d, pose, theta_m);
+    update_mass_distribution(model.arm, &model.satellite, d, false);  // ABA needs no composites
+    d.qdd.resize(6 + d.n);
+    aba_floating(model, d, q_v, Q);
+    return;
+  }
   crba(model, d, pose, theta_m);  // kinematics and mass distribution are then current
   rnea_floating(model, d, q_v, VectorV::Zero(d.n + 6));
   d.nle = d.tau;

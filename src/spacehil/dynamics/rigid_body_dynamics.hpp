@@ -16,7 +16,9 @@ void rnea(const SystemModel& model, Data& data, const SatellitePose& pose, const
 // C(q) q_v + G (rnea with dq_v = 0), into data.nle.
 void nonlinear_effects(const SystemModel& model, Data& data, const SatellitePose& pose,
                        const VectorJ& theta_m, const VectorV& q_v);
-// dq_v = M^-1 (Q - C q_v - G), into data.qdd.
+// dq_v = M^-1 (Q - C q_v - G), into data.qdd. Serial arms: CRBA (data.M), RNEA (data.nle) and
+// a dense LLT; trees: the floating-base articulated-body algorithm (O(n); data.M and data.nle
+// are then not updated).
 void forward_dynamics(const SystemModel& model, Data& data, const SatellitePose& pose,
                       const VectorJ& theta_m, const VectorV& q_v, const VectorV& Q);
 
