@@ -124,7 +124,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
       {"robot",
        {"name", "urdf", "urdf_text", "mjcf", "mjcf_text", "base_link", "tip_link",
         "root_is_spacecraft", "end_effectors", "make_inertia_physical", "dh",
-        "controller_joint_sign"}},
+        "controller_joint_sign", "render_shapes", "mesh_dir"}},
       {"robot.dh", {"convention", "inertia_frame", "rows", "flange_to_ee"}},
       {"robot.dh.rows[]",
        {"a_m", "alpha_deg", "alpha_rad", "d_m", "theta_offset_deg", "theta_offset_rad", "mass_kg",
@@ -480,6 +480,7 @@ class Section {
       }
       if (values_.count(key)) rd.fail(it->first, full, "duplicate key");
       values_.emplace(key, it->second);
+      keys_.emplace(key, it->first);
     }
   }
 
@@ -496,7 +497,10 @@ class Section {
   YAML::Node get(const std::string& key) const { return has(key) ? at(key) : YAML::Node(); }
   // The mapping under `key`; not given, it reads as empty: all defaults.
   Section section(const std::string& key) const { return Section(rd_, get(key), key_path(key)); }
+  // At the value's line; an empty value (`key:` and nothing) has its mark on the next line, so
+  // then at the key's.
   [[noreturn]] void fail(const std::string& key, const std::string& reason) const {
+    if (has(key) && at(key).IsNull()) rd_.fail(keys_.at(key), key_path(key), reason);
     rd_.fail(get(key), key_path(key), reason);
   }
 
@@ -546,6 +550,7 @@ class Section {
   YAML::Node node_;
   std::string path_;
   std::map<std::string, YAML::Node> values_;
+  std::map<std::string, YAML::Node> keys_;  // the key nodes, for the line of an empty value
 };
 
 // A quantity that may be given in either of two units (x_deg or x_rad, x_ms or x_s; both is an
@@ -582,13 +587,14 @@ bool read_rotation(const Section& s, const std::string& deg_key, const std::stri
   } else if (k == matrix_key) {
     R = rd.rotation_matrix(n, path);
   } else {
+    if (n.IsNull()) s.fail(k, "has no value (expected {axis: [3 numbers], angle_deg | angle_rad})");
     const Section aa(rd, n, path);
-    if (!aa.has("axis")) rd.fail(n, path, "needs 'axis' (3 numbers)");
+    if (!aa.has("axis")) s.fail(k, "needs 'axis' (3 numbers)");
     const Vector3d axis = rd.vec3(aa.at("axis"), aa.key_path("axis"));
     if (!(axis.norm() > 1e-12)) aa.fail("axis", "must not be zero");
     double angle = 0.0;
     if (read_angle(aa, "angle", &Reader::number, angle).empty())
-      rd.fail(n, path, "needs 'angle_deg' or 'angle_rad'");
+      s.fail(k, "needs 'angle_deg' or 'angle_rad'");
     R = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
   }
   return true;
@@ -795,13 +801,25 @@ Arm read_urdf_robot(const Section& s, const std::string& key, ArmSource& src,
     src.tip_link = rd.nonempty_string(
         s.required("tip_link", "the URDF link that is the end effector"), s.key_path("tip_link"));
   }
+  s.read_choice("render_shapes",
+                {{"visual", RenderShapes::Visual},
+                 {"collision", RenderShapes::Collision},
+                 {"capsules", RenderShapes::Capsules}},
+                src.render_shapes);
+  const std::filesystem::path scenario_dir = std::filesystem::path(rd.source).parent_path();
+  if (s.has("mesh_dir")) {
+    if (key == "urdf")
+      s.fail("mesh_dir", "belongs to urdf_text (a URDF file's meshes resolve against its folder)");
+    const std::filesystem::path given = rd.nonempty_string(s.at("mesh_dir"), s.key_path("mesh_dir"));
+    src.mesh_dir = (given.is_absolute() ? given : scenario_dir / given).lexically_normal().string();
+  }
   std::string where = rd.source + ": robot.urdf_text";
   if (key == "urdf") {
     // Relative to the scenario file's folder, so a scenario and its robot move together.
     const std::filesystem::path given = rd.nonempty_string(s.at(key), s.key_path(key));
-    const std::filesystem::path path =
-        given.is_absolute() ? given : std::filesystem::path(rd.source).parent_path() / given;
+    const std::filesystem::path path = given.is_absolute() ? given : scenario_dir / given;
     where = path.lexically_normal().string();
+    src.mesh_dir = std::filesystem::absolute(path).lexically_normal().parent_path().string();
     std::ifstream in(path, std::ios::binary);
     if (!in) s.fail(key, "cannot open the URDF file '" + where + "'");
     std::ostringstream os;
@@ -811,18 +829,27 @@ Arm read_urdf_robot(const Section& s, const std::string& key, ArmSource& src,
   } else {
     src.urdf_text = rd.string(s.at(key), s.key_path(key));
   }
+  const UrdfShapes shapes = src.render_shapes == RenderShapes::Visual      ? UrdfShapes::Visual
+                            : src.render_shapes == RenderShapes::Collision ? UrdfShapes::Collision
+                                                                           : UrdfShapes::None;
   try {
+    Arm arm;
     if (!tree) {
       UrdfOptions so;
       so.make_inertia_physical = src.make_inertia_physical;
-      return arm_from_urdf_string(src.urdf_text, src.base_link, src.tip_link, where, so);
+      so.shapes = shapes;
+      arm = arm_from_urdf_string(src.urdf_text, src.base_link, src.tip_link, where, so);
+    } else {
+      UrdfTreeOptions o;
+      o.end_effectors = src.end_effectors;
+      o.make_inertia_physical = src.make_inertia_physical;
+      o.shapes = shapes;
+      UrdfSystem sys = system_from_urdf_string(src.urdf_text, where, o);
+      satellite = sys.satellite;
+      arm = std::move(sys.arm);
     }
-    UrdfTreeOptions o;
-    o.end_effectors = src.end_effectors;
-    o.make_inertia_physical = src.make_inertia_physical;
-    UrdfSystem sys = system_from_urdf_string(src.urdf_text, where, o);
-    satellite = sys.satellite;
-    return std::move(sys.arm);
+    arm.visual_dir = src.mesh_dir;
+    return arm;
   } catch (const ModelError& e) {
     const std::string m = e.what();
     std::string k = urdf_error_key(m, src);
@@ -907,6 +934,9 @@ void read_file_robot(const Section& s, Scenario& sc) {
   s.read("name", &Reader::nonempty_string, name);
   s.read("make_inertia_physical", &Reader::boolean, src.make_inertia_physical);
   Arm arm;
+  if (key != "urdf" && key != "urdf_text")
+    for (const char* k : {"render_shapes", "mesh_dir"})
+      if (s.has(k)) s.fail(k, "belongs to a URDF robot (urdf or urdf_text)");
   if (key == "dh") {
     if (s.has("make_inertia_physical"))
       s.fail("make_inertia_physical", "belongs to a URDF or MJCF robot (a DH table's inertias "
@@ -1609,6 +1639,12 @@ void write_robot(std::ostringstream& o, const Scenario& s) {
   o << "robot:\n";
   o << "  name: " << quoted(s.robot) << "\n";
   if (a.make_inertia_physical) o << "  make_inertia_physical: true\n";
+  if (a.kind == ArmSourceKind::Urdf || a.kind == ArmSourceKind::UrdfTree) {
+    if (a.render_shapes != RenderShapes::Visual)
+      o << "  render_shapes: "
+        << (a.render_shapes == RenderShapes::Collision ? "collision" : "capsules") << "\n";
+    if (!a.mesh_dir.empty()) o << "  mesh_dir: " << quoted(a.mesh_dir) << "\n";
+  }
   if (a.kind == ArmSourceKind::Urdf) {
     o << "  base_link: " << quoted(a.base_link) << "\n";
     o << "  tip_link: " << quoted(a.tip_link) << "\n";
