@@ -124,6 +124,12 @@ void print_summary(const Scenario& sc, const RunCommandOptions& opts, const Expe
         << c.rms_tracking_error * 1e3 << " mm (synchronised phases)\n"
         << "  attitude        excursion " << c.attitude_excursion * kDeg << " deg\n";
   }
+  if (s.emulation)
+    out << "emulation         kinetic energy " << std::setprecision(4) << s.emulation_kinetic_energy
+        << " J at the end; passivity observer min " << s.emulation_observer_min
+        << " J; dissipated " << s.emulation_dissipated << " J; momentum change "
+        << std::scientific << std::setprecision(1) << s.emulation_momentum_change.norm()
+        << std::fixed << std::setprecision(2) << "\n";
   if (over_fri) out << "FRI session       " << fri_session_text(*r.fri) << "\n";
   if (opts.realtime && over_fri)
     out << "scheduling        " << (s.realtime_scheduling ? "SCHED_FIFO" : "normal priority")

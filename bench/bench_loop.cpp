@@ -7,8 +7,11 @@
 #include "bench_states.hpp"
 #include "spacehil/control/controller.hpp"
 #include "spacehil/dynamics/momentum.hpp"
+#include "spacehil/dynamics/rigid_body_dynamics.hpp"
 #include "spacehil/model/rotations.hpp"
 #include "spacehil/plant/model_plant.hpp"
+#include "spacehil/runtime/emulation.hpp"
+#include "spacehil/scenario/scenario.hpp"
 
 using namespace spacehil;
 
@@ -38,6 +41,41 @@ void BM_ModelPlantIteration(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_ModelPlantIteration);
+
+// One cycle of the microgravity emulation (runtime/emulation.hpp): the external torque from
+// the measured torques (full inverse dynamics of the ground arm), the Jacobian-transpose space
+// controller, eq. 4 of the free-floating system over 1 ms (RK4: four forward dynamics), the
+// passivity observer and the robot's next setpoint. substeps = state.range(0).
+void BM_EmulationStep(benchmark::State& st) {
+  Scenario sc = paper_scenario_default();
+  sc.emulation.enabled = true;
+  sc.emulation.controller = EmulationController::JacobianTranspose;
+  sc.emulation.passivity = PassivityMode::ObserverController;
+  sc.emulation.substeps = static_cast<int>(st.range(0));
+  Emulation emu(sc, 0.001);
+  emu.reset(sc.satellite_initial, sc.theta_initial);
+  RobotState robot;
+  robot.theta_measured = sc.theta_initial;
+  robot.theta_commanded = sc.theta_initial;
+  // The hold torque of the ground arm at the start: small external torques as the arm moves.
+  FixedBaseModel ground;
+  ground.arm = sc.system.arm;
+  Data ground_data(ground);
+  gravity_torques(ground, ground_data, sc.theta_initial);
+  robot.tau_measured = ground_data.tau.head(7);
+  ControllerOutput ctrl;
+  const EndEffectorTarget target = sc.target(0);
+  for (auto _ : st) {
+    if (!emu.step(robot, target, ctrl)) {
+      st.PauseTiming();
+      emu.reset(sc.satellite_initial, sc.theta_initial);
+      st.ResumeTiming();
+    }
+    robot.theta_measured = emu.theta();
+    benchmark::DoNotOptimize(ctrl.dtheta_desired);
+  }
+}
+BENCHMARK(BM_EmulationStep)->Arg(1)->Arg(4);
 
 void BM_ControllerOnly(benchmark::State& st) {
   BenchStates s;

@@ -4,7 +4,7 @@ include(GoogleTest)
 # The helpers every test executable shares, compiled once. The allocation counter interposes
 # malloc, so it is an object library: linked into each executable, not picked from an archive.
 add_library(spacehil_test_support STATIC support/test_support.cpp support/cli.cpp
-  support/fri_samples.cpp support/fri_fake.cpp support/planar_arm.cpp)
+  support/fri_samples.cpp support/fri_fake.cpp support/planar_arm.cpp support/logged_run.cpp)
 target_include_directories(spacehil_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(spacehil_test_support PUBLIC spacehil_experiment spacehil_validation
   spacehil_identification GTest::gtest)

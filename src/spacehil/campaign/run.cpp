@@ -20,6 +20,7 @@ const char* status_name(RunStatus s) {
     case RunStatus::RobotFault: return "robot_fault";
     case RunStatus::ControllerFault: return "controller_fault";
     case RunStatus::Interrupted: return "interrupted";
+    case RunStatus::SafetyStop: return "safety_stop";
   }
   return "error";
 }

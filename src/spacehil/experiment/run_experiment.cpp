@@ -80,6 +80,14 @@ std::map<std::string, double> summary_attributes(const RunSummary& s, const FriS
     m["capture_momentum_change"] =
         hb.norm() > 0.0 ? (ha - hb).norm() / hb.norm() : (ha - hb).norm();
   }
+  if (s.emulation) {
+    m["emulation_limit"] = static_cast<double>(s.emulation_limit);
+    m["emulation_kinetic_energy"] = s.emulation_kinetic_energy;
+    m["emulation_observer_min"] = s.emulation_observer_min;
+    m["emulation_dissipated"] = s.emulation_dissipated;
+    m["emulation_momentum_change"] = s.emulation_momentum_change.norm();
+    m["emulation_saturated_cycles"] = static_cast<double>(s.emulation_saturated_cycles);
+  }
   if (fri != nullptr) {
     const FriStats& st = *fri;
     m["fri_monitoring_received"] = static_cast<double>(st.monitoring_received);

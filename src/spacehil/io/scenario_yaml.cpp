@@ -75,7 +75,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
       {"",
        {"name", "description", "robot", "hardware_arm", "satellite", "initial", "desired",
         "controller", "plant", "testbed", "fri", "faults", "output", "target", "capture",
-        "duration_s", "control_period_s", "seed", "trajectory"}},
+        "emulation", "duration_s", "control_period_s", "seed", "trajectory"}},
       {"trajectory", {"kind", "period_s", "q0_rad", "a_rad_s", "b_rad_s"}},
       {"target",
        {"mass_kg", "inertia_kgm2", "r_m", "Theta_deg", "Theta_rad", "R_matrix", "v_m_s",
@@ -90,6 +90,13 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
         "lost_position_m", "lost_orientation_deg", "lost_orientation_rad", "limit_time_s",
         "predict", "prediction_s", "joint_deceleration_deg_s2", "joint_deceleration_rad_s2",
         "attitude_excursion_limit_deg", "attitude_excursion_limit_rad"}},
+      {"emulation",
+       {"controller", "K_position_N_m", "K_orientation_Nm_rad", "D_position_Ns_m",
+        "D_orientation_Nms_rad", "joint_damping_Nms_rad", "integrator", "substeps",
+        "dtheta_initial_deg_s", "dtheta_initial_rad_s", "external_torque", "compensation",
+        "external_cutoff_hz",
+        "sensing_delay_ms", "command_delay_ms", "passivity", "torque_limit_fraction",
+        "velocity_limit_fraction", "workspace_radius_m", "setpoint_correction_hz"}},
       {"satellite",
        {"mass_kg", "inertia_kgm2", "r_q_m", "mount_rotation_deg", "mount_rotation_rad",
         "mount_rotation_matrix", "mount_axis_angle"}},
@@ -107,7 +114,11 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
        {"kind", "physics_step_s", "servo_stiffness", "servo_damping_ratio", "torque_limits",
         "velocity_limits", "encoder_noise_std_deg", "encoder_noise_std_rad",
         "encoder_resolution_deg", "encoder_resolution_rad", "torque_noise_std_Nm", "friction",
-        "gravity_m_s2", "base_rotation_deg", "base_rotation_rad", "base_rotation_matrix"}},
+        "gravity_m_s2", "base_rotation_deg", "base_rotation_rad", "base_rotation_matrix",
+        "mockup"}},
+      {"testbed.mockup",
+       {"center_m", "half_extents_m", "rotation_deg", "rotation_rad", "rotation_matrix",
+        "tip_radius_m", "stiffness_N_m", "damping_Ns_m"}},
       {"fri",
        {"send_period_ms", "receive_multiplier", "client_port", "receive_timeout_ms",
         "receive_timeout_s", "connect_timeout_s", "max_step_deg", "max_step_rad",
@@ -1223,6 +1234,21 @@ void read_testbed(const Section& s, TestbedOptions& t) {
   s.read("gravity_m_s2", &Reader::vec3, t.gravity_world);
   read_rotation(s, "base_rotation_deg", "base_rotation_rad", "base_rotation_matrix", "",
                 t.R_world_base);
+  if (s.has("mockup")) {
+    const Reader& rd = s.reader();
+    const Section m = s.section("mockup");
+    ContactMockup& c = t.mockup;
+    c.enabled = true;
+    m.read("center_m", &Reader::vec3, c.center_base);
+    m.read("half_extents_m", [&](const YAML::Node& n, const std::string& p) {
+      c.half_extents = rd.vec3(n, p);
+      if (!(c.half_extents.minCoeff() > 0.0)) rd.fail(n, p, "must be three positive lengths");
+    });
+    read_rotation(m, "rotation_deg", "rotation_rad", "rotation_matrix", "", c.R_base_box);
+    m.read("tip_radius_m", &Reader::positive, c.tip_radius);
+    m.read("stiffness_N_m", &Reader::positive, c.stiffness);
+    m.read("damping_Ns_m", &Reader::nonnegative, c.damping);
+  }
 }
 
 // The KUKA FRI client (scenario/fri_options.hpp).
@@ -1388,6 +1414,69 @@ void read_target(const Section& s, TargetOptions& t) {
   s.read("max_step_s", &Reader::positive, t.max_step);
 }
 
+// Microgravity emulation (scenario/emulation_options.hpp): present means an emulation run.
+// Delays are given in ms and must be whole loop periods (checked with the period known).
+void read_emulation(const Section& s, const Arm& arm, EmulationOptions& e, double& sensing_ms,
+                    double& command_ms) {
+  const Reader& rd = s.reader();
+  e.enabled = true;
+  s.read_choice("controller",
+                {{"passive", EmulationController::Passive},
+                 {"jt", EmulationController::JacobianTranspose},
+                 {"jacobian_transpose", EmulationController::JacobianTranspose}},
+                e.controller);
+  s.read("K_position_N_m", &Reader::nonnegative, e.K_position);
+  s.read("K_orientation_Nm_rad", &Reader::nonnegative, e.K_orientation);
+  s.read("D_position_Ns_m", &Reader::nonnegative, e.D_position);
+  s.read("D_orientation_Nms_rad", &Reader::nonnegative, e.D_orientation);
+  s.read("joint_damping_Nms_rad", &Reader::nonnegative, e.joint_damping);
+  s.read_choice("integrator", {{"rk4", FixedStepMethod::Rk4}, {"ode4", FixedStepMethod::Rk4},
+                               {"ode3", FixedStepMethod::Bs3}, {"bs3", FixedStepMethod::Bs3}},
+                e.integrator);
+  s.read_int("substeps", 1, e.substeps);
+  const std::string w = s.one_of({"dtheta_initial_deg_s", "dtheta_initial_rad_s"});
+  if (!w.empty()) {
+    const YAML::Node& n = s.at(w);
+    const std::string p = s.key_path(w);
+    rd.need_sequence(n, p, static_cast<std::size_t>(arm.n), "one rate per joint");
+    e.dtheta_initial.resize(arm.n);
+    for (int i = 0; i < arm.n; ++i)
+      e.dtheta_initial[i] = rd.number(n[i], p + "[" + std::to_string(i) + "]") *
+                            (w == "dtheta_initial_deg_s" ? kDeg : 1.0);
+  }
+  s.read_choice("external_torque",
+                {{"none", ExternalTorqueSource::None}, {"sensors", ExternalTorqueSource::Sensors}},
+                e.external);
+  s.read_choice("compensation",
+                {{"gravity", GravityCompensation::Gravity},
+                 {"dynamics", GravityCompensation::Dynamics}},
+                e.compensation);
+  s.read("external_cutoff_hz", &Reader::nonnegative, e.external_cutoff_hz);
+  s.read("sensing_delay_ms", &Reader::nonnegative, sensing_ms);
+  s.read("command_delay_ms", &Reader::nonnegative, command_ms);
+  s.read_choice("passivity",
+                {{"off", PassivityMode::Off}, {"observer", PassivityMode::Observer},
+                 {"controller", PassivityMode::ObserverController}},
+                e.passivity);
+  s.read("torque_limit_fraction", &Reader::positive, e.torque_limit_fraction);
+  s.read("velocity_limit_fraction", &Reader::positive, e.velocity_limit_fraction);
+  s.read("workspace_radius_m", &Reader::positive, e.workspace_radius);
+  s.read("setpoint_correction_hz", &Reader::nonnegative, e.setpoint_correction_hz);
+}
+
+// A delay in ms as whole loop periods.
+int delay_cycles(const Section& s, const std::string& key, double ms, double period) {
+  const double c = ms * 1e-3 / period;
+  const long r = std::lround(c);
+  if (std::fabs(c - static_cast<double>(r)) > 1e-6)
+    s.fail(key, short_num(ms) + " ms is not a whole number of loop periods (" +
+                    short_num(period * 1e3) + " ms)");
+  if (r > kMaxEmulationDelayCycles)
+    s.fail(key, short_num(ms) + " ms is " + std::to_string(r) + " loop periods, more than the " +
+                    std::to_string(kMaxEmulationDelayCycles) + " the emulation keeps");
+  return static_cast<int>(r);
+}
+
 void read_capture(const Section& s, CaptureOptions& c) {
   s.read("standoff_m", &Reader::nonnegative, c.standoff);
   s.read("approach_speed_m_s", &Reader::positive, c.approach_speed);
@@ -1528,6 +1617,16 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
     read_capture(top.section("capture"), sc.capture);
   }
   read_timing(top, sc);
+  if (top.has("emulation")) {
+    if (top.at("emulation").IsNull())
+      top.fail("emulation", "must be a mapping (the emulation's keys, e.g. controller: passive)");
+    const Section em = top.section("emulation");
+    double sensing_ms = 0.0, command_ms = 0.0;
+    read_emulation(em, sc.system.arm, sc.emulation, sensing_ms, command_ms);
+    sc.emulation.sensing_delay_cycles = delay_cycles(em, "sensing_delay_ms", sensing_ms, sc.control_period);
+    sc.emulation.command_delay_cycles = delay_cycles(em, "command_delay_ms", command_ms, sc.control_period);
+    if (sc.target_body.enabled) top.fail("emulation", "cannot be combined with a capture (target:)");
+  }
   read_trajectory(top.section("trajectory"), sc);
   check_cross_section(top, plant, testbed, sc);
   check_system(rd, sc.system);
@@ -1774,6 +1873,15 @@ std::string scenario_to_yaml(const Scenario& s) {
   o << "  friction: " << b(t.friction) << "\n";
   o << "  gravity_m_s2: " << v3(t.gravity_world) << "\n";
   o << "  base_rotation_matrix: " << m3(t.R_world_base) << "\n";
+  if (t.mockup.enabled) {
+    o << "  mockup:\n";
+    o << "    center_m: " << v3(t.mockup.center_base) << "\n";
+    o << "    half_extents_m: " << v3(t.mockup.half_extents) << "\n";
+    o << "    rotation_matrix: " << m3(t.mockup.R_base_box) << "\n";
+    o << "    tip_radius_m: " << num(t.mockup.tip_radius) << "\n";
+    o << "    stiffness_N_m: " << num(t.mockup.stiffness) << "\n";
+    o << "    damping_Ns_m: " << num(t.mockup.damping) << "\n";
+  }
   const FriOptions& fr = s.fri;
   o << "fri:\n";
   o << "  send_period_ms: " << fr.send_period_ms << "\n";
@@ -1839,6 +1947,46 @@ std::string scenario_to_yaml(const Scenario& s) {
     if (cp.prediction >= 0.0) o << "  prediction_s: " << num(cp.prediction) << "\n";
     o << "  joint_deceleration_rad_s2: " << num(cp.joint_deceleration) << "\n";
     o << "  attitude_excursion_limit_rad: " << num(cp.attitude_excursion_limit) << "\n";
+  }
+  if (s.emulation.enabled) {
+    const EmulationOptions& e = s.emulation;
+    auto name_of = [](auto v, std::initializer_list<std::pair<decltype(v), const char*>> names) {
+      for (const auto& [k, n] : names)
+        if (k == v) return n;
+      return "?";
+    };
+    o << "emulation:\n";
+    o << "  controller: "
+      << name_of(e.controller, {{EmulationController::Passive, "passive"},
+                                {EmulationController::JacobianTranspose, "jt"}})
+      << "\n";
+    o << "  K_position_N_m: " << num(e.K_position) << "\n";
+    o << "  K_orientation_Nm_rad: " << num(e.K_orientation) << "\n";
+    o << "  D_position_Ns_m: " << num(e.D_position) << "\n";
+    o << "  D_orientation_Nms_rad: " << num(e.D_orientation) << "\n";
+    o << "  joint_damping_Nms_rad: " << num(e.joint_damping) << "\n";
+    o << "  integrator: " << (e.integrator == FixedStepMethod::Rk4 ? "rk4" : "ode3") << "\n";
+    o << "  substeps: " << e.substeps << "\n";
+    if (e.dtheta_initial.size() > 0)
+      o << "  dtheta_initial_rad_s: "
+        << num_list(e.dtheta_initial.data(), static_cast<int>(e.dtheta_initial.size())) << "\n";
+    o << "  external_torque: "
+      << (e.external == ExternalTorqueSource::None ? "none" : "sensors") << "\n";
+    o << "  compensation: "
+      << (e.compensation == GravityCompensation::Gravity ? "gravity" : "dynamics") << "\n";
+    o << "  external_cutoff_hz: " << num(e.external_cutoff_hz) << "\n";
+    o << "  sensing_delay_ms: " << num(e.sensing_delay_cycles * s.control_period * 1e3) << "\n";
+    o << "  command_delay_ms: " << num(e.command_delay_cycles * s.control_period * 1e3) << "\n";
+    o << "  passivity: "
+      << name_of(e.passivity, {{PassivityMode::Off, "off"},
+                               {PassivityMode::Observer, "observer"},
+                               {PassivityMode::ObserverController, "controller"}})
+      << "\n";
+    o << "  torque_limit_fraction: " << num(e.torque_limit_fraction) << "\n";
+    o << "  velocity_limit_fraction: " << num(e.velocity_limit_fraction) << "\n";
+    if (std::isfinite(e.workspace_radius))
+      o << "  workspace_radius_m: " << num(e.workspace_radius) << "\n";
+    o << "  setpoint_correction_hz: " << num(e.setpoint_correction_hz) << "\n";
   }
   o << "duration_s: " << num(s.duration) << "\n";
   o << "control_period_s: " << num(s.control_period) << "\n";

@@ -85,6 +85,10 @@ MjcfNames make_names(const Arm& arm, bool floating) {
 std::string indent(int depth) { return std::string(2 * static_cast<std::size_t>(depth), ' '); }
 
 const char* kVisualGeom = R"( contype="0" conaffinity="0" group="1")";
+// Detected within the margin, never active in MuJoCo's solver (its active band ends at
+// margin - gap, a metre inside the box).
+const std::string kMockupContact = " margin=\"" + std::to_string(kMockupMargin) + "\" gap=\"" +
+                                   std::to_string(kMockupMargin + 1.0) + "\"";
 
 // Capsule from the link origin to the next frame on the chain (next joint or end effector).
 void link_geom(std::ostringstream& os, int depth, const Vector3d& to) {
@@ -121,7 +125,7 @@ void write_header(std::ostringstream& os, const std::string& name, const Vector3
         "boundmass=\"0\" boundinertia=\"0\" settotalmass=\"-1\" fusestatic=\"false\"/>\n";
   os << "  <option timestep=\"" << num(opt.timestep) << "\" gravity=\"" << vec3(gravity)
      << "\" integrator=\"" << opt.integrator << "\">\n";
-  os << "    <flag contact=\"disable\"/>\n";
+  if (!opt.mockup.enabled) os << "    <flag contact=\"disable\"/>\n";
   os << "  </option>\n";
   os << "  <worldbody>\n";
   if (opt.visual_geoms) {
@@ -173,6 +177,10 @@ void write_link(std::ostringstream& os, int d, const Arm& arm, int i, const Mjcf
      << vec3(L.p_parent_link) << "\" quat=\"" << quat(L.R_parent_link) << "\">\n";
   write_joint_and_inertial(os, d + 1, L, names.joints[i], opt);
   if (opt.visual_geoms) frame_geoms(os, d + 1, arm, i);
+  if (opt.mockup.enabled && arm.end_effectors[0].link == i)
+    os << indent(d + 1) << "<geom name=\"tip\" type=\"sphere\" size=\"" << num(opt.mockup.tip_radius)
+       << "\" pos=\"" << vec3(arm.end_effectors[0].p_link_ee) << "\"" << kMockupContact
+       << " contype=\"1\" conaffinity=\"0\" rgba=\"0.2 0.6 0.9 1\"/>\n";
   for (int k = 0; k < arm.n_ee; ++k) {
     const EndEffector& e = arm.end_effectors[k];
     if (e.link != i) continue;
@@ -190,6 +198,11 @@ void write_arm(std::ostringstream& os, int depth, const Arm& arm, const MjcfName
   os << indent(depth) << "<body name=\"" << names.base_body << "\" pos=\"" << vec3(base_pos)
      << "\" quat=\"" << quat(base_R) << "\">\n";
   if (opt.visual_geoms) frame_geoms(os, depth + 1, arm, -1);
+  if (opt.mockup.enabled)
+    os << indent(depth + 1) << "<geom name=\"mockup\" type=\"box\" size=\""
+       << vec3(opt.mockup.half_extents) << "\" pos=\"" << vec3(opt.mockup.center_base)
+       << "\" quat=\"" << quat(opt.mockup.R_base_box) << "\"" << kMockupContact
+       << " contype=\"0\" conaffinity=\"1\" rgba=\"0.6 0.6 0.3 1\"/>\n";
   for (int i = 0; i < arm.n; ++i)
     if (arm.links[i].parent < 0) write_link(os, depth + 1, arm, i, names, opt);
   os << indent(depth) << "</body>\n";

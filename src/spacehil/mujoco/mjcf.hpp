@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "spacehil/model/model.hpp"
+#include "spacehil/scenario/testbed_options.hpp"
 
 namespace spacehil::mujoco {
 
@@ -42,7 +43,13 @@ struct MjcfOptions {
   // machine precision, so MuJoCo's compiled tensors equal ours to ~1e-16.
   bool full_inertia = false;
   std::string model_name;              // empty: the arm's name
+  // A contact mock-up (scenario/testbed_options.hpp): geom "mockup" (a box) in the arm-base body
+  // at its pose in the base frame, geom "tip" (a sphere) at end effector 0; the only colliding
+  // pair. Their contacts are detected within kMockupMargin and never active in MuJoCo's solver
+  // (gap > margin): mujoco/contact.hpp applies the force.
+  ContactMockup mockup;
 };
+inline constexpr double kMockupMargin = 0.02;  // m
 
 // Names of the generated elements (sanitised model names; see sanitize_mjcf_name).
 struct MjcfNames {

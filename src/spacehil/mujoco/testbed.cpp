@@ -51,6 +51,7 @@ mujoco::MjcfOptions testbed_mjcf_options(const TestbedOptions& o) {
   mo.motor_torque_limits = false;  // the servo clips; MuJoCo must not hide a missed clip
   mo.visual_geoms = false;
   mo.model_name = "spacehil_testbed";
+  mo.mockup = o.mockup;
   return mo;
 }
 
@@ -175,6 +176,8 @@ void MujocoTestbed::init(const VectorJ& theta0, const JointFriction* friction) {
   tau_friction_ = VectorJ::Zero(n_);
   tau_transmitted_ = VectorJ::Zero(n_);
   tau_sensed_ = VectorJ::Zero(n_);
+  tau_contact_ = VectorJ::Zero(n_);
+  if (options_.mockup.enabled) contact_.emplace(mj_.model(), options_.mockup);
   sample_.theta_measured = VectorJ::Zero(n_);
   sample_.theta_commanded = VectorJ::Zero(n_);
   sample_.tau_measured = VectorJ::Zero(n_);
@@ -265,6 +268,11 @@ void MujocoTestbed::evaluate_servo(double h) {
     }
   }
 
+  if (contact_) {
+    std::fill(qfrc_contact_.begin(), qfrc_contact_.end(), 0.0);
+    contact_->apply(mj_.model(), d, qfrc_contact_.data());
+    for (int i = 0; i < n_; ++i) tau_contact_[i] = qfrc_contact_[static_cast<std::size_t>(i)];
+  }
   // Friction, linearly implicit over the step: the friction of the velocity the step ends with.
   if (friction_on_) {
     for (int i = 0; i < n_; ++i) {
@@ -275,7 +283,7 @@ void MujocoTestbed::evaluate_servo(double h) {
     A_ = M_;
     A_.diagonal() += h * dfdv_;
     llt_.compute(A_);
-    dv_ = h * (tau_motor_ - nle_ - f0_);
+    dv_ = h * (tau_motor_ + tau_contact_ - nle_ - f0_);
     llt_.solveInPlace(dv_);
     tau_friction_ = f0_ + dfdv_.cwiseProduct(dv_);
   } else {
@@ -284,7 +292,7 @@ void MujocoTestbed::evaluate_servo(double h) {
   tau_transmitted_ = tau_motor_ - tau_friction_;
   for (int i = 0; i < n_; ++i) {
     d->ctrl[i] = tau_motor_[i];
-    d->qfrc_applied[i] = -tau_friction_[i];
+    d->qfrc_applied[i] = tau_contact_[i] - tau_friction_[i];
   }
   events_.torque_saturated_mask = saturated;
   joint_limit_mask_step_ = held;

@@ -86,6 +86,10 @@
 // late) and the target to the soft limits (reported as joint_limit). A later write() switches
 // back to velocity input.
 //
+// Contact mock-up (TestbedOptions::mockup, mujoco/contact.hpp): a box fixed to the base and a
+// sphere on the end effector; the penalty force is evaluated with the servo, once per physics
+// step and held over it, and enters MuJoCo as qfrc_applied (and the friction's implicit step).
+//
 // Friction (TestbedOptions::friction): tau_friction = b .* dtheta + s .* tanh(dtheta / eps)
 // (viscous b, static s: JointFriction, default the Stuerz 2017 identification of the iiwa 14;
 // eps = kFrictionSmoothing), applied to MuJoCo as qfrc_applied = -tau_friction, held over each
@@ -147,6 +151,7 @@
 #include <optional>
 #include <random>
 
+#include "spacehil/mujoco/contact.hpp"
 #include "spacehil/mujoco/mujoco_model.hpp"
 #include "spacehil/model/data.hpp"
 #include "spacehil/robot/robot_interface.hpp"
@@ -276,6 +281,11 @@ class MujocoTestbed final : public SimulatedRobot {
   const MatrixJJ& mass_matrix() const { return M_; }  // M(theta) used by the servo
   ServoInertia servo_inertia() const { return servo_inertia_; }
   std::uint64_t physics_steps() const { return steps_; }
+  // The contact mock-up (TestbedOptions::mockup): the generalised contact force of the current
+  // instant (in qfrc_applied with the friction; the torque sensors do not see it directly), and
+  // the contact itself; nullptr without a mock-up.
+  const VectorJ& contact_torque() const { return tau_contact_; }
+  const mujoco::PenaltyContact* contact() const { return contact_ ? &*contact_ : nullptr; }
 
  private:
   void init(const VectorJ& theta_initial, const JointFriction* friction);
@@ -326,6 +336,9 @@ class MujocoTestbed final : public SimulatedRobot {
   VectorJ accel_ref_, nle_, f0_, dfdv_, dv_;
   VectorJ tau_gravity_, tau_motor_, tau_friction_, tau_transmitted_, tau_sensed_;
   std::uint32_t joint_limit_mask_step_ = 0;
+  std::optional<mujoco::PenaltyContact> contact_;
+  VectorJ tau_contact_;
+  std::array<double, kMaxJoints> qfrc_contact_{};
 
   // Newest measurement sample.
   RobotState sample_;

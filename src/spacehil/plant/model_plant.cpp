@@ -128,6 +128,20 @@ bool ModelPlant::update(const VectorJ& theta, double dt) {
   return true;
 }
 
+void ModelPlant::set_state(const SatellitePose& pose, const VectorJ& theta, const VectorJ& dtheta,
+                           const Vector3d& v_s_ine, const Vector3d& omega_s_ine) {
+  r_s_ine_ = pose.r_s_ine;
+  q_ine_sat_ = Eigen::Quaterniond(pose.R_ine_sat).normalized();
+  theta_prev_ = theta;
+  dtheta_filtered_ = dtheta;
+  out_.dtheta_estimated = dtheta;
+  first_ = false;
+  compute_model_plant(model_, data_, kSatFrame, theta);
+  evaluate_at_current();
+  out_.v_s_ine = v_s_ine;
+  out_.omega_s_ine = omega_s_ine;
+}
+
 bool ModelPlant::set_momentum(const Vector3d& P_ine, const Vector3d& L_O_ine) {
   if (!P_ine.allFinite() || !L_O_ine.allFinite()) return false;
   P_ine_ = P_ine;

@@ -73,6 +73,11 @@ class ModelPlant {
   bool capture(int ee, double mass, const Vector3d& r_com_ine, const Matrix3d& R_ine_body,
                const Matrix3d& I_com_body, const Vector3d& P_body_ine,
                const Vector3d& L_body_O_ine);
+  // The plant's state set from outside (microgravity emulation: runtime/emulation.hpp, where
+  // eq. 4 gives the joint and satellite motion): outputs at theta, joint rates dtheta and the
+  // given satellite velocity (inertial axes). No allocation.
+  void set_state(const SatellitePose& pose, const VectorJ& theta, const VectorJ& dtheta,
+                 const Vector3d& v_s_ine, const Vector3d& omega_s_ine);
   // The joint rates the satellite velocity was last computed with (step 2's estimate).
   const VectorJ& joint_rates() const { return dtheta_filtered_; }
   const ModelPlantOutput& output() const { return out_; }

@@ -29,6 +29,7 @@ const char* to_string(RunStatus status) {
     case RunStatus::RobotFault: return "robot fault";
     case RunStatus::ControllerFault: return "controller fault";
     case RunStatus::Interrupted: return "interrupted";
+    case RunStatus::SafetyStop: return "emulation safety stop";
   }
   return "unknown";
 }
@@ -44,6 +45,7 @@ HilLoop::HilLoop(const Scenario& scenario, double period, RobotInterface& robot,
       plant_(scenario.system, scenario.plant),
       controller_(scenario.system.arm, scenario.controller),
       capture_(scenario, period, scenario.faults.command_delay_cycles * period),
+      emulation_(scenario, period),
       ee_logged_(scenario.controller.task_ee[0]) {
   for (Vector6d& v : twist_ff_) v.setZero();
   for (int k = 0; k < scenario.system.arm.n_ee; ++k)
@@ -71,6 +73,11 @@ RunSummary HilLoop::run() {
   plant_.reset(sc_.satellite_initial, state_.theta_measured);
   controller_.reset();
   capture_.reset(sc_.satellite_initial);
+  if (emulation_.enabled()) {
+    emulation_.reset(sc_.satellite_initial, state_.theta_measured);
+    emulation_momentum0_ = emulation_.momentum();
+    emulation_observer_min_ = 0.0;
+  }
   t_robot_start_ = state_.t;
   double t_prev = state_.t;
   pacer_.start();
@@ -89,6 +96,10 @@ RunSummary HilLoop::run() {
     if (plant_ok) compute_control();
     const double compute = monotonic_seconds() - c0;
     compute_.add(compute);
+    if (emulation_.enabled() && emulation_.limit() != EmulationLimit::None) {
+      end(RunStatus::SafetyStop, emulation_.limit_message(state_.t - t_robot_start_));
+      break;
+    }
     if (!plant_ok || !ctrl_.valid) {
       end(RunStatus::ControllerFault,
           !plant_ok ? "model plant rejected the measurement (non-finite joints or time step)"
@@ -131,6 +142,13 @@ bool HilLoop::read_robot() {
 }
 
 bool HilLoop::update_plant(double dt) {
+  if (emulation_.enabled()) {
+    // The plant shows the emulated arm (eq. 4), not the measured one.
+    const VectorV& q_v = emulation_.q_v();
+    plant_.set_state(emulation_.satellite(), emulation_.theta(), q_v.tail(sc_.system.arm.n),
+                     q_v.head<3>(), q_v.segment<3>(3));
+    return cycle_ == 0 || (std::isfinite(dt) && dt > 0.0);
+  }
   return cycle_ == 0 || plant_.update(state_.theta_measured, dt);
 }
 
@@ -145,8 +163,17 @@ void HilLoop::compute_control() {
     ctrl_.joint_limit_active = false;
     return;
   }
-  bool track = true;
   const auto e = static_cast<std::size_t>(ee_logged_);
+  if (emulation_.enabled()) {
+    // The emulation's space controller acts on the emulated arm; the robot follows it.
+    emulation_.step(state_, targets_[e], ctrl_);
+    emulation_observer_min_ = std::min(emulation_observer_min_, emulation_.cycle().observer);
+    const ModelPlantOutput& po = plant_.output();
+    ctrl_.error.head<3>() = targets_[e].r_ee_des_ine - po.ee[e].r_ee_ine;
+    ctrl_.error.tail<3>() = rotation_vector(targets_[e].R_ine_ee_des * po.ee[e].R_ine_ee.transpose());
+    return;
+  }
+  bool track = true;
   if (capture_.enabled()) {
     ee_for_law_ = plant_.output().ee;
     track = capture_.before_control(state_.t - t_robot_start_, state_.theta_measured, plant_,
@@ -201,6 +228,7 @@ void HilLoop::log_cycle(double dt, double compute, std::uint32_t faults) {
                   targets_[static_cast<std::size_t>(ee_logged_)].r_ee_des_ine, Theta_ee_desired_ine_,
                   record_);
   if (capture_.enabled()) fill_capture_record(capture_.cycle(), capture_.abort_reason(), record_);
+  if (emulation_.enabled()) fill_emulation_record(emulation_.cycle(), record_);
   if (!opt_.log(record_)) ++summary_.log_records_rejected;
 }
 
@@ -240,6 +268,15 @@ void HilLoop::summarise(double wall_start) {
   summary_.bare_lateness_max = p.bare_lateness_max;
   summary_.deadline_misses = p.deadline_misses;
   summary_.capture = capture_.finish(plant_);
+  if (emulation_.enabled()) {
+    summary_.emulation = true;
+    summary_.emulation_limit = emulation_.limit();
+    summary_.emulation_kinetic_energy = emulation_.kinetic_energy();
+    summary_.emulation_observer_min = emulation_observer_min_;
+    summary_.emulation_dissipated = emulation_.cycle().dissipated_pc;
+    summary_.emulation_momentum_change = emulation_.momentum() - emulation_momentum0_;
+    summary_.emulation_saturated_cycles = emulation_.saturated_cycles();
+  }
 }
 
 RunSummary run_hil_loop(const Scenario& sc, RobotInterface& robot, Pacer& pacer,

@@ -19,6 +19,7 @@
 #include "spacehil/plant/model_plant.hpp"
 #include "spacehil/robot/robot_interface.hpp"
 #include "spacehil/runtime/capture.hpp"
+#include "spacehil/runtime/emulation.hpp"
 #include "spacehil/runtime/log_record.hpp"
 #include "spacehil/runtime/pacing.hpp"
 #include "spacehil/scenario/scenario.hpp"
@@ -26,7 +27,7 @@
 
 namespace spacehil {
 
-enum class RunStatus { Completed, RobotLost, RobotFault, ControllerFault, Interrupted };
+enum class RunStatus { Completed, RobotLost, RobotFault, ControllerFault, Interrupted, SafetyStop };
 const char* to_string(RunStatus status);
 
 struct RunSummary {
@@ -52,6 +53,14 @@ struct RunSummary {
   std::uint64_t log_records_rejected = 0;
   bool realtime_scheduling = false;  // SCHED_FIFO + mlockall obtained
   CaptureOutcome capture;  // a capture scenario's outcome (capture.enabled false otherwise)
+  // Microgravity emulation: at the end of the run (zeros otherwise).
+  bool emulation = false;
+  EmulationLimit emulation_limit = EmulationLimit::None;
+  double emulation_kinetic_energy = 0.0;    // J
+  double emulation_observer_min = 0.0;      // J, the passivity observer's lowest value
+  double emulation_dissipated = 0.0;        // J, by the passivity controller
+  Vector6d emulation_momentum_change = Vector6d::Zero();  // [P; L_O](end) - [P; L_O](start)
+  std::uint64_t emulation_saturated_cycles = 0;  // space controller at its torque limits
 };
 
 struct LoopOptions {
@@ -107,6 +116,9 @@ class HilLoop {
   // the plant's momentum drift from it (the Dynamic Jacobian law's momentum term).
   std::array<Vector6d, kMaxEndEffectors> twist_ff_{};
   CaptureManoeuvre capture_;
+  Emulation emulation_;
+  Vector6d emulation_momentum0_ = Vector6d::Zero();
+  double emulation_observer_min_ = 0.0;
   std::array<EndEffectorState, kMaxEndEffectors> ee_for_law_;  // a capture's predicted poses
   int ee_logged_ = 0;  // the task's first end effector
   double t_robot_start_ = 0.0;

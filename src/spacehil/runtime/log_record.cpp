@@ -2,6 +2,7 @@
 
 #include "spacehil/model/rotations.hpp"
 #include "spacehil/runtime/capture.hpp"
+#include "spacehil/runtime/emulation.hpp"
 
 namespace spacehil {
 namespace {
@@ -65,6 +66,22 @@ void fill_capture_record(const CaptureCycle& c, CaptureAbort abort, LogRecord& r
   }
   rec.standoff = c.standoff;
   rec.kinetic_energy = c.kinetic_energy;
+}
+
+void fill_emulation_record(const EmulationCycle& c, LogRecord& rec) {
+  copyj(rec.theta_emulated, c.theta_emulated);
+  copyj(rec.tau_external, c.tau_ext);
+  copyj(rec.tau_external_applied, c.tau_ext_applied);
+  copyj(rec.tau_space, c.tau_space);
+  copyj(rec.tau_passivity, c.tau_pc);
+  rec.emulation_kinetic_energy = c.kinetic_energy;
+  rec.work_environment = c.work_environment;
+  rec.work_model = c.work_model;
+  rec.work_space = c.work_space;
+  rec.dissipated_passivity = c.dissipated_pc;
+  rec.passivity_observer = c.observer;
+  rec.passivity_alpha = c.alpha_pc;
+  for (int i = 0; i < 6; ++i) rec.emulation_momentum[static_cast<std::size_t>(i)] = c.momentum[i];
 }
 
 }  // namespace spacehil

@@ -73,6 +73,21 @@ struct LogRecord {
   double standoff = 0.0;               // m
   std::array<double, 6> momentum{};    // servicer + target [P; L about the origin]
   double kinetic_energy = 0.0;         // J
+
+  // Microgravity emulation (runtime/emulation.hpp); zeros without one.
+  JointArray theta_emulated{};         // rad, the emulated arm's joints (eq. 4)
+  JointArray tau_external{};           // N m, measured minus the ground arm's model
+  JointArray tau_external_applied{};   // N m, after the sensing delay
+  JointArray tau_space{};              // N m, the space manipulator's own torque
+  JointArray tau_passivity{};          // N m, the passivity controller's damping
+  double emulation_kinetic_energy = 0.0;  // J
+  double work_environment = 0.0;       // J, into the robot from its environment
+  double work_model = 0.0;             // J, into the emulated arm from the port (external)
+  double work_space = 0.0;             // J, of the space controller
+  double dissipated_passivity = 0.0;   // J
+  double passivity_observer = 0.0;     // J
+  double passivity_alpha = 0.0;        // 1/s
+  std::array<double, 6> emulation_momentum{};  // [P; L about the origin]
 };
 
 static_assert(std::is_trivially_copyable_v<LogRecord>);
@@ -99,5 +114,9 @@ struct CaptureCycle;
 enum class CaptureAbort : std::uint32_t;
 // The capture's part of a record (runtime/capture.hpp).
 void fill_capture_record(const CaptureCycle& capture, CaptureAbort abort, LogRecord& record);
+
+struct EmulationCycle;
+// The emulation's part of a record (runtime/emulation.hpp).
+void fill_emulation_record(const EmulationCycle& emulation, LogRecord& record);
 
 }  // namespace spacehil

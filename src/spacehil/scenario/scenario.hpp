@@ -12,6 +12,7 @@
 #include "spacehil/model/model.hpp"
 #include "spacehil/plant/model_plant.hpp"
 #include "spacehil/scenario/capture_options.hpp"
+#include "spacehil/scenario/emulation_options.hpp"
 #include "spacehil/scenario/fri_options.hpp"
 #include "spacehil/scenario/joint_trajectory.hpp"
 #include "spacehil/scenario/testbed_options.hpp"
@@ -108,6 +109,10 @@ struct Scenario {
   // pose is then unused) through the phases of runtime/capture.hpp.
   TargetOptions target_body;
   CaptureOptions capture;
+  // Microgravity emulation (emulation.enabled): the plant integrates eq. 4 under the space
+  // arm's torques and the robot's measured external torques; the robot follows it
+  // (runtime/emulation.hpp). The control law is then the emulation's space controller.
+  EmulationOptions emulation;
 
   double duration = 20.0;         // s
   double control_period = 0.001;  // s (1 kHz, KUKA FRI's fastest rate)

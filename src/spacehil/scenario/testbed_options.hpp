@@ -11,6 +11,21 @@ enum class TestbedKind {
   Mujoco,  // the iiwa in gravity simulated by MuJoCo with a KUKA-like joint servo
 };
 
+// A fixed contact partner in the test-bed scene (issue 15: contact in microgravity emulation):
+// a box rigidly fixed to the robot base, touched by a sphere on the end effector. MuJoCo's
+// collision detection finds the contact; the force is a spring-damper along its normal,
+// f = max(0, k p + b dp/dt) for the penetration p (mujoco/contact.hpp says why not MuJoCo's
+// own soft-contact law). Frictionless.
+struct ContactMockup {
+  bool enabled = false;
+  Vector3d center_base = Vector3d(0.6, 0.0, 0.4);  // m, box centre in the robot base frame
+  Matrix3d R_base_box = Matrix3d::Identity();
+  Vector3d half_extents = Vector3d(0.05, 0.3, 0.3);  // m
+  double tip_radius = 0.03;     // m, sphere centred on the end effector (end effector 0)
+  double stiffness = 5000.0;    // N/m
+  double damping = 20.0;        // N s/m
+};
+
 struct TestbedOptions {
   TestbedKind kind = TestbedKind::Mujoco;
   // Mounting of the robot base on the ground: base frame in the world (z up = upright).
@@ -30,6 +45,7 @@ struct TestbedOptions {
   // Friction in the simulated joints (viscous [N m s/rad], static [N m]) from the reference
   // file's identification; off by default.
   bool friction = false;
+  ContactMockup mockup;  // off by default
 };
 
 }  // namespace spacehil

@@ -1,0 +1,91 @@
+#include "spacehil/validation/emulation_reference.hpp"
+
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+
+#include "spacehil/dynamics/momentum.hpp"
+#include "spacehil/dynamics/rigid_body_dynamics.hpp"
+#include "spacehil/mujoco/contact.hpp"
+#include "spacehil/mujoco/mujoco_model.hpp"
+#include "spacehil/runtime/emulation.hpp"
+#include "spacehil/runtime/hil_loop.hpp"
+
+namespace spacehil {
+
+std::vector<EmulationReferenceSample> simulate_emulation_reference(const Scenario& sc) {
+  if (!sc.emulation.enabled) throw std::invalid_argument("the scenario has no emulation: section");
+  const SystemModel& model = sc.system;
+  const int n = model.arm.n;
+  mujoco::MjcfOptions mo;
+  mo.timestep = sc.testbed.physics_step;
+  mo.integrator = "RK4";
+  mo.motors = false;
+  mo.visual_geoms = false;
+  mo.mockup = sc.testbed.mockup;
+  mujoco::MujocoModel mj(model, mo);
+  std::optional<mujoco::PenaltyContact> contact;
+  if (sc.testbed.mockup.enabled) contact.emplace(mj.model(), sc.testbed.mockup);
+
+  Data d(model);
+  VectorV q_v = VectorV::Zero(6 + n);
+  if (sc.emulation.dtheta_initial.size() == n) {
+    compute_model_plant(model, d, sc.satellite_initial, sc.theta_initial);
+    q_v.head<6>() = satellite_velocity(d, sc.emulation.dtheta_initial);
+    q_v.tail(n) = sc.emulation.dtheta_initial;
+  }
+  mj.set_state(sc.satellite_initial, sc.theta_initial, q_v);
+  mj.clear_inputs();
+  VectorJ torque_max(n);
+  for (int i = 0; i < n; ++i)
+    torque_max[i] = sc.emulation.torque_limit_fraction * model.arm.links[i].limits.torque_max;
+  const EndEffectorTarget target = sc.target(sc.controller.task_ee[0]);
+
+  const double T = sc.control_period, h = sc.testbed.physics_step;
+  const auto cycles = loop_cycles(sc.duration, T);
+  const auto steps = static_cast<long>(std::llround(T / h));
+  if (std::fabs(static_cast<double>(steps) * h - T) > 1e-9 * T)
+    throw std::invalid_argument("the control period must be a whole number of physics steps");
+  std::vector<EmulationReferenceSample> out;
+  out.reserve(static_cast<std::size_t>(cycles) + 1);
+  VectorJ tau(n);
+  std::vector<double> qfrc(static_cast<std::size_t>(mj.nv()));
+  auto sample = [&](double t) {
+    EmulationReferenceSample s;
+    s.t = t;
+    const SatellitePose pose = mj.satellite_pose();
+    s.theta = mj.joint_positions();
+    const VectorV v = mj.velocity();
+    s.dtheta = v.tail(n);
+    s.r_s_ine = pose.r_s_ine;
+    compute_model_plant(model, d, pose, s.theta);
+    s.r_ee_ine = d.ee[0].r_ee_ine;
+    s.kinetic_energy = kinetic_energy(model, d, v);
+    const Vector6d hm = momentum(d, v);
+    s.momentum << hm.head<3>(), hm.tail<3>() + pose.r_s_ine.cross(hm.head<3>());
+    if (contact) {
+      std::fill(qfrc.begin(), qfrc.end(), 0.0);
+      contact->apply(mj.model(), mj.data(), qfrc.data());
+      s.contact_force_tip = contact->force_on_tip();
+      s.penetration = contact->penetration();
+    }
+    return s;
+  };
+  for (std::uint64_t k = 0;; ++k) {
+    out.push_back(sample(static_cast<double>(k) * T));  // leaves d at the state
+    if (k == cycles) break;
+    space_controller_torque(sc.emulation, d, sc.controller.task_ee[0], target, out.back().dtheta,
+                            torque_max, tau);
+    for (long s = 0; s < steps; ++s) {
+      std::fill(qfrc.begin(), qfrc.end(), 0.0);
+      if (contact) contact->apply(mj.model(), mj.data(), qfrc.data());
+      mjData* md = mj.data();
+      for (int j = 0; j < mj.nv(); ++j) md->qfrc_applied[j] = qfrc[static_cast<std::size_t>(j)];
+      for (int i = 0; i < n; ++i) md->qfrc_applied[6 + i] += tau[i];
+      mj.step();
+    }
+  }
+  return out;
+}
+
+}  // namespace spacehil
