@@ -80,6 +80,30 @@ add_test(NAME example.identification
           ${CMAKE_CURRENT_BINARY_DIR}/example_identification)
 set_tests_properties(example.identification PROPERTIES TIMEOUT 120
   ENVIRONMENT "MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
+# The microgravity-emulation examples (docs/emulation.md): the free-floating arm on the ideal
+# robot, the contact mock-up on the MuJoCo test-bed with no delay and with 25 ms naive and
+# stabilised, a safety stop; the figure from the contact logs.
+foreach(_emu free_floating contact_mockup contact_delay25_naive contact_delay25_passivity)
+  add_test(NAME example.emulation_${_emu}
+    COMMAND $<TARGET_FILE:spacehil> run ${PROJECT_SOURCE_DIR}/scenarios/emulation/${_emu}.yaml
+            --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/example_emulation)
+  set_tests_properties(example.emulation_${_emu} PROPERTIES TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "status +completed" FIXTURES_SETUP emulation_logs)
+endforeach()
+add_test(NAME example.emulation_velocity_stop
+  COMMAND $<TARGET_FILE:spacehil> run ${PROJECT_SOURCE_DIR}/scenarios/emulation/velocity_stop.yaml
+          --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/example_emulation)
+set_tests_properties(example.emulation_velocity_stop PROPERTIES TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "emulation safety stop: .*joint 6 would move at .*robot stopped")
+add_test(NAME report.emulation
+  COMMAND ${SPACEHIL_PYTHON} -m spacehil_report.emulation
+          ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/emulation_contact_mockup.h5
+          ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/emulation_contact_delay25_naive.h5
+          ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/emulation_contact_delay25_passivity.h5
+          --out ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/figures)
+set_tests_properties(report.emulation PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED emulation_logs
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
+
 # The capture examples (docs/capture.md): one on the MuJoCo test-bed through the CLI, and the
 # campaign over spin rates (the ideal-robot examples run in tests/runtime/test_capture.cpp).
 add_test(NAME example.capture_mujoco

@@ -1,0 +1,33 @@
+# contact_delay25_naive.yaml with the time-domain passivity controller (Hannaford & Ryu 2002)
+# on the emulated port: whenever the observer says the delays generated energy, a damper on
+# the emulated arm takes exactly that much out. The energy stays bounded and decays; the end
+# effector stays within 3 mm of the pure simulation (19 mm without it; docs/emulation.md).
+name: emulation_contact_delay25_passivity
+description: >-
+  Emulated free-floating iiwa pressed against a mock-up fixed to the base by a
+  Jacobian-transpose space controller, on the MuJoCo test-bed, 25 ms on the sensing and the command path, with the passivity controller
+
+robot: iiwa14
+initial:
+  theta_deg: [-26.25, 65.96, 0.72, 67.57, -63.15, -2.56, 140.79]
+desired:
+  r_ee_m: [0.976715, 0.162972, 0.327988]      # 8 cm along the base's -z (inertial +x)
+  Theta_ee_deg: [-91.269054, -38.384355, -92.264062]
+testbed:
+  kind: mujoco
+  physics_step_s: 0.0005
+  mockup:
+    center_m: [-0.327988, 0.162972, 0.956715]  # base frame: 0.1 m below the tip's centre
+    half_extents_m: [0.3, 0.3, 0.05]
+    tip_radius_m: 0.03
+    stiffness_N_m: 5000
+    damping_Ns_m: 20
+emulation:
+  controller: jt
+  external_torque: sensors
+  compensation: dynamics
+  sensing_delay_ms: 25
+  command_delay_ms: 25
+  passivity: controller
+duration_s: 3
+control_period_s: 0.001
