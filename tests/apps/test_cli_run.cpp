@@ -167,13 +167,13 @@ TEST(CliRun, ALogThatCannotFitIsRefusedBeforeAnythingMovesAndOneThatMayNotIsWarn
   {
     const SmallFileSystem small("2m");
     if (!small.mounted) GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
-    // The paper's 20 s log: 20001 records, 18.0 MB before compression (900 B per record, the
-    // capture columns included).
+    // The paper's 20 s log: 20001 records, 23.4 MB before compression (1168 B per record, the
+    // capture and emulation columns included).
     const spacehil::test::CliRun r =
         spacehil::test::run_cli("run --quiet --out " + small.dir.string());
     EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
     EXPECT_NE(r.err.find("not enough space"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("18.0 MB"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("23.4 MB"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(" MB free"), std::string::npos) << r.err;
     EXPECT_TRUE(fs::is_empty(small.dir)) << "no log, no run";
   }
