@@ -177,8 +177,8 @@ TEST(CliRun, ALogThatCannotFitIsRefusedBeforeAnythingMovesAndOneThatMayNotIsWarn
     EXPECT_NE(r.err.find(" MB free"), std::string::npos) << r.err;
     EXPECT_TRUE(fs::is_empty(small.dir)) << "no log, no run";
   }
-  // 10 MB: less than the uncompressed bound, more than the compressed log needs.
-  const SmallFileSystem medium("10m");
+  // 16 MB: less than the uncompressed bound, more than the compressed log needs.
+  const SmallFileSystem medium("16m");
   const spacehil::test::CliRun r =
       spacehil::test::run_cli("run --quiet --out " + medium.dir.string());
   EXPECT_EQ(r.exit_code, 0) << r.err;

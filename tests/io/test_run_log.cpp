@@ -97,6 +97,22 @@ LogRecord synthetic_record(std::uint64_t i) {
   }
   r.standoff = x * 0.001953125;
   r.kinetic_energy = x * 4.0;
+  for (std::size_t j = 0; j < kMaxJoints; ++j) {
+    const double jj = static_cast<double>(j);
+    r.theta_emulated[j] = x * 0.00048828125 - jj * 0.25;
+    r.tau_external[j] = jj - x * 0.125;
+    r.tau_external_applied[j] = -jj + x * 0.0625;
+    r.tau_space[j] = 0.5 * jj + x * 0.25;
+    r.tau_passivity[j] = -0.25 * jj - x * 0.5;
+  }
+  r.emulation_kinetic_energy = x * 0.0078125;
+  r.work_environment = -x * 0.5;
+  r.work_model = x * 0.25;
+  r.work_space = x * 0.125 + 1.0;
+  r.dissipated_passivity = x * 0.03125;
+  r.passivity_observer = -x * 0.015625;
+  r.passivity_alpha = static_cast<double>(i % 5) * 0.5;
+  for (std::size_t k = 0; k < 6; ++k) r.emulation_momentum[k] = static_cast<double>(k) * 0.125 - x;
   return r;
 }
 
@@ -169,6 +185,21 @@ const std::map<std::string, std::pair<int, Accessor>>& accessors(int n) {
   m["standoff"] = {0, [](const LogRecord& r, int) { return r.standoff; }};
   m["momentum"] = {6, [](const LogRecord& r, int c) { return r.momentum[static_cast<std::size_t>(c)]; }};
   m["kinetic_energy"] = {0, [](const LogRecord& r, int) { return r.kinetic_energy; }};
+  m["theta_emulated"] = {n, j(&LogRecord::theta_emulated)};
+  m["tau_external"] = {n, j(&LogRecord::tau_external)};
+  m["tau_external_applied"] = {n, j(&LogRecord::tau_external_applied)};
+  m["tau_space"] = {n, j(&LogRecord::tau_space)};
+  m["tau_passivity"] = {n, j(&LogRecord::tau_passivity)};
+  m["emulation_kinetic_energy"] = {0, [](const LogRecord& r, int) { return r.emulation_kinetic_energy; }};
+  m["work_environment"] = {0, [](const LogRecord& r, int) { return r.work_environment; }};
+  m["work_model"] = {0, [](const LogRecord& r, int) { return r.work_model; }};
+  m["work_space"] = {0, [](const LogRecord& r, int) { return r.work_space; }};
+  m["dissipated_passivity"] = {0, [](const LogRecord& r, int) { return r.dissipated_passivity; }};
+  m["passivity_observer"] = {0, [](const LogRecord& r, int) { return r.passivity_observer; }};
+  m["passivity_alpha"] = {0, [](const LogRecord& r, int) { return r.passivity_alpha; }};
+  m["emulation_momentum"] = {6, [](const LogRecord& r, int c) {
+                               return r.emulation_momentum[static_cast<std::size_t>(c)];
+                             }};
   return m;
 }
 
@@ -205,7 +236,8 @@ RunLogAttributes test_attributes() {
 // writer's table must agree.
 const std::set<std::string> kSinglePrecision = {
     "period", "compute_time", "wake_lateness", "dtheta_estimated", "tau_measured",
-    "error", "manipulability", "sigma_min", "damping", "velocity_scale"};
+    "error", "manipulability", "sigma_min", "damping", "velocity_scale", "tau_external",
+    "tau_external_applied", "tau_space", "tau_passivity", "passivity_alpha"};
 
 // A value as the log stores it: float32 columns rounded to float.
 double stored(const std::string& name, double v) {
@@ -281,7 +313,9 @@ expected = {"cycle","t","t_robot","period","compute_time","wake_lateness","fault
   "manipulability","sigma_min","damping","velocity_scale","capture_phase","capture_abort",
   "r_target_ine","q_ine_target","v_target_ine","omega_target_ine","r_fixture_ine",
   "Theta_fixture_ine","capture_pose_error","capture_twist_error","standoff","momentum",
-  "kinetic_energy"}
+  "kinetic_energy","theta_emulated","tau_external","tau_external_applied","tau_space",
+  "tau_passivity","emulation_kinetic_energy","work_environment","work_model","work_space",
+  "dissipated_passivity","passivity_observer","passivity_alpha","emulation_momentum"}
 assert names == expected, ("names", sorted(names ^ expected))
 def s(a):
     return a.decode() if isinstance(a, bytes) else str(a)
@@ -319,7 +353,8 @@ assert e.shape == (rows, 6)
 for k in range(6):
     assert np.array_equal(e[:, k], (k - i * 0.0625).astype(np.float32))
 single = {"period", "compute_time", "wake_lateness", "dtheta_estimated", "tau_measured", "error",
-          "manipulability", "sigma_min", "damping", "velocity_scale"}
+          "manipulability", "sigma_min", "damping", "velocity_scale", "tau_external",
+          "tau_external_applied", "tau_space", "tau_passivity", "passivity_alpha"}
 for k in expected:
     if k in single:
         assert f[k].dtype == np.float32, (k, f[k].dtype)

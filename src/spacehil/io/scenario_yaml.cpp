@@ -1628,6 +1628,8 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
     if (sc.target_body.enabled) top.fail("emulation", "cannot be combined with a capture (target:)");
   }
   read_trajectory(top.section("trajectory"), sc);
+  if (sc.emulation.enabled && sc.trajectory.enabled)
+    top.fail("trajectory", "cannot be combined with an emulation (emulation: moves the robot)");
   check_cross_section(top, plant, testbed, sc);
   check_system(rd, sc.system);
   return sc;
