@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "spacehil/model/model.hpp"
+#include "spacehil/scenario/testbed_options.hpp"
 
 namespace spacehil::mujoco {
 
@@ -58,7 +59,13 @@ struct MjcfOptions {
   // independent check of our parallel-axis merge (a grasped target, docs/capture.md).
   int payload_ee = -1;
   RigidBodyInertia payload;
+  // A contact mock-up (scenario/testbed_options.hpp): geom "mockup" (a box) in the arm-base body
+  // at its pose in the base frame, geom "tip" (a sphere) at end effector 0; the only colliding
+  // pair. Their contacts are detected within kMockupMargin and never active in MuJoCo's solver
+  // (gap > margin): mujoco/contact.hpp applies the force.
+  ContactMockup mockup;
 };
+inline constexpr double kMockupMargin = 0.02;  // m
 
 // The mocap body of MjcfOptions::target_half_extents.
 inline constexpr const char* kTargetBody = "capture_target";
