@@ -14,6 +14,6 @@ fri:
 
 output:
   directory: out/soak
-  log_every: 1                      # every cycle: 3 600 001 records, about 1.1 GB compressed
+  log_every: 1                      # every cycle: 3 600 001 records, 65 MB compressed (the arm holds its pose)
 
 duration_s: 3600
