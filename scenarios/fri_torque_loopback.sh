@@ -2,7 +2,9 @@
 # The FRI test-bed in TORQUE mode under joint impedance control, requesting the frame "PBase",
 # and our FRI client (spacehil run --robot fri) running scenarios/fri_torque.yaml against it over
 # loopback: 1 s of the paper's experiment with an additional 5 N m on A4. CI runs it (ctest
-# example.fri_torque_loopback).
+# example.fri_torque_loopback). The test-bed judges quality over 3 s: on a loaded CI machine the
+# client's process can stall for 100 ms, which over a 1 s window (10 % of the answers) dropped
+# the quality to FAIR and aborted the overlay.
 #   scenarios/fri_torque_loopback.sh [SPACEHIL] [OUT]
 set -u
 SPACEHIL=${1:-spacehil}
@@ -11,7 +13,7 @@ HERE=$(dirname "$0")
 mkdir -p "$OUT"
 "$SPACEHIL" testbed --command-mode torque --joint-stiffness 1000 --joint-damping 0.7 \
   --transformation PBase --transformation-log "$OUT/transformations.csv" \
-  --port 30452 --overlay-after 0.2 --duration 5 --quality-window-s 1 --answer-deadline-ms 5 \
+  --port 30452 --overlay-after 0.2 --duration 5 --quality-window-s 3 --answer-deadline-ms 5 \
   >"$OUT/testbed.txt" 2>"$OUT/testbed.err" &
 TESTBED=$!
 "$SPACEHIL" run "$HERE/fri_torque.yaml" --robot fri:127.0.0.1:30453 --duration 1 --quiet --out "$OUT"
