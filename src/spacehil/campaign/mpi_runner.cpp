@@ -9,9 +9,10 @@
 // its run (MPI_THREAD_SERIALIZED: the run's thread makes no MPI call while the watchdog lives)
 // and which stops the run safely; a worker that gets the signal itself stops its run and tells
 // rank 0 ("!"), which then does the same. Interrupted runs are not results: --resume makes them.
-#include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -172,11 +173,15 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
     MPI_Recv(&index, 1, MPI_UNSIGNED_LONG_LONG, 0, kTagWork, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     volatile bool stop = false, timed_out = false;
     // Beside the run: its time limit, this rank's own Ctrl-C, and rank 0's abort.
-    std::atomic<bool> running{true};
+    // Woken by the run's end, not only by its 20 ms tick: a sleeping watchdog held every
+    // run's result back by up to 20 ms (a 45 ms run took 65), which made MPI 1.4x the pool.
+    std::mutex m;
+    std::condition_variable cv;
+    bool running = true;
     std::thread watchdog([&] {
       const auto t0 = std::chrono::steady_clock::now();
-      while (running.load()) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      std::unique_lock lock(m);
+      while (!cv.wait_for(lock, std::chrono::milliseconds(20), [&] { return !running; })) {
         if (c.time_limit_s > 0 &&
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > c.time_limit_s) {
           timed_out = true;
@@ -195,7 +200,11 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
       }
     });
     RunRecord r = run_for_campaign(c, design, index, out_dir, &stop, &timed_out);
-    running.store(false);
+    {
+      std::lock_guard lock(m);
+      running = false;
+    }
+    cv.notify_one();
     watchdog.join();
     if (r.interrupted) {
       // Not a result. Rank 0 knows already (its abort), or learns it from this rank ("!").
