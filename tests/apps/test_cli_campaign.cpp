@@ -526,3 +526,63 @@ TEST(CliCampaign, CtrlCUnderMpiStopsTheRunsOnTheWorkers) {
   }
   fs::remove_all(d);
 }
+
+TEST(CliCampaign, ShippedSaltelliCampaignIndicesAgreeWithNumpyAndThePhysics) {
+  // The shipped Saltelli campaign, its table read back with h5py: (1) every AB_i row equals its
+  // A row but in factor i's inputs, which equal the B row's; (2) numpy's own Jansen and Saltelli
+  // estimators on the table's outcomes give the stored indices; (3) the satellite's drift is
+  // driven by its mass and its rotation by its inertia about z (momentum conservation, eq. 7).
+  const fs::path d = temp_dir("saltelli");
+  const auto r = run_cli("campaign " + (repo_root() / "scenarios" / "campaigns" / "ideal_sensitivity.yaml").string() +
+                         " --out " + (d / "out").string() + " --no-figure");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("variance-based indices from Saltelli's design (32 base samples, 7 runs each)"), std::string::npos)
+      << r.out;
+  const fs::path script = d / "check.py";
+  std::ofstream(script) << R"(
+import sys
+import h5py, numpy as np
+f = h5py.File(sys.argv[1] + "/campaign.h5", "r")
+s = f["statistics"]
+factors = s["saltelli_total"].attrs["columns"].decode().split(",")
+rows = s["saltelli_total"].attrs["rows"].decode().split(",")
+F, N = len(factors), 32
+assert f.attrs["sampling"] == b"saltelli" and len(f["index"]) == N * (F + 2), len(f["index"])
+assert list(f["index"][()]) == list(range(N * (F + 2)))
+cols = {k: f["inputs"][k][()].reshape(N, F + 2) for k in f["inputs"]}
+for i, name in enumerate(factors):
+    mine = name.split("+")
+    for k, x in cols.items():
+        want = x[:, 1] if k in mine else x[:, 0]
+        assert np.array_equal(x[:, 2 + i], want), (name, k)
+for r, out in enumerate(rows):
+    if out == "pass":
+        y = f["pass"][()].astype(float)
+    else:
+        y = f["outcomes"][out][()]
+    y = y.reshape(N, F + 2)
+    A, B = y[:, 0], y[:, 1]
+    for i in range(F):
+        AB = y[:, 2 + i]
+        ok = np.isfinite(A) & np.isfinite(B) & np.isfinite(AB)
+        a, b, ab = A[ok], B[ok], AB[ok]
+        stored_t, stored_1 = s["saltelli_total"][r, i], s["saltelli_first_order"][r, i]
+        V = np.var(np.r_[a, b], ddof=1) if ok.sum() >= 4 else 0.0
+        if not V > 0:  # no runs with this outcome (capture's), or a constant one: NaN stored
+            assert np.isnan(stored_t), (out, factors[i], stored_t)
+            continue
+        st = np.mean((a - ab) ** 2) / 2 / V
+        s1 = np.mean((b - np.r_[a, b].mean()) * (ab - a)) / V
+        assert abs(st - stored_t) <= 1e-9 * max(1, abs(st)), (out, factors[i], st, stored_t)
+        assert abs(s1 - stored_1) <= 1e-9 * max(1, abs(s1)), (out, factors[i], s1, stored_1)
+        assert s["saltelli_total_low"][r, i] <= stored_t <= s["saltelli_total_high"][r, i]
+def top(out):
+    return factors[int(np.argmax(s["saltelli_total"][rows.index(out)]))]
+assert top("satellite_drift_m") == "satellite.mass_kg", top("satellite_drift_m")
+assert top("satellite_rotation_rad") == "satellite.inertia_kgm2[2][2]", top("satellite_rotation_rad")
+print("ok")
+)";
+  const std::string o = spacehil::test::shell_output("/usr/bin/python3 " + script.string() + " " + (d / "out").string() + " 2>&1");
+  EXPECT_EQ(o, "ok\n") << o;
+  fs::remove_all(d);
+}

@@ -384,3 +384,116 @@ TEST(Statistics, FirstOrderIndicesOfALinearModelAndADiscreteInput) {
   EXPECT_LT(first_order_index(unrelated, y), 0.01);
   EXPECT_TRUE(std::isnan(first_order_index({1, 2, 3}, {1, 2, 3})));  // too few pairs
 }
+
+TEST(Sampling, SaltelliDesignSwapsOneFactorAtATime) {
+  // Saltelli 2010, section 3: per base sample j the rows A_j, B_j and A_j with factor i from
+  // B_j, where [A | B] is the Sobol point j + 1 in 2 D dimensions. Dimensions 1 and 2 are one
+  // factor (a correlated pair): they move together.
+  const int D = 4;
+  const std::vector<int> factor = {0, 1, 1, 2};
+  const Design design(SamplingMethod::Saltelli, 5, 8, D, {}, factor);
+  EXPECT_EQ(design.factors(), 3);
+  EXPECT_EQ(design.base_samples(), 8u);
+  EXPECT_EQ(design.runs(), 8u * 5u);
+  double u[D];
+  for (std::uint64_t j = 0; j < 8; ++j)
+    for (int k = 0; k < 5; ++k) {
+      design.point(j * 5 + static_cast<std::uint64_t>(k), u);
+      for (int d = 0; d < D; ++d) {
+        const bool from_b = k == 1 || (k >= 2 && factor[static_cast<std::size_t>(d)] == k - 2);
+        EXPECT_EQ(u[d], sobol_point(j + 1, from_b ? D + d : d)) << "j " << j << " k " << k << " d " << d;
+        EXPECT_GT(u[d], 0.0);
+        EXPECT_LT(u[d], 1.0);
+      }
+    }
+  EXPECT_THROW(Design(SamplingMethod::Saltelli, 5, 8, kSobolMaxDimensions / 2 + 1), std::invalid_argument);
+  EXPECT_THROW(Design(SamplingMethod::Saltelli, 5, 8, 2, {}, {0, 2}), std::invalid_argument);
+}
+
+namespace {
+// y over a Saltelli design of `factors` factors (one dimension each unless `factor` says).
+template <class F>
+std::vector<double> saltelli_outputs(std::uint64_t n, int dims, const std::vector<int>& factor, F f) {
+  const Design design(SamplingMethod::Saltelli, 1, n, dims, {}, factor);
+  std::vector<double> y, u(static_cast<std::size_t>(dims));
+  for (std::uint64_t r = 0; r < design.runs(); ++r) {
+    design.point(r, u.data());
+    y.push_back(f(u.data()));
+  }
+  return y;
+}
+}  // namespace
+
+// Total effects of the Ishigami function in closed form (Homma, Saltelli 1996): with
+// V13 = b^2 pi^8 (1/18 - 1/50), ST1 = (V1 + V13) / V, ST2 = V2 / V, ST3 = V13 / V
+// (0.5576, 0.4424, 0.2437), beside the first-order indices of the test above.
+TEST(Statistics, SaltelliIndicesOfTheIshigamiFunction) {
+  const double a = 7, b = 0.1, pi = M_PI;
+  const double V = a * a / 8 + b * std::pow(pi, 4) / 5 + b * b * std::pow(pi, 8) / 18 + 0.5;
+  const double V1 = 0.5 * std::pow(1 + b * std::pow(pi, 4) / 5, 2), V2 = a * a / 8;
+  const double V13 = b * b * std::pow(pi, 8) * (1.0 / 18 - 1.0 / 50);
+  const double S1[3] = {V1 / V, V2 / V, 0.0}, ST[3] = {(V1 + V13) / V, V2 / V, V13 / V};
+  const std::uint64_t n = 8192;
+  const auto y = saltelli_outputs(n, 3, {}, [&](const double* u) {
+    const double x1 = -pi + 2 * pi * u[0], x2 = -pi + 2 * pi * u[1], x3 = -pi + 2 * pi * u[2];
+    return std::sin(x1) + a * std::pow(std::sin(x2), 2) + b * std::pow(x3, 4) * std::sin(x1);
+  });
+  for (int i = 0; i < 3; ++i) {
+    const SaltelliIndex s = saltelli_index(y, n, 3, i, 7);
+    EXPECT_EQ(s.used, n);
+    // Quasi-Monte Carlo error at N = 8192 is about 0.005 for these estimators; 0.02 fails an
+    // estimator with a wrong normalisation or a swapped matrix.
+    EXPECT_NEAR(s.first, S1[i], 0.02) << "S1 of x" << i + 1;
+    EXPECT_NEAR(s.total, ST[i], 0.02) << "ST of x" << i + 1;
+    // The bootstrap interval holds the truth and is not wider than the estimator's noise.
+    EXPECT_LE(s.first_low, S1[i]) << i;
+    EXPECT_GE(s.first_high, S1[i]) << i;
+    EXPECT_LE(s.total_low, ST[i]) << i;
+    EXPECT_GE(s.total_high, ST[i]) << i;
+    EXPECT_LT(s.total_high - s.total_low, 0.1) << i;
+  }
+}
+
+TEST(Statistics, SaltelliTotalEffectSeesInteractionsAndGroups) {
+  // y = (u0 - 1/2)(u1 - 1/2): no first-order effect at all, all of it interaction: S1 = 0, ST = 1.
+  const std::uint64_t n = 4096;
+  const auto pure = saltelli_outputs(n, 2, {}, [](const double* u) { return (u[0] - 0.5) * (u[1] - 0.5); });
+  for (int i = 0; i < 2; ++i) {
+    const SaltelliIndex s = saltelli_index(pure, n, 2, i, 7);
+    EXPECT_NEAR(s.first, 0.0, 0.02) << i;
+    EXPECT_NEAR(s.total, 1.0, 0.02) << i;
+  }
+  // y = u0 + u1 + 2 u2 with (u0, u1) one factor: variances 1/12 (1 + 1) and 4/12, so the group
+  // has S1 = ST = 1/3 and u2 2/3; swapping the group's dimensions apart would give 1/6 each.
+  const auto grouped = saltelli_outputs(n, 3, {0, 0, 1}, [](const double* u) { return u[0] + u[1] + 2 * u[2]; });
+  const SaltelliIndex g = saltelli_index(grouped, n, 2, 0, 7), x = saltelli_index(grouped, n, 2, 1, 7);
+  EXPECT_NEAR(g.first, 1.0 / 3, 0.02);
+  EXPECT_NEAR(g.total, 1.0 / 3, 0.02);
+  EXPECT_NEAR(x.first, 2.0 / 3, 0.02);
+  EXPECT_NEAR(x.total, 2.0 / 3, 0.02);
+  // Runs without a value (failed) leave their base samples out, not the estimate wrong.
+  auto holes = grouped;
+  for (std::size_t r = 0; r < holes.size(); r += 7) holes[r] = std::numeric_limits<double>::quiet_NaN();
+  const SaltelliIndex h = saltelli_index(holes, n, 2, 1, 7);
+  EXPECT_LT(h.used, n * 3 / 4);
+  EXPECT_GT(h.used, n / 2);
+  EXPECT_NEAR(h.total, 2.0 / 3, 0.03);
+  EXPECT_TRUE(std::isnan(saltelli_index(std::vector<double>(n * 4, 1.0), n, 2, 0, 7).total));  // constant y
+}
+
+TEST(CampaignFile, SaltelliSamplingKeys) {
+  const std::string f = "camp.yaml";
+  const std::string disp = "dispersions:\n  - key: satellite.mass_kg\n    uniform: {low: 80, high: 120}\n"
+                           "  - keys: [\"desired.r_ee_m[0]\", \"desired.r_ee_m[1]\"]\n"
+                           "    correlated_normal: {mean: [0, 0], covariance: [[1e-4, 5e-5], [5e-5, 1e-4]]}\n"
+                           "    apply: add\n";
+  const Campaign c = load_campaign_string("base: " + kBase + "\nsampling: saltelli\nbase_samples: 6\n" + disp, f);
+  EXPECT_EQ(c.factor_names, (std::vector<std::string>{"satellite.mass_kg", "desired.r_ee_m[0]+desired.r_ee_m[1]"}));
+  EXPECT_EQ(c.runs, 6u * 4u);
+  EXPECT_EQ(c.design().runs(), c.runs);
+  EXPECT_EQ(error_of("base: " + kBase + "\nsampling: saltelli\nruns: 8\n" + disp, f),
+            "camp.yaml:3: runs: Saltelli's design makes N (factors + 2) runs from base_samples: N; leave runs out");
+  EXPECT_EQ(error_of("base: " + kBase + "\nsampling: saltelli\n" + disp, f),
+            "camp.yaml:1: base_samples: required for sampling: saltelli (the number N of base samples)");
+  EXPECT_EQ(error_of(campaign_text("base_samples: 4\n" + disp), f), "camp.yaml:4: base_samples: only for sampling: saltelli");
+}

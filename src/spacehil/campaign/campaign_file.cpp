@@ -347,6 +347,8 @@ Design Campaign::design() const {
           l = static_cast<int>(d.distribution.values.size());
         levels.push_back(l);
       }
+  if (sampling == SamplingMethod::Saltelli)
+    return Design(sampling, seed, base_samples, dimensions, {}, factor_of_dimension);
   return Design(sampling, seed, runs, dimensions, levels);
 }
 
@@ -404,7 +406,7 @@ Campaign load_campaign_string(const std::string& text, const std::string& source
     throw CampaignError(source_name, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "YAML syntax error: " + e.msg);
   }
   if (!root.IsMap()) rd.fail(root, "", "a campaign file is a mapping (name, base, seed, runs, dispersions, ...)");
-  rd.known(root, "", {"name", "description", "base", "seed", "runs", "sampling", "grid_levels",
+  rd.known(root, "", {"name", "description", "base", "seed", "runs", "sampling", "grid_levels", "base_samples",
                       "time_limit_s", "overrides", "dispersions", "convergence", "criteria", "logs",
                       "trajectory_outcomes"});
   if (root["trajectory_outcomes"]) c.trajectory_outcomes = rd.boolean(root["trajectory_outcomes"], "trajectory_outcomes");
@@ -457,10 +459,18 @@ Campaign load_campaign_string(const std::string& text, const std::string& source
   else if (method == "latin_hypercube") c.sampling = SamplingMethod::LatinHypercube;
   else if (method == "sobol") c.sampling = SamplingMethod::Sobol;
   else if (method == "grid") c.sampling = SamplingMethod::Grid;
-  else rd.fail(root["sampling"], "sampling", "must be random, latin_hypercube, sobol or grid, got '" + method + "'");
+  else if (method == "saltelli") c.sampling = SamplingMethod::Saltelli;
+  else rd.fail(root["sampling"], "sampling", "must be random, latin_hypercube, sobol, grid or saltelli, got '" + method + "'");
+  if (root["base_samples"] && c.sampling != SamplingMethod::Saltelli)
+    rd.fail(root["base_samples"], "base_samples", "only for sampling: saltelli");
   if (root["grid_levels"]) c.grid_levels = static_cast<int>(rd.integer(root["grid_levels"], "grid_levels", 1));
   if (c.sampling == SamplingMethod::Grid) {
     if (root["runs"]) rd.fail(root["runs"], "runs", "a grid's run count is the product of its levels: leave runs out");
+  } else if (c.sampling == SamplingMethod::Saltelli) {
+    if (root["runs"])
+      rd.fail(root["runs"], "runs", "Saltelli's design makes N (factors + 2) runs from base_samples: N; leave runs out");
+    if (!root["base_samples"]) rd.fail(root, "base_samples", "required for sampling: saltelli (the number N of base samples)");
+    c.base_samples = rd.integer(root["base_samples"], "base_samples", 2);
   } else {
     if (!root["runs"]) rd.fail(root, "runs", "required (the number of runs)");
     c.runs = rd.integer(root["runs"], "runs", 1);
@@ -584,6 +594,18 @@ Campaign load_campaign_string(const std::string& text, const std::string& source
                                  " entries in mean, the keys name " + std::to_string(d.paths.size()) + " values");
     d.first_dimension = c.dimensions;
     c.dimensions += d.dimensions();
+    if (d.distribution.kind == DistKind::CorrelatedNormal) {
+      std::string group;  // no commas: the HDF5 attributes list names comma-separated
+      for (const auto& p : d.paths) group += (group.empty() ? "" : "+") + p;
+      c.factor_names.push_back(group);
+      c.factor_of_dimension.insert(c.factor_of_dimension.end(), static_cast<std::size_t>(d.dimensions()),
+                                   static_cast<int>(c.factor_names.size()) - 1);
+    } else {
+      for (const auto& p : d.paths) {
+        c.factor_names.push_back(p);
+        c.factor_of_dimension.push_back(static_cast<int>(c.factor_names.size()) - 1);
+      }
+    }
     for (const auto& p : d.paths) c.input_columns.push_back(p);
     c.dispersions.push_back(std::move(d));
   }

@@ -78,11 +78,16 @@ struct Campaign {
   std::uint64_t seed = 1;
   std::uint64_t runs = 0;
   SamplingMethod sampling = SamplingMethod::Random;
+  std::uint64_t base_samples = 0;  // saltelli: N (runs = N (factors + 2))
   int grid_levels = 3;
   double time_limit_s = 0.0;  // wall time per run; 0: none
   std::vector<Dispersion> dispersions;
   std::vector<std::string> input_columns;  // every path of every dispersion, in order
   int dimensions = 0;
+  // The factors of variance-based indices: each scalar path alone, a correlated_normal
+  // dispersion as one (its paths joined by '+'); factor_of_dimension maps the design's dimensions.
+  std::vector<std::string> factor_names;
+  std::vector<int> factor_of_dimension;
   double converged_position_m = 1e-3, converged_orientation_rad = 1e-3;
   // false: no per-cycle record for the run's outcomes (about 9 % of an ideal run's time):
   // time_to_converge_s and max_position_error_m are then NaN, and no criterion may use them.

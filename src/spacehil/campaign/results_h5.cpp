@@ -255,6 +255,23 @@ void write_campaign_h5(const Campaign& c, const ResultsTable& t, const std::stri
       w.matrix(g.get(), "first_order", stats.first_order_matrix, stats.matrix_rows, c.input_columns,
                "first-order variance-based index Var(E[Y|X])/Var(Y) from the campaign's samples "
                "(equal-count classes of X, omega-squared bias correction)");
+      if (!stats.saltelli.empty()) {
+        // One matrix per estimate and bound: rows as above, columns the factors.
+        const std::pair<const char*, double SaltelliIndex::*> parts[] = {
+            {"saltelli_first_order", &SaltelliIndex::first}, {"saltelli_first_order_low", &SaltelliIndex::first_low},
+            {"saltelli_first_order_high", &SaltelliIndex::first_high}, {"saltelli_total", &SaltelliIndex::total},
+            {"saltelli_total_low", &SaltelliIndex::total_low}, {"saltelli_total_high", &SaltelliIndex::total_high}};
+        for (const auto& [name, member] : parts) {
+          std::vector<std::vector<double>> m;
+          for (const auto& row : stats.saltelli) {
+            m.emplace_back();
+            for (const auto& x : row) m.back().push_back(x.*member);
+          }
+          w.matrix(g.get(), name, m, stats.matrix_rows, c.factor_names,
+                   "Saltelli design: first-order (Saltelli 2010) and total-effect (Jansen 1999) index of each "
+                   "outcome (row) for each factor (column), and the 95 % bootstrap bounds");
+        }
+      }
     }
     if (H5Fflush(root, H5F_SCOPE_GLOBAL) < 0) w.fail("flush");
   }

@@ -1,5 +1,6 @@
 #include "spacehil/campaign/sampling.hpp"
 
+#include <algorithm>
 #include <array>
 #include <numeric>
 #include <stdexcept>
@@ -119,6 +120,7 @@ const char* to_string(SamplingMethod m) {
     case SamplingMethod::LatinHypercube: return "latin_hypercube";
     case SamplingMethod::Sobol: return "sobol";
     case SamplingMethod::Grid: return "grid";
+    case SamplingMethod::Saltelli: return "saltelli";
   }
   return "?";
 }
@@ -137,8 +139,28 @@ double sobol_point(std::uint64_t index, int dimension) {
 }
 
 Design::Design(SamplingMethod method, std::uint64_t seed, std::uint64_t runs, int dimensions,
-               std::vector<int> levels)
-    : method_(method), seed_(seed), runs_(runs), dims_(dimensions), levels_(std::move(levels)) {
+               std::vector<int> levels, std::vector<int> factor_of_dimension)
+    : method_(method), seed_(seed), runs_(runs), dims_(dimensions), levels_(std::move(levels)),
+      factor_(std::move(factor_of_dimension)) {
+  if (method_ == SamplingMethod::Saltelli) {
+    if (2 * dims_ > kSobolMaxDimensions)
+      throw std::invalid_argument("Saltelli sampling takes its two matrices from one Sobol sequence of twice the "
+                                  "dimensions: at most " + std::to_string(kSobolMaxDimensions / 2) +
+                                  " dimensions, the campaign has " + std::to_string(dims_));
+    if (factor_.empty()) {
+      factor_.resize(static_cast<std::size_t>(dims_));
+      std::iota(factor_.begin(), factor_.end(), 0);
+    }
+    if (static_cast<int>(factor_.size()) != dims_) throw std::invalid_argument("saltelli: one factor per dimension");
+    for (int f : factor_) {
+      if (f < 0 || f > factors_) throw std::invalid_argument("saltelli: factors must be numbered 0, 1, ... in order");
+      factors_ = std::max(factors_, f + 1);
+    }
+    if (dims_ == 0) throw std::invalid_argument("saltelli sampling needs at least one dispersion");
+    if (runs_ == 0) throw std::invalid_argument("saltelli: at least one base sample");
+    base_samples_ = runs_;
+    runs_ = base_samples_ * static_cast<std::uint64_t>(factors_ + 2);
+  }
   if (method_ == SamplingMethod::Sobol && dims_ > kSobolMaxDimensions)
     throw std::invalid_argument("Sobol sampling supports up to " + std::to_string(kSobolMaxDimensions) +
                                 " dimensions, the campaign has " + std::to_string(dims_));
@@ -189,6 +211,15 @@ void Design::point(std::uint64_t run, double* u) const {
         const auto l = static_cast<std::uint64_t>(levels_[static_cast<std::size_t>(d)]);
         u[d] = (static_cast<double>(r % l) + 0.5) / static_cast<double>(l);
         r /= l;
+      }
+      return;
+    }
+    case SamplingMethod::Saltelli: {
+      const std::uint64_t block = static_cast<std::uint64_t>(factors_ + 2), j = run / block;
+      const int k = static_cast<int>(run % block);
+      for (int d = 0; d < dims_; ++d) {
+        const bool from_b = k == 1 || (k >= 2 && factor_[static_cast<std::size_t>(d)] == k - 2);
+        u[d] = sobol_point(j + 1, from_b ? dims_ + d : d);
       }
       return;
     }

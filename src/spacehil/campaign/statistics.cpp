@@ -8,6 +8,8 @@
 #include <numeric>
 #include <sstream>
 
+#include "spacehil/campaign/random.hpp"
+
 namespace spacehil::campaign {
 namespace {
 
@@ -126,6 +128,64 @@ double first_order_index(const std::vector<double>& x0, const std::vector<double
   return std::clamp((ss_between - (classes - 1) * ms_within) / (ss_total + ms_within), 0.0, 1.0);
 }
 
+SaltelliIndex saltelli_index(const std::vector<double>& y, std::uint64_t base_samples, int factors, int factor,
+                             std::uint64_t seed, int resamples) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  SaltelliIndex out{nan, nan, nan, nan, nan, nan, 0};
+  const std::uint64_t block = static_cast<std::uint64_t>(factors + 2);
+  if (factor < 0 || factor >= factors || y.size() < base_samples * block) return out;
+  std::vector<double> fa, fb, fab;
+  for (std::uint64_t j = 0; j < base_samples; ++j) {
+    const double a = y[j * block], b = y[j * block + 1], ab = y[j * block + 2 + static_cast<std::uint64_t>(factor)];
+    if (!std::isfinite(a) || !std::isfinite(b) || !std::isfinite(ab)) continue;
+    fa.push_back(a);
+    fb.push_back(b);
+    fab.push_back(ab);
+  }
+  const std::size_t n = fa.size();
+  out.used = n;
+  if (n < 4) return out;
+  // One estimate over the base samples picked[0..n): S1 and ST.
+  auto estimate = [&](const std::vector<std::size_t>* picked) {
+    double mean = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t j = picked ? (*picked)[k] : k;
+      mean += fa[j] + fb[j];
+    }
+    mean /= static_cast<double>(2 * n);
+    double var = 0, vi = 0, ei = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t j = picked ? (*picked)[k] : k;
+      var += (fa[j] - mean) * (fa[j] - mean) + (fb[j] - mean) * (fb[j] - mean);
+      vi += (fb[j] - mean) * (fab[j] - fa[j]);  // centred: same expectation, far less variance (as SALib)
+      ei += (fa[j] - fab[j]) * (fa[j] - fab[j]);
+    }
+    var /= static_cast<double>(2 * n - 1);
+    const double nn = static_cast<double>(n);
+    return std::pair<double, double>{vi / nn / var, ei / (2 * nn) / var};
+  };
+  const auto [s1, st] = estimate(nullptr);
+  if (!std::isfinite(s1) || !std::isfinite(st)) return out;  // constant y
+  out.first = s1;
+  out.total = st;
+  std::vector<double> b1, bt;
+  std::vector<std::size_t> picked(n);
+  for (int r = 0; r < resamples; ++r) {
+    for (std::size_t k = 0; k < n; ++k)
+      picked[k] = static_cast<std::size_t>(counter_bits(seed, 3, static_cast<std::uint64_t>(r), k) % n);
+    const auto [x1, xt] = estimate(&picked);
+    if (std::isfinite(x1) && std::isfinite(xt)) {
+      b1.push_back(x1);
+      bt.push_back(xt);
+    }
+  }
+  out.first_low = percentile(b1, 0.025);
+  out.first_high = percentile(b1, 0.975);
+  out.total_low = percentile(bt, 0.025);
+  out.total_high = percentile(bt, 0.975);
+  return out;
+}
+
 CampaignStatistics campaign_statistics(const Campaign& c, const ResultsTable& t) {
   CampaignStatistics s;
   s.runs = t.rows.size();
@@ -198,6 +258,22 @@ CampaignStatistics campaign_statistics(const Campaign& c, const ResultsTable& t)
     s.spearman_matrix.push_back(rho_row);
     s.first_order_matrix.push_back(s1_row);
   }
+  if (c.sampling == SamplingMethod::Saltelli) {
+    // y by run index (a resumed or sharded table may miss some: NaN), per matrix row.
+    const int factors = static_cast<int>(c.factor_names.size());
+    std::vector<std::uint64_t> index;
+    for (const auto& r : t.rows) index.push_back(std::stoull(r[static_cast<std::size_t>(index_col)]));
+    for (const auto& row : s.matrix_rows) {
+      const bool pass = row == "pass";
+      const auto v = column(pass ? "pass" : row, !pass);
+      std::vector<double> y(c.runs, std::numeric_limits<double>::quiet_NaN());
+      for (std::size_t k = 0; k < v.size(); ++k)
+        if (index[k] < c.runs) y[index[k]] = pass ? (t.rows[k][static_cast<std::size_t>(pass_col)] == "1" ? 1.0 : 0.0) : v[k];
+      std::vector<SaltelliIndex> out;
+      for (int f = 0; f < factors; ++f) out.push_back(saltelli_index(y, c.base_samples, factors, f, c.seed));
+      s.saltelli.push_back(out);
+    }
+  }
   // Worst runs: the failed ones, then by final position error.
   std::vector<std::tuple<int, double, std::uint64_t, std::string>> order;
   const int e_col = t.column("final_position_error_m");
@@ -248,6 +324,31 @@ std::string statistics_text(const Campaign& c, const CampaignStatistics& s, cons
         os << " S1 " << std::fixed << std::setprecision(2) << x.first_order << std::defaultfloat << "  "
            << x.first_order_input;
       os << std::right << "\n";
+    }
+  }
+  if (!s.saltelli.empty()) {
+    os << "\nvariance-based indices from Saltelli's design (" << c.base_samples << " base samples, "
+       << c.factor_names.size() + 2 << " runs each): first order S1 and total effect ST with 95 % bootstrap\n"
+          "intervals; the three factors of the largest ST per outcome\n";
+    auto f2 = [](double x) {
+      std::ostringstream o;
+      o << std::fixed << std::setprecision(2) << x;
+      return o.str();
+    };
+    for (std::size_t r = 0; r < s.saltelli.size(); ++r) {
+      std::vector<std::size_t> order;
+      for (std::size_t f = 0; f < s.saltelli[r].size(); ++f)
+        if (std::isfinite(s.saltelli[r][f].total)) order.push_back(f);
+      if (order.empty()) continue;
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::size_t a, std::size_t b) { return s.saltelli[r][a].total > s.saltelli[r][b].total; });
+      for (std::size_t k = 0; k < order.size() && k < 3; ++k) {
+        const auto& x = s.saltelli[r][order[k]];
+        os << "  " << std::left << std::setw(30) << (k == 0 ? s.matrix_rows[r] : "") << std::setw(38)
+           << c.factor_names[order[k]] << std::right << " S1 " << std::setw(5) << f2(x.first) << " ["
+           << f2(x.first_low) << ", " << f2(x.first_high) << "]  ST " << std::setw(5) << f2(x.total) << " ["
+           << f2(x.total_low) << ", " << f2(x.total_high) << "]\n";
+      }
     }
   }
   if (!s.worst.empty()) {

@@ -36,6 +36,23 @@ double spearman(const std::vector<double>& x, const std::vector<double>& y);
 // classes in place of its Fourier filter.
 double first_order_index(const std::vector<double>& x, const std::vector<double>& y, int bins = 0);
 
+// First-order and total-effect indices of one factor from a Saltelli design (sampling.hpp,
+// SamplingMethod::Saltelli): y[run] for the design's runs 0 .. N (F + 2) - 1, NaN where a run
+// has no value. With m and V the mean and variance of the f(A) and f(B) values (m changes
+// nothing in expectation, since E f(AB_i) = E f(A), but removes the mean's share of the noise):
+//   S1_i = mean_j (f(B)_j - m) (f(AB_i)_j - f(A)_j) / V    (Saltelli et al. 2010, Table 2 (b))
+//   ST_i = mean_j (f(A)_j - f(AB_i)_j)^2 / (2 V)           (Jansen 1999; Saltelli 2010 (f))
+// Base samples with a NaN among their three values are left out. The intervals are the 2.5 and
+// 97.5 % percentiles of `resamples` bootstrap draws of the base samples, drawn by counter from
+// `seed`, so they are reproducible. NaN with fewer than 4 usable base samples or a constant y.
+struct SaltelliIndex {
+  double first = 0, first_low = 0, first_high = 0;
+  double total = 0, total_low = 0, total_high = 0;
+  std::uint64_t used = 0;  // base samples
+};
+SaltelliIndex saltelli_index(const std::vector<double>& y, std::uint64_t base_samples, int factors, int factor,
+                             std::uint64_t seed, int resamples = 200);
+
 struct CampaignStatistics {
   std::uint64_t runs = 0, passed = 0;
   double pass_low = 0.0, pass_high = 0.0;  // 95 % Wilson
@@ -58,6 +75,8 @@ struct CampaignStatistics {
   // last row: which input decides success.
   std::vector<std::string> matrix_rows;
   std::vector<std::vector<double>> spearman_matrix, first_order_matrix;
+  // sampling: saltelli only: per matrix row and factor (Campaign::factor_names).
+  std::vector<std::vector<SaltelliIndex>> saltelli;
   std::vector<std::pair<std::uint64_t, std::string>> worst;  // failed runs first, then largest final error
 };
 
