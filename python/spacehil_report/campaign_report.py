@@ -78,6 +78,14 @@ class Campaign:
             self.matrix_rows = _names(s["spearman"].attrs["rows"]) if "spearman" in s else []
             self.spearman = s["spearman"][()] if "spearman" in s else np.zeros((0, 0))
             self.first_order = s["first_order"][()] if "first_order" in s else np.zeros((0, 0))
+            # sampling: saltelli: first-order and total-effect indices per factor, with bounds
+            self.saltelli = {}
+            self.factors = []
+            if "saltelli_total" in s:
+                self.factors = _names(s["saltelli_total"].attrs["columns"])
+                self.saltelli = {k: s["saltelli_" + k][()] for k in
+                                 ("first_order", "first_order_low", "first_order_high",
+                                  "total", "total_low", "total_high")}
         self.completed = self.status == "completed"
         self.n = self.index.size
 
@@ -281,6 +289,34 @@ def fig_sensitivity(c, rows):
     return fig
 
 
+def fig_saltelli(c, rows):
+    """S1 and ST with their 95 % bootstrap intervals, one panel per outcome."""
+    import matplotlib.pyplot as plt
+    idx = [c.matrix_rows.index(r) for r in rows if r in c.matrix_rows]
+    idx = [i for i in idx if np.isfinite(c.saltelli["total"][i]).any()]
+    fig, axes = _grid(len(idx), ncols=2, w=10.5, h=0.6 + 0.32 * len(c.factors))
+    x = np.arange(len(c.factors))
+    for ax, i in zip(axes, idx):
+        sl = c.saltelli
+        for off, key, colour, label in ((-0.18, "first_order", "tab:blue", "S1 first order"),
+                                        (0.18, "total", "tab:orange", "ST total effect")):
+            v = sl[key][i]
+            err = np.vstack([v - sl[key + "_low"][i], sl[key + "_high"][i] - v])
+            ax.barh(x + off, v, height=0.34, color=colour, label=label,
+                    xerr=np.nan_to_num(err), error_kw={"elinewidth": 0.8, "capsize": 2})
+        ax.set_yticks(x)
+        ax.set_yticklabels(c.factors, fontsize=6)
+        ax.invert_yaxis()
+        ax.axvline(0, color="k", lw=0.5)
+        ax.set_xlim(-0.1, 1.1)
+        ax.set_title(c.matrix_rows[i], fontsize=8)
+        ax.legend(loc="best", fontsize=6)
+    fig.suptitle(f"variance-based indices from Saltelli's design ({c.attrs.get('runs', '')} runs), "
+                 "95 % bootstrap intervals")
+    fig.tight_layout()
+    return fig
+
+
 # ------------------------------------------------------------------ page
 
 class Spec:
@@ -337,6 +373,23 @@ def tables(c, command):
         rows.append((name, c.inputs[j1] if j1 is not None else "-", _g(s1[j1]) if j1 is not None else "-",
                      c.inputs[j2] if j2 is not None else "-", f"{rho[j2]:+.2f}" if j2 is not None else "-"))
     out.append(hp.table(["outcome", "largest S1: input", "S1", "largest |rho|: input", "rho"], rows, left_columns=2))
+    if c.saltelli:
+        out.append("<p>From Saltelli's design (<i>sampling: saltelli</i>): the first-order index S1 and "
+                   "the total effect ST (S1 plus every interaction the factor takes part in) of each "
+                   "factor, with 95 % bootstrap intervals; a correlated vector is one factor.</p>")
+        srows = []
+        for i, name in enumerate(c.matrix_rows):
+            st = c.saltelli["total"][i]
+            if np.all(np.isnan(st)):
+                continue
+            for j in np.argsort(-np.nan_to_num(st, nan=-1.0))[:3]:
+                sl = c.saltelli
+                srows.append((name, c.factors[j],
+                              f"{sl['first_order'][i, j]:.2f} [{sl['first_order_low'][i, j]:.2f}, "
+                              f"{sl['first_order_high'][i, j]:.2f}]",
+                              f"{st[j]:.2f} [{sl['total_low'][i, j]:.2f}, {sl['total_high'][i, j]:.2f}]"))
+                name = ""
+        out.append(hp.table(["outcome", "factor", "S1 [95 %]", "ST [95 %]"], srows, left_columns=2))
     out.append("<h2 id='worst'>Worst runs</h2>"
                f"<p>Failed runs first, then by final position error. Reproduce one alone: "
                f"<code>{hp.esc(command)} --run N</code> (its scenario YAML and full log).</p>")
@@ -379,9 +432,17 @@ def build(args):
               "First-order index S1 and Spearman rho of every varying outcome (and pass) against "
               "every dispersed input."), lambda: fig_sensitivity(c, varying + ["pass"])),
     ]
+    if c.saltelli:
+        specs.append((Spec(6, "campaign_saltelli", "First-order and total-effect indices",
+                           "Saltelli's design: each factor's first-order index S1 (its effect alone) and "
+                           "total effect ST (with every interaction), with 95 % bootstrap intervals over "
+                           "the base samples, for each criterion's outcome and the satellite's drift and "
+                           "rotation. ST well above S1 means the factor acts through interactions."),
+                      lambda: fig_saltelli(c, crit + [k for k in ("satellite_drift_m", "satellite_rotation_rad")
+                                                      if k in varying and k not in crit])))
     figures = []
     for spec, make in specs:
-        if spec.number in (1, 2, 5) and not varying:
+        if spec.number in (1, 2, 5, 6) and not varying:
             continue
         try:
             save_figure(make(), args.out, spec.stem)

@@ -163,5 +163,41 @@ class PassByClass(unittest.TestCase):
         self.assertAlmostEqual(hi, 0.3662, places=4)
 
 
+class SaltelliPage(unittest.TestCase):
+    """A Saltelli campaign's page: the S1/ST figure and table, from the indices campaign.h5 holds."""
+
+    @classmethod
+    def setUpClass(cls):
+        text = CAMPAIGN.replace("runs: 48\nsampling: latin_hypercube", "sampling: saltelli\nbase_samples: 8")
+        path = os.path.join(TMP, "saltelli.yaml")
+        with open(path, "w") as f:
+            f.write(text.format(base=os.path.join(REPO, "scenarios", "ideal.yaml")))
+        cls.dir = os.path.join(TMP, "saltelli")
+        r = subprocess.run([CLI, "campaign", path, "--out", cls.dir, "--no-figure", "--quiet"],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stdout + r.stderr
+        r = subprocess.run([CLI, "report", cls.dir], capture_output=True, text=True)
+        assert r.returncode == 0, r.stdout + r.stderr
+        cls.page = os.path.join(cls.dir, "campaign_report", "index.html")
+
+    def test_figure_and_table_show_the_stored_indices(self):
+        img = mpimg.imread(os.path.join(os.path.dirname(self.page), "campaign_saltelli.png"))
+        self.assertGreater(np.std(img[..., :3]), 0.02)
+        with open(self.page, encoding="utf-8") as f:
+            text = f.read()
+        self.assertIn("First-order and total-effect indices", text)
+        with h5py.File(os.path.join(self.dir, "campaign.h5"), "r") as f:
+            s = f["statistics"]
+            self.assertEqual(s["saltelli_total"].shape, (19, 4))  # 18 outcomes + pass, 4 factors
+            rows = s["saltelli_total"].attrs["rows"].decode().split(",")
+            cols = s["saltelli_total"].attrs["columns"].decode().split(",")
+            i = rows.index("final_position_error_m")
+            j = int(np.nanargmax(s["saltelli_total"][i]))
+            st, lo, hi = (s[k][i, j] for k in ("saltelli_total", "saltelli_total_low", "saltelli_total_high"))
+        # The page's row for the outcome names the factor of the largest ST and its value.
+        self.assertIn(f"<td>{cols[j]}</td>", text)
+        self.assertIn(f"{st:.2f} [{lo:.2f}, {hi:.2f}]", text)
+
+
 if __name__ == "__main__":
     unittest.main()
