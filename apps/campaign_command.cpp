@@ -266,7 +266,7 @@ void run_campaign_command(const CampaignCommandOptions& o, std::ostream& out, st
     if (!r.coordinator) return;
     if (tty) err << "\n";
     if (!r.error.empty()) throw UsageError(r.error);
-    out << "MPI               " << r.ranks << " ranks (" << std::max(1, r.ranks - 1) << " running, rank 0 coordinating)\n";
+    out << "MPI               " << r.ranks << " ranks running runs (rank 0 also hands them out)\n";
     finish(c, o, r.result, 0, out, err);
     return;
   }

@@ -2,9 +2,9 @@
 # Campaign scaling on this machine (issue 11, docs/performance.md): the same campaign of RUNS
 # ideal-test-bed runs of the paper's 20 s scenario (dispersed initial joint angles and
 # satellite mass), made by `spacehil campaign` with 1 worker, 2 workers and over MPI with 2
-# running ranks (mpirun -n 3: rank 0 only hands out runs), REPEATS times interleaved. Prints the
-# wall time of each, their medians and ratios, and checks that the three results tables are
-# the same bytes. Each repeat also makes a 2-run campaign both ways: the fixed cost of starting
+# ranks (mpirun -n 2: both run runs, rank 0 also hands them out), REPEATS times interleaved.
+# Prints the wall time of each, their medians and ratios, and checks that the three results
+# tables are the same bytes. Each repeat also makes a 2-run campaign both ways: the fixed cost of starting
 # (processes, MPI_Init, loading the campaign, MPI_Finalize), so the per-run cost of MPI and the
 # pool can be compared apart from it.
 #
@@ -49,10 +49,10 @@ one() {  # $1 name, rest: the command; appends "name seconds" to times
 for r in $(seq "$repeats"); do
   one workers1 "$cli" campaign "$tmp/c.yaml" --out "$tmp/workers1" --workers 1 --quiet --no-figure
   one workers2 "$cli" campaign "$tmp/c.yaml" --out "$tmp/workers2" --workers 2 --quiet --no-figure
-  one mpi2 mpirun --allow-run-as-root --oversubscribe -n 3 "$cli" campaign "$tmp/c.yaml" \
+  one mpi2 mpirun --allow-run-as-root -n 2 "$cli" campaign "$tmp/c.yaml" \
     --out "$tmp/mpi2" --mpi --quiet --no-figure
   one start_workers2 "$cli" campaign "$tmp/c2.yaml" --out "$tmp/s2" --workers 2 --quiet --no-figure
-  one start_mpi2 mpirun --allow-run-as-root --oversubscribe -n 3 "$cli" campaign "$tmp/c2.yaml" \
+  one start_mpi2 mpirun --allow-run-as-root -n 2 "$cli" campaign "$tmp/c2.yaml" \
     --out "$tmp/smpi2" --mpi --quiet --no-figure
 done
 cmp "$tmp/workers1/results.csv" "$tmp/workers2/results.csv"
@@ -61,7 +61,7 @@ echo "results tables: the same bytes for 1 worker, 2 workers and MPI"
 median() { grep "^$1 " "$tmp/times" | cut -d' ' -f2 | sort -g | awk '{a[NR]=$1} END {print (NR%2 ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2)}'; }
 w1=$(median workers1); w2=$(median workers2); m2=$(median mpi2)
 s2=$(median start_workers2); sm=$(median start_mpi2)
-echo "$runs runs, median of $repeats: 1 worker $w1 s, 2 workers $w2 s, MPI (2 running ranks) $m2 s"
+echo "$runs runs, median of $repeats: 1 worker $w1 s, 2 workers $w2 s, MPI (2 ranks) $m2 s"
 echo "2 runs (start-up), median of $repeats: 2 workers $s2 s, MPI $sm s"
 awk -v n="$runs" -v a="$w1" -v b="$w2" -v m="$m2" -v sb="$s2" -v sm="$sm" 'BEGIN {
   printf "runs/s: 1 worker %.2f, 2 workers %.2f, MPI %.2f\n", n / a, n / b, n / m

@@ -1,8 +1,10 @@
 // MPI execution of a campaign (runner.hpp). Built when CMake finds MPI (Debian's OpenMPI):
 // SPACEHIL_HAVE_MPI. The coordinator (rank 0) answers each worker's message - its previous
 // run's row, or nothing at first - with the next missing run index or a stop, so a slow rank
-// holds nobody back; rows are the same text the threaded pool writes, and the table is sorted
-// by index at the end, so it is the same bytes however the runs were spread.
+// holds nobody back, and runs runs itself on a second thread; rows are the same text the
+// threaded pool writes, and the table is sorted by index at the end, so it is the same bytes
+// however the runs were spread. Every MPI call is on each rank's main thread or, on a worker,
+// on its watchdog while the main thread makes none (MPI_THREAD_SERIALIZED).
 //
 // Ctrl-C: whichever rank gets the signal stops the campaign. Rank 0 stops handing out runs
 // and sends every worker an abort message, which each worker's watchdog thread polls beside
@@ -17,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "spacehil/campaign/results_store.hpp"
 #include "spacehil/campaign/runner.hpp"
 
 #ifdef SPACEHIL_HAVE_MPI
@@ -83,9 +86,58 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
     }
     const auto t0 = std::chrono::steady_clock::now();
     auto last = t0;
+    // Rank 0 runs runs too, on a thread of its own that makes no MPI call: the coordinator
+    // waking every 200 us costs a core little, while an idle rank cost a third of this 2-core
+    // machine's start-up and held one core of every node from the runs. The state below is
+    // shared with that thread, under `m`.
+    std::mutex m;
     std::size_t next = 0;
-    int active = size - 1;
     bool stopping = false, aborted = false;
+    struct Local {
+      bool busy = false, done = false;
+      std::chrono::steady_clock::time_point start;
+      volatile bool stop = false, timed_out = false;
+    } local;
+    std::string local_error;  // a row the table could not take
+    auto take = [&](std::uint64_t* index) {
+      const std::lock_guard lock(m);
+      if (stopping || next >= todo.size()) return false;
+      *index = todo[next++];
+      return true;
+    };
+    std::thread self([&] {
+      for (std::uint64_t index = 0;;) {
+        {
+          const std::lock_guard lock(m);
+          if (stopping || next >= todo.size()) break;
+          index = todo[next++];
+          local.busy = true;
+          local.start = std::chrono::steady_clock::now();
+          local.stop = false;
+          local.timed_out = false;
+        }
+        RunRecord r = run_for_campaign(c, design, index, out_dir, &local.stop, &local.timed_out);
+        bool fault = false;
+        if (!r.interrupted) try {
+            store->add(r);
+          } catch (const std::exception& e) {
+            const std::lock_guard lock(m);
+            local_error = e.what();
+            fault = true;
+          }
+        const std::lock_guard lock(m);
+        local.busy = false;
+        if (r.interrupted || fault) {
+          stopping = stopping || fault;
+          break;
+        }
+        ++out.result.executed;
+        if (!r.pass) ++out.result.failed;
+      }
+      const std::lock_guard lock(m);
+      local.done = true;
+    });
+    int active = size - 1;
     std::vector<MPI_Request> aborts;
     std::vector<char> stopped(static_cast<std::size_t>(size), 0);  // sent its stop: gone
     std::string buffer;
@@ -99,18 +151,38 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
           MPI_Isend(nullptr, 0, MPI_CHAR, r, kTagAbort, MPI_COMM_WORLD, &aborts.back());
         }
     };
-    while (active > 0) {
-      int flag = 0;
-      MPI_Status st;
-      MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &flag, &st);
+    for (;;) {
       const auto now = std::chrono::steady_clock::now();
-      if (opt.interrupt != nullptr && *opt.interrupt) stopping = true;
-      if (stopping) abort_workers();
+      bool self_done = false, stop_now = false;
+      {
+        // The local run's watchdog: the user's interrupt and its time limit.
+        const std::lock_guard lock(m);
+        if (opt.interrupt != nullptr && *opt.interrupt) stopping = true;
+        if (local.busy) {
+          if (stopping) local.stop = true;
+          if (c.time_limit_s > 0 && std::chrono::duration<double>(now - local.start).count() > c.time_limit_s) {
+            local.timed_out = true;
+            local.stop = true;
+          }
+        }
+        self_done = local.done;
+        stop_now = stopping;
+      }
+      if (stop_now) abort_workers();
+      if (active == 0 && self_done) break;
       if (opt.progress && now - last > std::chrono::milliseconds(500)) {
         last = now;
-        opt.progress({out.result.executed, out.result.failed, todo.size(),
-                      std::chrono::duration<double>(now - t0).count()});
+        std::uint64_t done = 0, failed = 0;
+        {
+          const std::lock_guard lock(m);
+          done = out.result.executed;
+          failed = out.result.failed;
+        }
+        opt.progress({done, failed, todo.size(), std::chrono::duration<double>(now - t0).count()});
       }
+      int flag = 0;
+      MPI_Status st;
+      if (active > 0) MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &flag, &st);
       if (!flag) {
         std::this_thread::sleep_for(std::chrono::microseconds(200));
         continue;
@@ -120,7 +192,10 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
       buffer.assign(static_cast<std::size_t>(count), '\0');
       MPI_Recv(buffer.data(), count, MPI_CHAR, st.MPI_SOURCE, kTagResult, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       if (count == 1 && buffer[0] == '!') {  // the worker was interrupted itself: everyone stops
-        stopping = true;
+        {
+          const std::lock_guard lock(m);
+          stopping = true;
+        }
         abort_workers();
       } else if (count > 0) {
         // "<pass>\x1f<wall>\x1f<row>"
@@ -128,18 +203,33 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
         const bool pass = buffer.substr(0, a) == "1";
         const double wall = std::strtod(buffer.c_str() + a + 1, nullptr);
         const std::string row = buffer.substr(b + 1);
-        store->add_line(std::stoull(row.substr(0, row.find(','))), row, wall);
-        ++out.result.executed;
-        if (!pass) ++out.result.failed;
+        try {
+          store->add_line(std::stoull(row.substr(0, row.find(','))), row, wall);
+          const std::lock_guard lock(m);
+          ++out.result.executed;
+          if (!pass) ++out.result.failed;
+        } catch (const std::exception& e) {  // not thrown past the running thread: stop, then throw
+          const std::lock_guard lock(m);
+          local_error = e.what();
+          stopping = true;
+        }
       }
-      if (!stopping && next < todo.size()) {
-        const unsigned long long index = todo[next++];
+      unsigned long long index = 0;
+      std::uint64_t taken = 0;
+      if (take(&taken)) {
+        index = taken;
         MPI_Send(&index, 1, MPI_UNSIGNED_LONG_LONG, st.MPI_SOURCE, kTagWork, MPI_COMM_WORLD);
       } else {
         MPI_Send(nullptr, 0, MPI_CHAR, st.MPI_SOURCE, kTagStop, MPI_COMM_WORLD);
         stopped[static_cast<std::size_t>(st.MPI_SOURCE)] = 1;
         --active;
       }
+    }
+    self.join();
+    if (!local_error.empty()) {
+      // The table could not take a row (disk full, ...): what the pool does, after the workers.
+      if (!aborts.empty()) MPI_Waitall(static_cast<int>(aborts.size()), aborts.data(), MPI_STATUSES_IGNORE);
+      throw ResultsStoreError(local_error);
     }
     out.result.interrupted = stopping && out.result.executed < todo.size();
     if (!aborts.empty()) MPI_Waitall(static_cast<int>(aborts.size()), aborts.data(), MPI_STATUSES_IGNORE);

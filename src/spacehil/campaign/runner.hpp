@@ -1,7 +1,8 @@
 #pragma once
 // Executing a campaign's runs: locally on a pool of worker threads (one run per thread at a
 // time, each run single-threaded), or over MPI (mpi_runner.cpp: a coordinating rank hands out
-// run indices one at a time and writes the results; the other ranks run them).
+// run indices one at a time and writes the results; every rank runs them, rank 0 on a thread
+// beside the coordinating one).
 //
 // Thread safety of one run (experiment::run_experiment) was checked for the pool: the loop,
 // plant, controller and robots keep their state in their own objects; the SIGINT handler is the
@@ -51,7 +52,8 @@ ExecutionResult run_local(const Campaign& c, ResultsStore& store, const std::vec
                           const ExecutionOptions& options);
 
 // MPI: every rank calls it (after MPI_Init, mpi_init()). Rank 0 opens the store (resume as
-// given), hands out the missing runs dynamically and writes the table; the others run them.
+// given), hands out the missing runs dynamically, runs some itself and writes the table; the
+// others run them.
 // Returns on every rank; `coordinator` is true on rank 0, which alone has a meaningful result.
 struct MpiResult {
   bool coordinator = false;
