@@ -263,7 +263,7 @@ void run_testbed_command(const TestbedCommandOptions& o, std::ostream& out, std:
   std::unique_ptr<MujocoTestbed> robot;
   std::unique_ptr<fri::FriController> controller;
   try {
-    robot = std::make_unique<MujocoTestbed>(sc.system.arm, sc.theta_initial, sc.testbed, sc.seed);
+    robot = std::make_unique<MujocoTestbed>(sc.testbed.robot.arm.n > 0 ? sc.testbed.robot.arm : sc.system.arm, sc.theta_initial, sc.testbed, sc.seed);
     controller = std::make_unique<fri::FriController>(*robot, fo, ao);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());

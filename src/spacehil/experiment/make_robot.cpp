@@ -38,7 +38,8 @@ RobotUnderTest make_robot(const Scenario& sc, const RobotSpec& spec, bool realti
                           const volatile bool* interrupt) {
   RobotUnderTest r;
   // A named hardware_arm: the robot is that end effector's chain, the other joints are ideal.
-  const Arm* arm = &sc.system.arm;
+  // The test-bed's own arm (testbed.robot) when it is not the scenario's; FRI: the real one.
+  const Arm* arm = sc.testbed.robot.arm.n > 0 && !spec.fri ? &sc.testbed.robot.arm : &sc.system.arm;
   VectorJ theta_initial = sc.theta_initial;
   std::vector<int> joints;
   if (sc.hardware_ee >= 0) {

@@ -24,6 +24,7 @@
 #include "spacehil/model/dh.hpp"
 #include "spacehil/model/error.hpp"
 #include "spacehil/model/rotations.hpp"
+#include "spacehil/runtime/external_torque.hpp"
 
 namespace spacehil::io {
 namespace {
@@ -97,7 +98,9 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
         "dtheta_initial_deg_s", "dtheta_initial_rad_s", "external_torque", "compensation",
         "external_cutoff_hz",
         "sensing_delay_ms", "command_delay_ms", "passivity", "torque_limit_fraction",
-        "velocity_limit_fraction", "workspace_radius_m", "setpoint_correction_hz"}},
+        "velocity_limit_fraction", "workspace_radius_m", "setpoint_correction_hz",
+        "compensation_model"}},
+      {"<robot model>", {"urdf", "urdf_text", "base_link", "tip_link"}},
       {"satellite",
        {"mass_kg", "inertia_kgm2", "r_q_m", "mount_rotation_deg", "mount_rotation_rad",
         "mount_rotation_matrix", "mount_axis_angle"}},
@@ -116,7 +119,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
         "velocity_limits", "encoder_noise_std_deg", "encoder_noise_std_rad",
         "encoder_resolution_deg", "encoder_resolution_rad", "torque_noise_std_Nm", "friction",
         "gravity_m_s2", "base_rotation_deg", "base_rotation_rad", "base_rotation_matrix",
-        "mockup"}},
+        "mockup", "wrist_sensor", "robot"}},
       {"testbed.mockup",
        {"center_m", "half_extents_m", "rotation_deg", "rotation_rad", "rotation_matrix",
         "tip_radius_m", "stiffness_N_m", "damping_Ns_m"}},
@@ -1259,6 +1262,7 @@ void read_testbed(const Section& s, TestbedOptions& t) {
   s.read("torque_limits", &Reader::boolean, t.torque_limits);
   s.read("velocity_limits", &Reader::boolean, t.velocity_limits);
   s.read("friction", &Reader::boolean, t.friction);
+  s.read("wrist_sensor", &Reader::boolean, t.wrist_sensor);
   read_angle(s, "encoder_noise_std", &Reader::nonnegative, t.encoder_noise_std);
   read_angle(s, "encoder_resolution", &Reader::nonnegative, t.encoder_resolution);
   s.read("torque_noise_std_Nm", &Reader::nonnegative, t.torque_noise_std);
@@ -1445,6 +1449,51 @@ void read_target(const Section& s, TargetOptions& t) {
   s.read("max_step_s", &Reader::positive, t.max_step);
 }
 
+// A model of the scenario's robot from a URDF (emulation.compensation_model, testbed.robot): a
+// file (relative to the scenario's folder) or {urdf | urdf_text, base_link, tip_link}; base_link
+// defaults to `base_link`, tip_link to the robot's end effector (what `spacehil identify`
+// writes). Its joints and kinematics must be the robot's: a model of another arm would turn the
+// robot's own dynamics into external torques, and the same angles must mean the same pose.
+void read_robot_model(const Section& s, const std::string& key, const Arm& arm, RobotModelFile& out) {
+  const Reader& rd = s.reader();
+  const YAML::Node& node = s.at(key);
+  const std::filesystem::path scenario_dir = std::filesystem::path(rd.source).parent_path();
+  out.base_link = "base_link";
+  out.tip_link = arm.end_effectors[0].name;
+  std::string file;
+  std::string where = rd.source + ": " + s.key_path(key) + ".urdf_text";
+  if (node.IsScalar()) {
+    file = rd.nonempty_string(node, s.key_path(key));
+  } else {
+    const Section m(rd, node, s.key_path(key), "<robot model>");
+    const std::string src = m.one_of({"urdf", "urdf_text"});
+    if (src.empty()) s.fail(key, "needs urdf (a URDF file) or urdf_text (a URDF document)");
+    if (m.has("base_link")) out.base_link = rd.nonempty_string(m.at("base_link"), m.key_path("base_link"));
+    if (m.has("tip_link")) out.tip_link = rd.nonempty_string(m.at("tip_link"), m.key_path("tip_link"));
+    if (src == "urdf") file = rd.nonempty_string(m.at(src), m.key_path(src));
+    else out.urdf_text = rd.string(m.at(src), m.key_path(src));
+  }
+  if (!file.empty()) {
+    const std::filesystem::path given = file;
+    const std::filesystem::path path = given.is_absolute() ? given : scenario_dir / given;
+    where = path.lexically_normal().string();
+    std::ifstream in(path, std::ios::binary);
+    if (!in) s.fail(key, "cannot open the URDF file '" + where + "'");
+    std::ostringstream os;
+    os << in.rdbuf();
+    out.urdf_text = os.str();
+  }
+  try {
+    UrdfOptions o;
+    o.shapes = UrdfShapes::None;
+    out.arm = arm_from_urdf_string(out.urdf_text, out.base_link, out.tip_link, where, o);
+  } catch (const ModelError& err) {
+    s.fail(key, err.what());
+  }
+  const std::string mismatch = compensation_model_mismatch(arm, out.arm);
+  if (!mismatch.empty()) s.fail(key, "'" + where + "' " + mismatch);
+}
+
 // Microgravity emulation (scenario/emulation_options.hpp): present means an emulation run.
 // Delays are given in ms and must be whole loop periods (checked with the period known).
 void read_emulation(const Section& s, const Arm& arm, EmulationOptions& e, double& sensing_ms,
@@ -1476,7 +1525,10 @@ void read_emulation(const Section& s, const Arm& arm, EmulationOptions& e, doubl
                             (w == "dtheta_initial_deg_s" ? kDeg : 1.0);
   }
   s.read_choice("external_torque",
-                {{"none", ExternalTorqueSource::None}, {"sensors", ExternalTorqueSource::Sensors}},
+                {{"none", ExternalTorqueSource::None},
+                 {"sensors", ExternalTorqueSource::Sensors},
+                 {"joint_torque", ExternalTorqueSource::Sensors},
+                 {"wrist_wrench", ExternalTorqueSource::WristWrench}},
                 e.external);
   s.read_choice("compensation",
                 {{"gravity", GravityCompensation::Gravity},
@@ -1493,6 +1545,7 @@ void read_emulation(const Section& s, const Arm& arm, EmulationOptions& e, doubl
   s.read("velocity_limit_fraction", &Reader::positive, e.velocity_limit_fraction);
   s.read("workspace_radius_m", &Reader::positive, e.workspace_radius);
   s.read("setpoint_correction_hz", &Reader::nonnegative, e.setpoint_correction_hz);
+  if (s.has("compensation_model")) read_robot_model(s, "compensation_model", arm, e.compensation_model);
 }
 
 // A delay in ms as whole loop periods.
@@ -1637,6 +1690,10 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
   read_plant(plant, sc.plant);
   const Section testbed = top.section("testbed");
   read_testbed(testbed, sc.testbed);
+  if (testbed.has("robot")) {
+    read_robot_model(testbed, "robot", sc.system.arm, sc.testbed.robot);
+    if (sc.hardware_ee >= 0) testbed.fail("robot", "cannot be combined with hardware_arm (the test-bed plays that chain)");
+  }
   read_fri(top.section("fri"), sc.fri);
   read_faults(top.section("faults"), sc.faults);
   read_output(top.section("output"), sc.output);
@@ -1658,6 +1715,10 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
     sc.emulation.sensing_delay_cycles = delay_cycles(em, "sensing_delay_ms", sensing_ms, sc.control_period);
     sc.emulation.command_delay_cycles = delay_cycles(em, "command_delay_ms", command_ms, sc.control_period);
     if (sc.target_body.enabled) top.fail("emulation", "cannot be combined with a capture (target:)");
+    if (sc.emulation.external == ExternalTorqueSource::WristWrench &&
+        !(sc.testbed.kind == TestbedKind::Mujoco && sc.testbed.wrist_sensor))
+      em.fail("external_torque", "wrist_wrench needs a robot with a wrist force/torque sensor: on the "
+                                 "virtual test-bed testbed.kind: mujoco with testbed.wrist_sensor: true");
   }
   read_trajectory(top.section("trajectory"), sc);
   if (sc.emulation.enabled && sc.trajectory.enabled)
@@ -1727,6 +1788,13 @@ std::string text_value(const std::string& t, const std::string& indent) {
   }
   out.pop_back();  // the caller ends the line
   return out;
+}
+
+// Written back with its URDF document, so that a logged scenario reloads without the file.
+void write_robot_model(std::ostream& o, const std::string& indent, const std::string& key, const RobotModelFile& m) {
+  if (m.arm.n == 0) return;
+  o << indent << key << ":\n" << indent << "  urdf_text: " << text_value(m.urdf_text, indent + "    ") << "\n"
+    << indent << "  base_link: " << quoted(m.base_link) << "\n" << indent << "  tip_link: " << quoted(m.tip_link) << "\n";
 }
 
 // robot: a built-in name, or the whole description of a file arm (the URDF text itself, the DH
@@ -1911,6 +1979,8 @@ std::string scenario_to_yaml(const Scenario& s) {
   o << "  encoder_resolution_rad: " << num(t.encoder_resolution) << "\n";
   o << "  torque_noise_std_Nm: " << num(t.torque_noise_std) << "\n";
   o << "  friction: " << b(t.friction) << "\n";
+  if (t.wrist_sensor) o << "  wrist_sensor: true\n";
+  write_robot_model(o, "  ", "robot", t.robot);
   o << "  gravity_m_s2: " << v3(t.gravity_world) << "\n";
   o << "  base_rotation_matrix: " << m3(t.R_world_base) << "\n";
   if (t.mockup.enabled) {
@@ -2012,7 +2082,10 @@ std::string scenario_to_yaml(const Scenario& s) {
       o << "  dtheta_initial_rad_s: "
         << num_list(e.dtheta_initial.data(), static_cast<int>(e.dtheta_initial.size())) << "\n";
     o << "  external_torque: "
-      << (e.external == ExternalTorqueSource::None ? "none" : "sensors") << "\n";
+      << name_of(e.external, {{ExternalTorqueSource::None, "none"},
+                              {ExternalTorqueSource::Sensors, "sensors"},
+                              {ExternalTorqueSource::WristWrench, "wrist_wrench"}})
+      << "\n";
     o << "  compensation: "
       << (e.compensation == GravityCompensation::Gravity ? "gravity" : "dynamics") << "\n";
     o << "  external_cutoff_hz: " << num(e.external_cutoff_hz) << "\n";
@@ -2028,6 +2101,7 @@ std::string scenario_to_yaml(const Scenario& s) {
     if (std::isfinite(e.workspace_radius))
       o << "  workspace_radius_m: " << num(e.workspace_radius) << "\n";
     o << "  setpoint_correction_hz: " << num(e.setpoint_correction_hz) << "\n";
+    write_robot_model(o, "  ", "compensation_model", e.compensation_model);
   }
   o << "duration_s: " << num(s.duration) << "\n";
   o << "control_period_s: " << num(s.control_period) << "\n";

@@ -268,6 +268,17 @@ void frame_geoms(std::ostringstream& os, int d, const Arm& arm, int link, const 
   if (!any && link >= 0) link_geom(os, d, Vector3d::Zero());
 }
 
+// The wrist sensor's massless tool at end effector e's frame (MjcfOptions::wrist_sensor).
+void write_wrist_tool(std::ostringstream& os, int d, const EndEffector& e, const MjcfOptions& opt) {
+  os << indent(d) << "<body name=\"" << kWristToolBody << "\" pos=\"" << vec3(e.p_link_ee) << "\" quat=\""
+     << quat(e.R_link_ee) << "\">\n";
+  os << indent(d + 1) << "<site name=\"" << kWristSite << "\" size=\"0.005\"/>\n";
+  if (opt.mockup.enabled)
+    os << indent(d + 1) << "<geom name=\"tip\" type=\"sphere\" size=\"" << num(opt.mockup.tip_radius)
+       << "\"" << kMockupContact << " contype=\"1\" conaffinity=\"0\" rgba=\"0.2 0.6 0.9 1\"/>\n";
+  os << indent(d) << "</body>\n";
+}
+
 // Link i and its subtree (depth first, children in link order).
 void write_link(std::ostringstream& os, int d, const Arm& arm, int i, const MjcfNames& names,
                 const MjcfOptions& opt, const Shapes& shapes) {
@@ -276,7 +287,9 @@ void write_link(std::ostringstream& os, int d, const Arm& arm, int i, const Mjcf
      << vec3(L.p_parent_link) << "\" quat=\"" << quat(L.R_parent_link) << "\">\n";
   write_joint_and_inertial(os, d + 1, L, names.joints[i], opt);
   if (opt.visual_geoms) frame_geoms(os, d + 1, arm, i, shapes);
-  if (opt.mockup.enabled && arm.end_effectors[0].link == i)
+  if (opt.wrist_sensor && arm.end_effectors[0].link == i)
+    write_wrist_tool(os, d + 1, arm.end_effectors[0], opt);
+  else if (opt.mockup.enabled && arm.end_effectors[0].link == i)
     os << indent(d + 1) << "<geom name=\"tip\" type=\"sphere\" size=\"" << num(opt.mockup.tip_radius)
        << "\" pos=\"" << vec3(arm.end_effectors[0].p_link_ee) << "\"" << kMockupContact
        << " contype=\"1\" conaffinity=\"0\" rgba=\"0.2 0.6 0.9 1\"/>\n";
@@ -325,6 +338,9 @@ void write_footer(std::ostringstream& os, const Arm& arm, const MjcfNames& names
     os << "    </body>\n";
   }
   os << "  </worldbody>\n";
+  if (opt.wrist_sensor)
+    os << "  <sensor>\n    <force name=\"" << kWristForceSensor << "\" site=\"" << kWristSite
+       << "\"/>\n    <torque name=\"" << kWristTorqueSensor << "\" site=\"" << kWristSite << "\"/>\n  </sensor>\n";
   if (opt.motors && arm.n > 0) {
     os << "  <actuator>\n";
     for (int i = 0; i < arm.n; ++i) {

@@ -33,6 +33,11 @@
 
 namespace spacehil::mujoco {
 
+inline constexpr const char* kWristToolBody = "wrist_tool";
+inline constexpr const char* kWristSite = "wrist_ft";
+inline constexpr const char* kWristForceSensor = "wrist_force";
+inline constexpr const char* kWristTorqueSensor = "wrist_torque";
+
 struct MjcfOptions {
   double timestep = 0.001;              // s, <option timestep>
   std::string integrator = "RK4";      // Euler | RK4 | implicit
@@ -64,6 +69,13 @@ struct MjcfOptions {
   // pair. Their contacts are detected within kMockupMargin and never active in MuJoCo's solver
   // (gap > margin): mujoco/contact.hpp applies the force.
   ContactMockup mockup;
+  // A wrist force/torque sensor (TestbedOptions::wrist_sensor): end effector 0 gets a jointless,
+  // massless body kWristToolBody at its frame holding site kWristSite and the mock-up's tip, and
+  // MuJoCo sensors force kWristForceSensor / torque kWristTorqueSensor on that site: what the
+  // flange and the tool exert on each other, in the end-effector frame. Massless, so that the
+  // arm's dynamics stay the same; a force on the tool reaches the sensor only through
+  // mjData::xfrc_applied or MuJoCo's own contacts (not qfrc_applied, which acts on the joints).
+  bool wrist_sensor = false;
 };
 inline constexpr double kMockupMargin = 0.02;  // m
 

@@ -53,6 +53,7 @@ mujoco::MjcfOptions testbed_mjcf_options(const TestbedOptions& o, const MujocoTe
   mo.model_name = "spacehil_testbed";
   mo.target_half_extents = s.target_half_extents;
   mo.mockup = o.mockup;
+  mo.wrist_sensor = o.wrist_sensor;
   return mo;
 }
 
@@ -179,6 +180,14 @@ void MujocoTestbed::init(const VectorJ& theta0, const JointFriction* friction) {
   tau_sensed_ = VectorJ::Zero(n_);
   tau_contact_ = VectorJ::Zero(n_);
   if (options_.mockup.enabled) contact_.emplace(mj_.model(), options_.mockup);
+  if (options_.wrist_sensor) {
+    tool_body_ = mj_name2id(m, mjOBJ_BODY, mujoco::kWristToolBody);
+    const int f = mj_name2id(m, mjOBJ_SENSOR, mujoco::kWristForceSensor);
+    const int t = mj_name2id(m, mjOBJ_SENSOR, mujoco::kWristTorqueSensor);
+    require(tool_body_ >= 0 && f >= 0 && t >= 0, "the MuJoCo model lacks the wrist sensor's tool body or sensors");
+    force_adr_ = m->sensor_adr[f];
+    torque_adr_ = m->sensor_adr[t];
+  }
   sample_.theta_measured = VectorJ::Zero(n_);
   sample_.theta_commanded = VectorJ::Zero(n_);
   sample_.tau_measured = VectorJ::Zero(n_);
@@ -293,9 +302,21 @@ void MujocoTestbed::evaluate_servo(double h) {
     tau_friction_.setZero();
   }
   tau_transmitted_ = tau_motor_ - tau_friction_;
+  // With the wrist sensor the contact acts on the tool body (xfrc_applied: at its CoM, world
+  // axes), where MuJoCo's sensors see it; the same generalised force as J^T f on the joints.
+  const bool on_tool = contact_ && tool_body_ >= 0;
   for (int i = 0; i < n_; ++i) {
     d->ctrl[i] = tau_motor_[i];
-    d->qfrc_applied[i] = tau_contact_[i] - tau_friction_[i];
+    d->qfrc_applied[i] = (on_tool ? 0.0 : tau_contact_[i]) - tau_friction_[i];
+  }
+  if (on_tool) {
+    const Vector3d& f = contact_->force_on_tip();
+    const Vector3d c(d->xipos[3 * tool_body_], d->xipos[3 * tool_body_ + 1], d->xipos[3 * tool_body_ + 2]);
+    const Vector3d torque = (contact_->point() - c).cross(f);
+    for (int r = 0; r < 3; ++r) {
+      d->xfrc_applied[6 * tool_body_ + r] = f[r];
+      d->xfrc_applied[6 * tool_body_ + 3 + r] = torque[r];
+    }
   }
   events_.torque_saturated_mask = saturated;
   joint_limit_mask_step_ = held;
@@ -334,19 +355,34 @@ void MujocoTestbed::step(double h) {
   servo_valid_ = false;
 }
 
+void MujocoTestbed::accumulate_wrench(double weight) {
+  if (tool_body_ < 0) return;
+  // mj_step evaluated the sensors at the step's start, under the forces held over it. MuJoCo's
+  // force and torque sensors give what the flange exerts on the tool (its cfrc_int, in the
+  // site frame): the tool's on the flange is the opposite (tested against the contact force).
+  const mjtNum* s = mj_.data()->sensordata;
+  for (int r = 0; r < 3; ++r) {
+    wrench_sensed_[r] -= weight * s[force_adr_ + r];
+    wrench_sensed_[3 + r] -= weight * s[torque_adr_ + r];
+  }
+}
+
 void MujocoTestbed::advance(double dt) {
   if (!(dt > 0.0) || !std::isfinite(dt)) return;
   const double k = std::floor(dt / h_ + 1e-9);
   const long steps = static_cast<long>(k);
   tau_sensed_.setZero();
+  wrench_sensed_.setZero();
   for (long s = 0; s < steps; ++s) {
     step(h_);
     tau_sensed_ += (h_ / dt) * tau_transmitted_;  // each step's torque, held over the step
+    accumulate_wrench(h_ / dt);
   }
   const double rest = dt - k * h_;
   if (rest > 1e-9 * h_) {
     step(rest);
     tau_sensed_ += (rest / dt) * tau_transmitted_;
+    accumulate_wrench(rest / dt);
   }
   t_ += dt;
   mj_kinematics(mj_.model(), mj_.data());  // site pose of the new state (mj_step leaves stages)
@@ -368,6 +404,8 @@ void MujocoTestbed::sample_measurement() {
     if (st > 0.0) tau += st * normal_(rng_);
     sample_.tau_measured[i] = tau;
   }
+  sample_.has_wrench = tool_body_ >= 0;
+  sample_.wrench_flange = wrench_sensed_;
   Matrix3d R_world_site;
   Vector3d r_site_world;
   mj_.site_pose(mj_.ee_site(), R_world_site, r_site_world);
@@ -383,6 +421,8 @@ RobotStatus MujocoTestbed::read(RobotState& state) {
   state.tau_measured = sample_.tau_measured;
   state.R_base_flange = sample_.R_base_flange;
   state.r_flange_base = sample_.r_flange_base;
+  state.has_wrench = sample_.has_wrench;
+  state.wrench_flange = sample_.wrench_flange;
   return RobotStatus::Ok;
 }
 

@@ -297,6 +297,10 @@ class MujocoTestbed final : public SimulatedRobot {
   // the contact itself; nullptr without a mock-up.
   const VectorJ& contact_torque() const { return tau_contact_; }
   const mujoco::PenaltyContact* contact() const { return contact_ ? &*contact_ : nullptr; }
+  // The wrist sensor (TestbedOptions::wrist_sensor): the wrench the tool exerts on the flange,
+  // mean over the advance() that ended at the newest sample (what read() reports).
+  bool has_wrist_sensor() const { return tool_body_ >= 0; }
+  const Vector6d& wrench_sensed() const { return wrench_sensed_; }
 
  private:
   void init(const VectorJ& theta_initial, const JointFriction* friction);
@@ -307,6 +311,8 @@ class MujocoTestbed final : public SimulatedRobot {
   void cartesian_impedance(const VectorJ& theta);
   void step(double h);
   void sample_measurement();
+  // Adds weight x the wrist sensor's reading of the step just taken to wrench_sensed_.
+  void accumulate_wrench(double weight);
   void set_error(const char* fmt, int a = 0, int b = 0);
   // Counts a rejected write, keeps the reason, returns Fault.
   RobotStatus reject(const char* fmt, int a = 0, int b = 0);
@@ -350,6 +356,9 @@ class MujocoTestbed final : public SimulatedRobot {
   int target_mocap_ = -1;  // mocap index of the target body, -1: none
   std::optional<mujoco::PenaltyContact> contact_;
   VectorJ tau_contact_;
+  // Wrist sensor: the tool body and the sensors' slots in sensordata (-1: none).
+  int tool_body_ = -1, force_adr_ = -1, torque_adr_ = -1;
+  Vector6d wrench_sensed_ = Vector6d::Zero();
   std::array<double, kMaxJoints> qfrc_contact_{};
 
   // Newest measurement sample.

@@ -17,6 +17,11 @@ struct RobotState {
   VectorJ tau_measured;        // net joint torques from the joint torque sensors [N m]
   Matrix3d R_base_flange = Matrix3d::Identity();  // the robot's own flange pose, base frame
   Vector3d r_flange_base = Vector3d::Zero();
+  // A wrist force/torque sensor, when the robot has one (has_wrench): the wrench the tool
+  // exerts on the flange, [f (N); m (N m)] at the flange origin in flange axes
+  // (docs/conventions.md), the mean over the last period as the joint torques are.
+  bool has_wrench = false;
+  Vector6d wrench_flange = Vector6d::Zero();
 };
 
 struct RobotCommand {

@@ -10,13 +10,14 @@
 #include "spacehil/dynamics/rigid_body_dynamics.hpp"
 #include "spacehil/kinematics/kinematics.hpp"
 #include "spacehil/model/rotations.hpp"
+#include "spacehil/runtime/external_torque.hpp"
 
 namespace spacehil {
 namespace {
 
 FixedBaseModel ground_model(const Scenario& sc) {
   FixedBaseModel m;
-  m.arm = sc.system.arm;
+  m.arm = sc.emulation.compensation_model.arm.n > 0 ? sc.emulation.compensation_model.arm : sc.system.arm;
   m.R_ine_base = sc.testbed.R_world_base;
   m.gravity_ine = sc.testbed.gravity_world;
   return m;
@@ -37,6 +38,7 @@ const char* to_string(EmulationLimit limit) {
     case EmulationLimit::Position: return "joint position";
     case EmulationLimit::Workspace: return "workspace";
     case EmulationLimit::NonFinite: return "non-finite state";
+    case EmulationLimit::NoWrench: return "no wrist wrench";
   }
   return "?";
 }
@@ -153,21 +155,22 @@ void Emulation::external_torque(const RobotState& robot) {
     cyc_.tau_ext.setZero(n);
     return;
   }
-  if (opt_.compensation == GravityCompensation::Gravity) {
-    gravity_torques(ground_, ground_data_, robot.theta_measured);
-    cyc_.tau_ext = ground_data_.tau.head(n) - robot.tau_measured;
+  if (opt_.external == ExternalTorqueSource::WristWrench) {
+    if (!robot.has_wrench) {
+      limit_ = EmulationLimit::NoWrench;
+      cyc_.tau_ext.setZero(n);
+      return;
+    }
+    external_torque_wrench(ground_, ground_data_, robot.theta_measured, robot.wrench_flange,
+                           sc_.controller.task_ee[0], cyc_.tau_ext);
+  } else if (opt_.compensation == GravityCompensation::Gravity) {
+    external_torque_gravity(ground_, ground_data_, robot.theta_measured, robot.tau_measured, cyc_.tau_ext);
   } else if (k < 2) {
     cyc_.tau_ext.setZero(n);  // no motion measured yet
   } else {
-    // At t_{k-1}: central differences of the encoders, and the torque samples averaged over
-    // [t_{k-2}, t_k] (each is the mean over its period), the same span as the second difference.
-    const VectorJ& q0 = theta_meas_[(k - 2) % 3];
-    const VectorJ& q1 = theta_meas_[(k - 1) % 3];
-    const VectorJ& q2 = theta_meas_[k % 3];
-    const VectorJ v = (q2 - q0) / (2.0 * period_);
-    const VectorJ a = (q2 - 2.0 * q1 + q0) / (period_ * period_);
-    rnea(ground_, ground_data_, q1, v, a);
-    cyc_.tau_ext = ground_data_.tau.head(n) - 0.5 * (tau_meas_[0] + tau_meas_[1]);
+    external_torque_dynamics(ground_, ground_data_, theta_meas_[(k - 2) % 3], theta_meas_[(k - 1) % 3],
+                             theta_meas_[k % 3], tau_meas_[(k - 1) % 2], tau_meas_[k % 2], period_,
+                             cyc_.tau_ext);
   }
   if (opt_.external_cutoff_hz > 0.0) {
     const double tau_f = 1.0 / (2.0 * std::numbers::pi * opt_.external_cutoff_hz);
@@ -218,12 +221,16 @@ bool Emulation::step(const RobotState& robot, const EndEffectorTarget& target,
   const auto k = static_cast<std::int64_t>(k_);
   // 1. External torque, the environment's work through the robot over the last period.
   external_torque(robot);
+  if (limit_ == EmulationLimit::NoWrench) return false;
   // The estimate of the Dynamics compensation is of t_{k-1}: its work over [t_{k-3/2},
-  // t_{k-1/2}], half of the central difference; the Gravity one is of the last period.
-  if (opt_.compensation == GravityCompensation::Dynamics && k >= 2)
+  // t_{k-1/2}], half of the central difference; the Gravity one and the wrist wrench are of
+  // the last period.
+  const bool lagged = opt_.external == ExternalTorqueSource::Sensors &&
+                      opt_.compensation == GravityCompensation::Dynamics;
+  if (lagged && k >= 2)
     work_environment_ += cyc_.tau_ext.dot(0.5 * (robot.theta_measured -
                                                  theta_meas_[static_cast<std::size_t>(k - 2) % 3]));
-  else if (opt_.compensation == GravityCompensation::Gravity && k > 0)
+  else if (!lagged && k > 0)
     work_environment_ += cyc_.tau_ext.dot(robot.theta_measured - theta_robot_prev_);
   theta_robot_prev_ = robot.theta_measured;
   tau_ring_[slot(k)] = cyc_.tau_ext;
@@ -319,6 +326,11 @@ std::string Emulation::limit_message(double t) const {
     case EmulationLimit::None: return {};
     case EmulationLimit::NonFinite:
       std::snprintf(buf, sizeof buf, "emulation stopped at t = %.3f s: the emulated state became non-finite", t);
+      break;
+    case EmulationLimit::NoWrench:
+      std::snprintf(buf, sizeof buf,
+                    "emulation stopped at t = %.3f s: emulation.external_torque is wrist_wrench, but the "
+                    "robot reports no wrist force/torque sensor (robot stopped)", t);
       break;
     case EmulationLimit::ExternalTorque:
       std::snprintf(buf, sizeof buf,

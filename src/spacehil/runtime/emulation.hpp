@@ -39,6 +39,7 @@ enum class EmulationLimit : std::uint32_t {
   Position,        // emulated joint outside its range
   Workspace,       // emulated end effector beyond workspace_radius of the robot base
   NonFinite,       // the integration failed
+  NoWrench,        // external_torque: wrist_wrench, and the robot reports no wrist wrench
 };
 const char* to_string(EmulationLimit limit);
 

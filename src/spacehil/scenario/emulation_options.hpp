@@ -7,6 +7,7 @@
 
 #include "spacehil/dynamics/integrators.hpp"
 #include "spacehil/model/types.hpp"
+#include "spacehil/scenario/robot_model_file.hpp"
 
 namespace spacehil {
 
@@ -20,6 +21,8 @@ enum class EmulationController {
 enum class ExternalTorqueSource {
   None,     // no input: the emulated arm is the pure free-floating simulation
   Sensors,  // the robot's joint torque sensors minus the model of the arm in gravity
+  WristWrench,  // a wrist force/torque sensor's wrench mapped through the ground arm's
+                // Jacobian, J_m^T w (RobotState::wrench_flange; runtime/external_torque.hpp)
 };
 
 // What of the ground robot's own dynamics is taken out of the measured torques.
@@ -51,6 +54,11 @@ struct EmulationOptions {
   VectorJ dtheta_initial;
   ExternalTorqueSource external = ExternalTorqueSource::Sensors;
   GravityCompensation compensation = GravityCompensation::Dynamics;
+  // The ground arm's model in that compensation (emulation.compensation_model), e.g. the URDF
+  // `spacehil identify` wrote for this robot, apart from the emulated arm (sc.system.arm);
+  // arm.n == 0: the emulated arm's own. Same joints and joint frames as the robot (checked on
+  // loading, runtime/external_torque.hpp).
+  RobotModelFile compensation_model;
   // First-order low-pass on the external torque estimate [Hz] (0: off).
   double external_cutoff_hz = 0.0;
   // Delays injected in the emulation's own paths, whole loop periods: the measured torques

@@ -3,6 +3,7 @@
 #include <cstdint>
 
 #include "spacehil/model/types.hpp"
+#include "spacehil/scenario/robot_model_file.hpp"
 
 namespace spacehil {
 
@@ -46,6 +47,14 @@ struct TestbedOptions {
   // file's identification; off by default.
   bool friction = false;
   ContactMockup mockup;  // off by default
+  // A wrist force/torque sensor between the flange (end effector 0) and a massless tool that
+  // carries the mock-up's tip: MuJoCo force and torque sensors on a site at the flange
+  // (RobotState::wrench_flange). Off by default.
+  bool wrist_sensor = false;
+  // The arm the test-bed simulates when it is not the scenario's robot (testbed.robot: a URDF
+  // with the same joints and joint frames, other inertias: a real robot is not its data
+  // sheet's model); arm.n == 0: the scenario's robot.
+  RobotModelFile robot;
 };
 
 }  // namespace spacehil
