@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "campaign_command.hpp"
+#include "compensation_command.hpp"
 #include "excite_command.hpp"
 #include "export_command.hpp"
 #include "identify_command.hpp"
@@ -38,6 +39,8 @@ int main(int argc, char** argv) {
   spacehil::app::add_excite_command(app, excite_options, std::cout, std::cerr);
   spacehil::app::IdentifyCommandOptions identify_options;
   spacehil::app::add_identify_command(app, identify_options, std::cout, std::cerr);
+  spacehil::app::CompensationCommandOptions compensation_options;
+  spacehil::app::add_compensation_command(app, compensation_options, std::cout, std::cerr);
   spacehil::app::CampaignCommandOptions campaign_options;
   spacehil::app::add_campaign_command(app, campaign_options, std::cout, std::cerr);
   try {

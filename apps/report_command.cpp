@@ -10,6 +10,7 @@
 #include "spacehil/campaign/results_h5.hpp"
 #include "spacehil/io/run_log_reader.hpp"
 
+#include "compensation_command.hpp"
 #include "model_command.hpp"  // UsageError
 #include "render_command.hpp"
 #include "run_command.hpp"  // RunFailure
@@ -38,11 +39,7 @@ std::string report_python_dir() {
   throw UsageError("the report's Python package (spacehil_report) was not found: set SPACEHIL_PYTHON_DIR");
 }
 
-namespace {
-
-// /usr/bin/python3 -m <module> ... ; returns its exit status.
-int run_python(const std::string& python_dir, const std::vector<std::string>& args,
-               const char* module = "spacehil_report") {
+int run_python(const std::string& python_dir, const std::vector<std::string>& args, const char* module) {
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("report: cannot fork the Python process");
   if (pid == 0) {
@@ -64,6 +61,8 @@ int run_python(const std::string& python_dir, const std::vector<std::string>& ar
   }
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
+
+namespace {
 
 // A campaign's page (python/spacehil_report/campaign_report.py): no validation, no frames.
 std::string campaign_report(const fs::path& h5, const ReportCommandOptions& o, std::ostream& out) {
@@ -146,8 +145,25 @@ std::string run_report_command(const ReportCommandOptions& o, std::ostream& out,
     run_render_command(ro, sink, err);
     frames = ro.out_dir;
   }
-  // 3. Figures 8-17 and the HTML page.
+  // 3. Figures 8-17 and the HTML page; an emulation run's compensation quality with them.
   std::vector<std::string> args = {"--log", o.log_path, "--validation", vpath, "--out", dir.string()};
+  if (const io::RunLog head = io::read_run_log(o.log_path);
+      head.scenario_yaml.find("\nemulation:") != std::string::npos) {
+    CompensationCommandOptions co;
+    co.logs = {o.log_path};
+    co.models = o.compensation_models;
+    co.out_dir = dir.string();
+    co.no_figure = true;
+    std::ostringstream sink;
+    try {
+      args.push_back("--compensation");
+      args.push_back(run_compensation_command(co, sink, err));
+    } catch (const UsageError& e) {
+      if (!o.compensation_models.empty()) throw;
+      args.resize(args.size() - 1);
+      if (!o.quiet) err << "report: no gravity-compensation figure: " << e.what() << '\n';
+    }
+  }
   if (!frames.empty()) {
     args.push_back("--frames");
     args.push_back(frames);
@@ -171,6 +187,10 @@ CLI::App* add_report_command(CLI::App& app, ReportCommandOptions& o, std::ostrea
   cmd->add_flag("--revalidate", o.revalidate, "validate again even if RUN.validation.h5 is current");
   cmd->add_flag("--no-frames", o.no_frames, "skip the offscreen rendering of figure 7");
   cmd->add_option("--video", o.video_path, "also write a video of the whole run (ffmpeg)");
+  cmd->add_option("--compensation-model", o.compensation_models,
+                  "an emulation run: another model of the robot for the gravity-compensation figure "
+                  "(URDF, e.g. from spacehil identify); repeatable")
+      ->type_name("FILE.urdf");
   cmd->add_flag("--quiet", o.quiet, "no progress output");
   cmd->footer("Exit codes: 0 ok, 2 bad input (the message names the file), 1 unexpected failure.");
   cmd->callback([&o, &out, &err] {

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace spacehil::app {
 
@@ -18,6 +19,7 @@ struct ReportCommandOptions {
   bool no_frames = false;
   std::string video_path;  // optional video of the whole run (ffmpeg)
   bool quiet = false;
+  std::vector<std::string> compensation_models;  // an emulation run: more models for its figure
 };
 
 CLI::App* add_report_command(CLI::App& app, ReportCommandOptions& opts, std::ostream& out,
@@ -28,5 +30,9 @@ std::string run_report_command(const ReportCommandOptions& opts, std::ostream& o
 // The directory holding the spacehil_report Python package: $SPACEHIL_PYTHON_DIR, else the
 // source tree's python/ (compiled in), else <executable dir>/../share/spacehil/python.
 std::string report_python_dir();
+
+// /usr/bin/python3 -m <module> ARGS with PYTHONPATH=python_dir; returns its exit status.
+int run_python(const std::string& python_dir, const std::vector<std::string>& args,
+               const char* module = "spacehil_report");
 
 }  // namespace spacehil::app

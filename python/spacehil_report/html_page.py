@@ -507,11 +507,48 @@ def capture_section(log, out_dir, stem):
     return "<h2 id='capture'>Capture of the target</h2>" + kv_table(rows) + fig
 
 
-def contents(specs, frames, capture=False):
+def _figure(out_dir, stem, anchor, caption):
+    png, svg = f"{stem}.png", f"{stem}.svg"
+    return (f"<figure id='{anchor}'><img src='{data_uri(os.path.join(out_dir, png))}' "
+            f"alt='{esc(stem)}'><figcaption>{caption} "
+            f"<a href='{esc(svg)}'>SVG</a> | <a href='{esc(png)}'>PNG</a></figcaption></figure>")
+
+
+def emulation_section(out_dir, energy_stem, comp, comp_stem):
+    """A microgravity-emulation run (docs/emulation.md): the gravity compensation's residual per
+    joint and model (comp: compensation.json, or None) and the energy balance of the port."""
+    body = "<h2 id='emulation'>Microgravity emulation</h2>"
+    if comp is not None:
+        rows = []
+        for m in comp["models"]:
+            for phase, name in (("rest", "at rest"), ("motion", "in motion")):
+                s = m[phase]
+                if s["samples"]:
+                    rows.append((f"{m['label']}, {name} ({s['samples']} samples): RMS / max over joints",
+                                 f"{fmt(max(s['rms']))} / {fmt(max(s['max_abs']))} N m"))
+        if comp.get("torque_noise_std", 0) > 0:
+            rows.append(("torque sensor noise (scenario)", f"{fmt(comp['torque_noise_std'])} N m"))
+        body += kv_table(rows) + _figure(
+            out_dir, comp_stem, "compensation_figure",
+            f"<b>Gravity compensation quality.</b> The external torque estimate "
+            f"({esc(comp['compensation'])} compensation) recomputed from the measured joints and "
+            f"torques with each model of the ground arm, per joint, at rest (fastest joint below "
+            f"{fmt(comp['rest_speed'])} rad/s) and in motion; with nothing touching the arm it is "
+            f"the compensation's residual. Right: the model in use over time.")
+    body += _figure(out_dir, energy_stem, "emulation_figure",
+                    "<b>Emulation.</b> The external torque estimate per joint and the energy "
+                    "balance of the emulated port (work by the environment, work into the "
+                    "emulated arm, the passivity observer).")
+    return body
+
+
+def contents(specs, frames, capture=False, emulation=False):
     links = [("scenario", "Scenario"), ("run", "Run summary"), ("paper", "Paper vs ours"),
              ("validation", "Validation summary"), ("disturbances", "Delay and noise")]
     if capture:
         links.append(("capture", "Capture"))
+    if emulation:
+        links.append(("emulation", "Emulation"))
     if frames is not None:
         links.append(("fig07", "Figure 7"))
     links += [(f"fig{s.number:02d}", f"Figure {s.number}") for s in specs]

@@ -26,6 +26,8 @@ from .scenario import disturbances, parse_scenario_yaml
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 FIGURE_COUNT = 10  # paper figures 8-17 (figures.FIGURES; checked by the tests)
 CAPTURE_STEM = "capture"  # a capture run's figure (capture.py, docs/capture.md)
+EMULATION_STEM = "emulation"  # an emulation run's figures (emulation.py, docs/emulation.md)
+COMPENSATION_STEM = "compensation"
 
 
 class Progress:
@@ -47,6 +49,8 @@ def parse_args(argv):
     p.add_argument("--validation", required=True,
                    help="RUN.validation.h5 (spacehil validate, docs/validation_h5.md)")
     p.add_argument("--frames", help="directory with figure-7 frames fig07_*.png (optional)")
+    p.add_argument("--compensation",
+                   help="compensation.json of an emulation run (spacehil compensation; optional)")
     p.add_argument("--out", required=True, help="output directory (created if missing)")
     p.add_argument("--debug", action="store_true", help="print tracebacks of errors")
     return p.parse_args(argv)
@@ -158,6 +162,24 @@ def build(args, progress):
         except OSError as e:
             raise ReportError(os.path.join(args.out, CAPTURE_STEM), f"cannot write ({e.strerror})")
         tables.append(hp.capture_section(log, args.out, CAPTURE_STEM))
+    from . import emulation
+    has_emulation = emulation.has_emulation(cap)
+    if has_emulation:
+        progress.total += 1
+        progress.step("emulation figures")
+        comp = None
+        try:
+            if args.compensation:
+                try:
+                    comp = emulation.read_compensation(args.compensation)
+                except (OSError, ValueError) as e:
+                    raise ReportError(args.compensation, f"cannot read ({e})")
+                save_figure(emulation.compensation_figure(comp), args.out, COMPENSATION_STEM)
+            save_figure(emulation.energy_figure([(os.path.basename(args.log), cap)]), args.out,
+                        EMULATION_STEM)
+        except OSError as e:
+            raise ReportError(args.out, f"cannot write the emulation figures ({e.strerror})")
+        tables.append(hp.emulation_section(args.out, EMULATION_STEM, comp, COMPENSATION_STEM))
     for spec in FIGURES:
         progress.step(f"figure {spec.number}: {spec.stem}")
         try:
@@ -168,7 +190,7 @@ def build(args, progress):
     frames = copy_frames(frame_paths, args.out) if frame_paths is not None else None
     created = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     rows = None if frames is None else group_rows(frames)
-    body = [hp.header_section(log, val, created), hp.contents(FIGURES, frames, has_capture), *tables,
+    body = [hp.header_section(log, val, created), hp.contents(FIGURES, frames, has_capture, has_emulation), *tables,
             "<h2 id='figures'>Figures</h2>", hp.frames_block(rows, args.out),
             *(hp.figure_block(spec, args.out) for spec in FIGURES)]
     index = os.path.join(args.out, "index.html")

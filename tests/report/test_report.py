@@ -6,6 +6,8 @@ binary has that command, by the development fixture generator otherwise. Environ
 SPACEHIL_CLI = the spacehil binary, PYTHONPATH = python/ (both set by tests/CMakeLists.txt).
 """
 import html.parser
+import json
+import math
 import os
 import pty
 import shutil
@@ -326,19 +328,25 @@ class IdealRun(unittest.TestCase):
         self.assertFalse(os.path.exists(os.path.join(self.out, "capture.png")))
 
 
+def report_of_example(cls, folder, stem, extra=()):
+    """Runs scenarios/FOLDER/STEM.yaml and `spacehil report` on its log (no frames) into
+    cls.dir/report; sets cls.dir, cls.log, cls.out and cls.result."""
+    cls.dir = os.path.join(Fixture.tmp, folder)
+    run_scenario(os.path.join(REPO, "scenarios", folder, f"{stem}.yaml"), cls.dir)
+    cls.log = os.path.join(cls.dir, f"{folder}_{stem}.h5")
+    cls.out = os.path.join(cls.dir, "report")
+    cls.result = subprocess.run([spacehil_cli(), "report", cls.log, "--no-frames", "--quiet",
+                                 *extra, "--out", cls.out], capture_output=True, text=True,
+                                timeout=300)
+
+
 class CaptureReport(unittest.TestCase):
     """`spacehil report` on a capture run (the ideal major-axis example, docs/capture.md): the
     capture's outcomes and figure on the page, next to the paper's figures."""
 
     @classmethod
     def setUpClass(cls):
-        cls.dir = os.path.join(Fixture.tmp, "capture")
-        run_scenario(os.path.join(REPO, "scenarios", "capture", "major_axis_spin.yaml"), cls.dir)
-        cls.log = os.path.join(cls.dir, "capture_major_axis_spin.h5")
-        cls.out = os.path.join(cls.dir, "report")
-        cls.result = subprocess.run([spacehil_cli(), "report", cls.log, "--no-frames", "--quiet",
-                                     "--out", cls.out], capture_output=True, text=True,
-                                    timeout=300)
+        report_of_example(cls, "capture", "major_axis_spin")
 
     def page(self):
         with open(os.path.join(self.out, "index.html"), encoding="utf-8") as f:
@@ -366,6 +374,45 @@ class CaptureReport(unittest.TestCase):
         self.assertIn(">done<", section)
         self.assertIn(hp.fmt(t_grasp), section)
         self.assertIn("href='#capture'", page)
+
+
+class EmulationReport(unittest.TestCase):
+    """`spacehil report` on an emulation run (docs/emulation.md): the emulation section with the
+    gravity-compensation figure and the energy balance. The example's test-bed arm is
+    robots/iiwa14_payload.urdf and its compensation model the same file, at rest with 0.05 N m
+    torque noise: the model in use leaves two averaged noise samples (RMS 0.05 / sqrt 2 per
+    joint), the emulated arm's own model (the paper's) the payload's weight."""
+
+    @classmethod
+    def setUpClass(cls):
+        urdf = os.path.join(REPO, "scenarios", "robots", "iiwa14_payload.urdf")
+        report_of_example(cls, "emulation", "identified_compensation_rest", ["--compensation-model", urdf])
+
+    def test_page_has_the_emulation_section_and_figures(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stderr)
+        with open(os.path.join(self.out, "index.html"), encoding="utf-8") as f:
+            page = f.read()
+        self.assertIn("href='#emulation'", page)
+        section = page[page.index("id='emulation'"):]
+        self.assertIn("id='compensation_figure'", section)
+        self.assertIn("id='emulation_figure'", section)
+        for stem in ("compensation", "emulation"):
+            assert_png_has_data(self, os.path.join(self.out, f"{stem}.png"))
+
+    def test_residual_is_the_noise_with_the_matching_model_only(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stderr)
+        with open(os.path.join(self.out, "compensation.json"), encoding="utf-8") as f:
+            comp = json.load(f)
+        labels = [m["label"] for m in comp["models"]]
+        self.assertEqual(labels, ["in use: compensation_model", "the emulated arm (robot:)",
+                                  "iiwa14_payload.urdf"])
+        expected = 0.05 / math.sqrt(2.0)
+        for m in (comp["models"][0], comp["models"][2]):
+            self.assertGreater(m["rest"]["samples"], 900)
+            for rms in m["rest"]["rms"]:
+                self.assertGreater(rms, 0.85 * expected)
+                self.assertLess(rms, 1.15 * expected)
+        self.assertGreater(comp["models"][1]["rest"]["rms"][1], 20 * expected)
 
 
 class Progress(unittest.TestCase):
