@@ -83,7 +83,8 @@ set_tests_properties(example.identification PROPERTIES TIMEOUT 120
 # The microgravity-emulation examples (docs/emulation.md): the free-floating arm on the ideal
 # robot, the contact mock-up on the MuJoCo test-bed with no delay and with 25 ms naive and
 # stabilised, a safety stop; the figure from the contact logs.
-foreach(_emu free_floating contact_mockup contact_delay25_naive contact_delay25_passivity)
+foreach(_emu free_floating contact_mockup contact_delay25_naive contact_delay25_passivity
+        identified_compensation identified_compensation_rest contact_wrist_wrench)
   add_test(NAME example.emulation_${_emu}
     COMMAND $<TARGET_FILE:spacehil> run ${PROJECT_SOURCE_DIR}/scenarios/emulation/${_emu}.yaml
             --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/example_emulation)
@@ -95,6 +96,16 @@ add_test(NAME example.emulation_velocity_stop
           --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/example_emulation)
 set_tests_properties(example.emulation_velocity_stop PROPERTIES TIMEOUT 60
   PASS_REGULAR_EXPRESSION "emulation safety stop: .*joint 6 would move at .*robot stopped")
+# The gravity-compensation quality of the identified-model example (docs/emulation.md): the
+# model in use leaves the sensor noise, the paper's model of the emulated arm does not.
+add_test(NAME example.emulation_compensation
+  COMMAND $<TARGET_FILE:spacehil> compensation
+          ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/emulation_identified_compensation_rest.h5
+          ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/emulation_identified_compensation.h5
+          --out ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/compensation)
+set_tests_properties(example.emulation_compensation PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED emulation_logs
+  ENVIRONMENT "MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig"
+  PASS_REGULAR_EXPRESSION "figure: .*compensation.png")
 add_test(NAME report.emulation
   COMMAND ${SPACEHIL_PYTHON} -m spacehil_report.emulation
           ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/emulation_contact_mockup.h5
