@@ -21,6 +21,7 @@
 #include "spacehil/kinematics/kinematics.hpp"
 #include "spacehil/runtime/external_torque.hpp"
 #include "spacehil/validation/emulation_reference.hpp"
+#include "spacehil/experiment/make_robot.hpp"
 #include "spacehil/io/scenario_yaml.hpp"
 #include "spacehil/io/urdf_writer.hpp"
 #include "spacehil/mujoco/testbed.hpp"
@@ -313,4 +314,22 @@ TEST(EmulationSensing, TheCyclesAllocateNothing) {
     return n;
   };
   EXPECT_EQ(allocations(0.3), allocations(1.2));
+}
+
+// testbed.robot: the shipped example's test-bed plays another arm than the emulated one (the
+// robot made for the run is that arm), and the logged scenario keeps it.
+TEST(EmulationSensing, TestbedRobotApartFromTheEmulatedArm) {
+  const std::string file = std::string(SPACEHIL_TEST_DATA_DIR) + "/../../scenarios/emulation/identified_compensation.yaml";
+  const Scenario sc = io::load_scenario_file(file);
+  const Arm& tb = sc.testbed.robot.arm;
+  ASSERT_EQ(tb.n, sc.system.arm.n);
+  EXPECT_GT(std::fabs(tb.links[6].inertia.mass - sc.system.arm.links[6].inertia.mass), 0.5) << "the payload";
+  const RobotUnderTest r = make_robot(sc, RobotSpec{}, false, nullptr);
+  const auto* testbed = dynamic_cast<const MujocoTestbed*>(r.robot.get());
+  ASSERT_NE(testbed, nullptr);
+  for (int i = 0; i < tb.n; ++i) EXPECT_DOUBLE_EQ(testbed->model().arm.links[i].inertia.mass, tb.links[i].inertia.mass);
+  const Scenario again = io::load_scenario_string(io::scenario_to_yaml(sc), "<logged>");
+  ASSERT_EQ(again.testbed.robot.arm.n, tb.n);
+  for (int i = 0; i < tb.n; ++i) EXPECT_DOUBLE_EQ(again.testbed.robot.arm.links[i].inertia.mass, tb.links[i].inertia.mass);
+  EXPECT_EQ(again.emulation.compensation_model.urdf_text, sc.emulation.compensation_model.urdf_text);
 }
