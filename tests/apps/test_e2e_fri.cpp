@@ -27,13 +27,17 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <utility>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "spacehil/io/robots.hpp"
+#include "spacehil/dynamics/rigid_body_dynamics.hpp"
 #include "spacehil/io/run_log_reader.hpp"
+#include "spacehil/io/scenario_yaml.hpp"
+#include "spacehil/validation/emulation_reference.hpp"
 #include "support/cli.hpp"
 #include "support/fri_fake.hpp"
 
@@ -246,7 +250,8 @@ fs::path paper_scenario(const fs::path& dir, int client_port) {
 
 // One experiment: test-bed, relay, client for `duration` s of experiment.
 E2e run_e2e(const std::string& name, double duration, Fault fault = {}, bool quit_after = true,
-            const ScenarioMaker& make_scenario = paper_scenario, bool testbed_plays_scenario = false) {
+            const ScenarioMaker& make_scenario = paper_scenario, bool testbed_plays_scenario = false,
+            const std::vector<std::string>& testbed_options = {}) {
   E2e r;
   const fs::path dir = temp_dir(name);
   const int client_port = test::free_udp_port(), testbed_port = test::free_udp_port(),
@@ -258,6 +263,7 @@ E2e run_e2e(const std::string& name, double duration, Fault fault = {}, bool qui
                                 std::to_string(control_port), "--bare-loop-cycles", "0", "--duration", "60",
                                 "--answer-deadline-ms", "20", "--quiet"};
   if (testbed_plays_scenario) args.insert(args.begin(), r.scenario.string());  // its robot, initial joints
+  args.insert(args.end(), testbed_options.begin(), testbed_options.end());
   Testbed testbed(args, dir);
   relay.start(Context{testbed.pid(), control_port});
   r.client = test::run_cli("run " + r.scenario.string() + " --realtime --robot fri:127.0.0.1:" +
@@ -280,9 +286,10 @@ E2e run_e2e(const std::string& name, double duration, Fault fault = {}, bool qui
 // (at most twice more), and said so.
 E2e run_e2e_until_timing_allows(const std::string& name, double duration, const Fault& fault = {},
                                 bool quit_after = true, const ScenarioMaker& make_scenario = paper_scenario,
-                                bool testbed_plays_scenario = false) {
+                                bool testbed_plays_scenario = false,
+                                const std::vector<std::string>& testbed_options = {}) {
   for (int attempt = 1;; ++attempt) {
-    E2e r = run_e2e(name, duration, fault, quit_after, make_scenario, testbed_plays_scenario);
+    E2e r = run_e2e(name, duration, fault, quit_after, make_scenario, testbed_plays_scenario, testbed_options);
     const bool lost_early = r.client.exit_code == 4 && !r.fault_reached;
     if (!lost_early || attempt == 3) return r;
     std::printf("[ note     ] attempt %d lost the session to timing before the test's fault, repeating: %s",
@@ -412,6 +419,287 @@ TEST(E2eFri, ExcitationTrajectoryIsRefusedWhenTheRobotIsNotAtItsStart) {
   for (const Sent& x : f.sent)
     if (x.state == COMMANDING_ACTIVE)
       for (std::size_t i = 0; i < x.q.size(); ++i) ASSERT_NEAR(x.q[i], x.ipo[i], 1e-9) << "a command moved joint " << i + 1;
+}
+
+// Microgravity emulation over FRI (issue 15, docs/emulation.md): a shipped emulation scenario
+// with the client's port added; `extra` goes under the scenario's fri: section.
+// `edits` replace text of the shipped file (each must occur in it).
+using Edits = std::vector<std::pair<std::string, std::string>>;
+ScenarioMaker emulation_scenario(const std::string& shipped, const std::string& extra = "", const Edits& edits = {}) {
+  return [shipped, extra, edits](const fs::path& dir, int client_port) {
+    const fs::path src = fs::path(SPACEHIL_TEST_DATA_DIR) / ".." / ".." / "scenarios" / "emulation" / (shipped + ".yaml");
+    std::string text = slurp(src);
+    for (const auto& [from, to] : edits) {
+      const std::size_t at = text.find(from);
+      EXPECT_NE(at, std::string::npos) << from;
+      if (at != std::string::npos) text.replace(at, from.size(), to);
+    }
+    const fs::path p = dir / ("emulation_" + shipped + ".yaml");  // the log is named after the scenario's name
+    std::ofstream(p) << text << "\nfri:\n  client_port: " << client_port << "\n  receive_timeout_ms: 500\n" << extra;
+    return p;
+  };
+}
+
+// The FRI run's log and that of the same duration in process of `scenario` (default: the FRI
+// run's scenario), which must complete.
+struct LogPair {
+  io::RunLog fri, local;
+};
+LogPair with_in_process_run(const E2e& f, const std::string& name, double duration, const fs::path& scenario = {}) {
+  const fs::path dir = temp_dir(name);
+  const test::CliRun local = test::run_cli("run " + (scenario.empty() ? f.scenario : scenario).string() +
+                                           " --quiet --duration " + std::to_string(duration) + " --out " + dir.string());
+  EXPECT_EQ(local.exit_code, 0) << local.err;
+  LogPair p{io::read_run_log(f.log.string()), io::read_run_log((dir / f.log.filename()).string())};
+  EXPECT_TRUE(p.fri.complete);
+  return p;
+}
+
+struct EmulationComparison {
+  double theta = 0.0, r_ee = 0.0, r_s = 0.0, travel = 0.0;
+  double peak_tau_ext = 0.0;  // of the in-process run
+};
+
+// The emulated arm over FRI (log a) against the same scenario in process (log b).
+EmulationComparison compare_emulation(const io::RunLog& a, const io::RunLog& b) {
+  EmulationComparison c;
+  const Eigen::MatrixXd& qa = a.array("theta_emulated");
+  const Eigen::MatrixXd& qb = b.array("theta_emulated");
+  c.theta = (qa - qb).cwiseAbs().maxCoeff();
+  c.r_ee = (a.array("r_ee_ine") - b.array("r_ee_ine")).rowwise().norm().maxCoeff();
+  c.r_s = (a.array("r_s_ine") - b.array("r_s_ine")).rowwise().norm().maxCoeff();
+  c.travel = (b.array("r_ee_ine").rowwise() - b.array("r_ee_ine").row(0)).rowwise().norm().maxCoeff();
+  c.peak_tau_ext = b.array("tau_external").cwiseAbs().maxCoeff();
+  return c;
+}
+
+// Position mode: `spacehil testbed` plays the contact scenario (its mock-up included: the
+// contact exists only in the test-bed's process), the client runs the emulation and commands the
+// emulated joints over FRI. The same scenario in process is the reference. Over FRI a command
+// reaches the servo one send period later (1 ms: the answer arrives after the controller's
+// cycle has started the period) and the controller's cycle runs on the wall clock, i.e. a
+// command-path delay of about one period, which in contact shifts the rebound by about that
+// time (docs/emulation.md: 2.3 mm at 5 ms on each path against the pure simulation). And on a
+// loaded machine the client sometimes answers late and skips a message: the emulation holds its
+// external-torque estimate across such a gap (runtime/emulation.cpp) and its time stands still
+// for a period while the robot's holds its setpoint. Measured (2 s, this 2-core machine at load
+// 6-7, 0-13 gaps per run): 0.16-0.63 mm; the bound is 1.5 mm.
+TEST(E2eFri, EmulationInPositionModeMatchesTheInProcessRun) {
+  const E2e f = run_e2e_until_timing_allows("emulation", 2.0, {}, true, emulation_scenario("contact_mockup"), true);
+  ASSERT_EQ(f.client.exit_code, 0) << f.client.out << f.client.err << f.testbed_output;
+  EXPECT_EQ(f.testbed_exit, 0) << f.testbed_output;
+  expect_counters(f.sent);
+  expect_no_command_beyond_a_limit(f.sent);
+  const LogPair logs = with_in_process_run(f, "emulation_local", 2.0);
+  const io::RunLog &a = logs.fri, &b = logs.local;
+  ASSERT_EQ(a.records, b.records);
+  const EmulationComparison c = compare_emulation(a, b);
+  const std::vector<double>& ta = a.scalar("t");
+  double longest = 0.0;
+  int late = 0;
+  for (std::size_t k = 1; k < ta.size(); ++k) {
+    longest = std::max(longest, ta[k] - ta[k - 1]);
+    late += ta[k] - ta[k - 1] > 1.5e-3 ? 1 : 0;
+  }
+  std::printf("FRI: samples %.1f ms apart at most, %d more than one period apart\n", 1e3 * longest, late);
+  std::printf("emulation over FRI vs in-process (2 s, contact): max |theta_emulated| %.5f rad, |r_ee| %.3f mm, "
+              "|r_s| %.4f mm; end effector travel %.1f mm, peak external torque %.2f N m\n",
+              c.theta, 1e3 * c.r_ee, 1e3 * c.r_s, 1e3 * c.travel, c.peak_tau_ext);
+  // The experiment moves and touches: otherwise agreement would say nothing.
+  EXPECT_GT(c.travel, 0.01);
+  EXPECT_GT(c.peak_tau_ext, 1.0);
+  EXPECT_LT(c.r_ee, 1.5e-3);
+}
+
+// The emulated end effector of a log against the pure simulation of its scenario
+// (validation/emulation_reference.hpp: one MuJoCo simulation of the free-floating arm with the
+// mock-up, no robot, no loop): largest distance [m].
+double max_distance_to_pure(const io::RunLog& log, const std::vector<EmulationReferenceSample>& ref) {
+  const Eigen::MatrixXd& r = log.array("r_ee_ine");
+  double worst = 0.0;
+  for (Eigen::Index k = 0; k < std::min<Eigen::Index>(r.rows(), static_cast<Eigen::Index>(ref.size())); ++k)
+    worst = std::max(worst, (r.row(k).transpose() - ref[static_cast<std::size_t>(k)].r_ee_ine).norm());
+  return worst;
+}
+
+// spacehil's own compensation (emulation.compensation: dynamics, runtime/emulation.hpp) written
+// out again from a log's measured joints and torques: the ground arm's inverse dynamics at
+// t_{k-1} by central differences of the encoders (on the log's time stamps), minus the mean of
+// the torque samples k-1, k.
+// Row k (from 2) is the estimate the loop makes at cycle k.
+Eigen::MatrixXd own_compensation(const io::RunLog& log, const Scenario& sc) {
+  FixedBaseModel ground;
+  ground.arm = sc.system.arm;
+  ground.R_ine_base = sc.testbed.R_world_base;
+  ground.gravity_ine = sc.testbed.gravity_world;
+  Data d(ground);
+  const Eigen::MatrixXd& q = log.array("theta_measured");
+  const Eigen::MatrixXd& tau = log.array("tau_measured");
+  const std::vector<double>& t = log.scalar("t");
+  const auto k_at = [](Eigen::Index k) { return static_cast<std::size_t>(k); };
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(q.rows(), q.cols());
+  for (Eigen::Index k = 2; k < q.rows(); ++k) {
+    const double h0 = t[k_at(k - 1)] - t[k_at(k - 2)], h1 = t[k_at(k)] - t[k_at(k - 1)];  // one period, or two after a skipped message
+    const VectorJ q0 = q.row(k - 2).transpose(), q1 = q.row(k - 1).transpose(), q2 = q.row(k).transpose();
+    const VectorJ v = (q2 - q0) / (h0 + h1), a = 2.0 / (h0 + h1) * ((q2 - q1) / h1 - (q1 - q0) / h0);
+    rnea(ground, d, q1, v, a);
+    out.row(k) = (d.tau.head(ground.arm.n) - 0.5 * (tau.row(k) + tau.row(k - 1)).transpose()).transpose();
+  }
+  return out;
+}
+
+// FRI's external-torque field (fri/fri_external_torque.hpp: the test-bed controller's MuJoCo
+// model of the arm minus its torque sensors) as the emulation's input, external_torque: fri.
+// 1. The model matches and nothing touches the arm (the space controller holds the start pose,
+//    the mock-up 2 cm away), sensor noise 0.05 N m: FRI's estimate and spacehil's own
+//    compensation (written out again from the same log's encoders and torques) agree within the
+//    noise: their difference is n_k - (n_k + n_{k-1}) / 2 = (n_k - n_{k-1}) / 2, sigma / sqrt(2)
+//    per sample; bound 5 sigma / sqrt(2) over 1000 samples per joint, and no bias.
+// 2. Contact (the shipped contact scenario, no noise): with either input the emulated end
+//    effector stays within a stated distance of the pure simulation (below).
+TEST(E2eFri, EmulationOnFriExternalTorqueAgreesWithOwnCompensationWithinTheNoise) {
+  const double sigma = 0.05;
+  const Edits at_rest{{"r_ee_m: [0.976715, 0.162972, 0.327988]", "r_ee_m: [1.056715, 0.162972, 0.327988]"},
+                      {"  physics_step_s: 0.0005\n", "  physics_step_s: 0.0005\n  torque_noise_std_Nm: 0.05\n"},
+                      {"external_torque: sensors", "external_torque: fri"}};
+  const E2e f = run_e2e_until_timing_allows("emulation_fri_rest", 1.0, {}, true,
+                                            emulation_scenario("contact_mockup", "", at_rest), true);
+  ASSERT_EQ(f.client.exit_code, 0) << f.client.out << f.client.err << f.testbed_output;
+  const io::RunLog a = io::read_run_log(f.log.string());
+  ASSERT_TRUE(a.complete);
+  const Scenario sc = io::load_scenario_file(f.scenario.string());
+  const Eigen::MatrixXd own = own_compensation(a, sc);
+  const Eigen::MatrixXd& fri_all = a.array("tau_external");
+  // Rows whose differences span a message the client skipped (a late answer on a loaded
+  // machine) are left out: there spacehil's own estimate is not made (runtime/emulation.cpp).
+  const std::vector<double>& t = a.scalar("t");
+  std::vector<Eigen::Index> kept;
+  for (std::size_t k = 2; k < t.size(); ++k)
+    if (t[k] - t[k - 1] < 1.5e-3 && t[k - 1] - t[k - 2] < 1.5e-3) kept.push_back(static_cast<Eigen::Index>(k));
+  const auto rows = static_cast<Eigen::Index>(kept.size());
+  EXPECT_GT(rows, 900);
+  Eigen::MatrixXd fri(rows, fri_all.cols()), diff(rows, fri_all.cols());
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    fri.row(i) = fri_all.row(kept[static_cast<std::size_t>(i)]);
+    diff.row(i) = fri.row(i) - own.row(kept[static_cast<std::size_t>(i)]);
+  }
+  const double worst = diff.cwiseAbs().maxCoeff();
+  const Eigen::RowVectorXd bias = diff.colwise().mean();
+  std::printf("at rest, noise %.2f N m: FRI's external torque - own compensation: max %.3f N m, largest mean %.4f N m, "
+              "std %.4f N m (sigma/sqrt(2) = %.4f); FRI's own max %.3f N m\n",
+              sigma, worst, bias.cwiseAbs().maxCoeff(),
+              std::sqrt((diff.rowwise() - bias).squaredNorm() / static_cast<double>(diff.size())), sigma / std::sqrt(2.0),
+              fri.cwiseAbs().maxCoeff());
+  EXPECT_GT(fri.cwiseAbs().maxCoeff(), 2.0 * sigma) << "the field carries the noise";
+  EXPECT_LT(fri.cwiseAbs().maxCoeff(), 5.0 * sigma) << "nothing but the noise";
+  EXPECT_LT(worst, 5.0 * sigma / std::sqrt(2.0));
+  for (Eigen::Index j = 0; j < bias.size(); ++j)
+    EXPECT_LT(std::abs(bias[j]), 4.0 * sigma / std::sqrt(static_cast<double>(rows))) << "joint " << j + 1;
+}
+
+TEST(E2eFri, EmulationOnFriExternalTorqueInContactFollowsThePureSimulation) {
+  const E2e s = run_e2e_until_timing_allows("emulation_contact_sensors", 2.0, {}, true,
+                                            emulation_scenario("contact_mockup"), true);
+  ASSERT_EQ(s.client.exit_code, 0) << s.client.out << s.client.err << s.testbed_output;
+  const E2e f = run_e2e_until_timing_allows("emulation_contact_fri", 2.0, {}, true,
+                                            emulation_scenario("contact_mockup", "", {{"external_torque: sensors", "external_torque: fri"}}), true);
+  ASSERT_EQ(f.client.exit_code, 0) << f.client.out << f.client.err << f.testbed_output;
+  const std::vector<EmulationReferenceSample> ref = simulate_emulation_reference(io::load_scenario_file(s.scenario.string()));
+  const io::RunLog ls = io::read_run_log(s.log.string()), lf = io::read_run_log(f.log.string());
+  ASSERT_TRUE(ls.complete && lf.complete);
+  double peak_force = 0.0;
+  for (const EmulationReferenceSample& r : ref) peak_force = std::max(peak_force, r.contact_force_tip.norm());
+  const double ds = max_distance_to_pure(ls, ref), df = max_distance_to_pure(lf, ref);
+  const double between = (ls.array("r_ee_ine") - lf.array("r_ee_ine")).rowwise().norm().maxCoeff();
+  std::printf("contact over FRI vs the pure simulation (peak force %.1f N): own compensation %.3f mm, FRI's external "
+              "torque %.3f mm; between the two %.3f mm\n",
+              peak_force, 1e3 * ds, 1e3 * df, 1e3 * between);
+  EXPECT_GT(peak_force, 5.0) << "the arm should touch the mock-up";
+  EXPECT_LT(ds, 1.5e-3);
+  EXPECT_LT(df, 1.5e-3);
+}
+
+// Torque mode (FRI TORQUE under the test-bed's joint impedance, runtime/emulation_torque.hpp):
+// the client sends the emulated joints as the impedance's setpoint and, on top, the torque that
+// moves the ground arm along the emulated motion less the measured external torque. Against the
+// in-process run (position servo) of the same scenario. The joint impedance (1000 N m/rad,
+// damping ratio 0.7) is far softer than the position servo (1e5 N m/rad on joint 2): what the
+// feed-forward does not supply shows as tracking error. The external torque is FRI's
+// (external_torque: fri, which torque mode requires: spacehil's own estimate is a period behind
+// and made the soft impedance unstable, runtime/emulation_torque.hpp). Measured: 0.08-0.11 mm
+// from the in-process run, the robot within 0.22 mrad of the emulated joints; bound 0.5 mm.
+TEST(E2eFri, EmulationInTorqueModeMatchesTheInProcessRun) {
+  const Edits on_fri_torque{{"external_torque: sensors", "external_torque: fri"}};
+  const E2e f = run_e2e_until_timing_allows("emulation_torque", 2.0, {}, true,
+                                            emulation_scenario("contact_mockup", "  command_mode: torque\n", on_fri_torque), true,
+                                            {"--command-mode", "torque", "--joint-stiffness", "1000", "--joint-damping", "0.7"});
+  ASSERT_EQ(f.client.exit_code, 0) << f.client.out << f.client.err << f.testbed_output;
+  EXPECT_EQ(f.testbed_exit, 0) << f.testbed_output;
+  expect_counters(f.sent);
+  // In process: the same experiment on the position servo with spacehil's own compensation.
+  const fs::path local_scenario = emulation_scenario("contact_mockup")(temp_dir("emulation_torque_scenario"), 30999);  // port unused
+  const LogPair logs = with_in_process_run(f, "emulation_torque_local", 2.0, local_scenario);
+  const io::RunLog &a = logs.fri, &b = logs.local;
+  ASSERT_EQ(a.records, b.records);
+  const EmulationComparison c = compare_emulation(a, b);
+  // How far the robot itself was from the emulated joints (the impedance's tracking).
+  const double tracking = (a.array("theta_measured") - a.array("theta_emulated")).cwiseAbs().maxCoeff();
+  std::printf("emulation in TORQUE mode over FRI vs in-process (2 s, contact): max |theta_emulated| %.5f rad, "
+              "|r_ee| %.3f mm; robot vs emulated joints max %.5f rad; peak external torque %.2f N m\n",
+              c.theta, 1e3 * c.r_ee, tracking, c.peak_tau_ext);
+  EXPECT_GT(c.peak_tau_ext, 1.0);
+  EXPECT_LT(c.r_ee, 0.5e-3);
+  EXPECT_LT(tracking, 2e-3);
+}
+
+// Safety over FRI: an emulated arm that would leave the joint speed limits (the shipped
+// velocity_stop scenario on the MuJoCo test-bed) stops the robot cleanly: the client ends with
+// the in-process run's status and message (exit 3, "emulation safety stop"), its log complete,
+// its last commands hold one position, and the test-bed holds it (no command moved it after).
+TEST(E2eFri, EmulationSafetyStopOverFriStopsTheRobotAsInProcess) {
+  const Edits on_testbed{{"  kind: ideal", "  kind: mujoco\n  physics_step_s: 0.0005"}};
+  const E2e f = run_e2e_until_timing_allows("emulation_stop", 5.0, {}, true,
+                                            emulation_scenario("velocity_stop", "", on_testbed), true);
+  EXPECT_EQ(f.client.exit_code, 3) << f.client.out << f.client.err << f.testbed_output;
+  EXPECT_NE(f.client.err.find("emulation safety stop: emulation stopped at t = "), std::string::npos) << f.client.err;
+  EXPECT_NE(f.client.err.find("(robot stopped)"), std::string::npos) << f.client.err;
+  EXPECT_EQ(f.testbed_exit, 0) << f.testbed_output;
+  expect_counters(f.sent);
+  const io::RunLog a = io::read_run_log(f.log.string());
+  EXPECT_TRUE(a.complete);
+  const fs::path dir = temp_dir("emulation_stop_local");
+  const test::CliRun local = test::run_cli("run " + f.scenario.string() + " --quiet --out " + dir.string());
+  EXPECT_EQ(local.exit_code, 3) << local.err;
+  const io::RunLog b = io::read_run_log((dir / f.log.filename()).string());
+  // The same limit, about the same time (the robot's motion over FRI differs by a period).
+  const auto limit_of = [](const std::string& err) { return err.substr(err.find("emulated joint"), 16); };
+  EXPECT_EQ(limit_of(f.client.err), limit_of(local.err)) << f.client.err << "\n" << local.err;
+  EXPECT_NEAR(static_cast<double>(a.records), static_cast<double>(b.records), 20.0);
+  std::printf("safety stop over FRI after %zu records, in process after %zu\n", static_cast<std::size_t>(a.records),
+              static_cast<std::size_t>(b.records));
+  // One answer per logged cycle, then the stop's answer: it holds the last position.
+  std::vector<FriQ> commanding;
+  for (const Sent& x : f.sent)
+    if (x.state == COMMANDING_ACTIVE) commanding.push_back(x.q);
+  ASSERT_GE(commanding.size(), 2u);
+  std::size_t last_moving = 0;
+  for (std::size_t i = 1; i < commanding.size(); ++i)
+    if (commanding[i] != commanding[i - 1]) last_moving = i;
+  EXPECT_LT(last_moving, static_cast<std::size_t>(a.records)) << "a command moved after the stop";
+  EXPECT_EQ(commanding.back(), commanding[commanding.size() - 2]) << "the stop's answer holds";
+}
+
+// FRI's external torque exists only over FRI: in process the run is refused before anything
+// moves (exit 2), naming the key and the way out.
+TEST(E2eFri, EmulationOnFriExternalTorqueIsRefusedWithoutAnFriRobot) {
+  const fs::path dir = temp_dir("emulation_fri_in_process");
+  const fs::path sc = emulation_scenario("contact_mockup", "", {{"external_torque: sensors", "external_torque: fri"}})(dir, 30999);
+  const test::CliRun r = test::run_cli("run " + sc.string() + " --quiet --out " + dir.string());
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("emulation.external_torque: fri takes the robot controller's own external-torque estimate"),
+            std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--robot fri"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "emulation_contact_mockup.h5"));
 }
 
 void expect_lost(const E2e& f, const char* text) {

@@ -37,6 +37,12 @@ RobotSpec parse_robot_spec(const std::string& text) {
 RobotUnderTest make_robot(const Scenario& sc, const RobotSpec& spec, bool realtime,
                           const volatile bool* interrupt) {
   RobotUnderTest r;
+  if (sc.emulation.enabled && sc.emulation.external == ExternalTorqueSource::Robot &&
+      (!spec.fri || sc.hardware_ee >= 0))
+    throw std::invalid_argument(sc.source + ": emulation.external_torque: fri takes the robot "
+                                "controller's own external-torque estimate (FRI's externalTorque), "
+                                "which only a robot over FRI reports: run with --robot fri[:HOST[:PORT]] "
+                                "(and no hardware_arm), or use external_torque: sensors");
   // A named hardware_arm: the robot is that end effector's chain, the other joints are ideal.
   const Arm* arm = &sc.system.arm;
   VectorJ theta_initial = sc.theta_initial;

@@ -154,7 +154,11 @@ ExperimentResult run_experiment(const Scenario& sc, const ExperimentOptions& o) 
       throw ExperimentSetupError(e.what());
     }
   } else {
-    robot = make_robot(sc, o.robot, o.realtime, o.interrupt);
+    try {
+      robot = make_robot(sc, o.robot, o.realtime, o.interrupt);
+    } catch (const std::invalid_argument& e) {
+      throw ExperimentSetupError(e.what());  // a scenario the simulated robot cannot run
+    }
   }
   res.robot_name = robot.robot->name();
 

@@ -272,7 +272,8 @@ FriController::FriController(MujocoTestbed& robot, const FriControllerOptions& o
       in_line_(kDelayLineCapacity),
       quality_monitor_(1e-3 * options.send_period_ms, options.receive_multiplier, options.quality),
       events_(kEventCapacity),
-      transformation_log_(kTransformationLogCapacity) {
+      transformation_log_(kTransformationLogCapacity),
+      external_(robot.model()) {
   const Arm& arm = robot.model().arm;
   if (arm.n != kJoints)
     throw std::invalid_argument("FRI controller: the arm has " + std::to_string(arm.n) +
@@ -793,10 +794,10 @@ void FriController::send_monitoring(double now, const timespec& stamp) {
   set_joint_values(*md->mutable_commandedjointposition(), w);  // always (section 4.5)
   to_wire(robot_.motor_torque(), w);
   set_joint_values(*md->mutable_commandedtorque(), w);
-  // External torque = measured minus what the robot's own dynamics explain. The test-bed has no
-  // contacts and the controller's model is exact, so this is the torque sensors' noise.
-  for (int i = 0; i < kJoints; ++i)
-    w[i] = sign_[i] * (state_sample_.tau_measured[i] - robot_.tau_transmitted()[i]);
+  // External torque: the controller's model of the arm along its motion minus the sensors.
+  const VectorJ& ext = external_.update(state_sample_.t, robot_.theta_true(), robot_.dtheta_true(),
+                                        state_sample_.tau_measured);
+  for (int i = 0; i < kJoints; ++i) w[i] = sign_[i] * ext[i];
   set_joint_values(*md->mutable_externaltorque(), w);
   for (int i = 0; i < md->readiorequest_size(); ++i) {
     FriIOValue* v = md->mutable_readiorequest(i);

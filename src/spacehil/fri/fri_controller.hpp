@@ -63,6 +63,9 @@
 // our datagrams (with a loopback probe of the client's port: nothing bound there, or a client
 // that filters on the controller's address), answers that arrive late (by how much, against
 // the deadline) or too few.
+// External torque (section 4.5 externalTorque): the controller's model of the arm (MuJoCo's
+// inverse dynamics of the test-bed's arm along the true motion) minus the torque sensors, the
+// torque the environment applies to the joints (fri_external_torque.hpp).
 // IOs (sections 4.5, 5.2, 6): FriControllerOptions::ios are listed with their values in every
 // message; valid writeIORequest entries for OUTPUT IOs change them (any non-IDLE state).
 // docs/fri_testbed.md has the whole picture (quality thresholds, ports, faults, figures).
@@ -75,6 +78,7 @@
 #include <vector>
 
 #include "spacehil/fri/fri_codec.hpp"
+#include "spacehil/fri/fri_external_torque.hpp"
 #include "spacehil/util/spsc_queue.hpp"
 #include "spacehil/fri/fri_link.hpp"
 #include "spacehil/fri/fri_quality.hpp"
@@ -361,6 +365,7 @@ class FriController {
   VectorJ ipo_, commanded_, command_in_, target_;
   double command_wire_[kJoints] = {};
   RobotState state_sample_;
+  ExternalTorqueEstimator external_;  // monitorData.externalTorque (fri_external_torque.hpp)
   std::vector<double> io_values_;  // current value of options_.ios[i]
 
   // Messages, reused (protobuf keeps their storage: no allocation once warmed up).

@@ -312,6 +312,10 @@ bool FriRobot::process(const FRIMonitoringMessage& m) {
       has_commanded_ = true;
     }
     if (d.has_measuredtorque()) get_joint_values(d.measuredtorque(), torque_.data());
+    if (d.has_externaltorque()) {
+      get_joint_values(d.externaltorque(), external_.data());
+      has_external_ = true;
+    }
     if (d.has_timestamp()) {
       stamp_sec_ = d.timestamp().sec();
       stamp_nanosec_ = d.timestamp().nanosec();
@@ -479,6 +483,10 @@ RobotStatus FriRobot::write(const RobotCommand& command) {
       break;
     }
   }
+  if (opt_.command_mode == FriCommandMode::Torque && command.tau_feedforward.size() == kJoints && !holding_) {
+    set_joint_torque(command.tau_feedforward);
+    feedforward_ = true;
+  }
   answer(last_velocity_.data());
   return status_;
 }
@@ -486,6 +494,8 @@ RobotStatus FriRobot::write(const RobotCommand& command) {
 void FriRobot::stop() {
   holding_ = true;
   last_velocity_.fill(0.0);
+  // The loop's torques end with its commands: the robot holds on its impedance alone.
+  if (feedforward_) torque_wire_.fill(0.0);
   if (pending_) answer(last_velocity_.data());
 }
 
@@ -611,6 +621,9 @@ void FriRobot::fill_state(RobotState& s) {
     s.theta_commanded[i] = sign_[k] * (has_commanded_ ? commanded_[k] : target_[k]);
     s.tau_measured[i] = sign_[k] * torque_[k];
   }
+  s.tau_external.resize(has_external_ ? kJoints : 0);
+  for (int i = 0; i < s.tau_external.size(); ++i)
+    s.tau_external[i] = sign_[static_cast<std::size_t>(i)] * external_[static_cast<std::size_t>(i)];
   forward_kinematics(model_, data_, s.theta_measured);
   ee_in_base(data_, s.R_base_flange, s.r_flange_base);
 }

@@ -23,6 +23,10 @@
 // Joint quantities cross the wire in KUKA's convention: theta_kuka = s .* theta_model with
 // s = Arm::controller_joint_sign (joints 2, 4, 6 negated for the paper's iiwa 14 table).
 //
+// read() also gives monitorData.externalTorque (RobotState::tau_external, model convention) when
+// the controller sends it. In TORQUE mode a write() whose command carries tau_feedforward (the
+// emulation's torques) sets the torque of that answer and the next ones; stop() zeroes it.
+//
 // For the HIL loop, the first read() blocks until the session reaches COMMANDING_ACTIVE
 // (answering the earlier states itself); every later read() blocks until the next monitoring
 // message that is due an answer, and the following write() sends that answer. The run ends
@@ -148,8 +152,8 @@ class FriRobot final : public RobotInterface {
   fri::SafetyState safety_ = fri::NORMAL_OPERATION;
   fri::ClientCommandMode command_mode_ = fri::NO_COMMAND_MODE;
   std::uint32_t announced_period_ms_ = 0, announced_multiplier_ = 0;
-  bool has_ipo_ = false, has_commanded_ = false, has_measured_ = false;
-  std::array<double, fri::kJoints> measured_{}, commanded_{}, torque_{}, ipo_{};
+  bool has_ipo_ = false, has_commanded_ = false, has_measured_ = false, has_external_ = false;
+  std::array<double, fri::kJoints> measured_{}, commanded_{}, torque_{}, ipo_{}, external_{};
   double stamp_ = 0.0, stamp0_ = -1.0;
   bool has_stamp_ = false;
   double last_valid_time_ = -1.0;
@@ -164,6 +168,7 @@ class FriRobot final : public RobotInterface {
   bool commanding_ = false;  // COMMANDING_ACTIVE reached and the run going
   bool pending_ = false;     // the newest message is due an answer not yet sent
   bool holding_ = false;     // stop() or a fatal condition: the target no longer moves
+  bool feedforward_ = false;  // TORQUE mode with the loop's torques (RobotCommand::tau_feedforward)
   std::array<double, fri::kJoints> target_{};
   std::array<double, fri::kJoints> last_velocity_{};
   double started_ = -1.0;  // first read()

@@ -1476,7 +1476,8 @@ void read_emulation(const Section& s, const Arm& arm, EmulationOptions& e, doubl
                             (w == "dtheta_initial_deg_s" ? kDeg : 1.0);
   }
   s.read_choice("external_torque",
-                {{"none", ExternalTorqueSource::None}, {"sensors", ExternalTorqueSource::Sensors}},
+                {{"none", ExternalTorqueSource::None}, {"sensors", ExternalTorqueSource::Sensors},
+                 {"fri", ExternalTorqueSource::Robot}},
                 e.external);
   s.read_choice("compensation",
                 {{"gravity", GravityCompensation::Gravity},
@@ -1658,6 +1659,21 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
     sc.emulation.sensing_delay_cycles = delay_cycles(em, "sensing_delay_ms", sensing_ms, sc.control_period);
     sc.emulation.command_delay_cycles = delay_cycles(em, "command_delay_ms", command_ms, sc.control_period);
     if (sc.target_body.enabled) top.fail("emulation", "cannot be combined with a capture (target:)");
+    // Torque mode (runtime/emulation_torque.hpp): the emulation's torques replace fri.joint_torque_Nm.
+    if (sc.fri.command_mode == FriCommandMode::Wrench)
+      em.fail("controller", "an emulation commands joints: fri.command_mode must be position or torque, not wrench");
+    if (sc.fri.command_mode == FriCommandMode::Torque) {
+      if (sc.emulation.external == ExternalTorqueSource::Sensors)
+        em.fail("external_torque",
+                "must be fri (or none) with fri.command_mode: torque: the torque mode cancels the "
+                "external torque on the robot, and spacehil's own estimate is one period behind, "
+                "which makes the soft joint impedance unstable (docs/emulation.md)");
+      if (sc.emulation.command_delay_cycles > 0)
+        em.fail("command_delay_ms", "must be 0 with fri.command_mode: torque (the torques are not delayed)");
+      if (std::any_of(sc.fri.joint_torque.begin(), sc.fri.joint_torque.end(), [](double t) { return t != 0.0; }))
+        top.fail("fri", "joint_torque_Nm cannot be combined with an emulation: in torque mode the "
+                        "emulation sends its own torques");
+    }
   }
   read_trajectory(top.section("trajectory"), sc);
   if (sc.emulation.enabled && sc.trajectory.enabled)
@@ -2012,7 +2028,10 @@ std::string scenario_to_yaml(const Scenario& s) {
       o << "  dtheta_initial_rad_s: "
         << num_list(e.dtheta_initial.data(), static_cast<int>(e.dtheta_initial.size())) << "\n";
     o << "  external_torque: "
-      << (e.external == ExternalTorqueSource::None ? "none" : "sensors") << "\n";
+      << name_of(e.external, {{ExternalTorqueSource::None, "none"},
+                              {ExternalTorqueSource::Sensors, "sensors"},
+                              {ExternalTorqueSource::Robot, "fri"}})
+      << "\n";
     o << "  compensation: "
       << (e.compensation == GravityCompensation::Gravity ? "gravity" : "dynamics") << "\n";
     o << "  external_cutoff_hz: " << num(e.external_cutoff_hz) << "\n";

@@ -15,12 +15,20 @@ struct RobotState {
   VectorJ theta_measured;      // encoder joint angles [rad]
   VectorJ theta_commanded;     // position setpoint the robot's servo tracks [rad]
   VectorJ tau_measured;        // net joint torques from the joint torque sensors [N m]
+  // The robot controller's own estimate of the external joint torques [N m]: the torque the
+  // environment applies to the joints (its model of the arm minus its sensors; FRI's
+  // externalTorque). Empty when the robot reports none.
+  VectorJ tau_external;
   Matrix3d R_base_flange = Matrix3d::Identity();  // the robot's own flange pose, base frame
   Vector3d r_flange_base = Vector3d::Zero();
 };
 
 struct RobotCommand {
   VectorJ dtheta_desired;  // desired joint velocities [rad/s] (eq. 11)
+  // Additional joint torques [N m] for a robot in a torque command mode (FRI TORQUE: on top of
+  // its joint impedance; the emulation's, runtime/emulation_torque.hpp). Empty: none; robots
+  // without such a mode ignore it.
+  VectorJ tau_feedforward;
 };
 
 enum class RobotStatus { Ok, ConnectionLost, Fault };

@@ -12,15 +12,15 @@
 #include "spacehil/model/rotations.hpp"
 
 namespace spacehil {
-namespace {
-
-FixedBaseModel ground_model(const Scenario& sc) {
+FixedBaseModel emulation_ground_model(const Scenario& sc) {
   FixedBaseModel m;
   m.arm = sc.system.arm;
   m.R_ine_base = sc.testbed.R_world_base;
   m.gravity_ine = sc.testbed.gravity_world;
   return m;
 }
+
+namespace {
 
 std::size_t slot(std::int64_t k) {
   constexpr std::int64_t n = kMaxEmulationDelayCycles + 2;
@@ -43,7 +43,7 @@ const char* to_string(EmulationLimit limit) {
 
 Emulation::Emulation(const Scenario& sc, double period)
     : sc_(sc), opt_(sc.emulation), period_(period), dyn_(sc.system),
-      integ_(sc.emulation.integrator), ground_(ground_model(sc)), ground_data_(ground_),
+      integ_(sc.emulation.integrator), ground_(emulation_ground_model(sc)), ground_data_(ground_),
       data_(sc.system) {
   const int n = sc.system.arm.n;
   torque_max_.resize(n);
@@ -148,12 +148,19 @@ void Emulation::external_torque(const RobotState& robot) {
   const int n = sc_.system.arm.n;
   const auto k = static_cast<std::size_t>(k_);
   theta_meas_[k % 3] = robot.theta_measured;
+  t_meas_[k % 3] = robot.t;
   tau_meas_[k % 2] = robot.tau_measured;
   if (opt_.external == ExternalTorqueSource::None) {
     cyc_.tau_ext.setZero(n);
     return;
   }
-  if (opt_.compensation == GravityCompensation::Gravity) {
+  if (opt_.external == ExternalTorqueSource::Robot) {
+    // The robot's own estimate (FRI's externalTorque), of the last period like its sensors.
+    if (robot.tau_external.size() == n)
+      cyc_.tau_ext = robot.tau_external;
+    else
+      cyc_.tau_ext.setZero(n);
+  } else if (opt_.compensation == GravityCompensation::Gravity) {
     gravity_torques(ground_, ground_data_, robot.theta_measured);
     cyc_.tau_ext = ground_data_.tau.head(n) - robot.tau_measured;
   } else if (k < 2) {
@@ -164,8 +171,17 @@ void Emulation::external_torque(const RobotState& robot) {
     const VectorJ& q0 = theta_meas_[(k - 2) % 3];
     const VectorJ& q1 = theta_meas_[(k - 1) % 3];
     const VectorJ& q2 = theta_meas_[k % 3];
-    const VectorJ v = (q2 - q0) / (2.0 * period_);
-    const VectorJ a = (q2 - 2.0 * q1 + q0) / (period_ * period_);
+    // On the robot's time stamps: over FRI a sample can come two periods after the previous
+    // one (the client answered late and skipped a message), and a second difference over the
+    // wrong interval is a spurious acceleration (seen: 320 N m on joint 2 at 0.1 rad/s). Even
+    // on the right interval the skipped period's torque sample is lost, while the robot's servo
+    // braked in it (its setpoint stopped): 100 N m of error seen. So across a gap the last
+    // estimate is held (twice: the gap is in both differences).
+    double h0 = t_meas_[(k - 1) % 3] - t_meas_[(k - 2) % 3], h1 = t_meas_[k % 3] - t_meas_[(k - 1) % 3];
+    if (!(h0 > 0.0) || !(h1 > 0.0)) h0 = h1 = period_;
+    if (h0 > 1.5 * period_ || h1 > 1.5 * period_) return;  // cyc_.tau_ext keeps the last estimate
+    const VectorJ v = (q2 - q0) / (h0 + h1);
+    const VectorJ a = (2.0 / (h0 + h1)) * ((q2 - q1) / h1 - (q1 - q0) / h0);
     rnea(ground_, ground_data_, q1, v, a);
     cyc_.tau_ext = ground_data_.tau.head(n) - 0.5 * (tau_meas_[0] + tau_meas_[1]);
   }
@@ -220,10 +236,12 @@ bool Emulation::step(const RobotState& robot, const EndEffectorTarget& target,
   external_torque(robot);
   // The estimate of the Dynamics compensation is of t_{k-1}: its work over [t_{k-3/2},
   // t_{k-1/2}], half of the central difference; the Gravity one is of the last period.
-  if (opt_.compensation == GravityCompensation::Dynamics && k >= 2)
+  const bool central = opt_.external == ExternalTorqueSource::Sensors &&
+                       opt_.compensation == GravityCompensation::Dynamics;
+  if (central && k >= 2)
     work_environment_ += cyc_.tau_ext.dot(0.5 * (robot.theta_measured -
                                                  theta_meas_[static_cast<std::size_t>(k - 2) % 3]));
-  else if (opt_.compensation == GravityCompensation::Gravity && k > 0)
+  else if (!central && k > 0)
     work_environment_ += cyc_.tau_ext.dot(robot.theta_measured - theta_robot_prev_);
   theta_robot_prev_ = robot.theta_measured;
   tau_ring_[slot(k)] = cyc_.tau_ext;

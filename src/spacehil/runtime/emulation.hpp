@@ -42,6 +42,10 @@ enum class EmulationLimit : std::uint32_t {
 };
 const char* to_string(EmulationLimit limit);
 
+// The robot on the ground whose torques the emulation compensates: the scenario's arm on the
+// test-bed's base mounting, in its gravity.
+FixedBaseModel emulation_ground_model(const Scenario& sc);
+
 // What a cycle logs of the emulation (at the measurement instant t_k, before the step).
 struct EmulationCycle {
   VectorJ tau_ext;          // N m, from this cycle's measurement (before the sensing delay)
@@ -125,6 +129,7 @@ class Emulation {
   std::array<VectorJ, kRing> theta_ring_{};
   std::uint64_t k_ = 0;
   std::array<VectorJ, 3> theta_meas_{};  // the robot's joints at k, k-1, k-2 (slot k % 3)
+  std::array<double, 3> t_meas_{};        // and their time stamps [s]
   std::array<VectorJ, 2> tau_meas_{};    // its torque samples at k, k-1 (slot k % 2)
   VectorJ tau_ext_filtered_;
   VectorJ setpoint_;       // where the robot's setpoint is after the previous command

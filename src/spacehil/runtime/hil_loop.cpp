@@ -57,6 +57,7 @@ HilLoop::HilLoop(const Scenario& scenario, double period, RobotInterface& robot,
   command_.dtheta_desired.setZero(scenario.system.arm.n);
   ctrl_.dtheta_desired.setZero(scenario.system.arm.n);
   pacer_.set_period(period_);
+  if (emulation_.enabled() && scenario.fri.command_mode == FriCommandMode::Torque) emulation_torque_.emplace(scenario);
 }
 
 RunSummary HilLoop::run() {
@@ -248,6 +249,7 @@ std::uint32_t HilLoop::send_command() {
   }
   if (ctrl_.joint_limit_active) { faults |= kFaultJointLimitMargin; ++summary_.joint_limit_cycles; }
   command_.dtheta_desired = ctrl_.dtheta_desired;
+  if (emulation_torque_) command_.tau_feedforward = emulation_torque_->update(emulation_, period_);
   // A write that fails shows at the next read, which ends the run with the robot's reason.
   robot_.write(command_);
   return faults | robot_.flags();

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "spacehil/control/controller.hpp"
@@ -20,6 +21,7 @@
 #include "spacehil/robot/robot_interface.hpp"
 #include "spacehil/runtime/capture.hpp"
 #include "spacehil/runtime/emulation.hpp"
+#include "spacehil/runtime/emulation_torque.hpp"
 #include "spacehil/runtime/log_record.hpp"
 #include "spacehil/runtime/pacing.hpp"
 #include "spacehil/scenario/scenario.hpp"
@@ -120,6 +122,8 @@ class HilLoop {
   // A capture's predicted pose of its end effector (the plant's output is not copied: ~16 kB).
   EndEffectorPoseOverride pose_for_law_;
   Emulation emulation_;
+  // An emulation on a robot in FRI's TORQUE mode: its torques on top of the joint impedance.
+  std::optional<EmulationTorqueFeedforward> emulation_torque_;
   Vector6d emulation_momentum0_ = Vector6d::Zero();
   double emulation_observer_min_ = 0.0;
   int ee_logged_ = 0;  // the task's first end effector

@@ -20,6 +20,8 @@ enum class EmulationController {
 enum class ExternalTorqueSource {
   None,     // no input: the emulated arm is the pure free-floating simulation
   Sensors,  // the robot's joint torque sensors minus the model of the arm in gravity
+  Robot,    // the robot controller's own estimate (FRI's externalTorque, key value `fri`):
+            // RobotState::tau_external; `compensation` does not apply
 };
 
 // What of the ground robot's own dynamics is taken out of the measured torques.
