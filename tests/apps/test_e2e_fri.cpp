@@ -652,31 +652,44 @@ TEST(E2eFri, EmulationInTorqueModeMatchesTheInProcessRun) {
   EXPECT_LT(tracking, 2e-3);
 }
 
-// Safety over FRI: an emulated arm that would leave the joint speed limits (the shipped
-// velocity_stop scenario on the MuJoCo test-bed) stops the robot cleanly: the client ends with
-// the in-process run's status and message (exit 3, "emulation safety stop"), its log complete,
-// its last commands hold one position, and the test-bed holds it (no command moved it after).
+// Safety over FRI: an emulated arm that meets more external torque than its limit allows (the
+// contact scenario with emulation.torque_limit_fraction 0.012: 3.8 N m on joint 2) stops the
+// robot cleanly, in contact and moving: the client ends with the in-process run's status and
+// limit (exit 3, "emulation safety stop ... (robot stopped)"), its log complete to the stop, every
+// command within the robot's limits, the last ones holding one position; the test-bed holds it
+// and ends normally.
 TEST(E2eFri, EmulationSafetyStopOverFriStopsTheRobotAsInProcess) {
-  const Edits on_testbed{{"  kind: ideal", "  kind: mujoco\n  physics_step_s: 0.0005"}};
-  const E2e f = run_e2e_until_timing_allows("emulation_stop", 5.0, {}, true,
-                                            emulation_scenario("velocity_stop", "", on_testbed), true);
+  // FRI's external torque: spacehil's own estimate over FRI also sees the robot's servo brake and
+  // catch up when a command reaches the test-bed a period late (+-0.08 N m on joint 2, now and
+  // then 2-4 N m), which alone crossed this tight limit before the contact.
+  const Edits tight{{"  compensation: dynamics\n", "  compensation: dynamics\n  torque_limit_fraction: 0.012\n"}};
+  Edits tight_fri = tight;
+  tight_fri.emplace_back("external_torque: sensors", "external_torque: fri");
+  const E2e f = run_e2e_until_timing_allows("emulation_stop", 2.0, {}, true,
+                                            emulation_scenario("contact_mockup", "", tight_fri), true);
   EXPECT_EQ(f.client.exit_code, 3) << f.client.out << f.client.err << f.testbed_output;
   EXPECT_NE(f.client.err.find("emulation safety stop: emulation stopped at t = "), std::string::npos) << f.client.err;
   EXPECT_NE(f.client.err.find("(robot stopped)"), std::string::npos) << f.client.err;
   EXPECT_EQ(f.testbed_exit, 0) << f.testbed_output;
   expect_counters(f.sent);
+  expect_no_command_beyond_a_limit(f.sent);
   const io::RunLog a = io::read_run_log(f.log.string());
   EXPECT_TRUE(a.complete);
   const fs::path dir = temp_dir("emulation_stop_local");
-  const test::CliRun local = test::run_cli("run " + f.scenario.string() + " --quiet --out " + dir.string());
+  const fs::path local_scenario = emulation_scenario("contact_mockup", "", tight)(dir, 30999);  // port unused
+  const test::CliRun local = test::run_cli("run " + local_scenario.string() + " --quiet --out " + dir.string());
   EXPECT_EQ(local.exit_code, 3) << local.err;
   const io::RunLog b = io::read_run_log((dir / f.log.filename()).string());
-  // The same limit, about the same time (the robot's motion over FRI differs by a period).
-  const auto limit_of = [](const std::string& err) { return err.substr(err.find("emulated joint"), 16); };
+  // The same limit ("external torque on joint 2"), at about the same time.
+  const auto limit_of = [](const std::string& err) {
+    const std::size_t from = err.find(" s: ") + 4;
+    return err.substr(from, err.find("joint ", from) + 7 - from);
+  };
   EXPECT_EQ(limit_of(f.client.err), limit_of(local.err)) << f.client.err << "\n" << local.err;
-  EXPECT_NEAR(static_cast<double>(a.records), static_cast<double>(b.records), 20.0);
-  std::printf("safety stop over FRI after %zu records, in process after %zu\n", static_cast<std::size_t>(a.records),
-              static_cast<std::size_t>(b.records));
+  EXPECT_GT(b.records, 300u) << "the stop should come in contact, not at the start";
+  EXPECT_NEAR(static_cast<double>(a.records), static_cast<double>(b.records), 30.0);
+  std::printf("safety stop over FRI after %zu records (%s), in process after %zu\n", static_cast<std::size_t>(a.records),
+              limit_of(f.client.err).c_str(), static_cast<std::size_t>(b.records));
   // One answer per logged cycle, then the stop's answer: it holds the last position.
   std::vector<FriQ> commanding;
   for (const Sent& x : f.sent)
