@@ -90,6 +90,12 @@ foreach(_emu free_floating contact_mockup contact_delay25_naive contact_delay25_
   set_tests_properties(example.emulation_${_emu} PROPERTIES TIMEOUT 60
     PASS_REGULAR_EXPRESSION "status +completed" FIXTURES_SETUP emulation_logs)
 endforeach()
+# Emulation over FRI (docs/emulation.md "The real robot's side"): the test-bed plays the contact
+# scenario in TORQUE mode, our client emulates against it over loopback with FRI's external torque.
+add_test(NAME example.emulation_fri_loopback
+  COMMAND sh ${PROJECT_SOURCE_DIR}/scenarios/emulation/fri_loopback.sh $<TARGET_FILE:spacehil>
+          ${CMAKE_CURRENT_BINARY_DIR}/example_emulation_fri)
+set_tests_properties(example.emulation_fri_loopback PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE)
 add_test(NAME example.emulation_velocity_stop
   COMMAND $<TARGET_FILE:spacehil> run ${PROJECT_SOURCE_DIR}/scenarios/emulation/velocity_stop.yaml
           --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/example_emulation)
