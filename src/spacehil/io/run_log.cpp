@@ -152,7 +152,8 @@ constexpr std::array kFields{
     SPACEHIL_LOG_FIELD(theta_emulated, Float64, 0, "rad", "", "", "emulation",
                        "joint angles of the emulated free-floating arm (eq. 4)"),
     SPACEHIL_LOG_FIELD(tau_external, Float32, 0, "N m", "", "", "emulation",
-                       "external joint torques: the ground arm's model minus the measured torques"),
+                       "external joint torques: the ground arm's model minus the measured torques (external_torque: "
+                       "fri: the robot controller's own estimate)"),
     SPACEHIL_LOG_FIELD(tau_external_applied, Float32, 0, "N m", "", "", "emulation",
                        "external joint torques the emulated arm gets (after the sensing delay)"),
     SPACEHIL_LOG_FIELD(tau_space, Float32, 0, "N m", "", "", "emulation",
