@@ -219,7 +219,7 @@ TEST(EmulationSensing, WristWrenchIsTheContactAndMapsToTheJointTorqueResidual) {
       const RobotState& a = states[static_cast<std::size_t>(k - 2)];
       const RobotState& b = states[static_cast<std::size_t>(k - 1)];
       external_torque_dynamics(model, d, a.theta_measured, b.theta_measured, st.theta_measured, b.tau_measured,
-                               st.tau_measured, T, tau_r);
+                               st.tau_measured, T, T, tau_r);
       const double e = (tau_r - 0.5 * (tau_w + tau_w_prev)).cwiseAbs().maxCoeff();
       worst_residual = std::max(worst_residual, e);
       if (k > 800) worst_static = std::max(worst_static, e);

@@ -1528,7 +1528,8 @@ void read_emulation(const Section& s, const Arm& arm, EmulationOptions& e, doubl
                 {{"none", ExternalTorqueSource::None},
                  {"sensors", ExternalTorqueSource::Sensors},
                  {"joint_torque", ExternalTorqueSource::Sensors},
-                 {"wrist_wrench", ExternalTorqueSource::WristWrench}},
+                 {"wrist_wrench", ExternalTorqueSource::WristWrench},
+                 {"fri", ExternalTorqueSource::Robot}},
                 e.external);
   s.read_choice("compensation",
                 {{"gravity", GravityCompensation::Gravity},
@@ -1719,6 +1720,21 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
         !(sc.testbed.kind == TestbedKind::Mujoco && sc.testbed.wrist_sensor))
       em.fail("external_torque", "wrist_wrench needs a robot with a wrist force/torque sensor: on the "
                                  "virtual test-bed testbed.kind: mujoco with testbed.wrist_sensor: true");
+    // Torque mode (runtime/emulation_torque.hpp): the emulation's torques replace fri.joint_torque_Nm.
+    if (sc.fri.command_mode == FriCommandMode::Wrench)
+      em.fail("controller", "an emulation commands joints: fri.command_mode must be position or torque, not wrench");
+    if (sc.fri.command_mode == FriCommandMode::Torque) {
+      if (sc.emulation.external != ExternalTorqueSource::Robot && sc.emulation.external != ExternalTorqueSource::None)
+        em.fail("external_torque",
+                "must be fri (or none) with fri.command_mode: torque: the torque mode cancels the "
+                "external torque on the robot, and spacehil's own estimate is one period behind, "
+                "which makes the soft joint impedance unstable (docs/emulation.md)");
+      if (sc.emulation.command_delay_cycles > 0)
+        em.fail("command_delay_ms", "must be 0 with fri.command_mode: torque (the torques are not delayed)");
+      if (std::any_of(sc.fri.joint_torque.begin(), sc.fri.joint_torque.end(), [](double t) { return t != 0.0; }))
+        top.fail("fri", "joint_torque_Nm cannot be combined with an emulation: in torque mode the "
+                        "emulation sends its own torques");
+    }
   }
   read_trajectory(top.section("trajectory"), sc);
   if (sc.emulation.enabled && sc.trajectory.enabled)
@@ -2084,7 +2100,8 @@ std::string scenario_to_yaml(const Scenario& s) {
     o << "  external_torque: "
       << name_of(e.external, {{ExternalTorqueSource::None, "none"},
                               {ExternalTorqueSource::Sensors, "sensors"},
-                              {ExternalTorqueSource::WristWrench, "wrist_wrench"}})
+                              {ExternalTorqueSource::WristWrench, "wrist_wrench"},
+                              {ExternalTorqueSource::Robot, "fri"}})
       << "\n";
     o << "  compensation: "
       << (e.compensation == GravityCompensation::Gravity ? "gravity" : "dynamics") << "\n";

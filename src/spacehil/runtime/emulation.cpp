@@ -13,15 +13,15 @@
 #include "spacehil/runtime/external_torque.hpp"
 
 namespace spacehil {
-namespace {
-
-FixedBaseModel ground_model(const Scenario& sc) {
+FixedBaseModel emulation_ground_model(const Scenario& sc) {
   FixedBaseModel m;
   m.arm = sc.emulation.compensation_model.arm.n > 0 ? sc.emulation.compensation_model.arm : sc.system.arm;
   m.R_ine_base = sc.testbed.R_world_base;
   m.gravity_ine = sc.testbed.gravity_world;
   return m;
 }
+
+namespace {
 
 std::size_t slot(std::int64_t k) {
   constexpr std::int64_t n = kMaxEmulationDelayCycles + 2;
@@ -45,7 +45,7 @@ const char* to_string(EmulationLimit limit) {
 
 Emulation::Emulation(const Scenario& sc, double period)
     : sc_(sc), opt_(sc.emulation), period_(period), dyn_(sc.system),
-      integ_(sc.emulation.integrator), ground_(ground_model(sc)), ground_data_(ground_),
+      integ_(sc.emulation.integrator), ground_(emulation_ground_model(sc)), ground_data_(ground_),
       data_(sc.system) {
   const int n = sc.system.arm.n;
   torque_max_.resize(n);
@@ -150,12 +150,19 @@ void Emulation::external_torque(const RobotState& robot) {
   const int n = sc_.system.arm.n;
   const auto k = static_cast<std::size_t>(k_);
   theta_meas_[k % 3] = robot.theta_measured;
+  t_meas_[k % 3] = robot.t;
   tau_meas_[k % 2] = robot.tau_measured;
   if (opt_.external == ExternalTorqueSource::None) {
     cyc_.tau_ext.setZero(n);
     return;
   }
-  if (opt_.external == ExternalTorqueSource::WristWrench) {
+  if (opt_.external == ExternalTorqueSource::Robot) {
+    // The robot's own estimate (FRI's externalTorque), of the last period like its sensors.
+    if (robot.tau_external.size() == n)
+      cyc_.tau_ext = robot.tau_external;
+    else
+      cyc_.tau_ext.setZero(n);
+  } else if (opt_.external == ExternalTorqueSource::WristWrench) {
     if (!robot.has_wrench) {
       limit_ = EmulationLimit::NoWrench;
       cyc_.tau_ext.setZero(n);
@@ -168,8 +175,17 @@ void Emulation::external_torque(const RobotState& robot) {
   } else if (k < 2) {
     cyc_.tau_ext.setZero(n);  // no motion measured yet
   } else {
+    // On the robot's time stamps: over FRI a sample can come two periods after the previous
+    // one (the client answered late and skipped a message), and a second difference over the
+    // wrong interval is a spurious acceleration (seen: 320 N m on joint 2 at 0.1 rad/s). Even
+    // on the right interval the skipped period's torque sample is lost, while the robot's servo
+    // braked in it (its setpoint stopped): 100 N m of error seen. So across a gap the last
+    // estimate is held (twice: the gap is in both differences).
+    double h0 = t_meas_[(k - 1) % 3] - t_meas_[(k - 2) % 3], h1 = t_meas_[k % 3] - t_meas_[(k - 1) % 3];
+    if (!(h0 > 0.0) || !(h1 > 0.0)) h0 = h1 = period_;
+    if (h0 > 1.5 * period_ || h1 > 1.5 * period_) return;  // cyc_.tau_ext keeps the last estimate
     external_torque_dynamics(ground_, ground_data_, theta_meas_[(k - 2) % 3], theta_meas_[(k - 1) % 3],
-                             theta_meas_[k % 3], tau_meas_[(k - 1) % 2], tau_meas_[k % 2], period_,
+                             theta_meas_[k % 3], tau_meas_[(k - 1) % 2], tau_meas_[k % 2], h0, h1,
                              cyc_.tau_ext);
   }
   if (opt_.external_cutoff_hz > 0.0) {

@@ -16,10 +16,10 @@ void external_torque_gravity(const FixedBaseModel& model, Data& d, const VectorJ
 
 void external_torque_dynamics(const FixedBaseModel& model, Data& d, const VectorJ& theta_km2,
                               const VectorJ& theta_km1, const VectorJ& theta_k,
-                              const VectorJ& tau_km1, const VectorJ& tau_k, double period,
+                              const VectorJ& tau_km1, const VectorJ& tau_k, double h0, double h1,
                               VectorJ& tau_ext) {
-  const VectorJ v = (theta_k - theta_km2) / (2.0 * period);
-  const VectorJ a = (theta_k - 2.0 * theta_km1 + theta_km2) / (period * period);
+  const VectorJ v = (theta_k - theta_km2) / (h0 + h1);
+  const VectorJ a = (2.0 / (h0 + h1)) * ((theta_k - theta_km1) / h1 - (theta_km1 - theta_km2) / h0);
   rnea(model, d, theta_km1, v, a);
   tau_ext = d.tau.head(model.arm.n) - 0.5 * (tau_km1 + tau_k);
 }

@@ -20,10 +20,11 @@ void external_torque_gravity(const FixedBaseModel& model, Data& d, const VectorJ
 
 // The full inverse dynamics along the measured motion, at t_{k-1}: central differences of the
 // encoders at t_{k-2}, t_{k-1}, t_k against the mean of the torque samples of t_{k-1} and t_k
-// (each the sensor's mean over its period: the same span as the second difference).
+// (each the sensor's mean over its period: the same span as the second difference). h0, h1:
+// the intervals t_{k-1} - t_{k-2} and t_k - t_{k-1} (the robot's time stamps).
 void external_torque_dynamics(const FixedBaseModel& model, Data& d, const VectorJ& theta_km2,
                               const VectorJ& theta_km1, const VectorJ& theta_k,
-                              const VectorJ& tau_km1, const VectorJ& tau_k, double period,
+                              const VectorJ& tau_km1, const VectorJ& tau_k, double h0, double h1,
                               VectorJ& tau_ext);
 
 // A wrist force/torque sensor's wrench mapped to the joints: tau_ext = J_m^T w, with

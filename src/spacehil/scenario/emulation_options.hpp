@@ -23,6 +23,8 @@ enum class ExternalTorqueSource {
   Sensors,  // the robot's joint torque sensors minus the model of the arm in gravity
   WristWrench,  // a wrist force/torque sensor's wrench mapped through the ground arm's
                 // Jacobian, J_m^T w (RobotState::wrench_flange; runtime/external_torque.hpp)
+  Robot,    // the robot controller's own estimate (FRI's externalTorque, key value `fri`):
+            // RobotState::tau_external; `compensation` does not apply
 };
 
 // What of the ground robot's own dynamics is taken out of the measured torques.

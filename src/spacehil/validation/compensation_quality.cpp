@@ -91,8 +91,8 @@ CompensationQuality compensation_quality(const io::RunLog& log, const Scenario& 
       if (dyn) {
         const VectorJ q0 = theta.row(k - 2).transpose(), q1 = theta.row(k - 1).transpose();
         const VectorJ tau1 = tau.row(k - 1).transpose();
-        const double period = 0.5 * (t[static_cast<std::size_t>(k)] - t[static_cast<std::size_t>(k - 2)]);
-        external_torque_dynamics(m, d, q0, q1, q2, tau1, tau2, period, out);
+        const auto i = static_cast<std::size_t>(k);
+        external_torque_dynamics(m, d, q0, q1, q2, tau1, tau2, t[i - 1] - t[i - 2], t[i] - t[i - 1], out);
       } else {
         external_torque_gravity(m, d, q2, tau2, out);
       }
