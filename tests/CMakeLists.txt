@@ -83,7 +83,8 @@ set_tests_properties(example.identification PROPERTIES TIMEOUT 120
 # The microgravity-emulation examples (docs/emulation.md): the free-floating arm on the ideal
 # robot, the contact mock-up on the MuJoCo test-bed with no delay and with 25 ms naive and
 # stabilised, a safety stop; the figure from the contact logs.
-foreach(_emu free_floating contact_mockup contact_delay25_naive contact_delay25_passivity)
+foreach(_emu free_floating contact_mockup contact_delay25_naive contact_delay25_passivity
+        contact_delay25_predictor contact_moving contact_friction)
   add_test(NAME example.emulation_${_emu}
     COMMAND $<TARGET_FILE:spacehil> run ${PROJECT_SOURCE_DIR}/scenarios/emulation/${_emu}.yaml
             --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/example_emulation)

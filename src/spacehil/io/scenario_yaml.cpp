@@ -97,7 +97,8 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
         "dtheta_initial_deg_s", "dtheta_initial_rad_s", "external_torque", "compensation",
         "external_cutoff_hz",
         "sensing_delay_ms", "command_delay_ms", "passivity", "torque_limit_fraction",
-        "velocity_limit_fraction", "workspace_radius_m", "setpoint_correction_hz"}},
+        "velocity_limit_fraction", "workspace_radius_m", "setpoint_correction_hz",
+        "satellite_reaction", "predictor", "predictor_stiffness_N_m", "predictor_min_force_N"}},
       {"satellite",
        {"mass_kg", "inertia_kgm2", "r_q_m", "mount_rotation_deg", "mount_rotation_rad",
         "mount_rotation_matrix", "mount_axis_angle"}},
@@ -119,7 +120,9 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
         "mockup"}},
       {"testbed.mockup",
        {"center_m", "half_extents_m", "rotation_deg", "rotation_rad", "rotation_matrix",
-        "tip_radius_m", "stiffness_N_m", "damping_Ns_m"}},
+        "tip_radius_m", "stiffness_N_m", "damping_Ns_m", "friction_mu", "friction_damping_Ns_m",
+        "motion"}},
+      {"testbed.mockup.motion", {"velocity_m_s", "omega_deg_s", "omega_rad_s", "inertia_kg_m2"}},
       {"fri",
        {"send_period_ms", "receive_multiplier", "client_port", "receive_timeout_ms",
         "receive_timeout_s", "connect_timeout_s", "max_step_deg", "max_step_rad",
@@ -1279,6 +1282,19 @@ void read_testbed(const Section& s, TestbedOptions& t) {
     m.read("tip_radius_m", &Reader::positive, c.tip_radius);
     m.read("stiffness_N_m", &Reader::positive, c.stiffness);
     m.read("damping_Ns_m", &Reader::nonnegative, c.damping);
+    m.read("friction_mu", &Reader::nonnegative, c.friction);
+    m.read("friction_damping_Ns_m", &Reader::positive, c.friction_damping);
+    if (m.has("motion")) {
+      const Section mo = m.section("motion");
+      c.moving = true;
+      mo.read("velocity_m_s", &Reader::vec3, c.velocity_base);
+      const std::string w = mo.one_of({"omega_deg_s", "omega_rad_s"});
+      if (!w.empty()) c.omega_base = rd.vec3(mo.at(w), mo.key_path(w)) * (w == "omega_deg_s" ? kDeg : 1.0);
+      mo.read("inertia_kg_m2", [&](const YAML::Node& n, const std::string& p) {
+        c.inertia_principal = rd.vec3(n, p);
+        if (!(c.inertia_principal.minCoeff() > 0.0)) rd.fail(n, p, "must be three positive principal moments");
+      });
+    }
   }
 }
 
@@ -1493,6 +1509,12 @@ void read_emulation(const Section& s, const Arm& arm, EmulationOptions& e, doubl
   s.read("velocity_limit_fraction", &Reader::positive, e.velocity_limit_fraction);
   s.read("workspace_radius_m", &Reader::positive, e.workspace_radius);
   s.read("setpoint_correction_hz", &Reader::nonnegative, e.setpoint_correction_hz);
+  s.read_choice("satellite_reaction",
+                {{"auto", SatelliteReaction::Auto}, {"on", SatelliteReaction::On}, {"off", SatelliteReaction::Off}},
+                e.satellite_reaction);
+  s.read_choice("predictor", {{"off", false}, {"on", true}}, e.predictor);
+  s.read("predictor_stiffness_N_m", &Reader::nonnegative, e.predictor_stiffness);
+  s.read("predictor_min_force_N", &Reader::positive, e.predictor_min_force);
 }
 
 // A delay in ms as whole loop periods.
@@ -1662,6 +1684,8 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
   read_trajectory(top.section("trajectory"), sc);
   if (sc.emulation.enabled && sc.trajectory.enabled)
     top.fail("trajectory", "cannot be combined with an emulation (emulation: moves the robot)");
+  if (sc.testbed.mockup.moving && !sc.emulation.enabled)
+    top.fail("testbed", "mockup.motion needs an emulation: section (the emulation moves the mock-up)");
   check_cross_section(top, plant, testbed, sc);
   check_system(rd, sc.system);
   return sc;
@@ -1921,6 +1945,14 @@ std::string scenario_to_yaml(const Scenario& s) {
     o << "    tip_radius_m: " << num(t.mockup.tip_radius) << "\n";
     o << "    stiffness_N_m: " << num(t.mockup.stiffness) << "\n";
     o << "    damping_Ns_m: " << num(t.mockup.damping) << "\n";
+    o << "    friction_mu: " << num(t.mockup.friction) << "\n";
+    o << "    friction_damping_Ns_m: " << num(t.mockup.friction_damping) << "\n";
+    if (t.mockup.moving) {
+      o << "    motion:\n";
+      o << "      velocity_m_s: " << v3(t.mockup.velocity_base) << "\n";
+      o << "      omega_rad_s: " << v3(t.mockup.omega_base) << "\n";
+      o << "      inertia_kg_m2: " << v3(t.mockup.inertia_principal) << "\n";
+    }
   }
   const FriOptions& fr = s.fri;
   o << "fri:\n";
@@ -2028,6 +2060,13 @@ std::string scenario_to_yaml(const Scenario& s) {
     if (std::isfinite(e.workspace_radius))
       o << "  workspace_radius_m: " << num(e.workspace_radius) << "\n";
     o << "  setpoint_correction_hz: " << num(e.setpoint_correction_hz) << "\n";
+    o << "  satellite_reaction: "
+      << name_of(e.satellite_reaction, {{SatelliteReaction::Auto, "auto"}, {SatelliteReaction::On, "on"},
+                                        {SatelliteReaction::Off, "off"}})
+      << "\n";
+    o << "  predictor: " << (e.predictor ? "on" : "off") << "\n";
+    o << "  predictor_stiffness_N_m: " << num(e.predictor_stiffness) << "\n";
+    o << "  predictor_min_force_N: " << num(e.predictor_min_force) << "\n";
   }
   o << "duration_s: " << num(s.duration) << "\n";
   o << "control_period_s: " << num(s.control_period) << "\n";

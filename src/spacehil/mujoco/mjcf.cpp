@@ -247,6 +247,16 @@ void write_joint_and_inertial(std::ostringstream& os, int d, const Link& L,
      << "/>\n";
 }
 
+// The mock-up's box: in the arm-base body at its pose there (fixed), or at the origin of its
+// mocap body (moving).
+std::string mockup_geom(const ContactMockup& m, bool in_base) {
+  std::ostringstream g;
+  g << "<geom name=\"mockup\" type=\"box\" size=\"" << vec3(m.half_extents) << "\"";
+  if (in_base) g << " pos=\"" << vec3(m.center_base) << "\" quat=\"" << quat(m.R_base_box) << "\"";
+  g << kMockupContact << " contype=\"0\" conaffinity=\"1\" rgba=\"0.6 0.6 0.3 1\"/>";
+  return g.str();
+}
+
 // Capsules from a frame (link < 0: the arm base) to everything fixed on it: its child links'
 // joint origins and its end effectors.
 void frame_geoms(std::ostringstream& os, int d, const Arm& arm, int link, const Shapes& shapes) {
@@ -306,11 +316,7 @@ void write_arm(std::ostringstream& os, int depth, const Arm& arm, const MjcfName
   os << indent(depth) << "<body name=\"" << names.base_body << "\" pos=\"" << vec3(base_pos)
      << "\" quat=\"" << quat(base_R) << "\">\n";
   if (opt.visual_geoms) frame_geoms(os, depth + 1, arm, -1, shapes);
-  if (opt.mockup.enabled)
-    os << indent(depth + 1) << "<geom name=\"mockup\" type=\"box\" size=\""
-       << vec3(opt.mockup.half_extents) << "\" pos=\"" << vec3(opt.mockup.center_base)
-       << "\" quat=\"" << quat(opt.mockup.R_base_box) << "\"" << kMockupContact
-       << " contype=\"0\" conaffinity=\"1\" rgba=\"0.6 0.6 0.3 1\"/>\n";
+  if (opt.mockup.enabled && !opt.mockup.moving) os << indent(depth + 1) << mockup_geom(opt.mockup, true) << "\n";
   for (int i = 0; i < arm.n; ++i)
     if (arm.links[i].parent < 0) write_link(os, depth + 1, arm, i, names, opt, shapes);
   os << indent(depth) << "</body>\n";
@@ -318,6 +324,12 @@ void write_arm(std::ostringstream& os, int depth, const Arm& arm, const MjcfName
 
 void write_footer(std::ostringstream& os, const Arm& arm, const MjcfNames& names,
                   const MjcfOptions& opt) {
+  if (opt.mockup.enabled && opt.mockup.moving) {
+    // Placed by its user through mocap_pos / mocap_quat (at the origin until then).
+    os << "    <body name=\"" << kMockupBody << "\" mocap=\"true\">\n";
+    os << "      " << mockup_geom(opt.mockup, false) << "\n";
+    os << "    </body>\n";
+  }
   if ((opt.target_half_extents.array() > 0.0).all()) {
     os << "    <body name=\"" << kTargetBody << "\" mocap=\"true\">\n";
     os << "      <geom type=\"box\" size=\"" << vec3(opt.target_half_extents) << "\"" << kVisualGeom

@@ -60,7 +60,7 @@ struct MjcfOptions {
   int payload_ee = -1;
   RigidBodyInertia payload;
   // A contact mock-up (scenario/testbed_options.hpp): geom "mockup" (a box) in the arm-base body
-  // at its pose in the base frame, geom "tip" (a sphere) at end effector 0; the only colliding
+  // at its pose in the base frame (moving: in the mocap body kMockupBody, under the world), geom "tip" (a sphere) at end effector 0; the only colliding
   // pair. Their contacts are detected within kMockupMargin and never active in MuJoCo's solver
   // (gap > margin): mujoco/contact.hpp applies the force.
   ContactMockup mockup;
@@ -69,6 +69,9 @@ inline constexpr double kMockupMargin = 0.02;  // m
 
 // The mocap body of MjcfOptions::target_half_extents.
 inline constexpr const char* kTargetBody = "capture_target";
+// The mocap body of a moving mock-up (ContactMockup::moving): the geom "mockup" sits at its
+// origin, and whoever moves it sets mjData::mocap_pos / mocap_quat (the mock-up's centre, axes).
+inline constexpr const char* kMockupBody = "mockup_body";
 
 // Names of the generated elements (sanitised model names; see sanitize_mjcf_name).
 struct MjcfNames {

@@ -178,7 +178,13 @@ void MujocoTestbed::init(const VectorJ& theta0, const JointFriction* friction) {
   tau_transmitted_ = VectorJ::Zero(n_);
   tau_sensed_ = VectorJ::Zero(n_);
   tau_contact_ = VectorJ::Zero(n_);
-  if (options_.mockup.enabled) contact_.emplace(mj_.model(), options_.mockup);
+  if (options_.mockup.enabled) {
+    contact_.emplace(mj_.model(), options_.mockup);
+    mockup_R_ = options_.mockup.R_base_box;
+    mockup_r_ = options_.mockup.center_base;
+    mockup_v_ = options_.mockup.velocity_base;
+    mockup_w_ = options_.mockup.omega_base;
+  }
   sample_.theta_measured = VectorJ::Zero(n_);
   sample_.theta_commanded = VectorJ::Zero(n_);
   sample_.tau_measured = VectorJ::Zero(n_);
@@ -272,6 +278,7 @@ void MujocoTestbed::evaluate_servo(double h) {
   }
 
   if (contact_) {
+    place_mockup();
     std::fill(qfrc_contact_.begin(), qfrc_contact_.end(), 0.0);
     contact_->apply(mj_.model(), d, qfrc_contact_.data());
     for (int i = 0; i < n_; ++i) tau_contact_[i] = qfrc_contact_[static_cast<std::size_t>(i)];
@@ -320,6 +327,7 @@ void MujocoTestbed::step(double h) {
     mj_step(m, mj_.data());
   }
   ++steps_;
+  t_physics_ += h;
   for (int i = 0; i < n_; ++i) {
     const double before = theta_cmd_[i];
     theta_cmd_[i] += dtheta_cmd_[i] * h;
@@ -525,15 +533,31 @@ void MujocoTestbed::show_target(const Matrix3d& R_base_target, const Vector3d& r
   if (target_mocap_ < 0 || !R_base_target.allFinite() || !r_target_base.allFinite()) return;
   const Matrix3d& R_wb = model_.R_ine_base;
   const Vector3d r = model_.r_base_ine + R_wb * r_target_base;
-  const Eigen::Quaterniond q(R_wb * R_base_target);
-  mjData* d = mj_.data();
-  double* pos = d->mocap_pos + 3 * target_mocap_;
-  double* quat = d->mocap_quat + 4 * target_mocap_;
-  for (int k = 0; k < 3; ++k) pos[k] = r[k];
-  quat[0] = q.w();
-  quat[1] = q.x();
-  quat[2] = q.y();
-  quat[3] = q.z();
+  mujoco::set_mocap_pose(mj_.data(), target_mocap_, R_wb * R_base_target, r);
+}
+
+void MujocoTestbed::move_mockup(const Matrix3d& R, const Vector3d& r, const Vector3d& v, const Vector3d& w) {
+  if (!contact_ || !contact_->moving() || !R.allFinite() || !r.allFinite() || !v.allFinite() ||
+      !w.allFinite())
+    return;
+  mockup_R_ = R;
+  mockup_r_ = r;
+  mockup_v_ = v;
+  mockup_w_ = w;
+  mockup_t0_ = t_physics_;
+  servo_valid_ = false;  // the contact force changes with it
+}
+
+void MujocoTestbed::place_mockup() {
+  if (!contact_->moving()) return;
+  const double dt = t_physics_ - mockup_t0_;
+  const double angle = mockup_w_.norm() * dt;
+  const Matrix3d R_base_box =
+      angle > 0.0 ? Matrix3d(Eigen::AngleAxisd(angle, mockup_w_.normalized()) * mockup_R_) : mockup_R_;
+  const Vector3d r_box_base = mockup_r_ + dt * mockup_v_;
+  const Matrix3d& R_wb = model_.R_ine_base;
+  contact_->place_mockup(mj_.data(), R_wb * R_base_box, model_.r_base_ine + R_wb * r_box_base, R_wb * mockup_v_,
+                         R_wb * mockup_w_);
 }
 
 void MujocoTestbed::target_pose_world(Matrix3d& R_world_target, Vector3d& r_target_world) const {

@@ -86,8 +86,8 @@
 // late) and the target to the soft limits (reported as joint_limit). A later write() switches
 // back to velocity input.
 //
-// Contact mock-up (TestbedOptions::mockup, mujoco/contact.hpp): a box fixed to the base and a
-// sphere on the end effector; the penalty force is evaluated with the servo, once per physics
+// Contact mock-up (TestbedOptions::mockup, mujoco/contact.hpp): a box fixed to the base (or
+// moving, placed by move_mockup()) and a sphere on the end effector; the penalty force is evaluated with the servo, once per physics
 // step and held over it, and enters MuJoCo as qfrc_applied (and the friction's implicit step).
 //
 // Friction (TestbedOptions::friction): tau_friction = b .* dtheta + s .* tanh(dtheta / eps)
@@ -239,6 +239,12 @@ class MujocoTestbed final : public SimulatedRobot {
   // input. No allocation.
   void show_target(const Matrix3d& R_base_target, const Vector3d& r_target_base) override;
   bool has_target() const { return target_mocap_ >= 0; }
+  // A moving mock-up (ContactMockup::moving): its pose and twist relative to the base now; each
+  // physics step places it where that motion carries it (constant twist: r + v t, exp(w t) R),
+  // and the contact's damping and friction see its velocity. Ignored for a fixed mock-up or
+  // non-finite input. No allocation.
+  void move_mockup(const Matrix3d& R_base_box, const Vector3d& r_box_base, const Vector3d& v_box_base,
+                   const Vector3d& w_box_base) override;
   // The mocap body's pose in MuJoCo's world as last placed (mjData::mocap_pos / mocap_quat).
   void target_pose_world(Matrix3d& R_world_target, Vector3d& r_target_world) const;
   // Selects the servo's law (setup time; allocation-free afterwards). Throws
@@ -349,6 +355,12 @@ class MujocoTestbed final : public SimulatedRobot {
   std::uint32_t joint_limit_mask_step_ = 0;
   int target_mocap_ = -1;  // mocap index of the target body, -1: none
   std::optional<mujoco::PenaltyContact> contact_;
+  // The moving mock-up's motion in the base frame as of mockup_t0_ (physics time).
+  Matrix3d mockup_R_ = Matrix3d::Identity();
+  Vector3d mockup_r_ = Vector3d::Zero(), mockup_v_ = Vector3d::Zero(), mockup_w_ = Vector3d::Zero();
+  double mockup_t0_ = 0.0;
+  double t_physics_ = 0.0;  // sum of the physics steps taken
+  void place_mockup();
   VectorJ tau_contact_;
   std::array<double, kMaxJoints> qfrc_contact_{};
 

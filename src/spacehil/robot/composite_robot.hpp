@@ -29,6 +29,9 @@ class CompositeRobot final : public SimulatedRobot {
   void stop() override;
   // The hardware chain starts at the tree's arm base: the same frame.
   void show_target(const Matrix3d& R, const Vector3d& r) override { robot_->show_target(R, r); }
+  void move_mockup(const Matrix3d& R, const Vector3d& r, const Vector3d& v, const Vector3d& w) override {
+    robot_->move_mockup(R, r, v, w);
+  }
   std::string error() const override { return robot_->error(); }
   std::uint32_t flags() const override { return robot_->flags(); }
   // Advances the robot when its time is simulated (a real robot keeps its own).

@@ -47,6 +47,17 @@ class RobotInterface {
     (void)R_base_target;
     (void)r_target_base;
   }
+  // A moving contact mock-up (microgravity emulation, runtime/emulation_mockup.hpp) as the
+  // emulation says it is relative to the robot base, once per cycle: centre r and axes R in the
+  // base frame, the centre's velocity v and the angular velocity w (base axes), from which the
+  // virtual test-bed carries it on between calls. A robot without a scene ignores it.
+  virtual void move_mockup(const Matrix3d& R_base_box, const Vector3d& r_box_base,
+                           const Vector3d& v_box_base, const Vector3d& w_box_base) {
+    (void)R_base_box;
+    (void)r_box_base;
+    (void)v_box_base;
+    (void)w_box_base;
+  }
 };
 
 // A robot whose time is simulated: the runtime advances it by the simulated duration of each

@@ -44,8 +44,11 @@ const char* to_string(EmulationLimit limit) {
 Emulation::Emulation(const Scenario& sc, double period)
     : sc_(sc), opt_(sc.emulation), period_(period), dyn_(sc.system),
       integ_(sc.emulation.integrator), ground_(ground_model(sc)), ground_data_(ground_),
-      data_(sc.system) {
+      data_(sc.system), mockup_(sc, period),
+      predictor_(ground_, sc.controller.task_ee[0], sc.emulation, period) {
   const int n = sc.system.arm.n;
+  satellite_reaction_ = opt_.satellite_reaction == SatelliteReaction::On ||
+                        (opt_.satellite_reaction == SatelliteReaction::Auto && mockup_.enabled());
   torque_max_.resize(n);
   velocity_max_.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -90,7 +93,9 @@ void Emulation::reset(const SatellitePose& pose, const VectorJ& theta) {
   limit_ = EmulationLimit::None;
   limit_joint_ = -1;
   saturated_ = 0;
-  work_environment_ = work_model_ = work_space_ = dissipated_pc_ = written_off_ = 0.0;
+  work_environment_ = work_model_ = work_space_ = dissipated_pc_ = written_off_ = work_satellite_ = 0.0;
+  mockup_.reset();
+  predictor_.reset();
   evaluate_state();
   cyc_.kinetic_energy = kinetic_energy_;
   cyc_.momentum = momentum_;
@@ -227,10 +232,17 @@ bool Emulation::step(const RobotState& robot, const EndEffectorTarget& target,
     work_environment_ += cyc_.tau_ext.dot(robot.theta_measured - theta_robot_prev_);
   theta_robot_prev_ = robot.theta_measured;
   tau_ring_[slot(k)] = cyc_.tau_ext;
-  if (k >= opt_.sensing_delay_cycles)
+  // The robot's joints the estimate is of (Dynamics: t_{k-1}), for the predictor.
+  if (predictor_.enabled())
+    predictor_.record(k_, theta_meas_[static_cast<std::size_t>(
+                              (opt_.compensation == GravityCompensation::Dynamics && k > 0 ? k - 1 : k) % 3)],
+                      cyc_.tau_ext);
+  if (k >= opt_.sensing_delay_cycles) {
     cyc_.tau_ext_applied = tau_ring_[slot(k - opt_.sensing_delay_cycles)];
-  else
+    predictor_.predict(static_cast<std::uint64_t>(k - opt_.sensing_delay_cycles), theta_, cyc_.tau_ext_applied);
+  } else {
     cyc_.tau_ext_applied.setZero(n);
+  }
   // 2. The space manipulator's own torque.
   space_controller(target);
   if (!check_limits()) return false;
@@ -252,10 +264,21 @@ bool Emulation::step(const RobotState& robot, const EndEffectorTarget& target,
   cyc_.tau_pc.setZero(n);
   cyc_.alpha_pc = 0.0;
 
-  // 3. Eq. 4 over the period under the held torques; no force on the satellite.
+  // The moving mock-up, where the robot is to see it (the state at t_k, command-delayed).
+  const Vector6d v_sat_before = q_v_.head<6>();
+  mockup_.step(pose_, v_sat_before);
+  cyc_.work_satellite = work_satellite_;
+
+  // 3. Eq. 4 over the period under the held torques; a force on the satellite only from a
+  // partner outside the servicer.
   tau_total_ = cyc_.tau_space + cyc_.tau_ext_applied;
   dyn_.tau_m = tau_total_;
-  dyn_.wrench_s.setZero();
+  const int ee = sc_.controller.task_ee[0];
+  cyc_.wrench_satellite =
+      satellite_reaction_ ? satellite_wrench(end_effector_wrench(data_.ee[ee].J_m, cyc_.tau_ext_applied),
+                                             data_.ee[ee].r_ee_ine, pose_.r_s_ine)
+                          : Vector6d::Zero();
+  dyn_.wrench_s = cyc_.wrench_satellite;
   const VectorJ theta_before = theta_;
   const double h = period_ / std::max(1, opt_.substeps);
   const IntegrationResult r = integ_.integrate(dyn_, 0.0, period_, x_, h, NormalizeAttitude{});
@@ -268,6 +291,8 @@ bool Emulation::step(const RobotState& robot, const EndEffectorTarget& target,
   const VectorJ dth = theta_ - theta_before;
   work_model_ += cyc_.tau_ext_applied.dot(dth);
   work_space_ += cyc_.tau_space.dot(dth);
+  // The wrench is held, the satellite's velocity is not: the trapezoid (second order).
+  work_satellite_ += cyc_.wrench_satellite.dot(0.5 * (v_sat_before + q_v_.head<6>())) * period_;
 
   // Passivity controller (Hannaford & Ryu 2002): when the observer, with this step's inflow,
   // is negative, a damper dissipates exactly that energy. Here the damper acts through the

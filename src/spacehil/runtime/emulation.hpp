@@ -28,6 +28,8 @@
 #include "spacehil/dynamics/integrators.hpp"
 #include "spacehil/model/data.hpp"
 #include "spacehil/robot/robot_interface.hpp"
+#include "spacehil/runtime/emulation_mockup.hpp"
+#include "spacehil/runtime/emulation_predictor.hpp"
 #include "spacehil/scenario/scenario.hpp"
 
 namespace spacehil {
@@ -58,6 +60,8 @@ struct EmulationCycle {
   double observer = 0.0;          // J, work_environment - work_model + dissipated_pc: < 0
                                   // means the port generated energy
   double alpha_pc = 0.0;          // 1/s, the damper's rate beta this step
+  Vector6d wrench_satellite = Vector6d::Zero();  // [F; tau about the CoM], inertial, applied this step
+  double work_satellite = 0.0;    // J, of that wrench so far (outside the observer's joint port)
   Vector6d momentum = Vector6d::Zero();  // [P; L about the inertial origin]
 };
 
@@ -98,6 +102,10 @@ class Emulation {
   // A sentence for the run's message (allocates: call once, at the end).
   std::string limit_message(double t) const;
   std::uint64_t saturated_cycles() const { return saturated_; }
+  // A moving mock-up: its motion the robot is to see (relative to its base) after each step.
+  const EmulatedMockup& mockup() const { return mockup_; }
+  bool satellite_reaction() const { return satellite_reaction_; }
+  const ContactPredictor& predictor() const { return predictor_; }
 
  private:
   void evaluate_state();  // kinematics, M, momentum, energy at x_
@@ -141,6 +149,10 @@ class Emulation {
   Vector6d momentum_ = Vector6d::Zero();
   double work_environment_ = 0.0, work_model_ = 0.0, work_space_ = 0.0, dissipated_pc_ = 0.0;
   double written_off_ = 0.0;  // J, a deficit the model no longer held
+  EmulatedMockup mockup_;
+  ContactPredictor predictor_;
+  bool satellite_reaction_ = false;
+  double work_satellite_ = 0.0;
 };
 
 }  // namespace spacehil

@@ -51,6 +51,9 @@ class FaultInjectingRobot final : public RobotInterface {
   RobotStatus write(const RobotCommand& command) override;
   void stop() override { robot_.stop(); }
   void show_target(const Matrix3d& R, const Vector3d& r) override { robot_.show_target(R, r); }
+  void move_mockup(const Matrix3d& R, const Vector3d& r, const Vector3d& v, const Vector3d& w) override {
+    robot_.move_mockup(R, r, v, w);
+  }
   std::string error() const override { return robot_.error(); }
   // This cycle's injected faults and the robot's own flags.
   std::uint32_t flags() const override { return flags_ | robot_.flags(); }

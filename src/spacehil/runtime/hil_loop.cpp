@@ -204,6 +204,10 @@ void HilLoop::compute_control() {
   if (emulation_.enabled()) {
     // The emulation's space controller acts on the emulated arm; the robot follows it.
     emulation_.step(state_, targets_[e], ctrl_);
+    if (emulation_.mockup().enabled()) {
+      const MockupMotion& m = emulation_.mockup().sent();
+      robot_.move_mockup(m.R, m.r, m.v, m.w);
+    }
     emulation_observer_min_ = std::min(emulation_observer_min_, emulation_.cycle().observer);
     const ModelPlantOutput& po = plant_.output();
     ctrl_.error.head<3>() = targets_[e].r_ee_des_ine - po.ee[e].r_ee_ine;

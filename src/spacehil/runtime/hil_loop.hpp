@@ -86,6 +86,8 @@ class HilLoop {
           LoopOptions options);
   // Runs the whole experiment; the robot is stopped however it ends.
   RunSummary run();
+  // The emulation mode's state (docs/emulation.md), e.g. after run().
+  const Emulation& emulation() const { return emulation_; }
 
  private:
   bool read_robot();           // step 1

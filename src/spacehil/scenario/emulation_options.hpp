@@ -34,6 +34,11 @@ enum class GravityCompensation {
 // Time-domain passivity (Hannaford & Ryu 2002) on the emulated port.
 enum class PassivityMode { Off, Observer, ObserverController };
 
+// Whether the external input also pushes the satellite: the contact wrench at the end effector,
+// recovered from the external joint torques, at the satellite's CoM (runtime/emulation_mockup.hpp).
+// Needed for a partner outside the servicer (a moving mock-up); wrong for one fixed to it.
+enum class SatelliteReaction { Auto, On, Off };  // Auto: On with a moving mock-up
+
 struct EmulationOptions {
   bool enabled = false;
   EmulationController controller = EmulationController::Passive;
@@ -68,6 +73,13 @@ struct EmulationOptions {
   // The robot's setpoint is pulled towards the emulated path at this bandwidth when they part
   // (a dropped or clipped command), on top of the velocity feed-forward.
   double setpoint_correction_hz = 1.0;
+  SatelliteReaction satellite_reaction = SatelliteReaction::Auto;
+  // Delay-compensating contact predictor (runtime/emulation_predictor.hpp): the delayed
+  // measurement carried to the emulated arm's configuration now through a contact stiffness,
+  // given [N/m] or (0) estimated online; no prediction below predictor_min_force [N].
+  bool predictor = false;
+  double predictor_stiffness = 0.0;
+  double predictor_min_force = 0.5;
 };
 
 // A maximum of the delay rings (preallocated).

@@ -15,7 +15,7 @@ enum class TestbedKind {
 // a box rigidly fixed to the robot base, touched by a sphere on the end effector. MuJoCo's
 // collision detection finds the contact; the force is a spring-damper along its normal,
 // f = max(0, k p + b dp/dt) for the penetration p (mujoco/contact.hpp says why not MuJoCo's
-// own soft-contact law). Frictionless.
+// own soft-contact law), with optional friction; fixed to the base or moving.
 struct ContactMockup {
   bool enabled = false;
   Vector3d center_base = Vector3d(0.6, 0.0, 0.4);  // m, box centre in the robot base frame
@@ -24,6 +24,20 @@ struct ContactMockup {
   double tip_radius = 0.03;     // m, sphere centred on the end effector (end effector 0)
   double stiffness = 5000.0;    // N/m
   double damping = 20.0;        // N s/m
+  // Friction at the contact (regularised Coulomb): the tangential force opposes the sliding
+  // velocity v_t, |f_t| = min(mu f_n, b_t |v_t|): viscous below the slip speed mu f_n / b_t
+  // (stiction approximated), Coulomb's mu f_n above it. mu = 0: frictionless.
+  double friction = 0.0;                 // mu
+  double friction_damping = 2000.0;      // N s/m, b_t
+  // A moving mock-up (issue 15: "a moving one driven by a target model"): the box is a free
+  // rigid body (the capture's torque-free target model, dynamics/free_body.hpp) with its CoM at
+  // the box centre and its principal axes along the box's, starting at center_base/R_base_box
+  // with these velocities (robot base axes at t = 0). Its motion is prescribed by the model: the
+  // contact does not act back on it (a target much heavier than the forces involved).
+  bool moving = false;
+  Vector3d velocity_base = Vector3d::Zero();  // m/s, of the box centre
+  Vector3d omega_base = Vector3d::Zero();     // rad/s
+  Vector3d inertia_principal = Vector3d(2.0, 2.5, 3.0);  // kg m^2, about the box axes
 };
 
 struct TestbedOptions {

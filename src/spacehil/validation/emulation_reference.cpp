@@ -9,6 +9,7 @@
 #include "spacehil/mujoco/contact.hpp"
 #include "spacehil/mujoco/mujoco_model.hpp"
 #include "spacehil/runtime/emulation.hpp"
+#include "spacehil/runtime/emulation_mockup.hpp"
 #include "spacehil/runtime/hil_loop.hpp"
 
 namespace spacehil {
@@ -26,6 +27,15 @@ std::vector<EmulationReferenceSample> simulate_emulation_reference(const Scenari
   mujoco::MujocoModel mj(model, mo);
   std::optional<mujoco::PenaltyContact> contact;
   if (sc.testbed.mockup.enabled) contact.emplace(mj.model(), sc.testbed.mockup);
+  // A moving mock-up: the same free body as the emulation's, moved each physics step.
+  std::optional<FreeBody> partner;
+  if (contact && contact->moving())
+    partner.emplace(mockup_free_body(sc.testbed.mockup, model.satellite, sc.satellite_initial));
+  auto place = [&] {
+    if (!partner) return;
+    const MockupMotion b = mockup_in_inertial(*partner);
+    contact->place_mockup(mj.data(), b.R, b.r, b.v, b.w);
+  };
 
   Data d(model);
   VectorV q_v = VectorV::Zero(6 + n);
@@ -64,10 +74,13 @@ std::vector<EmulationReferenceSample> simulate_emulation_reference(const Scenari
     const Vector6d hm = momentum(d, v);
     s.momentum << hm.head<3>(), hm.tail<3>() + pose.r_s_ine.cross(hm.head<3>());
     if (contact) {
+      place();
       std::fill(qfrc.begin(), qfrc.end(), 0.0);
-      contact->apply(mj.model(), mj.data(), qfrc.data());
+      s.normal_force = contact->apply(mj.model(), mj.data(), qfrc.data());
+      s.tangential_force = contact->tangential_force();
       s.contact_force_tip = contact->force_on_tip();
       s.penetration = contact->penetration();
+      if (partner) s.r_mockup_ine = partner->state().r_ine;
     }
     return s;
   };
@@ -78,11 +91,13 @@ std::vector<EmulationReferenceSample> simulate_emulation_reference(const Scenari
                             torque_max, tau);
     for (long s = 0; s < steps; ++s) {
       std::fill(qfrc.begin(), qfrc.end(), 0.0);
+      place();
       if (contact) contact->apply(mj.model(), mj.data(), qfrc.data());
       mjData* md = mj.data();
       for (int j = 0; j < mj.nv(); ++j) md->qfrc_applied[j] = qfrc[static_cast<std::size_t>(j)];
       for (int i = 0; i < n; ++i) md->qfrc_applied[6 + i] += tau[i];
       mj.step();
+      if (partner) partner->advance(h);
     }
   }
   return out;

@@ -2,7 +2,9 @@
 // The reference of a microgravity emulation with contact (issue 15, docs/emulation.md): the same
 // experiment as ONE MuJoCo simulation, no robot and no loop: the free-floating system (free
 // joint at the satellite CoM, zero gravity) with the scenario's contact mock-up fixed to the arm
-// base (so on the satellite: the contact is internal and the momentum stays), the same penalty
+// base (so on the satellite: the contact is internal and the momentum stays) or moving with its
+// free body (runtime/emulation_mockup.hpp; a mocap body: the momentum changes by the contact's
+// impulse), the same penalty
 // contact (mujoco/contact.hpp) at the test-bed's physics step, and the space controller's torque
 // (runtime/emulation.hpp, space_controller_torque) held over each control period as in the loop.
 // MuJoCo's RK4 at the test-bed's physics step integrates it.
@@ -21,6 +23,9 @@ struct EmulationReferenceSample {
   Vector3d r_ee_ine = Vector3d::Zero();  // end effector 0
   Vector3d contact_force_tip = Vector3d::Zero();  // N, on the tip, inertial axes
   double penetration = 0.0;    // m
+  double normal_force = 0.0;   // N, magnitude
+  double tangential_force = 0.0;  // N, magnitude (friction)
+  Vector3d r_mockup_ine = Vector3d::Zero();  // a moving mock-up's centre
   double kinetic_energy = 0.0; // J
   Vector6d momentum = Vector6d::Zero();  // [P; L about the origin]
 };
