@@ -244,3 +244,69 @@ TEST_F(CliRender, MissingMeshIsBadInputNamingFileAndLink) {
 }
 
 }  // namespace
+
+namespace {
+
+// Pixels that differ between two PNGs of the same size (Pillow).
+int differing_pixels(const fs::path& a, const fs::path& b) {
+  const std::string out = spacehil::test::shell_output(
+      "/usr/bin/python3 -c \"import sys\nfrom PIL import Image, ImageChops\na = "
+      "Image.open(sys.argv[1]).convert('RGB'); b = Image.open(sys.argv[2]).convert('RGB')\nd = "
+      "ImageChops.difference(a, b).convert('L').point(lambda v: 255 if v else 0)\n"
+      "print(sum(1 for v in d.getdata() if v))\" " + q(a) + " " + q(b) + " 2>&1");
+  try {
+    return std::stoi(out);
+  } catch (...) {
+    ADD_FAILURE() << out;
+    return -1;
+  }
+}
+
+// An emulation on the ideal robot (no external torque: the arm moves alike in every log), 1 s
+// at 1 kHz, with a contact mock-up 0.1 m below the tip when `mockup`, moving when `motion` (a
+// flow mapping's entry) is given.
+fs::path emulation_log(const std::string& name, bool mockup, const std::string& motion = "") {
+  const fs::path dir = temp_dir() / name;
+  fs::create_directories(dir);
+  std::ofstream(dir / "scenario.yaml")
+      << "name: render_emulation\nrobot: iiwa14\n"
+         "initial: {theta_deg: [-26.25, 65.96, 0.72, 67.57, -63.15, -2.56, 140.79]}\n"
+         "desired: {r_ee_m: [0.926715, 0.122972, 0.357988], Theta_ee_deg: [-91.269054, -38.384355, -92.264062]}\n"
+         "testbed:\n  kind: ideal\n"
+      << (mockup ? "  mockup: {center_m: [-0.327988, 0.162972, 0.956715], half_extents_m: [0.15, 0.15, 0.05]" + motion + "}\n"
+                 : std::string())
+      << "emulation: {controller: jt, external_torque: none}\nduration_s: 1\ncontrol_period_s: 0.001\n";
+  const CliRun r = run_cli("run " + q(dir / "scenario.yaml") + " --quiet --out " + q(dir));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return dir / "render_emulation.h5";
+}
+
+fs::path render_log(const fs::path& log, const std::string& name) {
+  const fs::path out = temp_dir() / ("fig_" + name);
+  const CliRun r = run_cli("render " + q(log) + " --times 0,1 --width 160 --height 120 --out " + q(out));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return out;
+}
+
+}  // namespace
+
+// An emulation's contact mock-up (docs/emulation.md) is drawn in both scenes: where the scenario
+// fixes it, and where a moving one's free body has carried it. At t = 0 the moving one sits where
+// the fixed one does (the same pixels, reached through the free body, the inertial frame and
+// back); a second later it has moved on (0.2 m/s towards the tip, turning at 30 deg/s).
+TEST_F(CliRender, EmulationMockupIsDrawnFixedAndMoving) {
+  const fs::path none = render_log(emulation_log("emu_none", false), "none");
+  const fs::path fixed = render_log(emulation_log("emu_fixed", true), "fixed");
+  const fs::path moving =
+      render_log(emulation_log("emu_moving", true, ", motion: {velocity_m_s: [0, 0, 0.2], omega_deg_s: [0, 0, 30]}"), "moving");
+  for (const char* scene : {"testbed", "satellite"}) {
+    SCOPED_TRACE(scene);
+    const std::string t0 = std::string("fig07_") + scene + "_t00.0.png", t1 = std::string("fig07_") + scene + "_t01.0.png";
+    const int drawn = differing_pixels(none / t0, fixed / t0);
+    EXPECT_GT(drawn, 300) << "the fixed mock-up is not drawn";
+    EXPECT_LT(differing_pixels(fixed / t0, moving / t0), 10);
+    EXPECT_GT(differing_pixels(fixed / t1, moving / t1), drawn / 5) << "the moving mock-up did not move";
+    // The fixed one stays on the arm base: it moves with the satellite in the satellite scene only.
+    EXPECT_GT(differing_pixels(none / t1, fixed / t1), 300);
+  }
+}

@@ -7,6 +7,7 @@
 #include <png.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <numbers>
@@ -237,8 +238,8 @@ struct SceneRenderer::Impl {
   mjvCamera cam{};
   CameraView view;
   std::vector<mjvGeom> ghost;
-  bool box_visible = false;
-  mjvGeom box{};
+  std::array<bool, 2> box_visible{};  // by BoxKind
+  std::array<mjvGeom, 2> box{};
   std::vector<unsigned char> pixels;
 
   Impl(SceneKind k, const RenderOptions& o, const std::string& xml)
@@ -340,7 +341,8 @@ struct SceneRenderer::Impl {
         if (scn.ngeom >= scn.maxgeom) break;
         scn.geoms[scn.ngeom++] = g;
       }
-      if (box_visible && scn.ngeom < scn.maxgeom) scn.geoms[scn.ngeom++] = box;
+      for (std::size_t b = 0; b < box.size(); ++b)
+        if (box_visible[b] && scn.ngeom < scn.maxgeom) scn.geoms[scn.ngeom++] = box[b];
     }
     scn.flags[mjRND_SHADOW] = options.shadows ? 1 : 0;
     scn.flags[mjRND_REFLECTION] = options.reflections ? 1 : 0;
@@ -452,7 +454,7 @@ void SceneRenderer::set_ghost(const SatellitePose& pose) {
 
 void SceneRenderer::clear_ghost() { impl_->ghost.clear(); }
 
-void SceneRenderer::set_box(const Vector3d& c, const Matrix3d& R, const Vector3d& half) {
+void SceneRenderer::set_box(const Vector3d& c, const Matrix3d& R, const Vector3d& half, BoxKind kind) {
   if (!c.allFinite() || !R.allFinite() || !half.allFinite())
     throw std::invalid_argument("render: the box pose or size is not finite");
   mjtNum size[3] = {half.x(), half.y(), half.z()};
@@ -460,16 +462,19 @@ void SceneRenderer::set_box(const Vector3d& c, const Matrix3d& R, const Vector3d
   mjtNum mat[9];
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) mat[3 * i + j] = R(i, j);  // row-major
-  const float rgba[4] = {0.85f, 0.55f, 0.2f, 1.0f};
-  mjvGeom& g = impl_->box;
+  const float target_rgba[4] = {0.85f, 0.55f, 0.2f, 1.0f};
+  const float mockup_rgba[4] = {0.6f, 0.6f, 0.3f, 1.0f};  // the test-bed scene's mock-up geom
+  const float* rgba = kind == BoxKind::Mockup ? mockup_rgba : target_rgba;
+  const auto b = static_cast<std::size_t>(kind);
+  mjvGeom& g = impl_->box[b];
   mjv_initGeom(&g, mjGEOM_BOX, size, pos, mat, rgba);
   g.objtype = mjOBJ_UNKNOWN;
   g.objid = -1;
   g.segid = -1;
-  impl_->box_visible = true;
+  impl_->box_visible[b] = true;
 }
 
-void SceneRenderer::clear_box() { impl_->box_visible = false; }
+void SceneRenderer::clear_box(BoxKind kind) { impl_->box_visible[static_cast<std::size_t>(kind)] = false; }
 
 Vector3d SceneRenderer::arm_base() const {
   const mjModel* m = impl_->mj.model();

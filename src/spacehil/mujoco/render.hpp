@@ -70,6 +70,8 @@ struct CameraView {
 };
 
 enum class SceneKind { Testbed, Satellite };
+// The boxes a scene can draw besides the robot: a capture's target, an emulation's mock-up.
+enum class BoxKind : std::size_t { Target = 0, Mockup = 1 };
 
 struct RenderOptions {
   int width = 640;  // pixels, 1..4096
@@ -119,10 +121,11 @@ class SceneRenderer {
   void set_ghost(const SatellitePose& pose);
   void clear_ghost();
   // A box drawn in every later frame at a pose in the scene's world frame (a capture's target,
-  // docs/capture.md); clear_box() removes it. Hidden with the robot (render(robot = false)).
+  // docs/capture.md, or an emulation's contact mock-up, docs/emulation.md: one of each kind);
+  // clear_box() removes it. Hidden with the robot (render(robot = false)).
   void set_box(const Vector3d& center_world, const Matrix3d& R_world_box,
-               const Vector3d& half_extents);
-  void clear_box();
+               const Vector3d& half_extents, BoxKind kind = BoxKind::Target);
+  void clear_box(BoxKind kind = BoxKind::Target);
 
   // World positions of the arm's base frame and of the end-effector site in the current
   // configuration (for the choice of viewpoint).

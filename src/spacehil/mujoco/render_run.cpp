@@ -25,6 +25,7 @@
 #include "spacehil/io/scenario_yaml.hpp"
 #include "spacehil/model/error.hpp"
 #include "spacehil/runtime/capture.hpp"
+#include "spacehil/runtime/emulation_mockup.hpp"
 
 extern char** environ;
 
@@ -334,12 +335,54 @@ void set_configuration(SceneRenderer& r, const Track& track, double t) {
 // Where the target box goes in a scene's world: the inertial frame itself in the satellite
 // scene; in the test-bed's, the target's pose relative to the arm base (as the model says),
 // with the base at the test-bed's origin and mounting.
+// An emulation's contact mock-up (docs/emulation.md): fixed to the arm base, or the free body
+// of a moving one, which the scenario alone determines (its motion needs no log columns). The
+// test-bed saw a moving one `delay` late (the command delay, as the emulated joints it was sent).
+struct MockupView {
+  bool on = false;
+  ContactMockup mockup;
+  FreeBody body0;
+  double delay = 0.0;  // s
+};
+
 struct TargetView {
   bool on = false;
   Vector3d half_extents = Vector3d::Zero();
   Satellite satellite;  // its mounting of the arm base
   Matrix3d R_world_base = Matrix3d::Identity();
+  MockupView mockup;
 };
+
+// The mock-up's pose in the scene's world at time t (false: none to draw).
+bool mockup_in_scene(const SceneRenderer& r, const Track& track, double t, const TargetView& tv,
+                     Vector3d& c, Matrix3d& R) {
+  const MockupView& mv = tv.mockup;
+  if (!mv.on) return false;
+  const bool testbed = r.kind() == SceneKind::Testbed;
+  Matrix3d R_base_box = mv.mockup.R_base_box;
+  Vector3d c_base = mv.mockup.center_base;
+  if (mv.mockup.moving) {
+    const double tb = testbed ? std::max(track.start(), t - mv.delay) : t;
+    FreeBody body = mv.body0;
+    body.advance(tb - track.start());
+    const MockupMotion m = mockup_in_inertial(body);
+    if (!testbed) {
+      c = m.r;
+      R = m.R;
+      return true;
+    }
+    target_in_base(tv.satellite, track.pose(tb), m.r, m.R, R_base_box, c_base);
+  } else if (!testbed) {
+    const SatellitePose p = track.pose(t);
+    const Matrix3d R_ine_base = p.R_ine_sat * tv.satellite.R_sat_base;
+    c = p.r_s_ine + p.R_ine_sat * tv.satellite.r_q_sat + R_ine_base * c_base;
+    R = R_ine_base * R_base_box;
+    return true;
+  }
+  c = tv.R_world_base * c_base;
+  R = tv.R_world_base * R_base_box;
+  return true;
+}
 
 // The target's pose in the scene's world at time t (false: none to draw).
 bool target_in_scene(const SceneRenderer& r, const Track& track, double t, const TargetView& tv,
@@ -360,6 +403,7 @@ void place_target(SceneRenderer& r, const Track& track, double t, const TargetVi
   Vector3d r_t;
   Matrix3d R_t;
   if (target_in_scene(r, track, t, tv, r_t, R_t)) r.set_box(r_t, R_t, tv.half_extents);
+  if (mockup_in_scene(r, track, t, tv, r_t, R_t)) r.set_box(r_t, R_t, tv.mockup.mockup.half_extents, BoxKind::Mockup);
 }
 
 // The frames of every scene at time t, in row order (test-bed first).
@@ -390,6 +434,8 @@ void frame_scene(SceneRenderer& r, const Track& track, const std::vector<double>
       for (int c = 0; c < 8; ++c)
         pts.push_back(r_t + h * Vector3d(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1));
     }
+    // (Not the mock-up: a contact partner sits at the arm's reach, and the camera keeps the
+    // framing of the same run without it.)
     Vector3d d = r.end_effector() - r.arm_base();
     d.z() = 0.0;
     if (d.norm() > 1e-6) reach += d.normalized();
@@ -487,6 +533,16 @@ RunRenderResult render_run(const RunRenderRequest& rq, const RunRenderProgress& 
   target_view.half_extents = sc.target_body.half_extents;
   target_view.satellite = sc.system.satellite;
   target_view.R_world_base = sc.testbed.R_world_base;
+  if (sc.testbed.mockup.enabled && sc.emulation.enabled) {
+    MockupView& mv = target_view.mockup;
+    mv.on = true;
+    mv.mockup = sc.testbed.mockup;
+    mv.delay = sc.emulation.command_delay_cycles * sc.control_period;
+    if (mv.mockup.moving) {
+      mv.body0 = mockup_free_body(mv.mockup, sc.system.satellite, sc.satellite_initial);
+      track.emplace(log, true);  // the test-bed scene needs the satellite's pose too
+    }
+  }
   std::vector<Scene> scenes;
   // The camera is fixed for the run and frames the robot over the whole log (every record would
   // be overkill: ~400 samples catch the swept volume), so the frames compare like photographs.
