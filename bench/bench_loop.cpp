@@ -45,13 +45,16 @@ BENCHMARK(BM_ModelPlantIteration);
 // One cycle of the microgravity emulation (runtime/emulation.hpp): the external torque from
 // the measured torques (full inverse dynamics of the ground arm), the Jacobian-transpose space
 // controller, eq. 4 of the free-floating system over 1 ms (RK4: four forward dynamics), the
-// passivity observer and the robot's next setpoint. substeps = state.range(0).
-void BM_EmulationStep(benchmark::State& st) {
+// passivity observer and the robot's next setpoint.
+Scenario emulation_bench_scenario() {
   Scenario sc = paper_scenario_default();
   sc.emulation.enabled = true;
   sc.emulation.controller = EmulationController::JacobianTranspose;
   sc.emulation.passivity = PassivityMode::ObserverController;
-  sc.emulation.substeps = static_cast<int>(st.range(0));
+  return sc;
+}
+
+void emulation_cycles(benchmark::State& st, const Scenario& sc) {
   Emulation emu(sc, 0.001);
   emu.reset(sc.satellite_initial, sc.theta_initial);
   RobotState robot;
@@ -75,7 +78,34 @@ void BM_EmulationStep(benchmark::State& st) {
     benchmark::DoNotOptimize(ctrl.dtheta_desired);
   }
 }
+
+// substeps = state.range(0).
+void BM_EmulationStep(benchmark::State& st) {
+  Scenario sc = emulation_bench_scenario();
+  sc.emulation.substeps = static_cast<int>(st.range(0));
+  emulation_cycles(st, sc);
+}
 BENCHMARK(BM_EmulationStep)->Arg(1)->Arg(4);
+
+// The same cycle (one RK4 step) with what a contact adds: 1, the contact predictor estimating
+// the stiffness online (its threshold at zero, so every cycle records, estimates and predicts:
+// two forward kinematics and Jacobians of the ground arm, two 6x6 solves); 2, a moving mock-up
+// (its free body advanced, its pose relative to the base) and the satellite's reaction (a 6x6
+// solve).
+void BM_EmulationContactStep(benchmark::State& st) {
+  Scenario sc = emulation_bench_scenario();
+  if (st.range(0) == 1) {
+    sc.emulation.predictor = true;
+    sc.emulation.predictor_min_force = 1e-12;
+  } else {
+    sc.testbed.mockup.enabled = true;
+    sc.testbed.mockup.moving = true;
+    sc.testbed.mockup.velocity_base = Vector3d(0.0, 0.0, 0.02);
+    sc.testbed.mockup.omega_base = Vector3d(0.05, 0.0, 0.17);
+  }
+  emulation_cycles(st, sc);
+}
+BENCHMARK(BM_EmulationContactStep)->Arg(1)->Arg(2);
 
 void BM_ControllerOnly(benchmark::State& st) {
   BenchStates s;
