@@ -52,13 +52,18 @@ struct Agreement {
   double max_satellite = 0.0;  // m, satellite CoM
   double peak_force = 0.0;     // N, pure
   double satellite_travel = 0.0;  // m, pure, from the start
+  double t_max_ee = 0.0;          // s
+  double final_ee = 0.0;          // m
 };
 
 Agreement agreement(const test::LoggedRun& r, const std::vector<EmulationReferenceSample>& ref) {
   Agreement a;
   const std::size_t m = std::min(r.log.size(), ref.size());
   for (std::size_t k = 0; k < m; ++k) {
-    a.max_ee = std::max(a.max_ee, (v3(r.log[k].r_ee_ine) - ref[k].r_ee_ine).norm());
+    const double e = (v3(r.log[k].r_ee_ine) - ref[k].r_ee_ine).norm();
+    if (e > a.max_ee) a.t_max_ee = r.log[k].t;
+    a.max_ee = std::max(a.max_ee, e);
+    a.final_ee = e;
     a.max_satellite = std::max(a.max_satellite, (v3(r.log[k].r_s_ine) - ref[k].r_s_ine).norm());
     a.peak_force = std::max(a.peak_force, ref[k].normal_force);
     a.satellite_travel = std::max(a.satellite_travel, (ref[k].r_s_ine - ref.front().r_s_ine).norm());
@@ -135,6 +140,19 @@ TEST(EmulationTestbed, MovingMockupAgreesWithThePureSimulation) {
   EXPECT_LT(a.max_ee, 1.0e-3);
   EXPECT_LT(a.max_satellite, 0.5e-3);
   EXPECT_GT(an.max_satellite, 3.0 * a.max_satellite);
+  // 5 ms on each path (the second check): the mock-up reaches the robot as late as the
+  // emulated joints, so the geometry stays consistent and only the force's lag remains: as with
+  // the fixed mock-up (2.3 mm) the rebound starts 10 ms later, from a harder impact here (the box
+  // comes up to meet the tip): 4.1 mm measured, 0.7 mm at the end.
+  Scenario delayed = sc;
+  delayed.emulation.sensing_delay_cycles = delayed.emulation.command_delay_cycles = 5;
+  const test::LoggedRun r5 = on_testbed(delayed);
+  ASSERT_EQ(r5.summary.status, RunStatus::Completed) << r5.summary.message;
+  const Agreement a5 = agreement(r5, ref);
+  std::printf("moving mock-up, 5 ms on each path: max ee error %.3f mm at %.3f s (delay 0: %.3f s), final %.3f mm "
+              "(delay 0: %.3f mm), satellite %.3f mm\n",
+              a5.max_ee * 1e3, a5.t_max_ee, a.t_max_ee, a5.final_ee * 1e3, a.final_ee * 1e3, a5.max_satellite * 1e3);
+  EXPECT_LT(a5.max_ee, 5e-3);
 }
 
 // Friction: the tip pressed onto the box and pulled sideways slides along its face. In the pure
