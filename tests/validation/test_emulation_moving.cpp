@@ -189,6 +189,22 @@ TEST(EmulationTestbed, SlidingContactWithFrictionAgreesWithThePureSimulation) {
   EXPECT_LE(worst_ratio, mu * (1.0 + 1e-9));
   EXPECT_LT(a.max_ee, 1.0e-3);
   EXPECT_LT(slide, slide0 - 2e-3);
+  Scenario delayed = sc;
+  delayed.emulation.sensing_delay_cycles = delayed.emulation.command_delay_cycles = 5;
+  const test::LoggedRun r5 = on_testbed(delayed);
+  ASSERT_EQ(r5.summary.status, RunStatus::Completed) << r5.summary.message;
+  const Agreement a5 = agreement(r5, ref);
+  // At 5 ms the tip comes to rest elsewhere on the face: once the controller's pull K e no longer
+  // overcomes mu f_n, every point of a band of width mu f_n / K is a rest point, and where the
+  // slide ends depends on its history. The tolerance is that band (a real stick-slip contact's
+  // own indeterminacy), not the 1 mm of the frictionless contact.
+  const double band = mu * ref.back().normal_force / sc.emulation.K_position;
+  std::printf("friction, 5 ms on each path: max ee error %.3f mm at %.3f s, final %.3f mm; rest band mu f_n / K "
+              "%.1f mm\n",
+              a5.max_ee * 1e3, a5.t_max_ee, a5.final_ee * 1e3, band * 1e3);
+  std::printf("  pure at the end: f_t %.3f N, mu f_n %.3f N, tip speed %.2e m/s\n", ref.back().tangential_force,
+              mu * ref.back().normal_force, (ref.back().r_ee_ine - ref[ref.size() - 2].r_ee_ine).norm() / sc.control_period);
+  EXPECT_LT(a5.max_ee, 0.5 * band);
 }
 
 // The cycles with a moving mock-up (friction, a command delay) and with the contact predictor
