@@ -207,8 +207,9 @@ TEST(EmulationTestbed, SlidingContactWithFrictionAgreesWithThePureSimulation) {
   EXPECT_LT(a5.max_ee, 0.5 * band);
 }
 
-// The cycles with a moving mock-up (friction, a command delay) and with the contact predictor
-// (online estimate, with the passivity controller): no heap use per cycle.
+// The cycles with a moving mock-up (friction, a command delay, the predictor following it) and
+// with the contact predictor (online estimate, with the passivity controller): no heap use per
+// cycle.
 TEST(EmulationTestbed, MovingMockupAndPredictorCyclesAllocateNothing) {
   ASSERT_TRUE(test::allocation_counter_works());
   for (const char* name : {"contact_moving.yaml", "contact_delay25_predictor.yaml"}) {
@@ -218,6 +219,7 @@ TEST(EmulationTestbed, MovingMockupAndPredictorCyclesAllocateNothing) {
     for (std::size_t i = 0; i < counted.size(); ++i) {
       Scenario sc = shipped(name, durations[i]);
       sc.testbed.mockup.friction = 0.3;
+      sc.emulation.predictor = true;
       if (sc.testbed.mockup.moving) sc.emulation.command_delay_cycles = 5;
       else sc.emulation.passivity = PassivityMode::ObserverController;
       EXPECT_EQ(on_testbed(sc, &counted[i]).summary.status, RunStatus::Completed);
@@ -316,6 +318,40 @@ TEST(EmulationTestbed, ContactPredictorBoundsTheDelayedContactCloserToThePureSim
   EXPECT_LT(both.rms_ee, 0.6 * pc.rms_ee);
   // The online estimate finds the mock-up's stiffness (the robot sees it through its servo).
   EXPECT_NEAR(online.stiffness, base.testbed.mockup.stiffness, 0.05 * base.testbed.mockup.stiffness);
+}
+
+// The predictor with the moving mock-up at 25 ms on each path: the point under the tip moves with
+// the box between the measurement and now, and the prediction follows it.
+TEST(EmulationTestbed, ContactPredictorFollowsAMovingMockup) {
+  Scenario base = shipped("contact_moving.yaml", 3.0);
+  base.emulation.sensing_delay_cycles = base.emulation.command_delay_cycles = 25;
+  const std::vector<EmulationReferenceSample> ref = simulate_emulation_reference(base);
+  auto with = [&](PassivityMode pc, bool predictor) {
+    Scenario sc = base;
+    sc.emulation.passivity = pc;
+    sc.emulation.predictor = predictor;
+    return delay_case(sc, ref);
+  };
+  const DelayCase naive = with(PassivityMode::Observer, false), pc = with(PassivityMode::ObserverController, false);
+  const DelayCase predicted = with(PassivityMode::Observer, true), both = with(PassivityMode::ObserverController, true);
+  for (const auto& [name, c] : {std::pair{"naive", naive}, {"passivity", pc}, {"predictor", predicted},
+                                {"predictor + passivity", both}})
+    std::printf("moving, 25 ms %-21s: kinetic energy peak %.2e J, last 0.5 s %.2e J (pure peak %.2e J); ee vs "
+                "pure max %.2f mm, rms %.3f mm, final %.3f mm; stiffness %.0f N/m\n",
+                name, c.overall_peak, c.last_peak, c.pure_peak, c.max_ee * 1e3, c.rms_ee * 1e3, c.final_ee * 1e3,
+                c.stiffness);
+  for (const DelayCase* c : {&naive, &pc, &predicted, &both}) EXPECT_EQ(c->status, RunStatus::Completed);
+  // The naive run and the passivity controller end centimetres off (the controller's damper,
+  // mass-proportional on the whole q_v, also takes out the drift the push gave the servicer: it
+  // is built for zero momentum); the predictor follows the pure simulation within millimetres,
+  // with its kinetic energy, and finds the stiffness in the box's own frame.
+  EXPECT_GT(naive.max_ee, 0.02);
+  EXPECT_GT(pc.final_ee, 0.02);
+  EXPECT_LT(predicted.max_ee, 0.2 * naive.max_ee);
+  EXPECT_LT(predicted.rms_ee, 0.2 * pc.rms_ee);
+  EXPECT_LT(predicted.final_ee, 2e-3);
+  EXPECT_LT(predicted.overall_peak, 1.1 * predicted.pure_peak);
+  EXPECT_NEAR(predicted.stiffness, base.testbed.mockup.stiffness, 0.05 * base.testbed.mockup.stiffness);
 }
 
 // The new keys survive the log's scenario text (scenario_to_yaml, reloaded), and bad ones are

@@ -232,14 +232,18 @@ bool Emulation::step(const RobotState& robot, const EndEffectorTarget& target,
     work_environment_ += cyc_.tau_ext.dot(robot.theta_measured - theta_robot_prev_);
   theta_robot_prev_ = robot.theta_measured;
   tau_ring_[slot(k)] = cyc_.tau_ext;
-  // The robot's joints the estimate is of (Dynamics: t_{k-1}), for the predictor.
+  // The moving mock-up, where the robot is to see it (the state at t_k, command-delayed).
+  mockup_.step(pose_, q_v_.head<6>());
+  // The robot's joints the estimate is of (Dynamics: t_{k-1}), and the mock-up it saw then, for
+  // the predictor.
+  const std::int64_t k_est = opt_.compensation == GravityCompensation::Dynamics && k > 0 ? k - 1 : k;
   if (predictor_.enabled())
-    predictor_.record(k_, theta_meas_[static_cast<std::size_t>(
-                              (opt_.compensation == GravityCompensation::Dynamics && k > 0 ? k - 1 : k) % 3)],
-                      cyc_.tau_ext);
+    predictor_.record(k_, theta_meas_[static_cast<std::size_t>(k_est % 3)], cyc_.tau_ext,
+                      mockup_.enabled() ? &mockup_.seen_by_robot(static_cast<std::uint64_t>(k_est)) : nullptr);
   if (k >= opt_.sensing_delay_cycles) {
     cyc_.tau_ext_applied = tau_ring_[slot(k - opt_.sensing_delay_cycles)];
-    predictor_.predict(static_cast<std::uint64_t>(k - opt_.sensing_delay_cycles), theta_, cyc_.tau_ext_applied);
+    predictor_.predict(static_cast<std::uint64_t>(k - opt_.sensing_delay_cycles), theta_, cyc_.tau_ext_applied,
+                       mockup_.enabled() ? &mockup_.at(k_) : nullptr);
   } else {
     cyc_.tau_ext_applied.setZero(n);
   }
@@ -264,9 +268,7 @@ bool Emulation::step(const RobotState& robot, const EndEffectorTarget& target,
   cyc_.tau_pc.setZero(n);
   cyc_.alpha_pc = 0.0;
 
-  // The moving mock-up, where the robot is to see it (the state at t_k, command-delayed).
   const Vector6d v_sat_before = q_v_.head<6>();
-  mockup_.step(pose_, v_sat_before);
   cyc_.work_satellite = work_satellite_;
 
   // 3. Eq. 4 over the period under the held torques; a force on the satellite only from a

@@ -73,6 +73,11 @@ void EmulatedMockup::reset() {
   k_ = 0;
 }
 
+const MockupMotion& EmulatedMockup::seen_by_robot(std::uint64_t i) const {
+  const auto d = static_cast<std::uint64_t>(std::max(0, sc_.emulation.command_delay_cycles));
+  return at(i >= d ? i - d : 0);
+}
+
 void EmulatedMockup::step(const SatellitePose& pose, const Vector6d& v_satellite) {
   if (!enabled_) return;
   const auto slot = [](std::uint64_t k) { return static_cast<std::size_t>(k % kRing); };

@@ -63,6 +63,12 @@ class EmulatedMockup {
   // see from now on, `command_delay_cycles` behind, as the emulated joints it is sent.
   void step(const SatellitePose& pose, const Vector6d& v_satellite);
   const MockupMotion& sent() const { return sent_; }
+  // The motion relative to the emulated base recorded at measurement i (<= the latest step's,
+  // and within the delay ring), and the one the robot saw at its own time t_i (i minus the
+  // command delay).
+  const MockupMotion& at(std::uint64_t i) const { return ring_[static_cast<std::size_t>(i % kRing)]; }
+  const MockupMotion& seen_by_robot(std::uint64_t i) const;
+  std::uint64_t steps() const { return k_; }
   const FreeBody& body() const { return body_; }
 
  private:

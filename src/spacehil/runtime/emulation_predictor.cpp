@@ -46,12 +46,23 @@ void ContactPredictor::wrench_and_position(const VectorJ& theta, const VectorJ& 
   x = data_.ee[ee_].r_ee_ine;  // the ground model's world: the robot base is fixed in it
 }
 
-void ContactPredictor::record(std::uint64_t k, const VectorJ& theta_robot, const VectorJ& tau_ext) {
+void ContactPredictor::record(std::uint64_t k, const VectorJ& theta_robot, const VectorJ& tau_ext,
+                              const MockupMotion* partner) {
   if (!enabled_) return;
   const std::size_t s = ring_slot(k);
   theta_ring_[s] = theta_robot;
+  if (partner != nullptr) partner_ring_[s] = *partner;
   wrench_and_position(theta_robot, tau_ext, w_ring_[s], x_ring_[s]);
-  if (k_given_ <= 0.0) estimate(w_ring_[s], x_ring_[s]);
+  if (k_given_ > 0.0) return;
+  if (partner == nullptr) {
+    estimate(w_ring_[s], x_ring_[s]);
+    return;
+  }
+  // A moving partner: in its own frame the surface stands still, so the regression's offset does.
+  const Matrix3d R_box_world = partner->R.transpose() * ground_.R_ine_base.transpose();
+  Vector6d w_box;
+  w_box << R_box_world * w_ring_[s].head<3>(), R_box_world * w_ring_[s].tail<3>();
+  estimate(w_box, R_box_world * x_ring_[s] - partner->R.transpose() * partner->r);
 }
 
 void ContactPredictor::estimate(const Vector6d& w, const Vector3d& x) {
@@ -73,7 +84,7 @@ void ContactPredictor::estimate(const Vector6d& w, const Vector3d& x) {
   ++samples_;
 }
 
-void ContactPredictor::predict(std::uint64_t j, const VectorJ& theta_now, VectorJ& tau) {
+void ContactPredictor::predict(std::uint64_t j, const VectorJ& theta_now, VectorJ& tau, const MockupMotion* partner) {
   if (!enabled_) return;
   const double k = stiffness();
   const std::size_t s = ring_slot(j);
@@ -84,7 +95,16 @@ void ContactPredictor::predict(std::uint64_t j, const VectorJ& theta_now, Vector
   forward_kinematics(ground_, data_, theta_now);
   compute_jacobians(data_);
   const Vector3d& x_now = data_.ee[ee_].r_ee_ine;
-  const double df = k * n.dot(x_ring_[s] - x_now);
+  Vector3d x_then = x_ring_[s];
+  if (partner != nullptr) {
+    // The box-fixed point at x_then, carried from the box's pose then to now (base frame, in the
+    // ground model's world axes: the base at its origin).
+    const Matrix3d& R_wb = ground_.R_ine_base;
+    const MockupMotion& p0 = partner_ring_[s];
+    const Vector3d local = p0.R.transpose() * (R_wb.transpose() * x_then - p0.r);
+    x_then = R_wb * (partner->R * local + partner->r);
+  }
+  const double df = k * n.dot(x_then - x_now);
   Vector6d dw = Vector6d::Zero();
   if (f + df > 0.0)
     dw.head<3>() = df * n;

@@ -3,7 +3,7 @@
 // the second stabilising scheme beside the passivity controller. The measured external torque
 // reaches the model late (the sensing delay) and was measured on a robot that followed the
 // emulated joints of earlier still (the command delay, the loop's own periods, the servo's lag).
-// With a contact partner fixed to the base, a contact is, to first order, a spring of stiffness k
+// A contact is, to first order, a spring of stiffness k
 // along its normal n, so the force at the emulated arm's configuration NOW follows from the one
 // measured at the robot's configuration THEN:
 //   f_now = f_then + k n n^T (x_then - x_now),   f = [f; m] the end effector's contact wrench,
@@ -11,17 +11,21 @@
 // and of the emulated joints now, n = f_then / |f_then|, and no pull (n . f_now >= 0). The model
 // gets J(theta_now)^T of that wrench. The delayed spring whose force lags the penetration (and
 // so gives more back on the way out than it took on the way in) becomes a spring without lag.
-// Smith (1957) for the delay, Mitra & Niemeyer's model-mediated teleoperation (2008) for a
+// A moving partner (a moving mock-up) carries the point under the tip along: x_then is moved
+// with the box from its pose then to its pose now (both relative to the base) before the
+// difference is taken. Smith (1957) for the delay, Mitra & Niemeyer's model-mediated teleoperation (2008) for a
 // contact model with an identified stiffness in place of the delayed force.
 //
 // k is given (measured beforehand: `predictor_stiffness_N_m`) or estimated online from the
 // robot's own contact, by recursive least squares with forgetting on
 //   |f| = c + k (-n . x) + b (-n . v)   (stiffness, damping and the surface's offset),
-// over the samples in contact. Everything is preallocated: no heap use per cycle.
+// over the samples in contact (x and n in a moving partner's own frame, where its surface stands
+// still). Everything is preallocated: no heap use per cycle.
 #include <array>
 #include <cstdint>
 
 #include "spacehil/model/data.hpp"
+#include "spacehil/runtime/emulation_mockup.hpp"
 #include "spacehil/scenario/scenario.hpp"
 
 namespace spacehil {
@@ -35,11 +39,16 @@ class ContactPredictor {
   void reset();
   // At cycle k: the external torque estimate of this cycle and the robot's measured joints it
   // belongs to (the instant the estimate is of).
-  void record(std::uint64_t k, const VectorJ& theta_robot, const VectorJ& tau_ext);
+  // partner: a moving mock-up's motion relative to the base as the robot saw it then (nullptr:
+  // a partner fixed to the base).
+  void record(std::uint64_t k, const VectorJ& theta_robot, const VectorJ& tau_ext,
+              const MockupMotion* partner = nullptr);
   // The torque the model is to get at cycle k with the emulated joints theta_now: the estimate
   // of cycle j (k minus the sensing delay) carried to theta_now. tau: in tau_ext of cycle j,
   // out the prediction.
-  void predict(std::uint64_t j, const VectorJ& theta_now, VectorJ& tau);
+  // partner: a moving mock-up's motion relative to the emulated base now: the point of the box
+  // under the tip then has moved with it, and the penetration with that.
+  void predict(std::uint64_t j, const VectorJ& theta_now, VectorJ& tau, const MockupMotion* partner = nullptr);
   double stiffness() const;         // N/m, in use (given or estimated; 0 before an estimate)
   double estimated_damping() const { return theta_[2]; }  // N s/m
   std::uint64_t contact_samples() const { return samples_; }
@@ -61,6 +70,7 @@ class ContactPredictor {
   // Wrench and position at each recorded cycle.
   std::array<Vector6d, kRing> w_ring_{};
   std::array<Vector3d, kRing> x_ring_{};
+  std::array<MockupMotion, kRing> partner_ring_{};  // base frame
   // Recursive least squares of [c, k, b].
   Eigen::Vector3d theta_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d P_ = Eigen::Matrix3d::Identity();
