@@ -3,18 +3,19 @@
 // the second stabilising scheme beside the passivity controller. The measured external torque
 // reaches the model late (the sensing delay) and was measured on a robot that followed the
 // emulated joints of earlier still (the command delay, the loop's own periods, the servo's lag).
-// A contact is, to first order, a spring of stiffness k
-// along its normal n, so the force at the emulated arm's configuration NOW follows from the one
-// measured at the robot's configuration THEN:
+// A contact is, to first order, a spring of stiffness k along its normal n, so the force at the
+// emulated arm's configuration NOW follows from the one measured at the robot's configuration
+// THEN:
 //   f_now = f_then + k n n^T (x_then - x_now),   f = [f; m] the end effector's contact wrench,
 // x the end effector's position (base frame) of the robot's measured joints at the measurement
 // and of the emulated joints now, n = f_then / |f_then|, and no pull (n . f_now >= 0). The model
-// gets J(theta_now)^T of that wrench. The delayed spring whose force lags the penetration (and
-// so gives more back on the way out than it took on the way in) becomes a spring without lag.
-// A moving partner (a moving mock-up) carries the point under the tip along: x_then is moved
-// with the box from its pose then to its pose now (both relative to the base) before the
-// difference is taken. Smith (1957) for the delay, Mitra & Niemeyer's model-mediated teleoperation (2008) for a
-// contact model with an identified stiffness in place of the delayed force.
+// gets tau_then + J(theta_now)^T (f_now - f_then). The delayed spring whose force lags the
+// penetration (and so gives more back on the way out than it took on the way in) becomes a
+// spring without lag. A moving partner (a moving mock-up) carries the point under the tip
+// along: x_then is moved with the box from its pose then to its pose now (both relative to the
+// base) before the difference is taken. Smith (1957) for the delay, Mitra & Niemeyer's
+// model-mediated teleoperation (2008) for a contact model with an identified stiffness in place
+// of the delayed force.
 //
 // k is given (measured beforehand: `predictor_stiffness_N_m`) or estimated online from the
 // robot's own contact, by recursive least squares with forgetting on
