@@ -40,6 +40,12 @@ add_test(NAME report.python COMMAND ${SPACEHIL_PYTHON} -m unittest -v test_repor
   WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/report)
 set_tests_properties(report.python PROPERTIES TIMEOUT 300
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;SPACEHIL_CLI=$<TARGET_FILE:spacehil>;SPACEHIL_PYTHON=${SPACEHIL_PYTHON};MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
+# Every end effector of a multi-arm run (scenarios/two_arm_servicer.yaml): the log against the
+# URDF's own forward kinematics (numpy), validation and report per end effector.
+add_test(NAME report.end_effectors COMMAND ${SPACEHIL_PYTHON} -m unittest -v test_end_effectors
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/report)
+set_tests_properties(report.end_effectors PROPERTIES TIMEOUT 300
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;SPACEHIL_CLI=$<TARGET_FILE:spacehil>;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
 add_test(NAME report.campaign COMMAND ${SPACEHIL_PYTHON} -m unittest -v test_campaign_report
   WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/report)
 set_tests_properties(report.campaign PROPERTIES TIMEOUT 120

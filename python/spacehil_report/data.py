@@ -45,6 +45,18 @@ FAULT_LONG_ITERATION = 4
 FAULT_DEADLINE_MISS = 8
 
 
+# Every end effector of a system with several (3 columns each, in the order of the log's
+# end_effectors attribute); absent from logs of one end effector and from older logs.
+END_EFFECTOR_DATASETS = ("r_ees_ine", "Theta_ees_ine", "r_ees_desired_ine",
+                         "Theta_ees_desired_ine")
+
+
+def end_effector_names(attrs):
+    """The end effectors a file names in its end_effectors attribute (several, or none)."""
+    names = attrs.get("end_effectors", "")
+    return [n for n in str(names).split(",") if n] if names else []
+
+
 @dataclass
 class Log:
     path: str
@@ -55,6 +67,16 @@ class Log:
     def n_joints(self):
         return self.data["theta_measured"].shape[1]
 
+    @property
+    def end_effectors(self):
+        """Names of the end effectors in END_EFFECTOR_DATASETS ([] when not logged)."""
+        return end_effector_names(self.attrs) if "r_ees_ine" in self.data else []
+
+    def end_effector(self, name, dataset):
+        """N x 3 block of a per-end-effector dataset (r_ees_ine, ...) for one end effector."""
+        k = self.end_effectors.index(name)
+        return self.data[dataset][:, 3 * k:3 * k + 3]
+
 
 @dataclass
 class Validation:
@@ -62,6 +84,7 @@ class Validation:
     attrs: dict
     summary: dict         # parsed summary_json
     data: dict            # "/group/.../name" -> array, as in docs/validation_h5.md
+    end_effectors: list = None  # names under .../end_effectors/ (a system with several)
 
     def has(self, name):
         return name in self.data
@@ -84,6 +107,10 @@ def load_log(path):
         data["faults"] = h5.array("faults", ("N",), dtype=np.uint32)
         data["columns"] = {name: _columns(h5, name) for name in LOG_DATASETS}
         attrs = h5.attrs()
+        names = end_effector_names(attrs)
+        if len(names) > 1:
+            for name in END_EFFECTOR_DATASETS:
+                data[name] = h5.array(name, ("N", 3 * len(names)))
         if "scenario_yaml" not in attrs:
             h5.fail("root attribute scenario_yaml is missing")
         if data["t"].size < 2 or np.any(np.diff(data["t"]) < 0):
@@ -150,6 +177,18 @@ def _polynomial_simulation_datasets():
     return spec
 
 
+def _end_effector_datasets(names, polynomial):
+    """Every end effector's pose in each simulation group (a system with several)."""
+    spec = {}
+    for g, k in [("/free_floating", "K")] + ([(POLYNOMIAL_SIMULATION, "KP")] if polynomial else []):
+        for name in names:
+            for kind in ("sim", "hil", "diff"):
+                for q in ("r_ee_ine", "Theta_ee_ine"):
+                    spec[f"{g}/{kind}/end_effectors/{name}/{q}"] = (k, 3)
+            spec[f"{g}/diff/end_effectors/{name}/ee_rotation_angle"] = (k,)
+    return spec
+
+
 def load_validation(path, log):
     """The validation file, checked against the contract and against the log it came from."""
     dims = {"N": log.data["t"].size, "J": log.n_joints}
@@ -171,10 +210,14 @@ def load_validation(path, log):
             # Optional as a whole, complete when present.
             for name, shape in _polynomial_simulation_datasets().items():
                 data[name] = h5.array(name, shape)
+        for name, shape in _end_effector_datasets(end_effector_names(attrs),
+                                                  h5.has(f"{POLYNOMIAL_SIMULATION}/t")).items():
+            data[name] = h5.array(name, shape)
         if not np.allclose(data["/approximation/t"], log.data["t"], rtol=0, atol=1e-9):
             h5.fail(f"/approximation/t differs from the log's t: made from another log "
                     f"than {log.path}?")
-        return Validation(path=str(path), attrs=attrs, summary=summary, data=data)
+        return Validation(path=str(path), attrs=attrs, summary=summary, data=data,
+                          end_effectors=end_effector_names(attrs))
 
 
 def _summary(h5, attrs):

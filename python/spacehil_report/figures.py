@@ -94,15 +94,16 @@ def _unwrapped(values):
 
 
 def _pose_figure(ctx, who, r_name, theta_name, desired):
+    """desired: (r N x 3, Theta N x 3) at the log's times, or None."""
     v, d = ctx.val.data, ctx.log.data
     t = v["/free_floating/t"]
     pos = [(t, v[f"/free_floating/hil/{r_name}"], "HIL (model plant in the loop)", "hil"),
            (t, v[f"/free_floating/sim/{r_name}"], "open-loop free-floating simulation", "sim")]
     att = [(t, _unwrapped(v[f"/free_floating/hil/{theta_name}"]), pos[0][2], "hil"),
            (t, _unwrapped(v[f"/free_floating/sim/{theta_name}"]), pos[1][2], "sim")]
-    if desired:
-        pos.append((d["t"], d["r_ee_desired_ine"], "desired", "desired"))
-        att.append((d["t"], _unwrapped(d["Theta_ee_desired_ine"]), "desired", "desired"))
+    if desired is not None:
+        pos.append((d["t"], desired[0], "desired", "desired"))
+        att.append((d["t"], _unwrapped(desired[1]), "desired", "desired"))
     panels = _interleave(_component_panels(who, "m", pos, XYZ),
                          _component_panels(who, "rad", att, EULER_LABELS))
     turn = "attitude" if who == "satellite" else "orientation"
@@ -143,7 +144,9 @@ def _difference_figure(ctx, who, r_name, theta_name, angle_name):
 
 
 def fig10_ee_pose(ctx):
-    return _pose_figure(ctx, "end-effector", "r_ee_ine", "Theta_ee_ine", desired=True)
+    d = ctx.log.data
+    return _pose_figure(ctx, "end-effector", "r_ee_ine", "Theta_ee_ine",
+                        desired=(d["r_ee_desired_ine"], d["Theta_ee_desired_ine"]))
 
 
 def fig11_ee_pose_differences(ctx):
@@ -152,7 +155,7 @@ def fig11_ee_pose_differences(ctx):
 
 
 def fig12_satellite_pose(ctx):
-    return _pose_figure(ctx, "satellite", "r_s_ine", "Theta_s_ine", desired=False)
+    return _pose_figure(ctx, "satellite", "r_s_ine", "Theta_s_ine", desired=None)
 
 
 def fig13_satellite_pose_differences(ctx):
@@ -323,3 +326,38 @@ FIGURES = [
                "tenths of N m on joints 5-7 (y-limits exclude peaks as in figure 16).",
                fig17_torque_differences),
 ]
+
+
+FIRST_END_EFFECTOR_FIGURE = 18
+
+
+def end_effector_figures(log, val):
+    """Figures 10 and 11 again for each end effector of a system with several (numbers from 18
+    on, two per end effector), when both the log and the validation hold every one."""
+    names = [n for n in log.end_effectors if n in (val.end_effectors or [])]
+    specs = []
+    for k, name in enumerate(names):
+        g = f"end_effectors/{name}"
+
+        def pose(ctx, name=name, g=g):
+            desired = (ctx.log.end_effector(name, "r_ees_desired_ine"),
+                       ctx.log.end_effector(name, "Theta_ees_desired_ine"))
+            return _pose_figure(ctx, f"end effector {name}", f"{g}/r_ee_ine",
+                                f"{g}/Theta_ee_ine", desired)
+
+        def difference(ctx, name=name, g=g):
+            return _difference_figure(ctx, f"end effector {name}", f"{g}/r_ee_ine",
+                                      f"{g}/Theta_ee_ine", f"{g}/ee_rotation_angle")
+
+        number = FIRST_END_EFFECTOR_FIGURE + 2 * k
+        safe = "".join(c if c.isalnum() or c in "_-" else "_" for c in name)
+        specs.append(FigureSpec(number, f"fig{number}_ee_{safe}_pose",
+                                f"End effector {name}: pose in Pi_ine",
+                                f"As figure 10 for end effector {name}: its pose in the loop "
+                                "(eq. 12), by the open-loop simulation, and its desired pose.",
+                                pose))
+        specs.append(FigureSpec(number + 1, f"fig{number + 1}_ee_{safe}_pose_differences",
+                                f"End effector {name}: pose differences",
+                                f"As figure 11 for end effector {name}: simulation minus HIL.",
+                                difference))
+    return specs

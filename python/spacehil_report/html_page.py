@@ -345,7 +345,14 @@ def free_floating_section(val):
         for c in range(len(mx)):
             comp = comps[c] if c < len(comps) else str(c + 1)
             rows.append((f"{name} {comp}", shown, fmt(mx[c]), fmt(rms[c])))
-    return ("<h3>Open-loop free-floating simulation vs HIL (figures 10-13)</h3>" +
+    for name, entry in val.summary.get("free_floating", {}).get("end_effectors", {}).items():
+        for q, (what, comps) in list(labels.items())[:2]:
+            mx, _ = display(entry[q]["max_abs"], entry[q]["unit"])
+            rms, shown = display(entry[q]["rms"], entry[q]["unit"])
+            what = what.replace("end-effector", f"end effector {name}:")
+            rows += [(f"{what} {comps[c]}", shown, fmt(mx[c]), fmt(rms[c])) for c in range(3)]
+    return ("<h3>Open-loop free-floating simulation vs HIL (figures 10-13, and from 18 on "
+            "per end effector)</h3>" +
             table(["quantity", "unit", "max |sim - HIL|", "RMS"], rows, left_columns=2))
 
 

@@ -24,7 +24,8 @@ from .errors import ReportError
 from .scenario import disturbances, parse_scenario_yaml
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-FIGURE_COUNT = 10  # paper figures 8-17 (figures.FIGURES; checked by the tests)
+FIGURE_COUNT = 10  # paper figures 8-17 (figures.FIGURES; checked by the tests); from 18 on,
+# two per end effector of a system with several (figures.end_effector_figures)
 CAPTURE_STEM = "capture"  # a capture run's figure (capture.py, docs/capture.md)
 
 
@@ -139,8 +140,10 @@ def build(args, progress):
     frame_paths = find_frames(args.frames)
     make_output_dir(args.out)
     # matplotlib only now: a bad input is reported without paying for its import.
-    from .figures import FIGURES
+    from .figures import FIGURES, end_effector_figures
     from .plotting import save_figure
+    specs = FIGURES + end_effector_figures(log, val)
+    progress.total += len(specs) - len(FIGURES)
     ctx = Context.make(log, val)
     settings = parse_scenario_yaml(log.attrs.get("scenario_yaml", ""))
     dist = disturbances(settings, log.data["faults"], ctx.long.index.size, ctx.long.nominal,
@@ -158,7 +161,7 @@ def build(args, progress):
         except OSError as e:
             raise ReportError(os.path.join(args.out, CAPTURE_STEM), f"cannot write ({e.strerror})")
         tables.append(hp.capture_section(log, args.out, CAPTURE_STEM))
-    for spec in FIGURES:
+    for spec in specs:
         progress.step(f"figure {spec.number}: {spec.stem}")
         try:
             save_figure(spec.build(ctx), args.out, spec.stem)
@@ -168,9 +171,9 @@ def build(args, progress):
     frames = copy_frames(frame_paths, args.out) if frame_paths is not None else None
     created = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     rows = None if frames is None else group_rows(frames)
-    body = [hp.header_section(log, val, created), hp.contents(FIGURES, frames, has_capture), *tables,
+    body = [hp.header_section(log, val, created), hp.contents(specs, frames, has_capture), *tables,
             "<h2 id='figures'>Figures</h2>", hp.frames_block(rows, args.out),
-            *(hp.figure_block(spec, args.out) for spec in FIGURES)]
+            *(hp.figure_block(spec, args.out) for spec in specs)]
     index = os.path.join(args.out, "index.html")
     try:
         with open(index, "w", encoding="utf-8") as f:

@@ -220,8 +220,11 @@ TEST(CliExport, ARunsCompressedLogReadsIdenticallyThroughTheReaderH5pyAndTheExpo
     std::string name, dtype;
     while (in >> name >> dtype) dtypes[name] = dtype;
   }
-  ASSERT_EQ(dtypes.size(), io::log_fields().size());
+  std::size_t present = 0;
+  for (const io::LogField& f : io::log_fields()) present += io::log_field_present(f, log.n_end_effectors);
+  ASSERT_EQ(dtypes.size(), present);
   for (const io::LogField& f : io::log_fields()) {
+    if (!io::log_field_present(f, log.n_end_effectors)) continue;
     std::vector<double> ours;
     if (log.scalars.count(f.name)) {
       ours = log.scalar(f.name);
@@ -251,7 +254,7 @@ TEST(CliExport, ARunsCompressedLogReadsIdenticallyThroughTheReaderH5pyAndTheExpo
     };
     if (group != "timing") add(*io::find_log_field("t"));
     for (const io::LogField& f : io::log_fields())
-      if (group == f.group) add(f);
+      if (group == f.group && io::log_field_present(f, log.n_end_effectors)) add(f);
     std::ifstream in(csv / (group + ".csv"));
     std::string line;
     ASSERT_TRUE(std::getline(in, line)) << group;

@@ -113,15 +113,23 @@ LogRecord synthetic_record(std::uint64_t i) {
   r.passivity_observer = -x * 0.015625;
   r.passivity_alpha = static_cast<double>(i % 5) * 0.5;
   for (std::size_t k = 0; k < 6; ++k) r.emulation_momentum[k] = static_cast<double>(k) * 0.125 - x;
+  for (std::size_t k = 0; k < 3 * kMaxEndEffectors; ++k) {
+    const double kk = static_cast<double>(k);
+    r.r_ees_ine[k] = kk + x * 0.0625;
+    r.Theta_ees_ine[k] = -kk + x * 0.001953125;
+    r.r_ees_desired_ine[k] = 0.5 * kk - x * 0.25;
+    r.Theta_ees_desired_ine[k] = 0.25 * kk;
+  }
   return r;
 }
 
 // Every LogRecord member by name, written out by hand (independent of the writer's table):
 // (columns, accessor), columns 0 for a scalar (1-D dataset).
 using Accessor = std::function<double(const LogRecord&, int)>;
-const std::map<std::string, std::pair<int, Accessor>>& accessors(int n) {
-  static std::map<int, std::map<std::string, std::pair<int, Accessor>>> cache;
-  auto& m = cache[n];
+// n_ee > 1: also the per-end-effector fields (3 n_ee columns).
+const std::map<std::string, std::pair<int, Accessor>>& accessors(int n, int n_ee = 1) {
+  static std::map<std::pair<int, int>, std::map<std::string, std::pair<int, Accessor>>> cache;
+  auto& m = cache[{n, n_ee}];
   if (!m.empty()) return m;
   auto j = [](const JointArray LogRecord::*member) {
     return Accessor([member](const LogRecord& r, int c) {
@@ -200,6 +208,15 @@ const std::map<std::string, std::pair<int, Accessor>>& accessors(int n) {
   m["emulation_momentum"] = {6, [](const LogRecord& r, int c) {
                                return r.emulation_momentum[static_cast<std::size_t>(c)];
                              }};
+  if (n_ee > 1) {
+    auto e = [](const LogRecord::EeVec3Array LogRecord::*member) {
+      return Accessor([member](const LogRecord& r, int c) { return (r.*member)[static_cast<std::size_t>(c)]; });
+    };
+    m["r_ees_ine"] = {3 * n_ee, e(&LogRecord::r_ees_ine)};
+    m["Theta_ees_ine"] = {3 * n_ee, e(&LogRecord::Theta_ees_ine)};
+    m["r_ees_desired_ine"] = {3 * n_ee, e(&LogRecord::r_ees_desired_ine)};
+    m["Theta_ees_desired_ine"] = {3 * n_ee, e(&LogRecord::Theta_ees_desired_ine)};
+  }
   return m;
 }
 
@@ -246,13 +263,14 @@ double stored(const std::string& name, double v) {
 
 // Bitwise comparison of rows [0, rows) of every dataset with synthetic_record(first + row).
 // Returns the number of mismatching values (and reports the first few).
-long count_mismatches(const RunLog& log, int n, std::size_t rows, std::uint64_t first = 0) {
+long count_mismatches(const RunLog& log, int n, std::size_t rows, std::uint64_t first = 0,
+                      int n_ee = 1) {
   long bad = 0;
   if (rows > log.records) {
     ADD_FAILURE() << "the log holds " << log.records << " records, " << rows << " expected";
     return static_cast<long>(rows - log.records);
   }
-  for (const auto& [name, spec] : accessors(n)) {
+  for (const auto& [name, spec] : accessors(n, n_ee)) {
     const auto& [spec_cols, get] = spec;
     const bool is_scalar = spec_cols == 0;
     const int cols = is_scalar ? 1 : spec_cols;
@@ -506,12 +524,13 @@ TEST(SpscQueue, PushAndPopAllocateNothing) {
 TEST(RunLogTable, NamesAreExactlyTheLogRecordFields) {
   std::set<std::string> table, hand;
   for (const LogField& f : log_fields()) table.insert(f.name);
-  for (const auto& [name, spec] : accessors(7)) hand.insert(name);
+  for (const auto& [name, spec] : accessors(7, 2)) hand.insert(name);
   EXPECT_EQ(table, hand);
   for (const LogField& f : log_fields()) {
     EXPECT_NE(std::string(f.unit), "") << f.name;
-    const int cols = accessors(7).at(f.name).first;
-    EXPECT_EQ(log_field_columns(f, 7), cols == 0 ? 1 : cols) << f.name;
+    const int cols = accessors(7, 2).at(f.name).first;
+    EXPECT_EQ(log_field_columns(f, 7, 2), cols == 0 ? 1 : cols) << f.name;
+    EXPECT_EQ(log_field_present(f, 1), accessors(7).count(f.name) == 1) << f.name;
     EXPECT_EQ(f.columns == 1, cols == 0) << f.name;
   }
 }
@@ -549,7 +568,10 @@ TEST(RunLogWriter, RoundTripIsExactForEveryFieldAndAttribute) {
   EXPECT_EQ(log.units.at("tau_measured"), "N m");
   EXPECT_EQ(log.units.at("r_s_ine"), "m");
   EXPECT_EQ(log.units.at("t"), "s");
-  for (const LogField& f : log_fields()) EXPECT_FALSE(log.units.at(f.name).empty()) << f.name;
+  for (const LogField& f : log_fields())
+    if (log_field_present(f, 1)) EXPECT_FALSE(log.units.at(f.name).empty()) << f.name;
+  EXPECT_FALSE(log.has("r_ees_ine")) << "one end effector: r_ee_ine says it all";
+  EXPECT_EQ(log.n_end_effectors, 1);
   // Shapes: [N] scalars, [N x n] joints, [N x 3|4|6] vectors.
   EXPECT_EQ(log.scalar("t").size(), kRecords);
   EXPECT_EQ(log.array("theta_measured").rows(), static_cast<Eigen::Index>(kRecords));
@@ -560,6 +582,29 @@ TEST(RunLogWriter, RoundTripIsExactForEveryFieldAndAttribute) {
   EXPECT_EQ(count_mismatches(log, 7, kRecords), 0);
   EXPECT_THROW((void)log.scalar("theta_measured"), RunLogError);
   EXPECT_THROW((void)log.array("no_such_dataset"), RunLogError);
+}
+
+// A system with several end effectors: their poses and targets in 3 columns each, named.
+TEST(RunLogWriter, EveryEndEffectorOfASystemWithSeveral) {
+  const std::string path = temp_path("two_ees.h5");
+  RunLogAttributes attributes = test_attributes();
+  attributes.end_effectors = {"left_tcp", "right_tcp"};
+  write_log(path, 17, 1500, {}, attributes);
+  const RunLog log = read_run_log(path);
+  EXPECT_TRUE(log.complete);
+  for (const auto& w : log.warnings) ADD_FAILURE() << "warning: " << w;
+  EXPECT_EQ(log.n_end_effectors, 2);
+  EXPECT_EQ(log.end_effectors, attributes.end_effectors);
+  EXPECT_EQ(log.array("r_ees_ine").cols(), 6);
+  EXPECT_EQ(log.array("Theta_ees_desired_ine").cols(), 6);
+  EXPECT_EQ(log.units.at("r_ees_ine"), "m");
+  EXPECT_EQ(count_mismatches(log, 17, 1500, 0, 2), 0);
+  EXPECT_EQ(log_field_column_labels(*find_log_field("Theta_ees_ine"), 17, log.end_effectors),
+            (std::vector<std::string>{"left_tcp_z", "left_tcp_y", "left_tcp_x", "right_tcp_z",
+                                      "right_tcp_y", "right_tcp_x"}));
+  EXPECT_EQ(log_record_bytes(17, true, 2), log_record_bytes(17, true, 1) + 4 * 6 * 8);
+  attributes.end_effectors.assign(kMaxEndEffectors + 1, "e");
+  EXPECT_THROW(RunLogWriter(temp_path("too_many_ees.h5"), 7, attributes), std::invalid_argument);
 }
 
 TEST(RunLogWriter, JointArraysHoldOnlyTheArmsJoints) {
@@ -1080,6 +1125,7 @@ TEST(RunLogWriter, CompressedLogReadsBitForBitLikeAnUncompressedOne) {
   EXPECT_TRUE(a.single_precision.empty());
   EXPECT_EQ(b.single_precision, kSinglePrecision);
   for (const LogField& f : log_fields()) {
+    if (!log_field_present(f, 1)) continue;
     std::vector<double> x, y;
     if (a.scalars.count(f.name)) {
       x = a.scalar(f.name);

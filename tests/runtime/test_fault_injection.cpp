@@ -3,8 +3,11 @@
 // the whole loop's heap use per cycle.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <iostream>
 #include <vector>
+
+#include "spacehil/io/scenario_yaml.hpp"
 
 #include "spacehil/robot/ideal_robot.hpp"
 #include "spacehil/runtime/fault_injection.hpp"
@@ -191,8 +194,7 @@ Scenario short_ideal_run(double duration) {
   return sc;
 }
 
-long allocations_of_run(double duration) {
-  const Scenario sc = short_ideal_run(duration);
+long allocations_of_run(const Scenario& sc, std::vector<LogRecord>* records = nullptr) {
   IdealRobot robot(sc.system.arm, sc.theta_initial);
   SimulatedTimePacer pacer(robot);
   std::vector<LogRecord> log;
@@ -206,7 +208,19 @@ long allocations_of_run(double duration) {
   const long n = test::heap_allocations_during([&] { s = run_hil_loop(sc, robot, pacer, opt); });
   EXPECT_EQ(s.status, RunStatus::Completed) << s.message;
   EXPECT_GT(s.dropped_commands, 0u);
+  if (records != nullptr) *records = std::move(log);
   return n;
+}
+long allocations_of_run(double duration) { return allocations_of_run(short_ideal_run(duration)); }
+
+Scenario two_arm_run(double duration) {
+  std::filesystem::path root(__FILE__);
+  if (root.is_relative()) root = std::filesystem::current_path() / root;
+  Scenario sc = io::load_scenario_file(
+      (root.parent_path().parent_path().parent_path() / "scenarios/two_arm_servicer.yaml").string());
+  sc.duration = duration;
+  sc.faults.drop_probability = 0.05;
+  return sc;
 }
 }  // namespace
 
@@ -217,4 +231,27 @@ TEST(HilLoopAllocations, TheCyclesAllocateNothing) {
   const long one = allocations_of_run(1.0), three = allocations_of_run(3.0);
   std::cout << "[ measure  ] heap allocations: 1 s run " << one << ", 3 s run " << three << "\n";
   EXPECT_EQ(one, three);
+}
+
+// Two arms, every end effector logged (fill_end_effector_record): still nothing per cycle, and
+// the records hold both end effectors' poses and targets.
+TEST(HilLoopAllocations, EveryEndEffectorLoggedAllocatesNothing) {
+  ASSERT_TRUE(test::allocation_counter_works());
+  std::vector<LogRecord> records;
+  const long one = allocations_of_run(two_arm_run(0.5), &records);
+  const long three = allocations_of_run(two_arm_run(1.5));
+  EXPECT_EQ(one, three);
+  ASSERT_FALSE(records.empty());
+  const LogRecord& r = records.back();
+  for (int c = 0; c < 3; ++c) {
+    const auto i = static_cast<std::size_t>(c);
+    EXPECT_EQ(r.r_ees_ine[i], r.r_ee_ine[i]) << "block 0: the task's first end effector";
+    EXPECT_EQ(r.Theta_ees_ine[i], r.Theta_ee_ine[i]);
+    EXPECT_EQ(r.r_ees_desired_ine[i], r.r_ee_desired_ine[i]);
+  }
+  // Block 1, the right arm: elsewhere, with the target of desired.right_tcp.
+  EXPECT_GT(std::abs(r.r_ees_ine[4] - r.r_ees_ine[1]), 0.5);
+  EXPECT_DOUBLE_EQ(r.r_ees_desired_ine[3], 1.22);
+  EXPECT_DOUBLE_EQ(r.r_ees_desired_ine[4], -0.50);
+  EXPECT_EQ(r.r_ees_ine[6], 0.0) << "no third end effector";
 }

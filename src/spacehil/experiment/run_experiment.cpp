@@ -30,6 +30,14 @@ io::RunLogAttributes log_attributes(const Scenario& sc, const ExperimentOptions&
   attrs.strings["robot"] = sc.robot;
   attrs.strings["testbed"] = r.robot->name();
   attrs.strings["scenario_source"] = sc.source;
+  const Arm& arm = sc.system.arm;
+  if (arm.n_ee > 1) {
+    for (int k = 0; k < arm.n_ee; ++k)
+      attrs.end_effectors.push_back(arm.end_effectors[static_cast<std::size_t>(k)].name);
+  }
+  // Whose pose r_ee_ine and its kin hold: the controller task's first end effector.
+  attrs.strings["logged_end_effector"] =
+      arm.end_effectors[static_cast<std::size_t>(sc.controller.task_ee[0])].name;
   attrs.numbers["control_period"] = sc.control_period;
   attrs.numbers["duration"] = sc.duration;
   attrs.numbers["seed"] = static_cast<double>(sc.seed);
@@ -115,7 +123,7 @@ LogSpace check_log_space(const Scenario& sc) {
   const double period = fault_schedule(sc.faults, sc.control_period).loop_period;
   s.records = loop_cycles(sc.duration, period) /
                   static_cast<std::uint64_t>(std::max(1, sc.output.log_every)) + 1;
-  s.estimated_bytes = s.records * io::log_record_bytes(sc.system.arm.n);
+  s.estimated_bytes = s.records * io::log_record_bytes(sc.system.arm.n, true, sc.system.arm.n_ee);
   struct statvfs fs {};
   if (::statvfs(sc.output.directory.c_str(), &fs) != 0)
     throw ExperimentSetupError("cannot ask the file system of '" + sc.output.directory +

@@ -117,6 +117,15 @@ constexpr std::array kFields{
                        "damped-least-squares lambda used this cycle"),
     SPACEHIL_LOG_FIELD(velocity_scale, Float32, 1, "1", "", "", "control",
                        "factor (<= 1) applied to the joint velocities to respect their limits"),
+    SPACEHIL_LOG_FIELD(r_ees_ine, Float64, -3, "m", "", "x,y,z", "end_effector",
+                       "position of every end effector in Pi_ine (eq. 12), 3 columns each, in the "
+                       "order of the end_effectors attribute"),
+    SPACEHIL_LOG_FIELD(Theta_ees_ine, Float64, -3, "rad", "", "z,y,x", "end_effector",
+                       "orientation of every end effector in Pi_ine, ZYX Euler angles"),
+    SPACEHIL_LOG_FIELD(r_ees_desired_ine, Float64, -3, "m", "", "x,y,z", "end_effector",
+                       "desired position of every end effector in Pi_ine"),
+    SPACEHIL_LOG_FIELD(Theta_ees_desired_ine, Float64, -3, "rad", "", "z,y,x", "end_effector",
+                       "desired orientation of every end effector in Pi_ine, ZYX Euler angles"),
     SPACEHIL_LOG_FIELD(capture_phase, UInt32, 1, "1", "", "", "capture",
                        "capture phase: 0 off, 1 approach, 2 synchronise, 3 final approach, "
                        "4 grasp, 5 detumble, 6 done, 7 retreat, 8 aborted"),
@@ -192,7 +201,9 @@ constexpr std::size_t stored_element_size(LogFieldType type, bool single_precisi
 }
 constexpr std::size_t field_bytes(const LogField& f) {
   return record_element_size(f.type) *
-         static_cast<std::size_t>(f.columns == 0 ? kMaxJoints : f.columns);
+         static_cast<std::size_t>(f.columns == 0  ? kMaxJoints
+                                  : f.columns < 0 ? -f.columns * kMaxEndEffectors
+                                                  : f.columns);
 }
 // Every byte of LogRecord belongs to exactly one field of the table, in order.
 constexpr bool table_covers_log_record() {
@@ -207,7 +218,8 @@ static_assert(table_covers_log_record(),
               "LogRecord changed: add/adjust its fields in kFields (src/spacehil/io/run_log.cpp), "
               "in declaration order, so that the run log keeps every field");
 
-constexpr std::size_t kMaxFieldColumns = std::max<std::size_t>(kMaxJoints, 6);
+constexpr std::size_t kMaxFieldColumns =
+    std::max<std::size_t>({kMaxJoints, 6, 3 * kMaxEndEffectors});
 
 // The writer converts Float32 fields itself (write_batch), so the memory type is the file's.
 hid_t file_type(LogFieldType t, bool single_precision) {
@@ -296,15 +308,16 @@ const LogField* find_log_field(const std::string& name) {
   return nullptr;
 }
 
-int log_field_columns(const LogField& field, int n_joints) {
-  return field.columns == 0 ? n_joints : field.columns;
+int log_field_columns(const LogField& field, int n_joints, int n_ee) {
+  return field.columns == 0 ? n_joints : field.columns < 0 ? -field.columns * n_ee : field.columns;
 }
 
-std::size_t log_record_bytes(int n_joints, bool single_precision) {
+std::size_t log_record_bytes(int n_joints, bool single_precision, int n_ee) {
   std::size_t bytes = 0;
   for (const LogField& f : log_fields()) {
+    if (!log_field_present(f, n_ee)) continue;
     bytes += stored_element_size(f.type, single_precision) *
-             static_cast<std::size_t>(log_field_columns(f, n_joints));
+             static_cast<std::size_t>(log_field_columns(f, n_joints, n_ee));
   }
   return bytes;
 }
@@ -325,11 +338,21 @@ std::vector<std::string> split_commas(const char* text) {
 }
 }  // namespace
 
-std::vector<std::string> log_field_column_labels(const LogField& field, int n_joints) {
+std::vector<std::string> log_field_column_labels(const LogField& field, int n_joints,
+                                                 const std::vector<std::string>& end_effectors) {
   if (field.columns == 1) return {};
   if (field.columns == 0) {
     std::vector<std::string> out;
     for (int i = 1; i <= n_joints; ++i) out.push_back(std::to_string(i));
+    return out;
+  }
+  if (log_field_per_end_effector(field)) {
+    std::vector<std::string> out;
+    const std::size_t n_ee = std::max<std::size_t>(1, end_effectors.size());
+    for (std::size_t k = 0; k < n_ee; ++k) {
+      const std::string ee = k < end_effectors.size() ? end_effectors[k] : std::to_string(k + 1);
+      for (const std::string& c : split_commas(field.column_labels)) out.push_back(ee + "_" + c);
+    }
     return out;
   }
   return split_commas(field.column_labels);
@@ -395,6 +418,7 @@ RunLogWriter::RunLogWriter(std::string path, int n_joints, const RunLogAttribute
                            const RunLogOptions& options)
     : path_(std::move(path)),
       n_(n_joints),
+      n_ee_(std::max(1, static_cast<int>(attributes.end_effectors.size()))),
       options_(options),
       queue_(options.queue_capacity) {
   if (n_joints < 1 || n_joints > kMaxJoints) {
@@ -408,6 +432,10 @@ RunLogWriter::RunLogWriter(std::string path, int n_joints, const RunLogAttribute
         "RunLogWriter: flush_interval, poll_interval, chunk_records and batch_records must be "
         "positive");
   }
+  if (attributes.end_effectors.size() > static_cast<std::size_t>(kMaxEndEffectors))
+    throw std::invalid_argument("RunLogWriter: at most " + std::to_string(kMaxEndEffectors) +
+                                " end effectors, got " +
+                                std::to_string(attributes.end_effectors.size()));
   if (options.deflate_level < 0 || options.deflate_level > 9)
     throw std::invalid_argument("RunLogWriter: deflate_level must be 0 (none) to 9, not " +
                                 std::to_string(options.deflate_level));
@@ -459,7 +487,7 @@ void RunLogWriter::create_file(const RunLogAttributes& attributes) {
   std::size_t largest_chunk = 0;
   for (const LogField& f : kFields)
     largest_chunk = std::max(largest_chunk, options_.chunk_records *
-                                                static_cast<std::size_t>(log_field_columns(f, n_)) *
+                                                static_cast<std::size_t>(log_field_columns(f, n_, n_ee_)) *
                                                 stored_element_size(f.type, options_.single_precision));
   H5Pset_cache(fapl.get(), 0, 101, 2 * largest_chunk, 1.0);
   file_ = H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
@@ -485,6 +513,12 @@ void RunLogWriter::create_file(const RunLogAttributes& attributes) {
   for (const auto& [key, value] : attributes.numbers) {
     ok = ok && write_double_attribute(file_, key, value);
   }
+  if (n_ee_ > 1) {
+    std::string names;
+    for (const std::string& e : attributes.end_effectors) names += (names.empty() ? "" : ",") + e;
+    ok = ok && write_string_attribute(file_, "end_effectors", names) &&
+         write_int_attribute(file_, "n_end_effectors", n_ee_);
+  }
   if (!ok) {
     fail("cannot write the attributes of " + where + ": " + detail::take_hdf5_error());
     return;
@@ -493,8 +527,9 @@ void RunLogWriter::create_file(const RunLogAttributes& attributes) {
   // One chunked, extendible dataset per field.
   for (std::size_t i = 0; i < kFields.size(); ++i) {
     const LogField& f = kFields[i];
+    if (!log_field_present(f, n_ee_)) continue;
     const int rank = f.columns == 1 ? 1 : 2;
-    const hsize_t cols = static_cast<hsize_t>(log_field_columns(f, n_));
+    const hsize_t cols = static_cast<hsize_t>(log_field_columns(f, n_, n_ee_));
     const hsize_t dims[2] = {0, cols};
     const hsize_t max_dims[2] = {H5S_UNLIMITED, cols};
     const hsize_t chunk[2] = {options_.chunk_records, cols};
@@ -530,7 +565,8 @@ void RunLogWriter::create_file(const RunLogAttributes& attributes) {
               write_string_attribute(ds, "description", f.description);
     if (created && f.columns != 1) {
       std::string labels;
-      for (const auto& l : log_field_column_labels(f, n_)) labels += (labels.empty() ? "" : ",") + l;
+      for (const auto& l : log_field_column_labels(f, n_, attributes.end_effectors))
+        labels += (labels.empty() ? "" : ",") + l;
       created = write_string_attribute(ds, "columns", labels);
     }
     if (created && f.column_units[0] != '\0') {
@@ -624,8 +660,9 @@ bool RunLogWriter::write_batch(std::size_t rows) noexcept {
   for (std::size_t i = 0; i < kFields.size(); ++i) {
     const LogField& f = kFields[i];
     const hid_t ds = datasets_[i];
+    if (!log_field_present(f, n_ee_)) continue;
     const int rank = f.columns == 1 ? 1 : 2;
-    const hsize_t cols = static_cast<hsize_t>(log_field_columns(f, n_));
+    const hsize_t cols = static_cast<hsize_t>(log_field_columns(f, n_, n_ee_));
     if (f.type == LogFieldType::Float32 && options_.single_precision) {
       // Rounded to nearest; beyond float's range (never for these quantities) to +-inf.
       float* out = reinterpret_cast<float*>(buffer);
@@ -671,6 +708,7 @@ bool RunLogWriter::write_batch(std::size_t rows) noexcept {
   if (options_.reopen_every > 0 &&
       (flushes_.load(std::memory_order_relaxed) + 1) % options_.reopen_every == 0) {
     for (std::size_t i = 0; i < kFields.size(); ++i) {
+      if (!log_field_present(kFields[i], n_ee_)) continue;
       const bool closed = H5Dclose(datasets_[i]) >= 0;
       datasets_[i] = closed ? H5Dopen2(file_, kFields[i].name, H5P_DEFAULT) : -1;
       if (datasets_[i] < 0) {

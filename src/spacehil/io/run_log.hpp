@@ -16,7 +16,8 @@
 //
 // File layout (HDF5 1.10 format, written in SWMR mode; see docs in run_log.cpp):
 //   /<field>        one dataset per LogRecord field, named exactly like the field:
-//                   [N] for scalars, [N x n] for joint arrays, [N x 3|4|6] for vectors;
+//                   [N] for scalars, [N x n] for joint arrays, [N x 3|4|6] for vectors,
+//                   [N x 3 n_ee] for the per-end-effector poses of a system with several;
 //                   float64, except cycle (uint64), faults and deadline_misses (uint32) and
 //                   the Float32 fields of the table (timing diagnostics, estimated joint
 //                   rates, measured torques, the pose error and the law's diagnostics: float32,
@@ -25,7 +26,8 @@
 //   root attributes written at creation: format="spacehil-run-log", format_version, n_joints,
 //                   scenario_name, scenario_yaml, spacehil_version, mujoco_version,
 //                   eigen_version, hdf5_version, git_describe (when known at build time),
-//                   created_utc, plus the caller's extra strings and numbers.
+//                   created_utc, plus the caller's extra strings and numbers; with several
+//                   end effectors also n_end_effectors and end_effectors (names, comma-separated).
 //   root attributes written by close(): record_count, dropped_count, complete=1, and
 //                   summary_<key> for each summary value.
 // A file without complete=1 is from a run that did not close its log (crash, kill, power
@@ -62,7 +64,9 @@ struct LogField {
   const char* name;           // == the LogRecord member name == the dataset name
   std::size_t offset;         // offsetof(LogRecord, member)
   LogFieldType type;
-  int columns;                // 1: scalar (1-D dataset); 0: one per joint (n); else 3, 4, 6
+  // 1: scalar (1-D dataset); 0: one per joint (n); 3, 4, 6; -3: three per end effector (3 x
+  // n_ee, end effector k in columns 3k..3k+2), written only for systems with several.
+  int columns;
   const char* unit;           // "unit" attribute ("1": dimensionless)
   const char* column_units;   // comma-separated, one per column, where they differ; else ""
   const char* column_labels;  // comma-separated ("" for scalars; joints are 1..n)
@@ -74,14 +78,23 @@ struct LogField {
 std::span<const LogField> log_fields();
 // nullptr when `name` is not a LogRecord field.
 const LogField* find_log_field(const std::string& name);
-// Columns of the field's dataset for an n-joint arm.
-int log_field_columns(const LogField& field, int n_joints);
+// Columns of the field's dataset for an n-joint arm with n_ee end effectors.
+int log_field_columns(const LogField& field, int n_joints, int n_ee = 1);
+// A field with a block of columns per end effector (r_ees_ine, ...).
+inline bool log_field_per_end_effector(const LogField& field) { return field.columns < 0; }
+// Whether a log of a system with n_ee end effectors has the field's dataset: the
+// per-end-effector ones only when n_ee > 1 (with one, r_ee_ine and its kin say it all).
+inline bool log_field_present(const LogField& field, int n_ee) {
+  return !log_field_per_end_effector(field) || n_ee > 1;
+}
 // Bytes of one record in the file before compression (the sum over the datasets' rows): an
 // upper bound of a log's size per record, apart from a few kB of metadata. single_precision:
 // as RunLogOptions::single_precision.
-std::size_t log_record_bytes(int n_joints, bool single_precision = true);
-// Column labels (1..n for joint arrays; empty for scalars).
-std::vector<std::string> log_field_column_labels(const LogField& field, int n_joints);
+std::size_t log_record_bytes(int n_joints, bool single_precision = true, int n_ee = 1);
+// Column labels (1..n for joint arrays; NAME_x, NAME_y, ... per end effector, NAME from
+// `end_effectors` (1, 2, ... without them); empty for scalars).
+std::vector<std::string> log_field_column_labels(const LogField& field, int n_joints,
+                                                 const std::vector<std::string>& end_effectors = {});
 // Unit of one column (0-based) of the field.
 std::string log_field_column_unit(const LogField& field, int column);
 
@@ -115,6 +128,10 @@ struct RunLogAttributes {
   std::string scenario_yaml;                   // the scenario file's text, as loaded
   std::map<std::string, std::string> strings;  // extra root attributes (e.g. robot)
   std::map<std::string, double> numbers;       // extra root attributes (e.g. control_period)
+  // The system's end effectors in the model's order. With more than one the log has the
+  // per-end-effector datasets (r_ees_ine, ...) and the root attributes end_effectors (the names,
+  // comma-separated) and n_end_effectors.
+  std::vector<std::string> end_effectors;
 };
 
 struct RunLogOptions {
@@ -214,6 +231,7 @@ class RunLogWriter {
   std::size_t queued_approx() const noexcept { return queue_.size_approx(); }
   const std::string& path() const noexcept { return path_; }
   int n_joints() const noexcept { return n_; }
+  int n_end_effectors() const noexcept { return n_ee_; }
 
   // Any thread (takes a mutex: not for the control loop). Empty while healthy.
   std::string error() const;
@@ -247,6 +265,7 @@ class RunLogWriter {
 
   const std::string path_;
   const int n_;
+  const int n_ee_;  // >= 1
   const RunLogOptions options_;
   SpscQueue<LogRecord> queue_;
   ProducerCounters producer_;
@@ -264,10 +283,10 @@ class RunLogWriter {
   // Writer thread state (HDF5 handles are used by one thread at a time: the constructor,
   // then the writer thread, then close() after joining it).
   std::int64_t file_ = -1;                 // hid_t
-  std::vector<std::int64_t> datasets_;     // hid_t per log_fields() entry
+  std::vector<std::int64_t> datasets_;     // hid_t per log_fields() entry (-1: not in this log)
   std::vector<LogRecord> batch_;           // preallocated, batch_records
   std::size_t batch_size_ = 0;
-  std::vector<unsigned char> column_buffer_;  // preallocated, batch_records * 10 doubles
+  std::vector<unsigned char> column_buffer_;  // preallocated, batch_records * widest row
   std::chrono::steady_clock::time_point last_flush_{};
 
   std::mutex hold_mutex_;

@@ -240,7 +240,7 @@ struct DatasetResult {
 // One dataset. Throws RunLogError for a structural problem (wrong rank, columns or type);
 // returns ok=false with a warning when the data cannot be read.
 DatasetResult read_dataset(hid_t file, const std::string& path, const std::string& name,
-                           const LogField* field, int n_joints, bool truncated,
+                           const LogField* field, int n_joints, int n_ee, bool truncated,
                            std::uintmax_t file_size, bool trim_fill,
                            std::vector<std::string>& warnings) {
   const std::string where = "run log '" + path + "': dataset '" + name + "'";
@@ -273,12 +273,14 @@ DatasetResult read_dataset(hid_t file, const std::string& path, const std::strin
   }
   if (field != nullptr) {
     const int want_rank = field->columns == 1 ? 1 : 2;
-    const hsize_t want_cols = static_cast<hsize_t>(log_field_columns(*field, n_joints));
+    const hsize_t want_cols = static_cast<hsize_t>(log_field_columns(*field, n_joints, n_ee));
     if (rank != want_rank || (rank == 2 && dims[1] != want_cols)) {
       throw RunLogError(where + " has shape " + format_shape(rank, dims) + ", expected " +
                         (want_rank == 1 ? std::string("[N]")
                                         : "[N x " + std::to_string(want_cols) + "]") +
                         (field->columns == 0 ? " (n_joints = " + std::to_string(n_joints) + ")"
+                         : log_field_per_end_effector(*field)
+                             ? " (n_end_effectors = " + std::to_string(n_ee) + ")"
                                              : ""));
     }
   }
@@ -489,6 +491,25 @@ RunLog read_run_log(const std::string& path) {
                       std::to_string(kMaxJoints) + "]");
   }
   log.n_joints = static_cast<int>(n);
+  if (const auto e = log.numbers.find("n_end_effectors"); e != log.numbers.end()) {
+    if (!(e->second >= 1 && e->second <= kMaxEndEffectors) || e->second != std::floor(e->second))
+      throw RunLogError("run log '" + path + "': root attribute n_end_effectors is not in [1, " +
+                        std::to_string(kMaxEndEffectors) + "]");
+    log.n_end_effectors = static_cast<int>(e->second);
+  }
+  if (const auto e = log.strings.find("end_effectors"); e != log.strings.end()) {
+    std::size_t start = 0;
+    while (start <= e->second.size()) {
+      const std::size_t comma = std::min(e->second.find(',', start), e->second.size());
+      log.end_effectors.push_back(e->second.substr(start, comma - start));
+      start = comma + 1;
+    }
+  }
+  if (log.n_end_effectors > 1 &&
+      log.end_effectors.size() != static_cast<std::size_t>(log.n_end_effectors))
+    throw RunLogError("run log '" + path + "': root attribute end_effectors names " +
+                      std::to_string(log.end_effectors.size()) + " end effectors, n_end_effectors " +
+                      "says " + std::to_string(log.n_end_effectors));
   if (log.strings.count("scenario_name")) log.scenario_name = log.strings["scenario_name"];
   if (log.strings.count("scenario_yaml")) log.scenario_yaml = log.strings["scenario_yaml"];
   for (const auto& [key, value] : log.numbers) {
@@ -509,8 +530,9 @@ RunLog read_run_log(const std::string& path) {
                            "does not wait for it): `cycle` has gaps");
   }
 
-  // Every LogRecord field must be there.
+  // Every LogRecord field of this system must be there.
   for (const LogField& f : log_fields()) {
+    if (!log_field_present(f, log.n_end_effectors)) continue;
     const htri_t exists = H5Lexists(file.get(), f.name, H5P_DEFAULT);
     if (exists <= 0) {
       take_hdf5_error();
@@ -524,7 +546,9 @@ RunLog read_run_log(const std::string& path) {
                            take_hdf5_error());
   }
   for (const LogField& f : log_fields()) {
-    if (std::find(names.begin(), names.end(), f.name) == names.end()) names.push_back(f.name);
+    if (log_field_present(f, log.n_end_effectors) &&
+        std::find(names.begin(), names.end(), f.name) == names.end())
+      names.push_back(f.name);
   }
 
   const bool trim_fill = !closed;
@@ -545,7 +569,7 @@ RunLog read_run_log(const std::string& path) {
     H5Oclose(object);
     if (!is_dataset) continue;
     DatasetResult r = read_dataset(file.get(), path, name, find_log_field(name), log.n_joints,
-                                   log.truncated, file_size, trim_fill, log.warnings);
+                                   log.n_end_effectors, log.truncated, file_size, trim_fill, log.warnings);
     if (r.ok) read[name] = std::move(r.data);
   }
   if (read.empty()) {
@@ -579,7 +603,8 @@ RunLog read_run_log(const std::string& path) {
   }
 
   bool all_fields = true;
-  for (const LogField& f : log_fields()) all_fields = all_fields && read.count(f.name);
+  for (const LogField& f : log_fields())
+    all_fields = all_fields && (!log_field_present(f, log.n_end_effectors) || read.count(f.name));
   const bool counts_match =
       log.numbers.count("record_count") && log.numbers["record_count"] == double(common) &&
       common == longest;
@@ -624,7 +649,8 @@ void export_csv(const RunLog& log, const std::string& dir) {
       } else {
         const auto it = log.arrays.find(f.name);
         if (it == log.arrays.end()) return;
-        const auto labels = log_field_column_labels(f, static_cast<int>(it->second.cols()));
+        const auto labels =
+            log_field_column_labels(f, static_cast<int>(it->second.cols()), log.end_effectors);
         for (Eigen::Index c = 0; c < it->second.cols(); ++c) {
           const std::string label = static_cast<std::size_t>(c) < labels.size()
                                         ? labels[static_cast<std::size_t>(c)]

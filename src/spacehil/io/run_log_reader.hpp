@@ -26,6 +26,11 @@ struct RunLog {
   bool truncated = false;
   std::size_t records = 0;  // rows of every dataset below (the common readable length)
   int n_joints = 0;
+  // The system's end effectors (root attributes n_end_effectors, end_effectors; logs of one
+  // end effector, and those written before 2026-12-22, have neither: 1 and empty). With more
+  // than one, r_ees_ine and its kin hold all of them, 3 columns each, in this order.
+  int n_end_effectors = 1;
+  std::vector<std::string> end_effectors;
   std::string scenario_name;
   std::string scenario_yaml;
   std::map<std::string, std::string> strings;  // all string attributes of the root group

@@ -52,8 +52,7 @@ HilLoop::HilLoop(const Scenario& scenario, double period, RobotInterface& robot,
   for (Vector6d& v : twist_ff_) v.setZero();
   for (int k = 0; k < scenario.system.arm.n_ee; ++k)
     targets_[static_cast<std::size_t>(k)] = scenario.target(k);
-  Theta_ee_desired_ine_ =
-      euler_zyx_from_matrix(targets_[static_cast<std::size_t>(ee_logged_)].R_ine_ee_des);
+  store_desired_poses();
   command_.dtheta_desired.setZero(scenario.system.arm.n);
   ctrl_.dtheta_desired.setZero(scenario.system.arm.n);
   pacer_.set_period(period_);
@@ -266,15 +265,26 @@ void HilLoop::log_cycle(double dt, double compute, std::uint32_t faults) {
   c.wake_lateness = pacer_.last_lateness();
   c.faults = faults;
   c.deadline_misses = static_cast<std::uint32_t>(pacer_.deadline_misses());
-  if (capture_.enabled())
-    Theta_ee_desired_ine_ =
-        euler_zyx_from_matrix(targets_[static_cast<std::size_t>(ee_logged_)].R_ine_ee_des);
+  if (capture_.enabled()) store_desired_poses();  // a capture moves its target
   fill_log_record(c, state_, plant_.output(), ctrl_, ee_logged_,
                   targets_[static_cast<std::size_t>(ee_logged_)].r_ee_des_ine, Theta_ee_desired_ine_,
                   record_);
+  if (sc_.system.arm.n_ee > 1)
+    fill_end_effector_record(plant_.output(), sc_.system.arm.n_ee, r_ees_desired_ine_,
+                             Theta_ees_desired_ine_, record_);
   if (capture_.enabled()) fill_capture_record(capture_.cycle(), capture_.abort_reason(), record_);
   if (emulation_.enabled()) fill_emulation_record(emulation_.cycle(), record_);
   if (!opt_.log(record_)) ++summary_.log_records_rejected;
+}
+
+void HilLoop::store_desired_poses() {
+  Theta_ee_desired_ine_ =
+      euler_zyx_from_matrix(targets_[static_cast<std::size_t>(ee_logged_)].R_ine_ee_des);
+  for (int k = 0; k < sc_.system.arm.n_ee; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    r_ees_desired_ine_[kk] = targets_[kk].r_ee_des_ine;
+    Theta_ees_desired_ine_[kk] = euler_zyx_from_matrix(targets_[kk].R_ine_ee_des);
+  }
 }
 
 void HilLoop::end(RunStatus status, std::string message) {

@@ -95,6 +95,7 @@ class HilLoop {
   std::uint32_t send_command();  // step 6; the cycle's fault flags
   void log_cycle(double dt, double compute, std::uint32_t faults);
   bool interrupted() const { return opt_.interrupt != nullptr && *opt_.interrupt; }
+  void store_desired_poses();  // Theta_ee_desired_ine_ and the per-end-effector targets
   void end(RunStatus status, std::string message);
   void summarise(double wall_start);
 
@@ -112,6 +113,8 @@ class HilLoop {
   RobotCommand command_;
   LogRecord record_;
   Vector3d Theta_ee_desired_ine_;  // of the logged end effector
+  // Every end effector's target for the log (systems with several), kept as ZYX angles.
+  std::array<Vector3d, kMaxEndEffectors> r_ees_desired_ine_{}, Theta_ees_desired_ine_{};
   std::array<EndEffectorTarget, kMaxEndEffectors> targets_{};
   // Feed-forward twist of each end effector's target (a capture's fixture); the loop subtracts
   // the plant's momentum drift from it (the Dynamic Jacobian law's momentum term).

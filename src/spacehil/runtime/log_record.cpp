@@ -49,6 +49,25 @@ void fill_log_record(const CycleInfo& c, const RobotState& state, const ModelPla
   rec.velocity_scale = ctrl.velocity_scale;
 }
 
+void fill_end_effector_record(const ModelPlantOutput& po, int n_ee,
+                              const std::array<Vector3d, kMaxEndEffectors>& r_des,
+                              const std::array<Vector3d, kMaxEndEffectors>& Theta_des,
+                              LogRecord& rec) {
+  for (int k = 0; k < n_ee; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    const EndEffectorState& e = po.ee[kk];
+    const Vector3d Theta = euler_zyx_from_matrix(e.R_ine_ee);
+    for (std::size_t c = 0; c < 3; ++c) {
+      const std::size_t i = 3 * kk + c;
+      const auto ci = static_cast<Eigen::Index>(c);
+      rec.r_ees_ine[i] = e.r_ee_ine[ci];
+      rec.Theta_ees_ine[i] = Theta[ci];
+      rec.r_ees_desired_ine[i] = r_des[kk][ci];
+      rec.Theta_ees_desired_ine[i] = Theta_des[kk][ci];
+    }
+  }
+}
+
 void fill_capture_record(const CaptureCycle& c, CaptureAbort abort, LogRecord& rec) {
   rec.capture_phase = static_cast<std::uint32_t>(c.phase);
   rec.capture_abort = static_cast<std::uint32_t>(abort);

@@ -59,6 +59,15 @@ struct LogRecord {
   double damping = 0.0;
   double velocity_scale = 1.0;
 
+  // Every end effector of a system with several (block k of 3 columns: end effector k in the
+  // model's order; the run log's end_effectors attribute names them). The fields above hold the
+  // controller task's first end effector only; a single-end-effector run leaves these unused.
+  using EeVec3Array = std::array<double, 3 * kMaxEndEffectors>;
+  EeVec3Array r_ees_ine{};             // eq. 12, per end effector
+  EeVec3Array Theta_ees_ine{};         // rad, ZYX
+  EeVec3Array r_ees_desired_ine{};
+  EeVec3Array Theta_ees_desired_ine{};
+
   // Capture of a tumbling target (runtime/capture.hpp); zeros when the scenario has none.
   std::uint32_t capture_phase = 0;     // CapturePhase
   std::uint32_t capture_abort = 0;     // CaptureAbort
@@ -109,6 +118,14 @@ struct CycleInfo {
 void fill_log_record(const CycleInfo& cycle, const RobotState& state, const ModelPlantOutput& plant,
                      const ControllerOutput& control, int ee, const Vector3d& r_ee_desired_ine,
                      const Vector3d& Theta_ee_desired_ine, LogRecord& record);
+
+// The part of a record for every end effector (r_ees_ine, ...): n_ee of `plant`'s end
+// effectors and their targets (Theta_desired_ine: the targets' ZYX angles, which the caller
+// keeps, so that no conversion runs per record for targets that do not move).
+void fill_end_effector_record(const ModelPlantOutput& plant, int n_ee,
+                              const std::array<Vector3d, kMaxEndEffectors>& r_desired_ine,
+                              const std::array<Vector3d, kMaxEndEffectors>& Theta_desired_ine,
+                              LogRecord& record);
 
 struct CaptureCycle;
 enum class CaptureAbort : std::uint32_t;

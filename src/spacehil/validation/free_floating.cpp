@@ -52,7 +52,13 @@ const VectorJ& FreeFloatingInverseDynamics::torques(const SatellitePose& pose, c
   return tau_;
 }
 
-void FreeFloatingSeries::resize(Eigen::Index k, int n) {
+void FreeFloatingSeries::resize(Eigen::Index k, int n, int n_ee) {
+  ees.assign(n_ee > 1 ? static_cast<std::size_t>(n_ee) : 0, {});
+  for (EndEffectorPoses& e : ees) {
+    e.r_ee_ine.setZero(k, 3);
+    e.q_ine_ee.setZero(k, 4);
+    e.Theta_ee_ine.setZero(k, 3);
+  }
   t.assign(static_cast<std::size_t>(k), 0.0);
   theta.setZero(k, n);
   r_s_ine.setZero(k, 3);
@@ -103,8 +109,12 @@ FreeFloatingSimResult simulate_free_floating(const SystemModel& model,
   mjModel* m = mj.model();
   mjData* d = mj.data();
   const int nq = m->nq, nv = m->nv;
-  const int ee = mj.ee_site();
-  if (ee < 0) throw std::runtime_error("free-floating simulation: the MJCF has no end-effector site");
+  const int n_ee = model.arm.n_ee;
+  if (options.ee < 0 || options.ee >= n_ee)
+    throw std::invalid_argument("free-floating simulation: no end effector " + std::to_string(options.ee));
+  std::vector<int> ee_sites;
+  for (const std::string& name : mujoco::mjcf_names(model).ee_sites) ee_sites.push_back(mj.id(mjOBJ_SITE, name));
+  const int ee = ee_sites[static_cast<std::size_t>(options.ee)];
 
   FreeFloatingInverseDynamics id(model, system);
   const bool general = !system.zero_momentum();
@@ -134,7 +144,7 @@ FreeFloatingSimResult simulate_free_floating(const SystemModel& model,
   std::vector<double> comb(static_cast<std::size_t>(nv));
 
   FreeFloatingSimResult r;
-  r.sim.resize(steps + 1, n);
+  r.sim.resize(steps + 1, n, n_ee);
   r.tau_drive.setZero(steps + 1, n);
   r.momentum.setZero(steps + 1, 6);
   Data core(model);
@@ -165,6 +175,13 @@ FreeFloatingSimResult simulate_free_floating(const SystemModel& model,
     r.sim.r_ee_ine.row(k) = r_ee.transpose();
     put_quaternion(r.sim.q_ine_ee, k, Eigen::Quaterniond(R_ee));
     r.sim.Theta_ee_ine.row(k) = euler_zyx_from_matrix(R_ee).transpose();
+    for (std::size_t e = 0; e < r.sim.ees.size(); ++e) {
+      FreeFloatingSeries::EndEffectorPoses& p = r.sim.ees[e];
+      mj.site_pose(ee_sites[e], R_ee, r_ee);
+      p.r_ee_ine.row(k) = r_ee.transpose();
+      put_quaternion(p.q_ine_ee, k, Eigen::Quaterniond(R_ee));
+      p.Theta_ee_ine.row(k) = euler_zyx_from_matrix(R_ee).transpose();
+    }
     // Momentum of the simulated state by our core, about the origin, less the system's
     // (conservation check: stays zero).
     forward_kinematics(model, core, pose, theta);

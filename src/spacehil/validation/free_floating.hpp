@@ -59,6 +59,9 @@ struct FreeFloatingSimOptions {
   bool end_at_t1 = false;
   // Called every ~1 % of the run with the fraction done (terminal progress).
   std::function<void(double)> progress;
+  // The end effector whose pose fills r_ee_ine and its kin (a run log's: the controller task's
+  // first). A system with several also gets every end effector's pose in FreeFloatingSeries::ees.
+  int ee = 0;
 };
 
 // One time series of the free-floating system, rows = time samples.
@@ -71,7 +74,15 @@ struct FreeFloatingSeries {
   Eigen::MatrixXd r_ee_ine;      // K x 3 [m]
   Eigen::MatrixXd q_ine_ee;      // K x 4 (w, x, y, z)
   Eigen::MatrixXd Theta_ee_ine;  // K x 3 [rad], ZYX
-  void resize(Eigen::Index samples, int n);
+  // Every end effector of a system with several (ees[k]: end effector k), else empty.
+  struct EndEffectorPoses {
+    Eigen::MatrixXd r_ee_ine;      // K x 3 [m]
+    Eigen::MatrixXd q_ine_ee;      // K x 4 (w, x, y, z)
+    Eigen::MatrixXd Theta_ee_ine;  // K x 3 [rad], ZYX
+  };
+  std::vector<EndEffectorPoses> ees;
+  // n_ee > 1: also ees, n_ee of them.
+  void resize(Eigen::Index samples, int n, int n_ee = 1);
 };
 
 struct FreeFloatingSimResult {

@@ -50,10 +50,17 @@ struct Resampler {
   }
 };
 
+// Whether the log holds every end effector's pose (a system with several, logged since
+// 2026-12-22) for a model with n_ee of them.
+bool logs_every_end_effector(const io::RunLog& log, int n_ee) {
+  return n_ee > 1 && log.n_end_effectors == n_ee && log.has("r_ees_ine") && log.has("Theta_ees_ine");
+}
+
 FreeFloatingSeries resample_log(const io::RunLog& log, const std::vector<double>& t_log,
-                                const std::vector<double>& grid, int n) {
+                                const std::vector<double>& grid, int n, int n_ee) {
   FreeFloatingSeries s;
-  s.resize(static_cast<Eigen::Index>(grid.size()), n);
+  const bool every_ee = logs_every_end_effector(log, n_ee);
+  s.resize(static_cast<Eigen::Index>(grid.size()), n, every_ee ? n_ee : 1);
   s.t = grid;
   const Resampler rs{t_log};
   const MatrixXd& theta = log.array("theta_measured");
@@ -61,21 +68,32 @@ FreeFloatingSeries resample_log(const io::RunLog& log, const std::vector<double>
   const MatrixXd& q_s = log.array("q_ine_sat");
   const MatrixXd& r_ee = log.array("r_ee_ine");
   const MatrixXd& Th_ee = log.array("Theta_ee_ine");
+  const MatrixXd* r_ees = every_ee ? &log.array("r_ees_ine") : nullptr;
+  const MatrixXd* Th_ees = every_ee ? &log.array("Theta_ees_ine") : nullptr;
   for (std::size_t k = 0; k < grid.size(); ++k) {
     const auto [i, w] = rs.locate(grid[k]);
     const auto row = static_cast<Eigen::Index>(k);
     auto lerp = [&](const MatrixXd& m) { return ((1.0 - w) * m.row(i) + w * m.row(i + 1)).eval(); };
+    // An end effector's pose from columns c..c+2 of a position and a ZYX-angle dataset.
+    auto pose = [&](const MatrixXd& r, const MatrixXd& Th, Eigen::Index c, MatrixXd& r_out,
+                    MatrixXd& q_out, MatrixXd& Th_out) {
+      r_out.row(row) = (1.0 - w) * r.block<1, 3>(i, c) + w * r.block<1, 3>(i + 1, c);
+      const Quaterniond qe0(matrix_from_euler_zyx(Th.block<1, 3>(i, c).transpose()));
+      const Quaterniond qe1(matrix_from_euler_zyx(Th.block<1, 3>(i + 1, c).transpose()));
+      const Quaterniond qe = qe0.slerp(w, qe1);
+      put_quat(q_out, row, qe);
+      Th_out.row(row) = euler_zyx_from_matrix(qe.toRotationMatrix()).transpose();
+    };
     s.theta.row(row) = lerp(theta);
     s.r_s_ine.row(row) = lerp(r_s);
-    s.r_ee_ine.row(row) = lerp(r_ee);
     const Quaterniond qs = quat_row(q_s, i).slerp(w, quat_row(q_s, i + 1));
     put_quat(s.q_ine_sat, row, qs);
     s.Theta_s_ine.row(row) = euler_zyx_from_matrix(qs.toRotationMatrix()).transpose();
-    const Quaterniond qe0(matrix_from_euler_zyx(Th_ee.row(i).transpose()));
-    const Quaterniond qe1(matrix_from_euler_zyx(Th_ee.row(i + 1).transpose()));
-    const Quaterniond qe = qe0.slerp(w, qe1);
-    put_quat(s.q_ine_ee, row, qe);
-    s.Theta_ee_ine.row(row) = euler_zyx_from_matrix(qe.toRotationMatrix()).transpose();
+    pose(r_ee, Th_ee, 0, s.r_ee_ine, s.q_ine_ee, s.Theta_ee_ine);
+    for (std::size_t e = 0; e < s.ees.size(); ++e) {
+      FreeFloatingSeries::EndEffectorPoses& p = s.ees[e];
+      pose(*r_ees, *Th_ees, 3 * static_cast<Eigen::Index>(e), p.r_ee_ine, p.q_ine_ee, p.Theta_ee_ine);
+    }
   }
   return s;
 }
@@ -129,17 +147,23 @@ void append(FreeFloatingSimResult& a, const FreeFloatingSimResult& b) {
                         Pair{&a.sim.Theta_ee_ine, &b.sim.Theta_ee_ine}, Pair{&a.tau_drive, &b.tau_drive},
                         Pair{&a.momentum, &b.momentum}})
     stack(*p.first, *p.second);
+  for (std::size_t e = 0; e < a.sim.ees.size() && e < b.sim.ees.size(); ++e)
+    for (const Pair& p : {Pair{&a.sim.ees[e].r_ee_ine, &b.sim.ees[e].r_ee_ine},
+                          Pair{&a.sim.ees[e].q_ine_ee, &b.sim.ees[e].q_ine_ee},
+                          Pair{&a.sim.ees[e].Theta_ee_ine, &b.sim.ees[e].Theta_ee_ine}})
+      stack(*p.first, *p.second);
 }
 
 ComparisonSet compare(const io::RunLog& log, const std::vector<double>& t_log, const SystemModel& model,
                       const TrajectoryApproximation& traj, const ValidationOptions& o,
-                      const std::string& stage, const std::optional<GraspSplit>& grasp) {
+                      const std::string& stage, const std::optional<GraspSplit>& grasp, int logged_ee) {
   ComparisonSet c;
   SatellitePose initial;
   initial.r_s_ine = log.array("r_s_ine").row(0).transpose();
   initial.R_ine_sat = quat_row(log.array("q_ine_sat"), 0).toRotationMatrix();
   FreeFloatingSimOptions so;
   so.step = o.step;
+  so.ee = logged_ee;
   const double t0 = t_log.front(), t1 = t_log.back();
   if (!grasp || !(grasp->t > t0 + o.step && grasp->t < t1 - o.step)) {
     if (o.progress) so.progress = [&](double f) { o.progress(stage, f); };
@@ -160,15 +184,28 @@ ComparisonSet compare(const io::RunLog& log, const std::vector<double>& t_log, c
     append(c.sim, simulate_free_floating(model, traj, at_grasp, grasp->t, t1, so, grasp->after));
   }
   const int n = model.arm.n;
-  c.hil = resample_log(log, t_log, c.sim.sim.t, n);
+  c.hil = resample_log(log, t_log, c.sim.sim.t, n, model.arm.n_ee);
   const auto K = static_cast<Eigen::Index>(c.sim.sim.t.size());
-  c.diff.resize(K, n);
+  const std::size_t n_ee = c.hil.ees.size();  // 0 unless the log holds every end effector
+  c.diff.resize(K, n, static_cast<int>(n_ee));
   c.diff.t = c.sim.sim.t;
   c.diff.theta = c.sim.sim.theta - c.hil.theta;
   c.diff.r_s_ine = c.sim.sim.r_s_ine - c.hil.r_s_ine;
   c.diff.r_ee_ine = c.sim.sim.r_ee_ine - c.hil.r_ee_ine;
   c.ee_rotation_angle.resize(static_cast<std::size_t>(K));
   c.s_rotation_angle.resize(static_cast<std::size_t>(K));
+  c.ees_rotation_angle.assign(n_ee, std::vector<double>(static_cast<std::size_t>(K)));
+  for (std::size_t e = 0; e < n_ee; ++e) {
+    const FreeFloatingSeries::EndEffectorPoses &sim = c.sim.sim.ees[e], &hil = c.hil.ees[e];
+    FreeFloatingSeries::EndEffectorPoses& diff = c.diff.ees[e];
+    diff.r_ee_ine = sim.r_ee_ine - hil.r_ee_ine;
+    for (Eigen::Index k = 0; k < K; ++k) {
+      for (int j = 0; j < 3; ++j) diff.Theta_ee_ine(k, j) = wrap_pi(sim.Theta_ee_ine(k, j) - hil.Theta_ee_ine(k, j));
+      const Quaterniond de = quat_row(sim.q_ine_ee, k).conjugate() * quat_row(hil.q_ine_ee, k);
+      c.ees_rotation_angle[e][static_cast<std::size_t>(k)] = Eigen::AngleAxisd(de).angle();
+      put_quat(diff.q_ine_ee, k, de);
+    }
+  }
   for (Eigen::Index k = 0; k < K; ++k) {
     for (int j = 0; j < 3; ++j) {
       c.diff.Theta_s_ine(k, j) = wrap_pi(c.sim.sim.Theta_s_ine(k, j) - c.hil.Theta_s_ine(k, j));
@@ -191,8 +228,22 @@ nlohmann::json stats_json(const MatrixXd& x, const char* unit) {
 
 double vmax(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
 
-nlohmann::json comparison_json(const ComparisonSet& c) {
+double max_row_norm(const MatrixXd& x) {
+  double m = 0.0;
+  for (Eigen::Index k = 0; k < x.rows(); ++k) m = std::max(m, x.row(k).norm());
+  return m;
+}
+
+nlohmann::json comparison_json(const ComparisonSet& c, const Arm& arm) {
   nlohmann::json j;
+  for (std::size_t e = 0; e < c.diff.ees.size(); ++e) {
+    const FreeFloatingSeries::EndEffectorPoses& d = c.diff.ees[e];
+    j["end_effectors"][arm.end_effectors[e].name] = {
+        {"r_ee_ine", stats_json(d.r_ee_ine, "m")},
+        {"Theta_ee_ine", stats_json(d.Theta_ee_ine, "rad")},
+        {"ee_position_max_m", max_row_norm(d.r_ee_ine)},
+        {"ee_rotation_angle_max_rad", vmax(c.ees_rotation_angle[e])}};
+  }
   j["r_ee_ine"] = stats_json(c.diff.r_ee_ine, "m");
   j["Theta_ee_ine"] = stats_json(c.diff.Theta_ee_ine, "rad");
   j["r_s_ine"] = stats_json(c.diff.r_s_ine, "m");
@@ -200,9 +251,7 @@ nlohmann::json comparison_json(const ComparisonSet& c) {
   j["theta"] = stats_json(c.diff.theta, "rad");
   j["ee_rotation_angle_max_rad"] = vmax(c.ee_rotation_angle);
   j["s_rotation_angle_max_rad"] = vmax(c.s_rotation_angle);
-  double pos = 0.0;
-  for (Eigen::Index k = 0; k < c.diff.r_ee_ine.rows(); ++k) pos = std::max(pos, c.diff.r_ee_ine.row(k).norm());
-  j["ee_position_max_m"] = pos;
+  j["ee_position_max_m"] = max_row_norm(c.diff.r_ee_ine);
   j["momentum_max"] = c.sim.momentum.cwiseAbs().maxCoeff();
   return j;
 }
@@ -341,11 +390,12 @@ ValidationResult validate_run(const io::RunLog& log, const ValidationOptions& o)
   if (o.progress) o.progress("approximating joint trajectories", 1.0);
 
   const std::optional<GraspSplit> grasp = grasp_of(log, r.t_log, r.scenario);
-  r.free_floating =
-      compare(log, r.t_log, r.scenario.system, spline_sim, o, "free-floating simulation (spline)", grasp);
+  const int logged_ee = r.scenario.controller.task_ee[0];  // whose pose r_ee_ine holds
+  r.free_floating = compare(log, r.t_log, r.scenario.system, spline_sim, o,
+                            "free-floating simulation (spline)", grasp, logged_ee);
   if (o.polynomial_simulation)
     r.free_floating_polynomial = compare(log, r.t_log, r.scenario.system, poly, o,
-                                         "free-floating simulation (polynomial)", grasp);
+                                         "free-floating simulation (polynomial)", grasp, logged_ee);
 
   // Fixed-base arm as the test-bed mounts it: with a hardware_arm, the chain the robot plays
   // (the other joints have no hardware, hence no torques; their columns stay zero).
@@ -390,8 +440,9 @@ ValidationResult validate_run(const io::RunLog& log, const ValidationOptions& o)
                                              {"lambda", r.sim_spline_lambda}, {"cutoff_hz", r.sim_cutoff_hz},
                                              {"pad_mode", r.pad_mode}};
   s["approximation"]["noise_sigma_rad"] = r.noise_sigma;
-  s["free_floating"] = comparison_json(r.free_floating);
-  if (r.free_floating_polynomial) s["free_floating_polynomial"] = comparison_json(*r.free_floating_polynomial);
+  const Arm& arm = r.scenario.system.arm;
+  s["free_floating"] = comparison_json(r.free_floating, arm);
+  if (r.free_floating_polynomial) s["free_floating_polynomial"] = comparison_json(*r.free_floating_polynomial, arm);
   const ColumnStats td = column_stats(r.torque.diff);
   s["torque"]["diff"] = {{"max_abs_Nm", td.max_abs}, {"rms_Nm", td.rms}};
   if (r.torque.diff_friction) {
@@ -423,6 +474,13 @@ ValidationResult validate_run(const io::RunLog& log, const ValidationOptions& o)
   r.notes.push_back("free-floating simulation vs HIL log: end effector within " + fmt("%.3g", ee_pos * 1e3) +
                     " mm and " + fmt("%.3g", ee_rot * deg) + " deg, satellite attitude within " +
                     fmt("%.3g", s_rot * deg) + " deg");
+  for (std::size_t e = 0; e < r.free_floating.diff.ees.size(); ++e) {
+    const std::string& name = arm.end_effectors[e].name;
+    const auto& fe = ff["end_effectors"][name];
+    r.notes.push_back("end effector " + name + ": within " +
+                      fmt("%.3g", fe["ee_position_max_m"].get<double>() * 1e3) + " mm and " +
+                      fmt("%.3g", fe["ee_rotation_angle_max_rad"].get<double>() * deg) + " deg");
+  }
   if (grasp) {
     const Vector6d h = (Vector6d() << grasp->after.P_ine, grasp->after.L_O_ine).finished();
     s["free_floating"]["grasp"] = {{"t_s", grasp->t},
@@ -508,6 +566,12 @@ std::string summary_table(const ValidationResult& r) {
     row("  RMS", e.rms, deg, "deg");
   };
   ff(r.free_floating, "spline");
+  for (std::size_t e = 0; e < r.free_floating.diff.ees.size(); ++e) {
+    const FreeFloatingSeries::EndEffectorPoses& d = r.free_floating.diff.ees[e];
+    const std::string name = r.scenario.system.arm.end_effectors[e].name;
+    row(("end effector " + name + " x,y,z").c_str(), column_stats(d.r_ee_ine).max_abs, 1e3, "mm");
+    row(("end effector " + name + " ZYX").c_str(), column_stats(d.Theta_ee_ine).max_abs, deg, "deg");
+  }
   if (r.free_floating_polynomial) ff(*r.free_floating_polynomial, "polynomial");
   if (r.torque.tau_measured.size() == 0 || r.torque.tau_measured.cwiseAbs().maxCoeff() == 0.0) {
     o << "joint torques: the robot reported none (ideal test-bed), no comparison\n";

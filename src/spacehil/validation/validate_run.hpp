@@ -44,6 +44,8 @@ struct ComparisonSet {
   FreeFloatingSimResult sim;
   FreeFloatingSeries diff;  // sim - hil (Euler differences wrapped to (-pi, pi])
   std::vector<double> ee_rotation_angle, s_rotation_angle;  // angle of R_sim^T R_hil [rad]
+  // Per end effector, when the log holds every one (hil.ees, diff.ees not empty).
+  std::vector<std::vector<double>> ees_rotation_angle;
 };
 
 struct ValidationResult {

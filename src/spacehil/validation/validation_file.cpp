@@ -101,7 +101,23 @@ void write_series(Writer& w, const std::string& g, const FreeFloatingSeries& s, 
   w.matrix(g + "/Theta_s_ine", s.Theta_s_ine, "rad", std::string("satellite ZYX Euler angles, ") + what, "z,y,x");
 }
 
-void write_comparison(Writer& w, const std::string& g, const ComparisonSet& c, int n) {
+// g/end_effectors/<name>/{r_ee_ine, Theta_ee_ine} of every end effector of the series.
+void write_end_effectors(Writer& w, const std::string& g, const FreeFloatingSeries& s,
+                         const std::vector<std::string>& names, const char* what) {
+  if (s.ees.empty()) return;
+  w.group(g + "/end_effectors");
+  for (std::size_t e = 0; e < s.ees.size(); ++e) {
+    const std::string ge = g + "/end_effectors/" + names[e];
+    w.group(ge);
+    w.matrix(ge + "/r_ee_ine", s.ees[e].r_ee_ine, "m",
+             "position of end effector " + names[e] + " in Pi_ine, " + what, "x,y,z");
+    w.matrix(ge + "/Theta_ee_ine", s.ees[e].Theta_ee_ine, "rad",
+             "ZYX Euler angles of end effector " + names[e] + " in Pi_ine, " + what, "z,y,x");
+  }
+}
+
+void write_comparison(Writer& w, const std::string& g, const ComparisonSet& c, int n,
+                      const std::vector<std::string>& ee_names) {
   w.group(g);
   w.vector(g + "/t", c.sim.sim.t, "s", "simulation grid (fixed step, Bogacki-Shampine 3)");
   w.matrix(g + "/tau_drive", c.sim.tau_drive, "N m", "eq. 4 driving joint torques of the free-floating system",
@@ -115,6 +131,13 @@ void write_comparison(Writer& w, const std::string& g, const ComparisonSet& c, i
   w.vector(g + "/diff/ee_rotation_angle", c.ee_rotation_angle, "rad",
            "angle of R_sim^T R_hil of the end effector");
   w.vector(g + "/diff/s_rotation_angle", c.s_rotation_angle, "rad", "angle of R_sim^T R_hil of the satellite");
+  if (c.diff.ees.empty()) return;
+  write_end_effectors(w, g + "/sim", c.sim.sim, ee_names, "open-loop MuJoCo simulation");
+  write_end_effectors(w, g + "/hil", c.hil, ee_names, "HIL log resampled on the simulation grid");
+  write_end_effectors(w, g + "/diff", c.diff, ee_names, "simulation - HIL (Euler differences wrapped)");
+  for (std::size_t e = 0; e < c.diff.ees.size(); ++e)
+    w.vector(g + "/diff/end_effectors/" + ee_names[e] + "/ee_rotation_angle", c.ees_rotation_angle[e], "rad",
+             "angle of R_sim^T R_hil of end effector " + ee_names[e]);
 }
 
 }  // namespace
@@ -161,8 +184,19 @@ void write_validation_file(const ValidationResult& r, const std::string& path) {
     w.root_attribute("simulation_cutoff_hz", std::to_string(r.sim_cutoff_hz));
     w.root_attribute("spline_pad_mode", r.pad_mode);
 
-    write_comparison(w, "/free_floating", r.free_floating, n);
-    if (r.free_floating_polynomial) write_comparison(w, "/free_floating_polynomial", *r.free_floating_polynomial, n);
+    std::vector<std::string> ee_names;  // HDF5 names: the model's end effectors
+    for (int e = 0; e < r.scenario.system.arm.n_ee; ++e)
+      ee_names.push_back(r.scenario.system.arm.end_effectors[static_cast<std::size_t>(e)].name);
+    if (!r.free_floating.diff.ees.empty()) {
+      std::string list;
+      for (const std::string& e : ee_names) list += (list.empty() ? "" : ",") + e;
+      w.root_attribute("end_effectors", list);
+      w.root_attribute("logged_end_effector",
+                       ee_names[static_cast<std::size_t>(r.scenario.controller.task_ee[0])]);
+    }
+    write_comparison(w, "/free_floating", r.free_floating, n, ee_names);
+    if (r.free_floating_polynomial)
+      write_comparison(w, "/free_floating_polynomial", *r.free_floating_polynomial, n, ee_names);
 
     w.group("/torque");
     const TorqueAnalysis& t = r.torque;
