@@ -16,6 +16,7 @@
 #include <map>
 #include <sstream>
 
+#include "spacehil/io/mjcf_import.hpp"
 #include "spacehil/io/robots.hpp"
 #include "spacehil/io/scenario_yaml.hpp"
 #include "spacehil/io/urdf.hpp"
@@ -391,4 +392,155 @@ TEST(RenderShapes, ScenarioKeysChooseTheShapesAndKeepTheMeshFolder) {
 }
 
 }  // namespace
+}  // namespace spacehil
+
+// ---- MJCF files: their own geoms ----
+
+namespace spacehil {
+namespace {
+
+// The geoms MuJoCo shows by default (groups 0-2, not transparent) of a model MuJoCo loaded from
+// the file itself, at the current mj_kinematics: type, size and world pose, and for meshes the
+// world bounding box of their vertices.
+struct WorldGeom {
+  int type = 0;
+  Vector3d size, x;
+  Matrix3d R;
+  Eigen::AlignedBox3d box;
+};
+
+std::vector<WorldGeom> world_geoms(const mjModel* m, const mjData* d, bool render_group_only) {
+  std::vector<WorldGeom> out;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (render_group_only ? m->geom_group[g] != 1 : (m->geom_group[g] >= 3 || m->geom_rgba[4 * g + 3] == 0.0f))
+      continue;
+    if (m->geom_type[g] == mjGEOM_PLANE) continue;
+    WorldGeom w;
+    w.type = m->geom_type[g];
+    w.size = Vector3d(m->geom_size[3 * g], m->geom_size[3 * g + 1], m->geom_size[3 * g + 2]);
+    w.x = Vector3d(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+    w.R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->geom_xmat + 9 * g);
+    if (w.type == mjGEOM_MESH) {
+      const int k = m->geom_dataid[g];
+      for (int v = 0; v < m->mesh_vertnum[k]; ++v) {
+        const float* p = m->mesh_vert + 3 * (m->mesh_vertadr[k] + v);
+        w.box.extend(w.x + w.R * Vector3d(p[0], p[1], p[2]));
+      }
+    }
+    out.push_back(w);
+  }
+  return out;
+}
+
+// The MJCF file loaded by MuJoCo itself and posed (free joint at the body origin the satellite
+// pose implies, hinges at theta), against the render model spacehil makes from its import: the
+// same geoms, each where MuJoCo puts it. It fails while MJCF robots are drawn as capsules.
+void expect_file_geoms_drawn(const std::string& xml_path, const std::string& xml_text) {
+  io::MjcfOptions io_opt;
+  io_opt.root_is_spacecraft = true;
+  const io::MjcfSystem sys = xml_path.empty() ? io::system_from_mjcf_string(xml_text, "inline.xml", io_opt)
+                                              : io::system_from_mjcf_file(xml_path, io_opt);
+  SystemModel model;
+  model.satellite = sys.satellite;
+  model.arm = sys.arm;
+  ASSERT_FALSE(model.arm.visuals.empty());
+
+  char err[1000] = "";
+  mjModel* ref = nullptr;
+  if (xml_path.empty()) {
+    mjVFS vfs;
+    mj_defaultVFS(&vfs);
+    ASSERT_EQ(mj_makeEmptyFileVFS(&vfs, "inline.xml", static_cast<int>(xml_text.size())), 0);
+    std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, "inline.xml")], xml_text.data(), xml_text.size());
+    ref = mj_loadXML("inline.xml", &vfs, err, sizeof err);
+    mj_deleteVFS(&vfs);
+  } else {
+    ref = mj_loadXML(xml_path.c_str(), nullptr, err, sizeof err);
+  }
+  ASSERT_NE(ref, nullptr) << err;
+  mjData* rd = mj_makeData(ref);
+  const SatellitePose pose = test::random_pose(0.5);
+  const VectorJ theta = test::random_joints(model.arm);
+  const Vector3d r_root = pose.r_s_ine + pose.R_ine_sat * model.satellite.r_q_sat;
+  const Eigen::Quaterniond q(pose.R_ine_sat);
+  const double qpos0[7] = {r_root.x(), r_root.y(), r_root.z(), q.w(), q.x(), q.y(), q.z()};
+  std::memcpy(rd->qpos, qpos0, sizeof qpos0);
+  ASSERT_EQ(ref->nq, 7 + model.arm.n);
+  for (int i = 0; i < model.arm.n; ++i) rd->qpos[7 + i] = theta[i];
+  mj_kinematics(ref, rd);
+  const std::vector<WorldGeom> want = world_geoms(ref, rd, false);
+
+  mujoco::MujocoModel mj(mujoco::mjcf_from_model(model, render_options()));
+  mj.set_state(pose, theta, VectorV::Zero(model.nv()));
+  mj_kinematics(mj.model(), mj.data());
+  const std::vector<WorldGeom> got = world_geoms(mj.model(), mj.data(), true);
+  EXPECT_EQ(got.size(), want.size()) << "the file's geoms, no capsules or stand-in box";
+  for (std::size_t k = 0; k < want.size(); ++k) {
+    const WorldGeom& w = want[k];
+    double best = 1e9;
+    for (const WorldGeom& g : got) {
+      if (g.type != w.type) continue;
+      // Meshes: MuJoCo may realign the triangles it is given again; their world extent counts.
+      const double err = w.type == mjGEOM_MESH
+                             ? (g.box.min() - w.box.min()).norm() + (g.box.max() - w.box.max()).norm()
+                             : (g.x - w.x).norm() + (g.R - w.R).norm() + (g.size - w.size).norm();
+      best = std::min(best, err);
+    }
+    EXPECT_LT(best, 1e-6) << "geom " << k << " (type " << w.type << ") of the file";
+  }
+  mj_deleteData(rd);
+  mj_deleteModel(ref);
+}
+
+}  // namespace
+
+TEST(RenderShapes, MjcfServicerIsDrawnWithTheFilesOwnGeoms) {
+  expect_file_geoms_drawn((robots_dir() / "mjcf_servicer.xml").string(), "");
+}
+
+TEST(RenderShapes, MjcfMeshesEllipsoidsAndSpheresAreDrawnAsCompiled) {
+  // A mesh given by its vertices (MuJoCo computes its hull and recentres it), an ellipsoid, a
+  // sphere, a geom in a hidden group (left out) and one on a body welded to a link.
+  const std::string xml = R"(<mujoco model="shapes">
+  <asset><mesh name="wedge" vertex="0 0 0  0.3 0 0  0 0.2 0  0 0 0.4  0.3 0.2 0.1"/></asset>
+  <worldbody><body name="bus"><freejoint/><geom type="box" size="0.5 0.4 0.3" mass="100"/>
+    <body name="arm" pos="0.6 0 0" euler="0.3 0 0.2"><joint name="j1" type="hinge" axis="0 1 0"/>
+      <geom type="mesh" mesh="wedge" pos="0.1 0 0" euler="0 0.5 0" mass="2"/>
+      <geom type="ellipsoid" size="0.1 0.05 0.2" pos="0 0.2 0" mass="1"/>
+      <geom type="sphere" size="0.3" group="3" mass="0.1"/>
+      <body name="tool" pos="0.4 0 0"><geom type="sphere" size="0.04" pos="0.05 0 0" mass="0.2" rgba="1 0 0 1"/>
+        <body name="finger" pos="0.1 0 0"><joint name="j2" type="slide" axis="1 0 0"/>
+          <geom type="capsule" fromto="0 0 0 0.1 0 0.05" size="0.02" mass="0.1"/></body></body>
+    </body></body></worldbody></mujoco>)";
+  expect_file_geoms_drawn("", xml);
+}
+
+}  // namespace spacehil
+
+namespace spacehil {
+
+// robot.render_shapes for an MJCF robot: the file's geoms by default, capsules on request (kept
+// by the scenario's round trip); collision is a URDF notion.
+TEST(RenderShapes, MjcfScenarioKeyChoosesGeomsOrCapsules) {
+  const fs::path scenario = repo_dir() / "scenarios" / "mjcf_servicer.yaml";
+  const Scenario visual = io::load_scenario_file(scenario.string());
+  EXPECT_FALSE(visual.system.arm.visuals.empty());
+  EXPECT_TRUE(visual.system.arm.base_visuals_are_satellite);
+  std::string yaml = read_text(scenario);
+  const std::string key = "  root_is_spacecraft: true\n";
+  ASSERT_NE(yaml.find(key), std::string::npos);
+  yaml.replace(yaml.find(key), key.size(), key + "  render_shapes: capsules\n");
+  const Scenario caps = io::load_scenario_string(yaml, scenario.string());
+  EXPECT_TRUE(caps.system.arm.visuals.empty());
+  const Scenario again = io::load_scenario_string(io::scenario_to_yaml(caps), scenario.string());
+  EXPECT_TRUE(again.system.arm.visuals.empty());
+  yaml.replace(yaml.find("render_shapes: capsules"), 23, "render_shapes: collision");
+  try {
+    (void)io::load_scenario_string(yaml, scenario.string());
+    ADD_FAILURE() << "collision accepted for an MJCF robot";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("render_shapes"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace spacehil

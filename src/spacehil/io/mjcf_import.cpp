@@ -84,6 +84,54 @@ struct Placement {
   Frame T_owner_body;
 };
 
+// The file's own geoms as the shapes render draws (Arm::visuals), in the frame of the link each
+// body is merged into; meshes as MuJoCo compiled them (their triangles, in the geom's frame).
+// Left out: geoms of bodies that are not part of the system (welded to the world of a
+// fixed-base arm), planes and height fields, and geoms MuJoCo does not show by default (group
+// 3 and above) or that are fully transparent.
+void add_geoms(const mjModel& m, const std::vector<Placement>& at, int root, bool spacecraft, Arm& arm) {
+  for (int g = 0; g < m.ngeom; ++g) {
+    const int b = m.geom_bodyid[g];
+    if (b == 0 || (!spacecraft && at[static_cast<std::size_t>(b)].link < 0)) continue;
+    if (spacecraft && b != root) {
+      int top = b;
+      while (m.body_parentid[top] != 0) top = m.body_parentid[top];
+      if (top != root) continue;
+    }
+    const float* rgba = m.geom_matid[g] >= 0 ? m.mat_rgba + 4 * m.geom_matid[g] : m.geom_rgba + 4 * g;
+    if (m.geom_group[g] >= 3 || rgba[3] == 0.0f) continue;
+    Visual v;
+    switch (m.geom_type[g]) {
+      case mjGEOM_BOX: v.type = ShapeType::Box; break;
+      case mjGEOM_SPHERE: v.type = ShapeType::Sphere; break;
+      case mjGEOM_CYLINDER: v.type = ShapeType::Cylinder; break;
+      case mjGEOM_CAPSULE: v.type = ShapeType::Capsule; break;
+      case mjGEOM_ELLIPSOID: v.type = ShapeType::Ellipsoid; break;
+      case mjGEOM_MESH: {
+        v.type = ShapeType::Mesh;
+        const int k = m.geom_dataid[g];
+        v.mesh = name_of(m, mjOBJ_MESH, k, "mesh");
+        v.mesh_vertices.assign(m.mesh_vert + 3 * m.mesh_vertadr[k],
+                               m.mesh_vert + 3 * (m.mesh_vertadr[k] + m.mesh_vertnum[k]));
+        v.mesh_faces.assign(m.mesh_face + 3 * m.mesh_faceadr[k],
+                            m.mesh_face + 3 * (m.mesh_faceadr[k] + m.mesh_facenum[k]));
+        break;
+      }
+      default: continue;  // plane, height field
+    }
+    const Placement& pb = at[static_cast<std::size_t>(b)];
+    const Frame T = pb.T_owner_body * frame_of(m.geom_pos + 3 * g, m.geom_quat + 4 * g);
+    v.source_link = name_of(m, mjOBJ_BODY, b, "body");
+    v.link = pb.link;
+    v.size = Vector3d(m.geom_size[3 * g], m.geom_size[3 * g + 1], m.geom_size[3 * g + 2]);
+    v.R_link_visual = T.R;
+    v.p_link_visual = T.p;
+    v.rgba = Eigen::Vector4d(rgba[0], rgba[1], rgba[2], rgba[3]);
+    arm.visuals.push_back(std::move(v));
+  }
+  arm.base_visuals_are_satellite = spacecraft;
+}
+
 MjcfSystem convert(const mjModel& m, const std::string& source, const MjcfOptions& options) {
   const MjcfError fail(source);
   MjcfSystem sys;
@@ -228,6 +276,8 @@ MjcfSystem convert(const mjModel& m, const std::string& source, const MjcfOption
                     (static_mass > 0.0 ? "; " + fmt(static_mass) + " kg welded to the world is static"
                                        : std::string()));
   }
+
+  add_geoms(m, at, root, options.root_is_spacecraft, arm);
 
   // Sites are named frames too; end effectors are looked up among sites, then bodies.
   std::map<std::string, Placement> site_at, body_at;

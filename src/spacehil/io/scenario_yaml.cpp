@@ -881,6 +881,9 @@ Arm read_mjcf_robot(const Section& s, const std::string& key, ArmSource& src,
                 "effectors in end_effectors");
   s.read("root_is_spacecraft", &Reader::boolean, src.root_is_spacecraft);
   read_end_effector_names(s, "site or body names", src);
+  // The file's own geoms, or capsules along the links.
+  s.read_choice("render_shapes", {{"visual", RenderShapes::Visual}, {"capsules", RenderShapes::Capsules}},
+                src.render_shapes);
   MjcfOptions o;
   o.root_is_spacecraft = src.root_is_spacecraft;
   o.end_effectors = src.end_effectors;
@@ -909,6 +912,10 @@ Arm read_mjcf_robot(const Section& s, const std::string& key, ArmSource& src,
     s.fail(m.find("end effector '") != std::string::npos ? "end_effectors" : key, m);
   }
   if (src.root_is_spacecraft) satellite = sys.satellite;
+  if (src.render_shapes == RenderShapes::Capsules) {
+    sys.arm.visuals.clear();
+    sys.arm.base_visuals_are_satellite = false;
+  }
   return std::move(sys.arm);
 }
 
@@ -947,7 +954,9 @@ void read_file_robot(const Section& s, Scenario& sc) {
   Arm arm;
   if (key != "urdf" && key != "urdf_text")
     for (const char* k : {"render_shapes", "mesh_dir"})
-      if (s.has(k)) s.fail(k, "belongs to a URDF robot (urdf or urdf_text)");
+      if (s.has(k) && !(key.rfind("mjcf", 0) == 0 && std::string(k) == "render_shapes"))
+        s.fail(k, std::string("belongs to a URDF") + (k[0] == 'r' ? " or MJCF" : "") +
+                      " robot (urdf or urdf_text" + (k[0] == 'r' ? ", mjcf or mjcf_text)" : ")"));
   if (key == "dh") {
     if (s.has("make_inertia_physical"))
       s.fail("make_inertia_physical", "belongs to a URDF or MJCF robot (a DH table's inertias "
@@ -1740,7 +1749,8 @@ void write_robot(std::ostringstream& o, const Scenario& s) {
   o << "robot:\n";
   o << "  name: " << quoted(s.robot) << "\n";
   if (a.make_inertia_physical) o << "  make_inertia_physical: true\n";
-  if (a.kind == ArmSourceKind::Urdf || a.kind == ArmSourceKind::UrdfTree) {
+  if (a.kind == ArmSourceKind::Urdf || a.kind == ArmSourceKind::UrdfTree ||
+      a.kind == ArmSourceKind::Mjcf) {
     if (a.render_shapes != RenderShapes::Visual)
       o << "  render_shapes: "
         << (a.render_shapes == RenderShapes::Collision ? "collision" : "capsules") << "\n";

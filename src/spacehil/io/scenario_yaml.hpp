@@ -26,6 +26,7 @@
 //       root_is_spacecraft: bool (false: the tree hangs from the world frame, mounted on the
 //                          scenario's satellite; true: the top-level body is the spacecraft)
 //       end_effectors: [site or body names] (default: every leaf body below a joint)
+//       render_shapes: visual | capsules   (visual: `spacehil render` draws the file's geoms)
 //       name, controller_joint_sign: as above
 //   | robot:                           (an arm from a DH table, model/dh.hpp)
 //       dh:

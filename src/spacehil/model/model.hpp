@@ -65,9 +65,9 @@ struct NamedFrame {
 };
 
 // A shape drawn for a body (URDF <visual> or <collision> geometry; render only: no mass, no
-// contact, not used by the algorithms). Sizes are MJCF's: box half extents, cylinder (radius,
-// half length), sphere (radius).
-enum class ShapeType { Box, Cylinder, Sphere, Mesh };
+// contact, not used by the algorithms). Sizes are MJCF's: box half extents, cylinder and
+// capsule (radius, half length), sphere (radius), ellipsoid (three radii).
+enum class ShapeType { Box, Cylinder, Sphere, Mesh, Capsule, Ellipsoid };
 struct Visual {
   std::string source_link;  // the file's link it belongs to (named in messages)
   int link = -1;            // index of the link that carries it; -1: the arm base frame
@@ -77,6 +77,10 @@ struct Visual {
   Vector3d p_link_visual = Vector3d::Zero();
   std::string mesh;  // Mesh: the file name as written (relative, absolute, file:// or package://)
   Vector3d mesh_scale = Vector3d::Ones();
+  // Mesh given by its triangles instead of a file (an MJCF file's mesh as MuJoCo compiled it):
+  // x, y, z per vertex and three vertex indices per face, in the shape's frame.
+  std::vector<float> mesh_vertices;
+  std::vector<int> mesh_faces;
   Eigen::Vector4d rgba{-1.0, 0.0, 0.0, 0.0};  // rgba[0] < 0: no colour given
 };
 

@@ -160,7 +160,23 @@ Shapes make_shapes(const Arm& arm, const Satellite* satellite, const MjcfOptions
         g << "cylinder\" size=\"" << num(v.size[0]) << " " << num(v.size[1]) << "\"";
         break;
       case ShapeType::Sphere: g << "sphere\" size=\"" << num(v.size[0]) << "\""; break;
+      case ShapeType::Capsule:
+        g << "capsule\" size=\"" << num(v.size[0]) << " " << num(v.size[1]) << "\"";
+        break;
+      case ShapeType::Ellipsoid: g << "ellipsoid\" size=\"" << vec3(v.size) << "\""; break;
       case ShapeType::Mesh: {
+        if (!v.mesh_vertices.empty()) {  // the triangles themselves
+          const std::string name = "mesh_inline_" + std::to_string(out.assets.size());
+          std::ostringstream a;
+          a << "<mesh name=\"" << name << "\" vertex=\"";
+          for (std::size_t i = 0; i < v.mesh_vertices.size(); ++i) a << (i ? " " : "") << num(v.mesh_vertices[i]);
+          a << "\" face=\"";
+          for (std::size_t i = 0; i < v.mesh_faces.size(); ++i) a << (i ? " " : "") << v.mesh_faces[i];
+          a << "\"/>";
+          out.assets.push_back(a.str());
+          g << "mesh\" mesh=\"" << name << "\"";
+          break;
+        }
         std::vector<std::string> tried;
         const std::string file = resolve_mesh_file(v.mesh, arm.visual_dir, &tried);
         if (file.empty()) {

@@ -49,7 +49,7 @@ enum class ArmSourceKind {
 };
 
 // What `spacehil render` draws of a URDF robot: its links' <visual> or <collision> geometry, or
-// capsules along the links (robot.render_shapes).
+// capsules along the links (robot.render_shapes); of an MJCF robot its geoms (Visual) or capsules.
 enum class RenderShapes { Visual, Collision, Capsules };
 
 struct ArmSource {
