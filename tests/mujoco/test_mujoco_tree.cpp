@@ -217,15 +217,21 @@ INSTANTIATE_TEST_SUITE_P(Urdfs, FloatingTree,
 // joint axes as written): the spacecraft is fixed to the world, gravity on.
 class UrdfImport : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(UrdfImport, FixedBaseAgreesWithMujocosUrdfParser) {
-  std::ifstream in(robot_file(GetParam()));
+// The shipped URDF with MuJoCo's extension element: keep every static body (no fusing) and
+// ignore visuals.
+std::string urdf_for_mujoco(const std::string& name) {
+  std::ifstream in(robot_file(name));
   std::stringstream ss;
   ss << in.rdbuf();
   std::string xml = ss.str();
-  // MuJoCo's extension element: keep every static body (no fusing) and ignore visuals.
   const std::size_t at = xml.find('>', xml.find("<robot")) + 1;
   xml.insert(at, "<mujoco><compiler fusestatic=\"false\" discardvisual=\"true\" "
                  "balanceinertia=\"false\" boundmass=\"0\" boundinertia=\"0\"/></mujoco>");
+  return xml;
+}
+
+TEST_P(UrdfImport, FixedBaseAgreesWithMujocosUrdfParser) {
+  const std::string xml = urdf_for_mujoco(GetParam());
   const std::filesystem::path tmp =
       std::filesystem::temp_directory_path() / ("spacehil_tree_" + GetParam());
   std::ofstream(tmp) << xml;
@@ -316,6 +322,129 @@ TEST_P(UrdfImport, FixedBaseAgreesWithMujocosUrdfParser) {
     }
   }
   std::printf("[tree vs MuJoCo's URDF import] %s: worst relative error %.3e\n",
+              GetParam().c_str(), worst);
+  mj_deleteData(d);
+  mj_deleteModel(m);
+}
+
+// The same file loaded by MuJoCo's URDF importer with a free joint added to the root link (the
+// importer fixes the root to the world; its model is saved as MJCF and the joint inserted): the
+// free-floating quantities that do not depend on how the base velocity is parametrised (MuJoCo's
+// free joint moves the root link's origin, ours the spacecraft's CoM): every end effector's
+// frame and Dynamic Jacobian J_d (zero momentum: the base velocity -M_bb^-1 M_bm dtheta in
+// MuJoCo's coordinates), the kinetic energy (the whole mass matrix) and the joint accelerations
+// of forward dynamics under joint torques.
+TEST_P(UrdfImport, FreeFloatingAgreesWithMujocosUrdfParserWithAFreeJointAtTheRoot) {
+  const std::string xml = urdf_for_mujoco(GetParam());
+  const std::filesystem::path dir = std::filesystem::temp_directory_path();
+  const std::filesystem::path urdf_tmp = dir / ("spacehil_free_" + GetParam());
+  const std::filesystem::path mjcf_tmp = dir / ("spacehil_free_" + GetParam() + ".xml");
+  std::ofstream(urdf_tmp) << xml;
+  char err[1000] = "";
+  mjModel* fixed = mj_loadXML(urdf_tmp.c_str(), nullptr, err, sizeof err);
+  ASSERT_NE(fixed, nullptr) << err;
+  ASSERT_EQ(mj_saveLastXML(mjcf_tmp.c_str(), fixed, err, sizeof err), 1) << err;
+  mj_deleteModel(fixed);
+  std::filesystem::remove(urdf_tmp);
+  std::ifstream saved(mjcf_tmp);
+  std::stringstream ms;
+  ms << saved.rdbuf();
+  std::string mjcf = ms.str();
+  const io::UrdfSystem sys = io::system_from_urdf_file(robot_file(GetParam()));
+  SystemModel model;
+  model.satellite = sys.satellite;
+  model.arm = sys.arm;
+  model.gravity_ine.setZero();
+  const std::string root_link = [&] {
+    const std::size_t c = xml.find("<link name=\"") + 12;
+    return xml.substr(c, xml.find('"', c) - c);
+  }();
+  const std::size_t body = mjcf.find("<body name=\"" + root_link + "\"");
+  ASSERT_NE(body, std::string::npos) << "MuJoCo's model has no body for the root link " << root_link;
+  mjcf.insert(mjcf.find('>', body) + 1, "<freejoint name=\"spacehil_root_free\"/>");
+  std::ofstream(mjcf_tmp) << mjcf;
+  mjModel* m = mj_loadXML(mjcf_tmp.c_str(), nullptr, err, sizeof err);
+  std::filesystem::remove(mjcf_tmp);
+  ASSERT_NE(m, nullptr) << err;
+  mjData* d = mj_makeData(m);
+  mju_zero(m->opt.gravity, 3);
+  const int n = model.arm.n, nv = m->nv;
+  ASSERT_EQ(nv, 6 + n);
+  ASSERT_EQ(m->jnt_type[0], mjJNT_FREE);
+  std::vector<int> adr(static_cast<std::size_t>(n));  // our joint i -> MuJoCo dof
+  for (int i = 0; i < n; ++i) {
+    const int j = mj_name2id(m, mjOBJ_JOINT, model.arm.links[i].joint_name.c_str());
+    ASSERT_GE(j, 0) << model.arm.links[i].joint_name;
+    adr[static_cast<std::size_t>(i)] = m->jnt_dofadr[j];
+  }
+  Data data(model);
+  worst = 0.0;
+  for (int s = 0; s < 40; ++s) {
+    const SatellitePose pose = test::random_pose(1.0);
+    const VectorJ theta = test::random_joints(model.arm);
+    const VectorJ dtheta = test::random_joint_velocities(n, 0.5);
+    const VectorJ tau = test::random_joint_velocities(n, 20.0);
+    // Any base twist: what is compared does not depend on it (J_d assumes zero momentum).
+    const Vector3d v_s = 0.1 * Vector3d::Random(), w_s = 0.1 * Vector3d::Random();
+    const Vector3d r_root = pose.r_s_ine + pose.R_ine_sat * model.satellite.r_q_sat;
+    const Eigen::Quaterniond q(pose.R_ine_sat);
+    const double qpos0[7] = {r_root.x(), r_root.y(), r_root.z(), q.w(), q.x(), q.y(), q.z()};
+    mju_copy(d->qpos, qpos0, 7);
+    const Vector3d v_root = v_s + w_s.cross(r_root - pose.r_s_ine);
+    const Vector3d w_local = pose.R_ine_sat.transpose() * w_s;
+    for (int c = 0; c < 3; ++c) {
+      d->qvel[c] = v_root[c];
+      d->qvel[3 + c] = w_local[c];
+    }
+    mju_zero(d->qfrc_applied, nv);
+    for (int i = 0; i < n; ++i) {
+      const auto a = static_cast<std::size_t>(i);
+      d->qpos[m->jnt_qposadr[m->dof_jntid[adr[a]]]] = theta[i];
+      d->qvel[adr[a]] = dtheta[i];
+      d->qfrc_applied[adr[a]] = tau[i];
+    }
+    mj_forward(m, d);
+    VectorV q_v(6 + n);
+    q_v << v_s, w_s, dtheta;
+    // Kinetic energy: the whole mass matrix in either parametrisation.
+    std::vector<double> Mq(static_cast<std::size_t>(nv));
+    mj_mulM(m, d, Mq.data(), d->qvel);
+    const double T_mj = 0.5 * mju_dot(Mq.data(), d->qvel, nv);
+    crba(model, data, pose, theta);
+    const double T_ours = 0.5 * q_v.dot(data.M * q_v);
+    EXPECT_NEAR(T_ours, T_mj, 1e-9 * std::abs(T_mj)) << "kinetic energy";
+    // Forward dynamics: the joint accelerations (no force on the spacecraft).
+    VectorV Q = VectorV::Zero(6 + n);
+    Q.tail(n) = tau;
+    forward_dynamics(model, data, pose, theta, q_v, Q);
+    VectorJ qacc_mj(n);
+    for (int i = 0; i < n; ++i) qacc_mj[i] = d->qacc[adr[static_cast<std::size_t>(i)]];
+    expect_close("FD joint accelerations", dense(data.qdd.tail(n)), dense(qacc_mj));
+    // J_d: MuJoCo's Jacobian with the base velocity of zero momentum.
+    Eigen::MatrixXd M_full(nv, nv);
+    mj_fullM(m, M_full.data(), d->qM);
+    Eigen::MatrixXd M_bm(6, n);
+    for (int i = 0; i < n; ++i) M_bm.col(i) = M_full.block(0, adr[static_cast<std::size_t>(i)], 6, 1);
+    const Eigen::MatrixXd base_of_joints = -M_full.topLeftCorner(6, 6).llt().solve(M_bm);
+    compute_model_plant(model, data, pose, theta);
+    for (int k = 0; k < model.arm.n_ee; ++k) {
+      const std::string& e = model.arm.end_effectors[k].name;
+      const int b = mj_name2id(m, mjOBJ_BODY, e.c_str());
+      ASSERT_GE(b, 0) << e;
+      expect_close("r_ee " + e, dense(data.ee[k].r_ee_ine), dense(Eigen::Map<const Vector3d>(d->xpos + 3 * b)));
+      expect_close("R_ee " + e, dense(data.ee[k].R_ine_ee),
+                   dense(Matrix3d(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * b))));
+      Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> jp(3, nv), jr(3, nv);
+      mj_jacBody(m, d, jp.data(), jr.data(), b);
+      Eigen::MatrixXd J(6, nv);
+      J << jp, jr;
+      Eigen::MatrixXd J_d_mj(6, n);
+      for (int i = 0; i < n; ++i)
+        J_d_mj.col(i) = J.col(adr[static_cast<std::size_t>(i)]) + J.leftCols(6) * base_of_joints.col(i);
+      expect_close("J_d " + e, dense(data.ee[k].J_d), J_d_mj);
+    }
+  }
+  std::printf("[free-floating tree vs MuJoCo's URDF import + free joint] %s: worst relative error %.3e\n",
               GetParam().c_str(), worst);
   mj_deleteData(d);
   mj_deleteModel(m);
