@@ -1,11 +1,12 @@
 """Every end effector of a multi-arm run in the log, the validation and the report.
 
 scenarios/two_arm_servicer.yaml (two 7-joint arms and three appendage joints on one
-spacecraft) is run for a few seconds with the spacehil binary built here; then each logged
-end effector's pose is recomputed from the logged joints and satellite pose by forward
-kinematics of the URDF itself, written here with numpy from the file's <joint> and <inertial>
-elements (independent of spacehil's URDF import and kinematics), `spacehil validate` must
-report both end effectors and `spacehil report` draw a figure for each.
+spacecraft) is run for a few seconds with the spacehil binary built here. Both pose errors must
+decay like exp(-t) (K = 1, the paper's convergence); each logged end effector's pose is
+recomputed from the logged joints and satellite pose by forward kinematics of the URDF itself,
+written here with numpy from the file's <joint> and <inertial> elements (independent of
+spacehil's URDF import and kinematics); `spacehil validate` must report both end effectors and
+`spacehil report` draw figures for each.
 """
 import json
 import os
@@ -179,6 +180,19 @@ class EveryEndEffector(unittest.TestCase):
         np.testing.assert_allclose(r_des[0], [1.20, 0.64, -0.75, 1.22, -0.50, -0.80], atol=1e-12)
         np.testing.assert_allclose(zyx(Th_des[-1, 3:6]), zyx(np.radians([140, -60, -140])),
                                    atol=1e-12)
+
+    def test_both_pose_errors_decay_like_the_papers(self):
+        # K_v = K_omega = 1 on the ideal test-bed: each driven end effector's position error
+        # decays like exp(-t) (eq. 11 with the stacked J_d), as the paper's single arm does.
+        with h5py.File(self.log, "r") as f:
+            t, r, d = f["t"][()], f["r_ees_ine"][()], f["r_ees_desired_ine"][()]
+        for k, name in enumerate(("left_tcp", "right_tcp")):
+            e = np.linalg.norm(r[:, 3 * k:3 * k + 3] - d[:, 3 * k:3 * k + 3], axis=1)
+            self.assertGreater(e[0], 0.1, name)
+            for tt in (0.5, 1.0, 1.5):
+                i = int(np.searchsorted(t, tt))
+                self.assertAlmostEqual(e[i] / e[0], np.exp(-t[i]), delta=0.01,
+                                       msg=f"{name} at t = {t[i]} s")
 
     def test_validation_reports_both_end_effectors(self):
         with h5py.File(self.validation, "r") as f:
