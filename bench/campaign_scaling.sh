@@ -51,9 +51,9 @@ for r in $(seq "$repeats"); do
   one workers2 "$cli" campaign "$tmp/c.yaml" --out "$tmp/workers2" --workers 2 --quiet --no-figure
   one mpi2 mpirun --allow-run-as-root -n 2 "$cli" campaign "$tmp/c.yaml" \
     --out "$tmp/mpi2" --mpi --quiet --no-figure
-  one start_workers2 "$cli" campaign "$tmp/c2.yaml" --out "$tmp/s2" --workers 2 --quiet --no-figure
+  one start_workers2 "$cli" campaign "$tmp/c2.yaml" --out "$tmp/start_workers2" --workers 2 --quiet --no-figure
   one start_mpi2 mpirun --allow-run-as-root -n 2 "$cli" campaign "$tmp/c2.yaml" \
-    --out "$tmp/smpi2" --mpi --quiet --no-figure
+    --out "$tmp/start_mpi2" --mpi --quiet --no-figure
 done
 cmp "$tmp/workers1/results.csv" "$tmp/workers2/results.csv"
 cmp "$tmp/workers1/results.csv" "$tmp/mpi2/results.csv"

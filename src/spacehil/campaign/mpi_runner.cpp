@@ -11,7 +11,9 @@
 // its run (MPI_THREAD_SERIALIZED: the run's thread makes no MPI call while the watchdog lives)
 // and which stops the run safely; a worker that gets the signal itself stops its run and tells
 // rank 0 ("!"), which then does the same. Interrupted runs are not results: --resume makes them.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
@@ -138,6 +140,13 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
       local.done = true;
     });
     int active = size - 1;
+    // When each worker's run is due (handed out + the mean run time so far): the coordinator
+    // probes every 200 us only near the first due time and sleeps up to 5 ms before it. Probing
+    // every 200 us throughout woke rank 0 5000 times a second and made its own runs 11 % slower.
+    using clock = std::chrono::steady_clock;
+    std::vector<clock::time_point> due(static_cast<std::size_t>(size), clock::time_point::max());
+    double wall_sum = 0.0;
+    std::uint64_t wall_count = 0;
     std::vector<MPI_Request> aborts;
     std::vector<char> stopped(static_cast<std::size_t>(size), 0);  // sent its stop: gone
     std::string buffer;
@@ -184,9 +193,16 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
       MPI_Status st;
       if (active > 0) MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &flag, &st);
       if (!flag) {
-        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        auto pause = std::chrono::microseconds(200);
+        const auto first = *std::min_element(due.begin(), due.end());
+        if (first != clock::time_point::max() && first - now > std::chrono::milliseconds(2))
+          pause = std::min<std::chrono::microseconds>(
+              std::chrono::milliseconds(5),
+              std::chrono::duration_cast<std::chrono::microseconds>(first - now - std::chrono::milliseconds(2)));
+        std::this_thread::sleep_for(pause);
         continue;
       }
+      due[static_cast<std::size_t>(st.MPI_SOURCE)] = clock::time_point::max();
       int count = 0;
       MPI_Get_count(&st, MPI_CHAR, &count);
       buffer.assign(static_cast<std::size_t>(count), '\0');
@@ -202,6 +218,10 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
         const std::size_t a = buffer.find('\x1f'), b = buffer.find('\x1f', a + 1);
         const bool pass = buffer.substr(0, a) == "1";
         const double wall = std::strtod(buffer.c_str() + a + 1, nullptr);
+        if (std::isfinite(wall) && wall > 0.0) {
+          wall_sum += wall;
+          ++wall_count;
+        }
         const std::string row = buffer.substr(b + 1);
         try {
           store->add_line(std::stoull(row.substr(0, row.find(','))), row, wall);
@@ -219,6 +239,10 @@ MpiResult run_mpi(const Campaign& c, const std::string& out_dir, bool resume, co
       if (take(&taken)) {
         index = taken;
         MPI_Send(&index, 1, MPI_UNSIGNED_LONG_LONG, st.MPI_SOURCE, kTagWork, MPI_COMM_WORLD);
+        if (wall_count > 0)
+          due[static_cast<std::size_t>(st.MPI_SOURCE)] =
+              clock::now() + std::chrono::duration_cast<clock::duration>(
+                                 std::chrono::duration<double>(wall_sum / static_cast<double>(wall_count)));
       } else {
         MPI_Send(nullptr, 0, MPI_CHAR, st.MPI_SOURCE, kTagStop, MPI_COMM_WORLD);
         stopped[static_cast<std::size_t>(st.MPI_SOURCE)] = 1;
