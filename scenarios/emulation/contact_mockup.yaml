@@ -14,7 +14,7 @@ robot: iiwa14
 initial:
   theta_deg: [-26.25, 65.96, 0.72, 67.57, -63.15, -2.56, 140.79]
 desired:
-  r_ee_m: [0.976715, 0.162972, 0.327988]      # 8 cm along the base's -z (inertial +x)
+  r_ee_m: [0.976715, 0.162972, 0.327988]      # 8 cm along inertial -x from the start
   Theta_ee_deg: [-91.269054, -38.384355, -92.264062]
 testbed:
   kind: mujoco
