@@ -264,11 +264,10 @@ CampaignStatistics campaign_statistics(const Campaign& c, const ResultsTable& t)
     std::vector<std::uint64_t> index;
     for (const auto& r : t.rows) index.push_back(std::stoull(r[static_cast<std::size_t>(index_col)]));
     for (const auto& row : s.matrix_rows) {
-      const bool pass = row == "pass";
-      const auto v = column(pass ? "pass" : row, !pass);
+      const auto v = column(row, row != "pass");  // pass: 1/0 for every run; outcomes: completed runs
       std::vector<double> y(c.runs, std::numeric_limits<double>::quiet_NaN());
       for (std::size_t k = 0; k < v.size(); ++k)
-        if (index[k] < c.runs) y[index[k]] = pass ? (t.rows[k][static_cast<std::size_t>(pass_col)] == "1" ? 1.0 : 0.0) : v[k];
+        if (index[k] < c.runs) y[index[k]] = v[k];
       std::vector<SaltelliIndex> out;
       for (int f = 0; f < factors; ++f) out.push_back(saltelli_index(y, c.base_samples, factors, f, c.seed));
       s.saltelli.push_back(out);
