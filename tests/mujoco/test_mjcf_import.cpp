@@ -8,6 +8,8 @@
 // and every quantity of `spacehil model` on random configurations, to 1e-9 relative.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -167,22 +169,40 @@ TEST(MjcfImport, FixedBaseArmOnTheScenariosSatellite) {
   const io::MjcfSystem m = io::system_from_mjcf_string(
       urdf_for_mujoco(std::string(io::iiwa14_urdf_text())), "iiwa14.urdf", o);
   ASSERT_EQ(m.arm.n, 7);
-  // MuJoCo 2.2.2 diagonalises a URDF's full inertia tensor to only ~1e-8 relative (see
-  // mujoco::MjcfOptions::full_inertia); masses and centres of mass come through exactly. That
-  // error, not the conversion, bounds the agreement here.
+  // MuJoCo 2.2.2 diagonalises a URDF's full inertia tensor (body_inertia + body_iquat) to only
+  // ~1e-8 relative: its Jacobi iteration stops with an off-diagonal left in link 2's principal
+  // frame. Masses and centres of mass come through exactly.
   const Arm ref = io::iiwa14_urdf();
   double worst_I = 0.0;
+  double worst_offdiag = 0.0;
   for (int i = 0; i < 7; ++i) {
     EXPECT_EQ(m.arm.links[i].inertia.mass, ref.links[i].inertia.mass);
     EXPECT_LT((m.arm.links[i].inertia.com_F - ref.links[i].inertia.com_F).norm(), 1e-15);
-    worst_I = std::max(worst_I, rel_error(dense(m.arm.links[i].inertia.I_com_F),
-                                          dense(ref.links[i].inertia.I_com_F)));
+    const Matrix3d& I_file = ref.links[i].inertia.I_com_F;
+    const Matrix3d& I_mj = m.arm.links[i].inertia.I_com_F;
+    worst_I = std::max(worst_I, rel_error(dense(I_mj), dense(I_file)));
+    // MuJoCo's principal axes (the eigenvectors of its own reconstruction, exact to round-off)
+    // applied to the file's tensor: what they leave off the diagonal is MuJoCo's error alone.
+    const Eigen::SelfAdjointEigenSolver<Matrix3d> principal_mj(I_mj);
+    Matrix3d D = principal_mj.eigenvectors().transpose() * I_file * principal_mj.eigenvectors();
+    D.diagonal().setZero();
+    worst_offdiag = std::max(worst_offdiag, D.norm() / I_file.norm());
   }
   EXPECT_LT(worst_I, 5e-8);
-  std::printf("[MJCF import] iiwa14 URDF: MuJoCo's inertia diagonalisation, worst %.2e\n", worst_I);
+  // The tensor error is the residual off-diagonal (both ~2.5e-8 on MuJoCo 2.2.2), so it is the
+  // diagonalisation and not a conversion of ours; were MuJoCo exact, both would be round-off.
+  EXPECT_GT(worst_offdiag, 0.5 * worst_I);
+  std::printf("[MJCF import] iiwa14 URDF: MuJoCo's inertia diagonalisation, worst %.2e "
+              "(off-diagonal it leaves in its principal frame %.2e)\n", worst_I, worst_offdiag);
   const SystemModel paper = builtin::paper_system();
   expect_same_system(with_gravity(paper.satellite, ref), with_gravity(paper.satellite, m.arm),
                      "iiwa14 URDF via MuJoCo", 5e-8);
+  // Everything else MuJoCo read from the file (joint frames and axes, limits, masses, centres of
+  // mass) agrees to 1e-9: the reference with MuJoCo's inertia tensors is the same system.
+  Arm ref_mj_inertia = ref;
+  for (int i = 0; i < 7; ++i) ref_mj_inertia.links[i].inertia.I_com_F = m.arm.links[i].inertia.I_com_F;
+  expect_same_system(with_gravity(paper.satellite, ref_mj_inertia),
+                     with_gravity(paper.satellite, m.arm), "iiwa14 URDF via MuJoCo, its tensors");
 }
 
 std::string error_of(const std::string& xml, io::MjcfOptions o = {}) {
