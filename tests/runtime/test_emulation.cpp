@@ -185,6 +185,20 @@ TEST(Emulation, AnArmLeavingTheWorkspaceStopsTheRobot) {
   EXPECT_NE(r.summary.message.find("workspace_radius_m"), std::string::npos) << r.summary.message;
 }
 
+// external_torque: fri on a robot that sends no external torque (the parser allows the key only
+// with an FRI robot; an FRI message may still lack the field): a stop, not a silent zero that
+// would emulate free space while something pushes the arm.
+TEST(Emulation, ARobotReportingNoExternalTorqueStopsTheRobot) {
+  Scenario sc = emulation_scenario("  controller: jt\n  external_torque: none\n");
+  sc.emulation.external = ExternalTorqueSource::Robot;  // the ideal robot reports none
+  const EmuRun r = run(sc);
+  EXPECT_EQ(r.summary.status, RunStatus::SafetyStop);
+  EXPECT_EQ(r.summary.emulation_limit, EmulationLimit::NoExternalTorque);
+  EXPECT_NE(r.summary.message.find("external_torque is fri"), std::string::npos) << r.summary.message;
+  EXPECT_NE(r.summary.message.find("robot stopped"), std::string::npos) << r.summary.message;
+  EXPECT_LT(r.log.size(), 3u);
+}
+
 TEST(Emulation, ScenarioKeysRoundTripAndBadOnesAreNamed) {
   Scenario sc = emulation_scenario("  controller: jt\n  passivity: controller\n"
                                    "  sensing_delay_ms: 5\n  command_delay_ms: 25\n");

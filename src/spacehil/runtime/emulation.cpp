@@ -39,6 +39,7 @@ const char* to_string(EmulationLimit limit) {
     case EmulationLimit::Workspace: return "workspace";
     case EmulationLimit::NonFinite: return "non-finite state";
     case EmulationLimit::NoWrench: return "no wrist wrench";
+    case EmulationLimit::NoExternalTorque: return "no external joint torque";
   }
   return "?";
 }
@@ -163,10 +164,13 @@ void Emulation::external_torque(const RobotState& robot) {
   }
   if (opt_.external == ExternalTorqueSource::Robot) {
     // The robot's own estimate (FRI's externalTorque), of the last period like its sensors.
-    if (robot.tau_external.size() == n)
-      cyc_.tau_ext = robot.tau_external;
-    else
+    // Without it a zero would emulate free space while something may push the arm: stop.
+    if (robot.tau_external.size() != n) {
+      limit_ = EmulationLimit::NoExternalTorque;
       cyc_.tau_ext.setZero(n);
+      return;
+    }
+    cyc_.tau_ext = robot.tau_external;
   } else if (opt_.external == ExternalTorqueSource::WristWrench) {
     if (!robot.has_wrench) {
       limit_ = EmulationLimit::NoWrench;
@@ -242,7 +246,7 @@ bool Emulation::step(const RobotState& robot, const EndEffectorTarget& target,
   const auto k = static_cast<std::int64_t>(k_);
   // 1. External torque, the environment's work through the robot over the last period.
   external_torque(robot);
-  if (limit_ == EmulationLimit::NoWrench) return false;
+  if (limit_ == EmulationLimit::NoWrench || limit_ == EmulationLimit::NoExternalTorque) return false;
   // The estimate of the Dynamics compensation is of t_{k-1}: its work over [t_{k-3/2},
   // t_{k-1/2}], half of the central difference; the Gravity one and the wrist wrench are of
   // the last period.
@@ -374,6 +378,11 @@ std::string Emulation::limit_message(double t) const {
       std::snprintf(buf, sizeof buf,
                     "emulation stopped at t = %.3f s: emulation.external_torque is wrist_wrench, but the "
                     "robot reports no wrist force/torque sensor (robot stopped)", t);
+      break;
+    case EmulationLimit::NoExternalTorque:
+      std::snprintf(buf, sizeof buf,
+                    "emulation stopped at t = %.3f s: emulation.external_torque is fri, but the "
+                    "robot reports no external joint torque (robot stopped)", t);
       break;
     case EmulationLimit::ExternalTorque:
       std::snprintf(buf, sizeof buf,

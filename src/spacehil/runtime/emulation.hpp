@@ -42,6 +42,7 @@ enum class EmulationLimit : std::uint32_t {
   Workspace,       // emulated end effector beyond workspace_radius of the robot base
   NonFinite,       // the integration failed
   NoWrench,        // external_torque: wrist_wrench, and the robot reports no wrist wrench
+  NoExternalTorque,  // external_torque: fri, and the robot reports no external joint torque
 };
 const char* to_string(EmulationLimit limit);
 
