@@ -127,6 +127,34 @@ add_test(NAME report.emulation
           --out ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/figures)
 set_tests_properties(report.emulation PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED emulation_logs
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
+# Validation of the contact examples against the pure simulation in microgravity
+# (docs/emulation.md "Validating an emulation run"), and their figure.
+set(_emu_validated contact_mockup contact_delay25_naive contact_delay25_passivity
+    contact_delay25_predictor contact_moving contact_friction contact_wrist_wrench)
+foreach(_emu IN LISTS _emu_validated)
+  add_test(NAME example.emulation_validate_${_emu}
+    COMMAND $<TARGET_FILE:spacehil> validate ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/emulation_${_emu}.h5)
+  set_tests_properties(example.emulation_validate_${_emu} PROPERTIES TIMEOUT 60
+    FIXTURES_REQUIRED emulation_logs FIXTURES_SETUP emulation_validations
+    PASS_REGULAR_EXPRESSION "emulation - pure simulation in microgravity \\(with the mock-up's contact\\)")
+endforeach()
+# Two figures of docs/emulation.md: the delay schemes, and the other contacts.
+foreach(_fig IN ITEMS "delay:contact_mockup contact_delay25_naive contact_delay25_passivity contact_delay25_predictor"
+                      "contacts:contact_mockup contact_moving contact_friction contact_wrist_wrench")
+  string(REGEX REPLACE ":.*" "" _name "${_fig}")
+  string(REGEX REPLACE "^[a-z]*:" "" _runs "${_fig}")
+  string(REPLACE " " ";" _runs "${_runs}")
+  set(_files)
+  foreach(_emu IN LISTS _runs)
+    list(APPEND _files ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/emulation_${_emu}.validation.h5)
+  endforeach()
+  add_test(NAME report.emulation_reference_${_name}
+    COMMAND ${SPACEHIL_PYTHON} -m spacehil_report.emulation --reference ${_files}
+            --out ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/figures_reference_${_name})
+  set_tests_properties(report.emulation_reference_${_name} PROPERTIES TIMEOUT 60
+    FIXTURES_REQUIRED emulation_validations PASS_REGULAR_EXPRESSION "emulation_reference.png"
+    ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
+endforeach()
 
 # The capture examples (docs/capture.md): one on the MuJoCo test-bed through the CLI, and the
 # campaign over spin rates (the ideal-robot examples run in tests/runtime/test_capture.cpp).

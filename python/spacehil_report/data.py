@@ -164,6 +164,14 @@ OPTIONAL_DATASETS = {
     "/torque/long_iteration_t": ("L",),
 }
 POLYNOMIAL_SIMULATION = "/free_floating_polynomial"
+# An emulation run's comparison with the pure simulation in microgravity (optional as a whole).
+EMULATION_REFERENCE = "/emulation_reference"
+EMULATION_REFERENCE_DATASETS = {
+    "t": ("E",), "theta_emulated": ("E", "J"), "theta_pure": ("E", "J"),
+    "r_ee_emulated_ine": ("E", 3), "r_ee_pure_ine": ("E", 3), "ee_distance": ("E",),
+    "joint_error": ("E",), "satellite_distance": ("E",), "normal_force_pure": ("E",),
+    "penetration_pure": ("E",), "kinetic_energy_emulated": ("E",), "kinetic_energy_pure": ("E",),
+}
 
 
 def _polynomial_simulation_datasets():
@@ -210,6 +218,9 @@ def load_validation(path, log):
             # Optional as a whole, complete when present.
             for name, shape in _polynomial_simulation_datasets().items():
                 data[name] = h5.array(name, shape)
+        if h5.has(f"{EMULATION_REFERENCE}/t"):
+            for name, shape in EMULATION_REFERENCE_DATASETS.items():
+                data[f"{EMULATION_REFERENCE}/{name}"] = h5.array(f"{EMULATION_REFERENCE}/{name}", shape)
         for name, shape in _end_effector_datasets(end_effector_names(attrs),
                                                   h5.has(f"{POLYNOMIAL_SIMULATION}/t")).items():
             data[name] = h5.array(name, shape)

@@ -521,10 +521,29 @@ def _figure(out_dir, stem, anchor, caption):
             f"<a href='{esc(svg)}'>SVG</a> | <a href='{esc(png)}'>PNG</a></figcaption></figure>")
 
 
-def emulation_section(out_dir, energy_stem, comp, comp_stem):
-    """A microgravity-emulation run (docs/emulation.md): the gravity compensation's residual per
-    joint and model (comp: compensation.json, or None) and the energy balance of the port."""
+def emulation_section(out_dir, energy_stem, comp, comp_stem, reference=None, reference_stem=None):
+    """A microgravity-emulation run (docs/emulation.md): against the pure simulation in
+    microgravity (reference: the validation summary's emulation_reference, or None), the
+    gravity compensation's residual per joint and model (comp: compensation.json, or None) and
+    the energy balance of the port."""
     body = "<h2 id='emulation'>Microgravity emulation</h2>"
+    if reference is not None:
+        rows = [("emulated end effector - pure simulation, max / at the end",
+                 f"{fmt(reference['ee_distance_max_m'] * 1e3)} / "
+                 f"{fmt(reference['ee_distance_final_m'] * 1e3)} mm"),
+                ("joint angles, max", f"{fmt(np.degrees(reference['joint_error_max_rad']))} deg"),
+                ("kinetic energy at the end, emulated / pure",
+                 f"{fmt(reference['kinetic_energy_final_emulated_J'])} / "
+                 f"{fmt(reference['kinetic_energy_final_pure_J'])} J")]
+        if reference["mockup"]:
+            rows.append(("pure contact: peak normal force, penetration",
+                         f"{fmt(reference['peak_normal_force_pure_N'])} N, "
+                         f"{fmt(reference['penetration_max_pure_m'] * 1e3)} mm"))
+        body += kv_table(rows) + _figure(
+            out_dir, reference_stem, "emulation_reference_figure",
+            "<b>Emulation against microgravity.</b> The same system simulated in microgravity "
+            "(one MuJoCo model with the same contact, no robot, no loop): the emulated end "
+            "effector's distance from it, both kinetic energies, the pure contact force.")
     if comp is not None:
         rows = []
         for m in comp["models"]:

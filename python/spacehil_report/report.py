@@ -28,6 +28,7 @@ FIGURE_COUNT = 10  # paper figures 8-17 (figures.FIGURES; checked by the tests);
 # two per end effector of a system with several (figures.end_effector_figures)
 CAPTURE_STEM = "capture"  # a capture run's figure (capture.py, docs/capture.md)
 EMULATION_STEM = "emulation"  # an emulation run's figures (emulation.py, docs/emulation.md)
+EMULATION_REFERENCE_STEM = "emulation_reference"  # ... against the pure simulation (validation)
 COMPENSATION_STEM = "compensation"
 
 
@@ -180,9 +181,15 @@ def build(args, progress):
                 save_figure(emulation.compensation_figure(comp), args.out, COMPENSATION_STEM)
             save_figure(emulation.energy_figure([(os.path.basename(args.log), cap)]), args.out,
                         EMULATION_STEM)
+            ref = {k.split("/")[-1]: v for k, v in val.data.items() if k.startswith(emulation.REFERENCE + "/")}
+            if ref:
+                save_figure(emulation.reference_figure([(os.path.basename(args.log), ref)]), args.out,
+                            EMULATION_REFERENCE_STEM)
         except OSError as e:
             raise ReportError(args.out, f"cannot write the emulation figures ({e.strerror})")
-        tables.append(hp.emulation_section(args.out, EMULATION_STEM, comp, COMPENSATION_STEM))
+        tables.append(hp.emulation_section(args.out, EMULATION_STEM, comp, COMPENSATION_STEM,
+                                           val.summary.get("emulation_reference"),
+                                           EMULATION_REFERENCE_STEM))
     for spec in specs:
         progress.step(f"figure {spec.number}: {spec.stem}")
         try:

@@ -396,8 +396,15 @@ class EmulationReport(unittest.TestCase):
         section = page[page.index("id='emulation'"):]
         self.assertIn("id='compensation_figure'", section)
         self.assertIn("id='emulation_figure'", section)
-        for stem in ("compensation", "emulation"):
+        self.assertIn("id='emulation_reference_figure'", section)
+        for stem in ("compensation", "emulation", "emulation_reference"):
             assert_png_has_data(self, os.path.join(self.out, f"{stem}.png"))
+        # The table's distance from the pure simulation is the validation file's, which h5py
+        # recomputes from its two trajectories.
+        with h5py.File(self.log.replace(".h5", ".validation.h5"), "r") as f:
+            g = f["emulation_reference"]
+            d = np.linalg.norm(g["r_ee_emulated_ine"][()] - g["r_ee_pure_ine"][()], axis=1)
+        self.assertIn(f"{hp.fmt(d.max() * 1e3)} / {hp.fmt(d[-1] * 1e3)} mm", section)
 
     def test_residual_is_the_noise_with_the_matching_model_only(self):
         self.assertEqual(self.result.returncode, 0, self.result.stderr)

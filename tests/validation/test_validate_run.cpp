@@ -236,6 +236,59 @@ print('ok', N, K)
   EXPECT_EQ(std::system(("/usr/bin/python3 '" + script.string() + "' '" + out.string() + "'").c_str()), 0);
 }
 
+// An emulation run is validated against the same system simulated in microgravity (one MuJoCo
+// model with the mock-up, no robot, no loop): at no delay the emulated contact is that
+// system's to a fraction of a millimetre; at 25 ms each way the naive emulation departs by
+// centimetres and ends with thousands of times the pure kinetic energy (docs/emulation.md).
+// h5py recomputes the distances from the run log and the file's pure trajectory.
+TEST(Validate, EmulationRunIsComparedWithThePureSimulationInMicrogravity) {
+  const fs::path dir = temp_dir("emulation");
+  const fs::path scen = repo_root() / "scenarios/emulation";
+  const fs::path good = run_scenario(dir, (scen / "contact_mockup.yaml").string(), "emulation_contact_mockup");
+  const fs::path naive = run_scenario(dir, (scen / "contact_delay25_naive.yaml").string(), "emulation_contact_delay25_naive");
+  const auto v = test::run_cli("validate '" + good.string() + "'");
+  ASSERT_EQ(v.exit_code, 0) << v.err;
+  EXPECT_NE(v.out.find("emulation - pure simulation in microgravity (with the mock-up's contact)"),
+            std::string::npos) << v.out;
+  const ValidationResult rg = validate_run(io::read_run_log(good.string()));
+  const ValidationResult rn = validate_run(io::read_run_log(naive.string()));
+  ASSERT_TRUE(rg.emulation && rn.emulation);
+  const EmulationComparison& g = *rg.emulation;
+  const EmulationComparison& b = *rn.emulation;
+  std::printf("[validate] emulation vs pure: delay 0 %.3f mm (force %.1f N), 25 ms naive %.2f mm, "
+              "kinetic energy at the end %.3g J vs %.3g J\n", g.ee_distance_max * 1e3, g.peak_force_pure,
+              b.ee_distance_max * 1e3, b.kinetic_energy_emulated.back(), b.kinetic_energy_pure.back());
+  EXPECT_EQ(g.t.size(), 2001u);  // every record of the 2 s run
+  EXPECT_GT(g.peak_force_pure, 5.0) << "the pure simulation should touch the mock-up";
+  EXPECT_LT(g.ee_distance_max, 0.5e-3);
+  EXPECT_GT(b.ee_distance_max, 10e-3);
+  EXPECT_GT(b.kinetic_energy_emulated.back(), 100.0 * b.kinetic_energy_pure.back());
+  EXPECT_NE(summary(rn)["verdict"]["notes"].dump().find("emulation vs the pure simulation"), std::string::npos);
+  const fs::path script = dir / "check_emulation.py";
+  std::ofstream(script) << R"(import sys, json, h5py, numpy as np
+log = h5py.File(sys.argv[1], 'r')
+f = h5py.File(sys.argv[2], 'r')
+g = f['emulation_reference']
+for n in ['t', 'theta_emulated', 'theta_pure', 'r_ee_pure_ine', 'ee_distance', 'joint_error',
+          'normal_force_pure', 'kinetic_energy_emulated', 'kinetic_energy_pure']:
+    assert 'unit' in g[n].attrs and 'description' in g[n].attrs, n
+t_log = log['t'][:]
+idx = np.searchsorted(t_log, g['t'][:])
+assert np.all(np.abs(t_log[idx] - g['t'][:]) < 1e-12)
+r_ee = log['r_ee_ine'][:][idx]
+d = np.linalg.norm(r_ee - g['r_ee_pure_ine'][:], axis=1)
+assert np.abs(d - g['ee_distance'][:]).max() < 1e-15, np.abs(d - g['ee_distance'][:]).max()
+th = log['theta_emulated'][:][idx]
+assert np.abs(np.abs(th - g['theta_pure'][:]).max(axis=1) - g['joint_error'][:]).max() < 1e-15
+s = json.loads(f.attrs['summary_json'])['emulation_reference']
+assert abs(d.max() - s['ee_distance_max_m']) < 1e-15 and abs(d[-1] - s['ee_distance_final_m']) < 1e-15
+print('ok', len(d), d.max())
+)";
+  write_validation_file(rn, validation_path_for(naive.string()));
+  EXPECT_EQ(std::system(("/usr/bin/python3 '" + script.string() + "' '" + naive.string() + "' '" +
+                         validation_path_for(naive.string()) + "'").c_str()), 0);
+}
+
 TEST(Validate, BadLogsGetAClearErrorAndExitCode2) {
   const fs::path dir = temp_dir("bad");
   const fs::path junk = dir / "junk.h5";

@@ -1,8 +1,10 @@
 #include "spacehil/validation/emulation_reference.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <string>
 
 #include "spacehil/dynamics/momentum.hpp"
 #include "spacehil/dynamics/rigid_body_dynamics.hpp"
@@ -101,6 +103,62 @@ std::vector<EmulationReferenceSample> simulate_emulation_reference(const Scenari
     }
   }
   return out;
+}
+
+EmulationComparison compare_emulation_with_reference(const io::RunLog& log, const Scenario& sc) {
+  if (!sc.emulation.enabled) throw std::invalid_argument(log.path + ": the run's scenario has no emulation: section");
+  for (const char* name : {"t", "theta_emulated", "r_ee_ine", "r_s_ine", "emulation_kinetic_energy"})
+    if (!log.has(name)) throw std::invalid_argument(log.path + ": dataset '" + std::string(name) + "' missing");
+  const int n = sc.system.arm.n;
+  const Eigen::MatrixXd& theta = log.array("theta_emulated");
+  if (theta.cols() != n)
+    throw std::invalid_argument(log.path + ": theta_emulated has " + std::to_string(theta.cols()) +
+                                " columns, the scenario's arm " + std::to_string(n) + " joints");
+  const std::vector<EmulationReferenceSample> ref = simulate_emulation_reference(sc);
+  const std::vector<double>& t = log.scalar("t");
+  const Eigen::MatrixXd& r_ee = log.array("r_ee_ine");
+  const Eigen::MatrixXd& r_s = log.array("r_s_ine");
+  const std::vector<double>& ke = log.scalar("emulation_kinetic_energy");
+  const double T = sc.control_period;
+  // The log's `t` is cycle x period (the emulated clock); a record belongs to the reference
+  // sample of its cycle.
+  std::vector<std::pair<Eigen::Index, std::size_t>> match;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double k = std::round(t[i] / T);
+    if (k < 0.0 || std::fabs(t[i] - k * T) > 1e-6 * T || k >= static_cast<double>(ref.size())) continue;
+    match.emplace_back(static_cast<Eigen::Index>(i), static_cast<std::size_t>(k));
+  }
+  if (match.empty()) throw std::invalid_argument(log.path + ": no record falls on a control period");
+  EmulationComparison c;
+  c.mockup = sc.testbed.mockup.enabled;
+  const auto m = static_cast<Eigen::Index>(match.size());
+  c.theta_emulated.resize(m, n);
+  c.theta_pure.resize(m, n);
+  c.r_ee_emulated_ine.resize(m, 3);
+  c.r_ee_pure_ine.resize(m, 3);
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const auto [i, k] = match[static_cast<std::size_t>(j)];
+    const EmulationReferenceSample& p = ref[k];
+    c.t.push_back(t[static_cast<std::size_t>(i)]);
+    c.theta_emulated.row(j) = theta.row(i);
+    c.theta_pure.row(j) = p.theta.transpose();
+    c.r_ee_emulated_ine.row(j) = r_ee.row(i);
+    c.r_ee_pure_ine.row(j) = p.r_ee_ine.transpose();
+    c.ee_distance.push_back((r_ee.row(i).transpose() - p.r_ee_ine).norm());
+    c.joint_error.push_back((theta.row(i).transpose() - p.theta).cwiseAbs().maxCoeff());
+    c.satellite_distance.push_back((r_s.row(i).transpose() - p.r_s_ine).norm());
+    c.normal_force_pure.push_back(p.normal_force);
+    c.penetration_pure.push_back(p.penetration);
+    c.kinetic_energy_emulated.push_back(ke[static_cast<std::size_t>(i)]);
+    c.kinetic_energy_pure.push_back(p.kinetic_energy);
+  }
+  auto vmax = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
+  c.ee_distance_max = vmax(c.ee_distance);
+  c.ee_distance_final = c.ee_distance.back();
+  c.joint_error_max = vmax(c.joint_error);
+  c.peak_force_pure = vmax(c.normal_force_pure);
+  c.penetration_max_pure = vmax(c.penetration_pure);
+  return c;
 }
 
 }  // namespace spacehil

@@ -8,8 +8,10 @@
 // contact (mujoco/contact.hpp) at the test-bed's physics step, and the space controller's torque
 // (runtime/emulation.hpp, space_controller_torque) held over each control period as in the loop.
 // MuJoCo's RK4 at the test-bed's physics step integrates it.
+#include <Eigen/Core>
 #include <vector>
 
+#include "spacehil/io/run_log_reader.hpp"
 #include "spacehil/model/types.hpp"
 #include "spacehil/scenario/scenario.hpp"
 
@@ -35,5 +37,29 @@ struct EmulationReferenceSample {
 // testbed options the mock-up and the physics step. Throws std::invalid_argument without a
 // mock-up or an emulation.
 std::vector<EmulationReferenceSample> simulate_emulation_reference(const Scenario& sc);
+
+// An emulation run's log against that reference, on the log's records that fall on a control
+// period (all of them unless decimated; a run that stopped early up to its stop): what
+// `spacehil validate` reports for an emulation run, since an emulation is right when it
+// behaves as the same system in microgravity would.
+struct EmulationComparison {
+  std::vector<double> t;            // s, loop time of the compared records
+  Eigen::MatrixXd theta_emulated;   // rad [records x n], the log's theta_emulated
+  Eigen::MatrixXd theta_pure;       // rad, the reference
+  Eigen::MatrixXd r_ee_emulated_ine;  // m [records x 3], the log's r_ee_ine (end effector 0)
+  Eigen::MatrixXd r_ee_pure_ine;
+  std::vector<double> ee_distance;  // m, |r_ee_emulated - r_ee_pure|
+  std::vector<double> joint_error;  // rad, max over the joints
+  std::vector<double> satellite_distance;  // m, |r_s emulated - pure|
+  std::vector<double> normal_force_pure;   // N (0 without a mock-up)
+  std::vector<double> penetration_pure;    // m
+  std::vector<double> kinetic_energy_emulated, kinetic_energy_pure;  // J
+  bool mockup = false;
+  double ee_distance_max = 0.0, ee_distance_final = 0.0, joint_error_max = 0.0;
+  double peak_force_pure = 0.0, penetration_max_pure = 0.0;
+};
+
+// Throws std::invalid_argument when the scenario has no emulation or the log lacks its columns.
+EmulationComparison compare_emulation_with_reference(const io::RunLog& log, const Scenario& sc);
 
 }  // namespace spacehil

@@ -429,6 +429,12 @@ ValidationResult validate_run(const io::RunLog& log, const ValidationOptions& o)
   }
   if (o.progress) o.progress("joint-torque analysis", 1.0);
 
+  if (r.scenario.emulation.enabled) {
+    if (o.progress) o.progress("pure simulation of the emulated system", 0.0);
+    r.emulation = compare_emulation_with_reference(log, r.scenario);
+    if (o.progress) o.progress("pure simulation of the emulated system", 1.0);
+  }
+
   // ---- summary ----
   nlohmann::json s;
   const ColumnStats ps = column_stats(r.poly_error), ss = column_stats(r.spline_error);
@@ -513,6 +519,23 @@ ValidationResult validate_run(const io::RunLog& log, const ValidationOptions& o)
                       " deg with the simulation's " + fmt("%.3g", r.sim_cutoff_hz) +
                       " Hz smoothing floor) follows the data");
   }
+  if (r.emulation) {
+    const EmulationComparison& e = *r.emulation;
+    s["emulation_reference"] = {{"ee_distance_max_m", e.ee_distance_max},
+                                {"ee_distance_final_m", e.ee_distance_final},
+                                {"joint_error_max_rad", e.joint_error_max},
+                                {"mockup", e.mockup},
+                                {"peak_normal_force_pure_N", e.peak_force_pure},
+                                {"penetration_max_pure_m", e.penetration_max_pure},
+                                {"kinetic_energy_final_emulated_J", e.kinetic_energy_emulated.back()},
+                                {"kinetic_energy_final_pure_J", e.kinetic_energy_pure.back()}};
+    r.notes.push_back("emulation vs the pure simulation of the same system in microgravity (one MuJoCo "
+                      "model, no robot, no loop" + std::string(e.mockup ? ", the same contact" : "") +
+                      "): emulated end effector within " + fmt("%.3g", e.ee_distance_max * 1e3) +
+                      " mm (" + fmt("%.3g", e.ee_distance_final * 1e3) + " mm at the end), joints within " +
+                      fmt("%.3g", e.joint_error_max * deg) + " deg" +
+                      (e.mockup ? "; the pure contact peaks at " + fmt("%.3g", e.peak_force_pure) + " N" : std::string()));
+  }
   const bool torques_measured = log.array("tau_measured").cwiseAbs().maxCoeff() > 0.0;
   s["torque"]["measured"] = torques_measured;
   if (!torques_measured) {
@@ -573,6 +596,23 @@ std::string summary_table(const ValidationResult& r) {
     row(("end effector " + name + " ZYX").c_str(), column_stats(d.Theta_ee_ine).max_abs, deg, "deg");
   }
   if (r.free_floating_polynomial) ff(*r.free_floating_polynomial, "polynomial");
+  if (r.emulation) {
+    const EmulationComparison& e = *r.emulation;
+    o << "emulation - pure simulation in microgravity" << (e.mockup ? " (with the mock-up's contact)" : "") << ":\n";
+    std::snprintf(buf, sizeof buf, "  %-30s %9.4g  mm (at the end %.4g mm)\n", "end-effector distance, max",
+                  e.ee_distance_max * 1e3, e.ee_distance_final * 1e3);
+    o << buf;
+    std::snprintf(buf, sizeof buf, "  %-30s %9.4g  deg\n", "joint angles, max", e.joint_error_max * deg);
+    o << buf;
+    std::snprintf(buf, sizeof buf, "  %-30s %9.4g  J (pure %.4g J)\n", "kinetic energy at the end",
+                  e.kinetic_energy_emulated.back(), e.kinetic_energy_pure.back());
+    o << buf;
+    if (e.mockup) {
+      std::snprintf(buf, sizeof buf, "  %-30s %9.4g  N (penetration %.3g mm)\n", "pure contact force, peak",
+                    e.peak_force_pure, e.penetration_max_pure * 1e3);
+      o << buf;
+    }
+  }
   if (r.torque.tau_measured.size() == 0 || r.torque.tau_measured.cwiseAbs().maxCoeff() == 0.0) {
     o << "joint torques: the robot reported none (ideal test-bed), no comparison\n";
     for (const auto& n : r.notes) o << "- " << n << '\n';

@@ -11,6 +11,7 @@
 
 #include "spacehil/io/run_log_reader.hpp"
 #include "spacehil/scenario/scenario.hpp"
+#include "spacehil/validation/emulation_reference.hpp"
 #include "spacehil/validation/free_floating.hpp"
 #include "spacehil/validation/torque_analysis.hpp"
 
@@ -66,6 +67,9 @@ struct ValidationResult {
   ComparisonSet free_floating;                   // on the default (spline) approximation
   std::optional<ComparisonSet> free_floating_polynomial;  // on the paper's polynomial
   TorqueAnalysis torque;
+  // An emulation run (emulation: section): the log against the pure MuJoCo simulation of the
+  // same system in microgravity (docs/emulation.md "Validating an emulation run").
+  std::optional<EmulationComparison> emulation;
   std::vector<double> period, compute_time;
   std::string summary_json;  // the summary object of docs/validation_h5.md
   std::vector<std::string> notes;  // human-readable findings (also in summary_json.verdict)

@@ -198,6 +198,24 @@ void write_validation_file(const ValidationResult& r, const std::string& path) {
     if (r.free_floating_polynomial)
       write_comparison(w, "/free_floating_polynomial", *r.free_floating_polynomial, n, ee_names);
 
+    if (r.emulation) {
+      const EmulationComparison& e = *r.emulation;
+      const std::string g = "/emulation_reference";
+      w.group(g);
+      w.vector(g + "/t", e.t, "s", "loop time of the compared log records (cycle x period)");
+      w.matrix(g + "/theta_emulated", e.theta_emulated, "rad", "the log's emulated joint angles", jc);
+      w.matrix(g + "/theta_pure", e.theta_pure, "rad",
+               "joint angles of the pure MuJoCo simulation of the system in microgravity", jc);
+      w.matrix(g + "/r_ee_emulated_ine", e.r_ee_emulated_ine, "m", "the log's r_ee_ine", "x,y,z");
+      w.matrix(g + "/r_ee_pure_ine", e.r_ee_pure_ine, "m", "end effector of the pure simulation, Pi_ine", "x,y,z");
+      w.vector(g + "/ee_distance", e.ee_distance, "m", "|r_ee_emulated_ine - r_ee_pure_ine|");
+      w.vector(g + "/joint_error", e.joint_error, "rad", "max over the joints of |theta_emulated - theta_pure|");
+      w.vector(g + "/satellite_distance", e.satellite_distance, "m", "|r_s_ine emulated - pure|");
+      w.vector(g + "/normal_force_pure", e.normal_force_pure, "N", "contact normal force of the pure simulation");
+      w.vector(g + "/penetration_pure", e.penetration_pure, "m", "contact penetration of the pure simulation");
+      w.vector(g + "/kinetic_energy_emulated", e.kinetic_energy_emulated, "J", "the log's emulation_kinetic_energy");
+      w.vector(g + "/kinetic_energy_pure", e.kinetic_energy_pure, "J", "kinetic energy of the pure simulation");
+    }
     w.group("/torque");
     const TorqueAnalysis& t = r.torque;
     w.vector("/torque/t", t.t, "s", "log sample times");
