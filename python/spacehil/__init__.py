@@ -127,7 +127,9 @@ def validate(log_path, out=None, step=0.005, friction=True, polynomial_simulatio
     """``spacehil validate LOG``: writes LOG.validation.h5 (or OUT) and returns its tables.
 
     Returns {'path', 'summary' (dict, docs/validation_h5.md), 'table' (the text the CLI prints),
-    'notes', 't' (records,) [s], 'poly_error', 'spline_error' (records, n) [rad]}.
+    'notes', 't' (records,) [s], 'poly_error', 'spline_error' (records, n) [rad]}; an emulation
+    run also 'emulation_reference': the log against the pure simulation in microgravity, the
+    arrays of /emulation_reference in the file (docs/emulation.md).
     """
     r = _spacehil._validate(_os.fspath(log_path), "" if out is None else _os.fspath(out), step,
                             friction, polynomial_simulation, noise_sigma_deg, cutoff_hz)

@@ -61,6 +61,23 @@ void bind_data(py::module_& m) {
         d["t"] = to_numpy(std::move(r.t_log));
         d["poly_error"] = to_numpy(std::move(r.poly_error));
         d["spline_error"] = to_numpy(std::move(r.spline_error));
+        if (r.emulation) {
+          EmulationComparison& e = *r.emulation;
+          py::dict em;
+          em["t"] = to_numpy(std::move(e.t));
+          em["theta_emulated"] = to_numpy(std::move(e.theta_emulated));
+          em["theta_pure"] = to_numpy(std::move(e.theta_pure));
+          em["r_ee_emulated_ine"] = to_numpy(std::move(e.r_ee_emulated_ine));
+          em["r_ee_pure_ine"] = to_numpy(std::move(e.r_ee_pure_ine));
+          em["ee_distance"] = to_numpy(std::move(e.ee_distance));
+          em["joint_error"] = to_numpy(std::move(e.joint_error));
+          em["satellite_distance"] = to_numpy(std::move(e.satellite_distance));
+          em["normal_force_pure"] = to_numpy(std::move(e.normal_force_pure));
+          em["penetration_pure"] = to_numpy(std::move(e.penetration_pure));
+          em["kinetic_energy_emulated"] = to_numpy(std::move(e.kinetic_energy_emulated));
+          em["kinetic_energy_pure"] = to_numpy(std::move(e.kinetic_energy_pure));
+          d["emulation_reference"] = em;
+        }
         d["torque_analysis_note"] = "the torque tables are in summary['torque'] (docs/validation_h5.md)";
         return d;
       },

@@ -58,6 +58,23 @@ def test_validate_equals_cli(short_run, tmp_path):
     assert r["path"] == str(tmp_path / "py.validation.h5")
 
 
+def test_validate_of_an_emulation_run_has_the_pure_simulation(tmp_path):
+    s = spacehil.run(scenario_path("emulation/contact_mockup.yaml"), out=tmp_path, duration=1.0)
+    r = spacehil.validate(s["log_path"])
+    e = r["emulation_reference"]
+    with h5py.File(r["path"], "r") as f:
+        for k, v in e.items():
+            np.testing.assert_array_equal(v, f["emulation_reference"][k][()], err_msg=k)
+    with h5py.File(s["log_path"], "r") as f:
+        np.testing.assert_array_equal(e["r_ee_emulated_ine"], f["r_ee_ine"][()])
+    d = np.linalg.norm(e["r_ee_emulated_ine"] - e["r_ee_pure_ine"], axis=1)
+    np.testing.assert_allclose(e["ee_distance"], d, rtol=0, atol=1e-15)
+    assert r["summary"]["emulation_reference"]["ee_distance_max_m"] == pytest.approx(d.max(), rel=1e-14)
+    assert e["normal_force_pure"].max() > 5.0 and d.max() < 0.5e-3
+    plain = spacehil.run(scenario_path("ideal.yaml"), out=tmp_path, duration=0.5)
+    assert "emulation_reference" not in spacehil.validate(plain["log_path"])
+
+
 def test_campaign_results_equal_csv(tmp_path):
     camp = tmp_path / "c.yaml"
     camp.write_text("base: %s\nseed: 5\nruns: 3\nsampling: random\n"
