@@ -36,6 +36,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+# COLLADA (.dae) meshes of URDF visuals for `spacehil render` (Debian ships assimp's config).
+find_package(assimp 5 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 # Physically consistent parameter identification (nonlinear least squares).
 find_package(Ceres REQUIRED)

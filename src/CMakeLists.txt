@@ -37,12 +37,18 @@ target_compile_options(spacehil_runtime PRIVATE -O3)
 # log records the engine's version string and MJCF robots are read by MuJoCo's own parser (no
 # spacehil/mujoco include).
 spacehil_sources(_io io)
+list(FILTER _io EXCLUDE REGEX "/io/mesh_file\\.cpp$")
 add_library(spacehil_io STATIC ${_io})
 target_include_directories(spacehil_io PUBLIC ${urdfdom_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(spacehil_io PRIVATE SPACEHIL_VERSION="${PROJECT_VERSION}"
   SPACEHIL_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/scenarios/robots")
 target_link_libraries(spacehil_io PUBLIC spacehil_runtime nlohmann_json::nlohmann_json yaml-cpp
   ${HDF5_C_LIBRARIES} PRIVATE ${urdfdom_LIBRARIES} tinyxml mujoco::mujoco spacehil_warnings)
+
+# Meshes MuJoCo cannot read (COLLADA), through assimp: a library of its own so that only
+# rendering links assimp (and its draco, minizip), not every user of the file formats.
+add_library(spacehil_mesh STATIC ${CMAKE_CURRENT_SOURCE_DIR}/spacehil/io/mesh_file.cpp)
+target_link_libraries(spacehil_mesh PUBLIC spacehil_core PRIVATE assimp::assimp spacehil_warnings)
 
 # MuJoCo adapters: MJCF from our model, the model bridge, the virtual test-bed. Rendering is
 # its own library below, the only one that links OpenGL (OSMesa).
@@ -56,7 +62,7 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(PNG REQUIRED)
 file(GLOB _render CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/spacehil/mujoco/render*.cpp)
 add_library(spacehil_render STATIC ${_render})
-target_link_libraries(spacehil_render PUBLIC spacehil_mujoco spacehil_io
+target_link_libraries(spacehil_render PUBLIC spacehil_mujoco spacehil_io spacehil_mesh
   PRIVATE PkgConfig::OSMESA PNG::PNG spacehil_warnings)
 
 # KUKA FRI 1.15. The wire codec (our schema compiled by Debian's protoc, plus the SDK's checks)

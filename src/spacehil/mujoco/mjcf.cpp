@@ -142,6 +142,32 @@ std::string lowercase_extension(const std::string& file) {
   return e;
 }
 
+// <mesh> with its triangles inline: x y z per vertex, three vertex indices per face.
+template <class Vertices, class Faces>
+std::string inline_mesh_asset(const std::string& name, const Vertices& vertices, const Faces& faces) {
+  std::ostringstream a;
+  a << "<mesh name=\"" << name << "\" vertex=\"";
+  for (std::size_t i = 0; i < vertices.size(); ++i) a << (i ? " " : "") << num(vertices[i]);
+  a << "\" face=\"";
+  for (std::size_t i = 0; i < faces.size(); ++i) a << (i ? " " : "") << faces[i];
+  a << "\"/>";
+  return a.str();
+}
+
+// A COLLADA mesh's triangles, the URDF's <mesh scale> applied (positive: the URDF reader
+// refuses others).
+std::string collada_mesh_asset(const std::string& name, const io::TriangleMesh& mesh,
+                               const Vector3d& scale) {
+  std::vector<double> vertices;
+  vertices.reserve(3 * mesh.vertices.size());
+  for (const Vector3d& p : mesh.vertices)
+    for (int k = 0; k < 3; ++k) vertices.push_back(scale[k] * p[k]);
+  std::vector<int> faces;
+  faces.reserve(3 * mesh.triangles.size());
+  for (const std::array<int, 3>& t : mesh.triangles) faces.insert(faces.end(), t.begin(), t.end());
+  return inline_mesh_asset(name, vertices, faces);
+}
+
 // Throws ModelError for a mesh that cannot be found or read (an optional set: returns no shapes).
 // satellite: the floating model's (its shapes go on the satellite body, so that its ghost shows
 // them); null for the fixed base.
@@ -167,13 +193,7 @@ Shapes make_shapes(const Arm& arm, const Satellite* satellite, const MjcfOptions
       case ShapeType::Mesh: {
         if (!v.mesh_vertices.empty()) {  // the triangles themselves
           const std::string name = "mesh_inline_" + std::to_string(out.assets.size());
-          std::ostringstream a;
-          a << "<mesh name=\"" << name << "\" vertex=\"";
-          for (std::size_t i = 0; i < v.mesh_vertices.size(); ++i) a << (i ? " " : "") << num(v.mesh_vertices[i]);
-          a << "\" face=\"";
-          for (std::size_t i = 0; i < v.mesh_faces.size(); ++i) a << (i ? " " : "") << v.mesh_faces[i];
-          a << "\"/>";
-          out.assets.push_back(a.str());
+          out.assets.push_back(inline_mesh_asset(name, v.mesh_vertices, v.mesh_faces));
           g << "mesh\" mesh=\"" << name << "\"";
           break;
         }
@@ -187,20 +207,34 @@ Shapes make_shapes(const Arm& arm, const Satellite* satellite, const MjcfOptions
                            v.source_link + "' not found (looked for " + where + ")");
         }
         const std::string ext = lowercase_extension(file);
-        if (ext != ".stl" && ext != ".obj" && ext != ".msh") {
+        const bool collada = ext == ".dae" && opt.read_collada != nullptr;
+        if (ext != ".stl" && ext != ".obj" && ext != ".msh" && !collada) {
           if (arm.visuals_optional) return Shapes{};
           throw ModelError("arm '" + arm.name + "': mesh '" + file + "' of link '" +
                            v.source_link + "' is a " + ext +
-                           " file; MuJoCo reads STL, OBJ and MSH meshes (draw the URDF's "
-                           "<collision> shapes instead: robot.render_shapes: collision)");
+                           " file; MuJoCo reads STL, OBJ and MSH meshes" +
+                           (ext == ".dae" ? ", spacehil render COLLADA ones" : "") +
+                           " (draw the URDF's <collision> shapes instead: robot.render_shapes: "
+                           "collision)");
         }
         const std::string key = file + "|" + vec3(v.mesh_scale);
         auto it = mesh_names.find(key);
         if (it == mesh_names.end()) {
           const std::string name = "mesh_" + std::to_string(mesh_names.size());
+          if (collada) {
+            std::string asset;
+            try {
+              asset = collada_mesh_asset(name, opt.read_collada(file), v.mesh_scale);
+            } catch (const io::MeshFileError& e) {
+              if (arm.visuals_optional) return Shapes{};
+              throw ModelError("arm '" + arm.name + "': link '" + v.source_link + "': " + e.what());
+            }
+            out.assets.push_back(asset);
+          } else {
+            out.assets.push_back("<mesh name=\"" + name + "\" file=\"" + file + "\" scale=\"" +
+                                 vec3(v.mesh_scale) + "\"/>");
+          }
           it = mesh_names.emplace(key, name).first;
-          out.assets.push_back("<mesh name=\"" + name + "\" file=\"" + file + "\" scale=\"" +
-                               vec3(v.mesh_scale) + "\"/>");
         }
         g << "mesh\" mesh=\"" << it->second << "\"";
         break;

@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "spacehil/io/mesh_file.hpp"
 #include "spacehil/model/model.hpp"
 #include "spacehil/scenario/testbed_options.hpp"
 
@@ -49,6 +50,11 @@ struct MjcfOptions {
   // STL/OBJ meshes read by MuJoCo) where it has them, capsules elsewhere. Off by default: the
   // test-bed and cross-check models need no mesh files.
   bool file_shapes = false;
+  // With file_shapes: the reader of COLLADA (.dae) meshes, which MuJoCo cannot read; their
+  // triangles go into the MJCF as inline <mesh vertex face> assets (the URDF's <mesh scale>
+  // applied). Null: a .dae mesh is an error. Rendering sets io::read_collada_mesh, so that only
+  // it links assimp.
+  io::TriangleMesh (*read_collada)(const std::string& path) = nullptr;
   // Inertia tensors as `fullinertia` (MuJoCo diagonalises them, to only ~1e-8 relative in
   // 2.2.2) instead of the default: principal frame `quat` + `diaginertia` computed here to
   // machine precision, so MuJoCo's compiled tensors equal ours to ~1e-16.

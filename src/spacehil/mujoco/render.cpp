@@ -89,6 +89,7 @@ MjcfOptions render_mjcf_options() {
   MjcfOptions o;
   o.visual_geoms = true;
   o.file_shapes = true;  // the arm's own shapes (URDF visuals, meshes) where it has them
+  o.read_collada = io::read_collada_mesh;  // .dae visuals, which MuJoCo cannot read
   o.motors = false;
   o.joint_limits = false;  // a logged angle must be drawn as logged, not clamped
   o.model_name = "spacehil_render";
