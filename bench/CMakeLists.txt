@@ -14,3 +14,4 @@ endif()
 add_executable(spacehil_render_bench render/bench_render.cpp)
 target_link_libraries(spacehil_render_bench PRIVATE spacehil_render
   benchmark::benchmark spacehil_warnings)
+target_compile_definitions(spacehil_render_bench PRIVATE SPACEHIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")

@@ -128,6 +128,15 @@ add_test(NAME report.emulation
 set_tests_properties(report.emulation PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED emulation_logs
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
 
+# The shipped COLLADA example (README, `spacehil render`): the arm of scenarios/file_arm.yaml is
+# drawn by the .dae meshes of scenarios/robots/arm6_meshes/ (render fails if it cannot read them).
+add_test(NAME example.render_file_arm
+  COMMAND sh -c "\"$0\" run \"$1\" --duration 1 --quiet --out \"$2\" && \"$0\" render \"$2/file_arm.h5\" --out \"$2/frames\" --times 0,1 --width 320 --height 240 --quiet"
+          $<TARGET_FILE:spacehil> ${PROJECT_SOURCE_DIR}/scenarios/file_arm.yaml
+          ${CMAKE_CURRENT_BINARY_DIR}/example_render_file_arm)
+set_tests_properties(example.render_file_arm PROPERTIES TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "frames/fig07.png")
+
 # The capture examples (docs/capture.md): one on the MuJoCo test-bed through the CLI, and the
 # campaign over spin rates (the ideal-robot examples run in tests/runtime/test_capture.cpp).
 add_test(NAME example.capture_mujoco

@@ -9,8 +9,12 @@
 #include <filesystem>
 #include <string>
 
-#include "spacehil/mujoco/render.hpp"
+#include "spacehil/io/mesh_file.hpp"
+#include "spacehil/io/urdf.hpp"
 #include "spacehil/model/builtin.hpp"
+#include "spacehil/mujoco/mjcf.hpp"
+#include "spacehil/mujoco/mujoco_model.hpp"
+#include "spacehil/mujoco/render.hpp"
 
 namespace {
 
@@ -103,6 +107,33 @@ void BM_WritePng640x480(benchmark::State& state) {
   std::remove(path.c_str());
 }
 BENCHMARK(BM_WritePng640x480)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// COLLADA meshes (scenarios/robots/arm6_meshes, the example's): reading one file with assimp.
+void BM_ReadColladaMesh(benchmark::State& state) {
+  const std::string file = std::string(SPACEHIL_SCENARIO_DIR) + "/robots/arm6_meshes/" +
+                           (state.range(0) == 0 ? "link.dae" : "base.dae");
+  for (auto _ : state) benchmark::DoNotOptimize(io::read_collada_mesh(file).triangles.size());
+}
+BENCHMARK(BM_ReadColladaMesh)->ArgName("base")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// The render model of arm6.urdf as a scene's set-up pays it: MJCF text and MuJoCo's compile,
+// with its 7 COLLADA visuals (arg 1) and with capsules (arg 0), for the same-run ratio.
+void BM_RenderModelArm6(benchmark::State& state) {
+  FixedBaseModel m;
+  m.arm = io::arm_from_urdf_file(std::string(SPACEHIL_SCENARIO_DIR) + "/robots/arm6.urdf",
+                                 "base_link", "link_ee");
+  m.arm.visual_dir = std::string(SPACEHIL_SCENARIO_DIR) + "/robots";
+  if (state.range(0) == 0) m.arm.visuals.clear();
+  mujoco::MjcfOptions o;
+  o.file_shapes = true;
+  o.motors = false;
+  o.read_collada = io::read_collada_mesh;
+  for (auto _ : state) {
+    mujoco::MujocoModel mj(mujoco::mjcf_from_model(m, o));
+    benchmark::DoNotOptimize(mj.model());
+  }
+}
+BENCHMARK(BM_RenderModelArm6)->ArgName("collada")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -675,7 +675,8 @@ Arm arm_from_urdf_file(const std::string& path, const std::string& base_link,
 Arm iiwa14_urdf() {
   UrdfOptions options;
   options.make_inertia_physical = true;
-  options.shapes = UrdfShapes::Collision;  // its visuals are COLLADA, which MuJoCo cannot read
+  // Its visual meshes (COLLADA) are not shipped, its collision STLs are (lbr_description/).
+  options.shapes = UrdfShapes::Collision;
   Arm arm = build_arm(std::string(iiwa14_urdf_text()), kIiwa14UrdfBaseLink, kIiwa14UrdfTipLink,
                       "built-in iiwa14_urdf (lbr-stack/lbr_fri_ros2_stack iiwa14.urdf)", options);
   arm.name = "kuka_lbr_iiwa14_r820 (lbr_fri_ros2_stack URDF, CAD inertias)";
