@@ -119,12 +119,27 @@ void expect_error(const std::string& path, const std::string& reason) {
   }
 }
 
+std::string box_text() {
+  std::ifstream in(collada("box_mm.dae"));
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// box_mm.dae with its <polylist> replaced by `primitive`, written to a temporary folder.
+fs::path box_with(const std::string& primitive, const std::string& name) {
+  std::string text = box_text();
+  const std::size_t a = text.find("<polylist"), b = text.find("</polylist>");
+  text.replace(a, b + std::strlen("</polylist>") - a, primitive);
+  const fs::path dir = fs::temp_directory_path() / "spacehil_collada_bad";
+  fs::create_directories(dir);
+  std::ofstream(dir / name) << text;
+  return dir / name;
+}
+
 TEST(ColladaMesh, BadFilesAreErrorsNamingFileAndReason) {
   const fs::path dir = fs::temp_directory_path() / "spacehil_collada_bad";
   fs::create_directories(dir);
   expect_error((dir / "absent.dae").string(), "file not found");
-  std::ifstream in(collada("box_mm.dae"));
-  const std::string box((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string box = box_text();
   const fs::path cut = dir / "cut.dae";
   std::ofstream(cut) << box.substr(0, box.size() / 2);
   expect_error(cut.string(), "cannot be read as COLLADA: ");  // assimp's message follows
@@ -132,13 +147,10 @@ TEST(ColladaMesh, BadFilesAreErrorsNamingFileAndReason) {
   std::ofstream(binary, std::ios::binary) << std::string(80, '\0') << std::string(4, '\0');
   expect_error(binary.string(), "cannot be read as COLLADA");
   // A scene of lines only draws nothing.
-  std::string lines = box;
-  const std::size_t a = lines.find("<polylist"), b = lines.find("</polylist>");
-  lines.replace(a, b + std::strlen("</polylist>") - a,
-                "<lines count=\"1\"><input semantic=\"VERTEX\" source=\"#box-vertices\" "
-                "offset=\"0\"/><p>0 1</p></lines>");
-  const fs::path no_triangles = dir / "lines.dae";
-  std::ofstream(no_triangles) << lines;
+  const fs::path no_triangles = box_with(
+      "<lines count=\"1\"><input semantic=\"VERTEX\" source=\"#box-vertices\" offset=\"0\"/>"
+      "<p>0 1</p></lines>",
+      "lines.dae");
   expect_error(no_triangles.string(), "no triangles");
 }
 
@@ -232,6 +244,24 @@ TEST(ColladaRender, UnreadableColladaIsAnErrorNamingLinkFileAndReason) {
   // A missing .dae file: the error every missing mesh gets.
   expect_render_error(one_link_model(R"(<mesh filename="absent.dae"/>)"),
                       {"mesh 'absent.dae' of link 'arm' not found"});
+}
+
+TEST(ColladaRender, OpenSurfacesCompile) {
+  // ROS visual meshes are often not closed: the box's top face alone (a plane, no volume) is
+  // drawn where it is, not refused by MuJoCo's mesh compiler.
+  const fs::path top = box_with(
+      "<polylist count=\"1\"><input semantic=\"VERTEX\" source=\"#box-vertices\" offset=\"0\"/>"
+      "<vcount>4</vcount><p>4 5 6 7</p></polylist>",
+      "top.dae");
+  const FixedBaseModel plane = one_link_model("<mesh filename=\"" + top.string() + "\"/>");
+  const FixedBaseModel box = one_link_model(R"(<box size="0.2 0.1 0.05"/>)");
+  const std::vector<Vector3d> p = drawn_points(plane, 0.7), q = drawn_points(box, 0.7);
+  ASSERT_EQ(p.size(), 4u);
+  for (const Vector3d& a : p) {  // each a corner of the box's top face
+    double best = 1e300;
+    for (const Vector3d& b : q) best = std::min(best, (a - b).norm());
+    EXPECT_LT(best, 2e-6) << a.transpose();
+  }
 }
 
 TEST(ColladaRender, RendererDrawsTheCollada) {
