@@ -213,7 +213,7 @@ Shapes make_shapes(const Arm& arm, const Satellite* satellite, const MjcfOptions
           throw ModelError("arm '" + arm.name + "': mesh '" + file + "' of link '" +
                            v.source_link + "' is a " + ext +
                            " file; MuJoCo reads STL, OBJ and MSH meshes" +
-                           (ext == ".dae" ? ", spacehil render COLLADA ones" : "") +
+                           (ext == ".dae" ? " (spacehil render also reads COLLADA)" : "") +
                            " (draw the URDF's <collision> shapes instead: robot.render_shapes: "
                            "collision)");
         }
