@@ -7,6 +7,7 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -106,6 +107,16 @@ TEST(ColladaMesh, NodeTransformsPlaceEveryMeshAndMirrorsStayOutward) {
   EXPECT_EQ(m.triangles.size(), 12u + 4u + 4u);
   // A mirrored copy with inward faces would cancel the other tetrahedron's 4 cm^3.
   EXPECT_NEAR(volume(m), 0.001 + 2 * 4e-6, 1e-9);
+}
+
+TEST(ColladaMesh, ExporterLayoutInInchesGivesTheBox) {
+  // Normals at their own offset (assimp splits the corners, the reader merges them back),
+  // materials, a camera and a light: only the box's triangles come out.
+  const io::TriangleMesh m = io::read_collada_mesh(collada("box_inch_exporter.dae"));
+  const Vector3d half = 0.0254 * Vector3d(2.0, 1.0, 0.5);
+  expect_vertex_set(m, corners(-half, half), kTol);
+  EXPECT_EQ(m.triangles.size(), 12u);
+  EXPECT_NEAR(volume(m), 8.0 * std::pow(0.0254, 3), 1e-6 * 8.0 * std::pow(0.0254, 3));
 }
 
 void expect_error(const std::string& path, const std::string& reason) {
