@@ -2,7 +2,8 @@
 // hand-made files of tests/data/collada (vertex sets, bounding boxes, volumes by the divergence
 // theorem), the conventions ROS tools use (<unit meter> applied, <up_axis> not), bad files;
 // then a COLLADA box as MuJoCo compiles it for render against the same box given as a URDF
-// <box> (MuJoCo's own primitive), and drawn by the renderer.
+// <box> (MuJoCo's own primitive), an open surface, a spacecraft's COLLADA bus on the floating
+// satellite against the closed-form placement, and the renderer's pixels.
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
@@ -15,6 +16,7 @@
 #include "spacehil/io/mesh_file.hpp"
 #include "spacehil/io/urdf.hpp"
 #include "spacehil/model/error.hpp"
+#include "spacehil/model/model.hpp"
 #include "spacehil/mujoco/mjcf.hpp"
 #include "spacehil/mujoco/mujoco_model.hpp"
 #include "spacehil/mujoco/render.hpp"
@@ -191,13 +193,9 @@ mujoco::MjcfOptions collada_options() {
   return o;
 }
 
-// World points of the one drawn geom (group 1): a mesh's compiled vertices, a box's corners.
-std::vector<Vector3d> drawn_points(const FixedBaseModel& fb, double theta) {
-  mujoco::MujocoModel mj(mujoco::mjcf_from_model(fb, collada_options()));
-  VectorJ th(1);
-  th << theta;
-  mj.set_state(th, VectorJ::Zero(1));
-  mj_kinematics(mj.model(), mj.data());
+// World points of the drawn geoms (group 1) after mj_kinematics: a mesh's compiled vertices, a
+// box's corners.
+std::vector<Vector3d> drawn_points(const mujoco::MujocoModel& mj) {
   const mjModel* m = mj.model();
   const mjData* d = mj.data();
   std::vector<Vector3d> out;
@@ -218,6 +216,25 @@ std::vector<Vector3d> drawn_points(const FixedBaseModel& fb, double theta) {
   return out;
 }
 
+std::vector<Vector3d> drawn_points(const FixedBaseModel& fb, double theta) {
+  mujoco::MujocoModel mj(mujoco::mjcf_from_model(fb, collada_options()));
+  VectorJ th(1);
+  th << theta;
+  mj.set_state(th, VectorJ::Zero(1));
+  mj_kinematics(mj.model(), mj.data());
+  return drawn_points(mj);
+}
+
+// Each of `expected` has a point of `got` within tol.
+void expect_covered(const std::vector<Vector3d>& got, const std::vector<Vector3d>& expected,
+                    double tol) {
+  for (const Vector3d& a : expected) {
+    double best = 1e300;
+    for (const Vector3d& b : got) best = std::min(best, (a - b).norm());
+    EXPECT_LT(best, tol) << "nothing drawn at " << a.transpose();
+  }
+}
+
 TEST(ColladaRender, MeshBoxIsDrawnWhereTheUrdfBoxIs) {
   // box_mm.dae is 0.2 x 0.1 x 0.05 m; <mesh scale> 1 2 3 makes it the 0.2 x 0.2 x 0.15 box.
   const FixedBaseModel dae = one_link_model(R"(<mesh filename="box_mm.dae" scale="1 2 3"/>)");
@@ -226,12 +243,7 @@ TEST(ColladaRender, MeshBoxIsDrawnWhereTheUrdfBoxIs) {
     const std::vector<Vector3d> p = drawn_points(dae, theta), q = drawn_points(box, theta);
     ASSERT_EQ(p.size(), 8u);  // one mesh, its eight corners
     ASSERT_EQ(q.size(), 8u);
-    // The same point set (MuJoCo stores mesh vertices as float).
-    for (const Vector3d& a : q) {
-      double best = 1e300;
-      for (const Vector3d& b : p) best = std::min(best, (a - b).norm());
-      EXPECT_LT(best, 2e-6) << "theta " << theta << ": no mesh vertex at " << a.transpose();
-    }
+    expect_covered(p, q, 2e-6);  // the same point set (MuJoCo stores mesh vertices as float)
   }
 }
 
@@ -268,11 +280,35 @@ TEST(ColladaRender, OpenSurfacesCompile) {
   const FixedBaseModel box = one_link_model(R"(<box size="0.2 0.1 0.05"/>)");
   const std::vector<Vector3d> p = drawn_points(plane, 0.7), q = drawn_points(box, 0.7);
   ASSERT_EQ(p.size(), 4u);
-  for (const Vector3d& a : p) {  // each a corner of the box's top face
-    double best = 1e300;
-    for (const Vector3d& b : q) best = std::min(best, (a - b).norm());
-    EXPECT_LT(best, 2e-6) << a.transpose();
-  }
+  expect_covered(q, p, 2e-6);  // each a corner of the box's top face
+}
+
+TEST(ColladaRender, SpacecraftShapeIsDrawnOnTheSatellite) {
+  // A URDF whose root link is the spacecraft: its COLLADA bus (box_mm.dae x 5: 1 x 0.5 x 0.25 m)
+  // rides on the free-floating satellite body. Closed form: Pi_sat sits at the bus's CoM
+  // (0.05, 0, 0) in the root frame, same axes; the visual at (0, 0, 0.1), turned 0.4 rad about z.
+  const std::string xml = R"(<robot name="sc"><link name="bus">
+    <inertial><origin xyz="0.05 0 0"/><mass value="100"/><inertia ixx="10" ixy="0" ixz="0" iyy="12" iyz="0" izz="14"/></inertial>
+    <visual><origin xyz="0 0 0.1" rpy="0 0 0.4"/><geometry><mesh filename="box_mm.dae" scale="5 5 5"/></geometry></visual></link>
+    <link name="arm"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+    <joint name="j" type="revolute"><parent link="bus"/><child link="arm"/><origin xyz="0.6 0 0"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" velocity="1" effort="1"/></joint></robot>)";
+  const io::UrdfSystem sys = io::system_from_urdf_string(xml, "sc.urdf");
+  SystemModel model;
+  model.satellite = sys.satellite;
+  model.arm = sys.arm;
+  model.arm.visual_dir = fs::path(collada("box_mm.dae")).parent_path().string();
+  mujoco::MujocoModel mj(mujoco::mjcf_from_model(model, collada_options()));
+  const SatellitePose pose = test::random_pose(0.5);
+  mj.set_state(pose, VectorJ::Zero(1), VectorV::Zero(model.nv()));
+  mj_kinematics(mj.model(), mj.data());
+  const Matrix3d Rz = Eigen::AngleAxisd(0.4, Vector3d::UnitZ()).toRotationMatrix();
+  std::vector<Vector3d> expected;
+  for (const Vector3d& c : corners(-Vector3d(0.5, 0.25, 0.125), Vector3d(0.5, 0.25, 0.125)))
+    expected.push_back(pose.r_s_ine + pose.R_ine_sat * (Vector3d(-0.05, 0, 0.1) + Rz * c));
+  const std::vector<Vector3d> drawn = drawn_points(mj);
+  EXPECT_EQ(drawn.size(), 8u);  // the bus's mesh (the arm's capsule is not counted), no stand-in box
+  expect_covered(drawn, expected, 1e-5);
 }
 
 TEST(ColladaRender, RendererDrawsTheCollada) {
