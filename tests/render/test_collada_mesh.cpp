@@ -119,6 +119,9 @@ TEST(ColladaMesh, ExporterLayoutInInchesGivesTheBox) {
   expect_vertex_set(m, corners(-half, half), kTol);
   EXPECT_EQ(m.triangles.size(), 12u);
   EXPECT_NEAR(volume(m), 8.0 * std::pow(0.0254, 3), 1e-6 * 8.0 * std::pow(0.0254, 3));
+  // Its material's diffuse colour (a file without a material has none).
+  EXPECT_LT((m.rgba - Eigen::Vector4d(0.6, 0.6, 0.65, 1.0)).norm(), 1e-6) << m.rgba.transpose();
+  EXPECT_LT(io::read_collada_mesh(collada("box_mm.dae")).rgba[0], 0.0);
 }
 
 void expect_error(const std::string& path, const std::string& reason) {
@@ -169,17 +172,17 @@ TEST(ColladaMesh, BadFilesAreErrorsNamingFileAndReason) {
 
 // ---- Through render's MJCF: MuJoCo's compiled mesh against a URDF <box> ----
 
-std::string one_link(const std::string& geometry) {
+std::string one_link(const std::string& geometry, const std::string& material = "") {
   return R"(<robot name="r"><link name="base"/>
   <link name="arm"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
-  <visual><origin xyz="0.1 -0.2 0.3" rpy="0.3 -0.5 0.7"/><geometry>)" + geometry + R"(</geometry></visual></link>
+  <visual><origin xyz="0.1 -0.2 0.3" rpy="0.3 -0.5 0.7"/><geometry>)" + geometry + "</geometry>" + material + R"(</visual></link>
   <joint name="j" type="continuous"><parent link="base"/><child link="arm"/><origin xyz="0 0 0.2"/><axis xyz="0 1 0"/></joint>
   </robot>)";
 }
 
-FixedBaseModel one_link_model(const std::string& geometry) {
+FixedBaseModel one_link_model(const std::string& geometry, const std::string& material = "") {
   FixedBaseModel fb;
-  fb.arm = io::arm_from_urdf_string(one_link(geometry), "base", "arm", "r.urdf");
+  fb.arm = io::arm_from_urdf_string(one_link(geometry, material), "base", "arm", "r.urdf");
   fb.arm.visual_dir = fs::path(collada("box_mm.dae")).parent_path().string();
   return fb;
 }
@@ -267,6 +270,29 @@ TEST(ColladaRender, UnreadableColladaIsAnErrorNamingLinkFileAndReason) {
   // A missing .dae file: the error every missing mesh gets.
   expect_render_error(one_link_model(R"(<mesh filename="absent.dae"/>)"),
                       {"mesh 'absent.dae' of link 'arm' not found"});
+}
+
+// RGBA of the one drawn mesh geom.
+Eigen::Vector4d mesh_rgba(const FixedBaseModel& fb) {
+  mujoco::MujocoModel mj(mujoco::mjcf_from_model(fb, collada_options()));
+  const mjModel* m = mj.model();
+  for (int g = 0; g < m->ngeom; ++g)
+    if (m->geom_group[g] == 1 && m->geom_type[g] == mjGEOM_MESH)
+      return Eigen::Vector4f(m->geom_rgba + 4 * g).cast<double>();
+  ADD_FAILURE() << "no mesh geom";
+  return Eigen::Vector4d::Zero();
+}
+
+TEST(ColladaRender, FileColourUnlessTheUrdfGivesOne) {
+  // As rviz: the file's material without a URDF <material>, the URDF's colour over it.
+  EXPECT_LT((mesh_rgba(one_link_model(R"(<mesh filename="box_inch_exporter.dae"/>)")) -
+             Eigen::Vector4d(0.6, 0.6, 0.65, 1.0)).norm(), 1e-6);
+  EXPECT_LT((mesh_rgba(one_link_model(R"(<mesh filename="box_inch_exporter.dae"/>)",
+                                      R"(<material name="m"><color rgba="0.1 0.2 0.3 0.4"/></material>)")) -
+             Eigen::Vector4d(0.1, 0.2, 0.3, 0.4)).norm(), 1e-6);
+  // A file without a material: the default link colour.
+  EXPECT_GT((mesh_rgba(one_link_model(R"(<mesh filename="box_mm.dae"/>)")) -
+             Eigen::Vector4d(0.6, 0.6, 0.65, 1.0)).norm(), 0.1);
 }
 
 TEST(ColladaRender, OpenSurfacesCompile) {

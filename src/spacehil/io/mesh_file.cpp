@@ -3,9 +3,11 @@
 #include <assimp/Importer.hpp>
 #include <assimp/commonMetaData.h>
 #include <assimp/config.h>
+#include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -27,6 +29,7 @@ struct Merger {
   const std::string& path;
   TriangleMesh out;
   std::map<std::tuple<double, double, double>, int> index;  // merges equal positions
+  std::map<unsigned, std::size_t> triangles_of_material;
 
   int vertex(const Vector3d& p) {
     if (!p.allFinite()) throw MeshFileError("mesh '" + path + "': a vertex is not finite");
@@ -47,6 +50,7 @@ struct Merger {
         const aiVector3D& p = m.mVertices[v];
         at[v] = vertex((T * Eigen::Vector4d(p.x, p.y, p.z, 1.0)).head<3>());
       }
+      const std::size_t before = out.triangles.size();
       for (unsigned f = 0; f < m.mNumFaces; ++f) {
         const aiFace& face = m.mFaces[f];
         if (face.mNumIndices != 3) continue;  // points and lines draw nothing
@@ -55,10 +59,23 @@ struct Merger {
         if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;  // collapsed by the merge
         out.triangles.push_back(t);
       }
+      triangles_of_material[m.mMaterialIndex] += out.triangles.size() - before;
     }
     for (unsigned c = 0; c < node.mNumChildren; ++c) add(*node.mChildren[c], T);
   }
 };
+
+// The diffuse colour of the material, rgba[0] < 0 for assimp's stand-in (a mesh without one).
+Eigen::Vector4d material_rgba(const aiMaterial& material) {
+  aiString name;
+  aiColor4D c;
+  if (material.Get(AI_MATKEY_NAME, name) != AI_SUCCESS || name == aiString(AI_DEFAULT_MATERIAL_NAME) ||
+      material.Get(AI_MATKEY_COLOR_DIFFUSE, c) != AI_SUCCESS)
+    return {-1.0, 0.0, 0.0, 0.0};
+  float opacity = 1.0f;
+  material.Get(AI_MATKEY_OPACITY, opacity);
+  return Eigen::Vector4d(c.r, c.g, c.b, c.a * opacity).cwiseMax(0.0).cwiseMin(1.0);
+}
 
 }  // namespace
 
@@ -91,12 +108,17 @@ TriangleMesh read_collada_mesh(const std::string& path) {
   }
   if (scene->mRootNode == nullptr)
     throw MeshFileError("mesh '" + path + "': the COLLADA scene has no nodes");
-  Merger merger{*scene, path, {}, {}};
+  Merger merger{*scene, path, {}, {}, {}};
   merger.add(*scene->mRootNode, Eigen::Matrix4d::Identity());
   if (merger.out.triangles.empty()) {
     throw MeshFileError("mesh '" + path + "': no triangles in its <visual_scene> (" +
                         std::to_string(scene->mNumMeshes) + " meshes)");
   }
+  const auto most = std::max_element(
+      merger.triangles_of_material.begin(), merger.triangles_of_material.end(),
+      [](const auto& a, const auto& b) { return a.second < b.second; });
+  if (most->first < scene->mNumMaterials)
+    merger.out.rgba = material_rgba(*scene->mMaterials[most->first]);
   return std::move(merger.out);
 }
 

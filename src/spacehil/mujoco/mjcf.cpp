@@ -176,9 +176,11 @@ Shapes make_shapes(const Arm& arm, const Satellite* satellite, const MjcfOptions
   Shapes out;
   if (!opt.visual_geoms || !opt.file_shapes) return out;
   std::map<std::string, std::string> mesh_names;  // file + scale -> asset name
+  std::map<std::string, Eigen::Vector4d> mesh_rgba;  // asset name -> a COLLADA file's colour
   for (const Visual& v : arm.visuals) {
     if (v.link < 0 && arm.base_visuals_are_satellite && !floating) continue;  // not in the lab
     std::ostringstream g;
+    Eigen::Vector4d file_rgba(-1.0, 0.0, 0.0, 0.0);  // the mesh file's own, as rviz uses it
     g << "<geom type=\"";
     switch (v.type) {
       case ShapeType::Box: g << "box\" size=\"" << vec3(v.size) << "\""; break;
@@ -224,7 +226,9 @@ Shapes make_shapes(const Arm& arm, const Satellite* satellite, const MjcfOptions
           if (collada) {
             std::string asset;
             try {
-              asset = collada_mesh_asset(name, opt.read_collada(file), v.mesh_scale);
+              const io::TriangleMesh mesh = opt.read_collada(file);
+              asset = collada_mesh_asset(name, mesh, v.mesh_scale);
+              mesh_rgba[name] = mesh.rgba;
             } catch (const io::MeshFileError& e) {
               if (arm.visuals_optional) return Shapes{};
               throw ModelError("arm '" + arm.name + "': link '" + v.source_link + "': " + e.what());
@@ -237,6 +241,7 @@ Shapes make_shapes(const Arm& arm, const Satellite* satellite, const MjcfOptions
           it = mesh_names.emplace(key, name).first;
         }
         g << "mesh\" mesh=\"" << it->second << "\"";
+        if (auto c = mesh_rgba.find(it->second); c != mesh_rgba.end()) file_rgba = c->second;
         break;
       }
     }
@@ -247,7 +252,7 @@ Shapes make_shapes(const Arm& arm, const Satellite* satellite, const MjcfOptions
       R = satellite->R_sat_base * v.R_link_visual;
       p = satellite->R_sat_base * v.p_link_visual + satellite->r_q_sat;
     }
-    const Eigen::Vector4d& c = v.rgba;
+    const Eigen::Vector4d& c = v.rgba[0] >= 0.0 ? v.rgba : file_rgba;  // the URDF's first
     g << " pos=\"" << vec3(p) << "\" quat=\"" << quat(R) << "\"" << kVisualGeom << " rgba=\""
       << (c[0] >= 0.0 ? num(c[0]) + " " + num(c[1]) + " " + num(c[2]) + " " + num(c[3])
                       : std::string(on_satellite ? kSatelliteRgba : kLinkRgba))
