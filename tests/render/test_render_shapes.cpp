@@ -353,7 +353,8 @@ TEST(RenderShapes, MissingMeshIsAnErrorNamingFileAndLink) {
   }
   // The loop's models need no meshes.
   EXPECT_NO_THROW((void)mujoco::mjcf_from_model(fb));
-  // COLLADA exists but MuJoCo cannot read it: the message says what to do.
+  // COLLADA without a reader (render's options give one: test_collada_mesh.cpp), which MuJoCo
+  // cannot read: the message says what to do.
   const fs::path dae = fs::temp_directory_path() / "spacehil_arm.dae";
   std::ofstream(dae) << "<COLLADA/>";
   fb.arm.visuals[0].mesh = dae.string();
