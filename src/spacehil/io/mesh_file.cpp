@@ -90,7 +90,8 @@ TriangleMesh read_collada_mesh(const std::string& path) {
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   // A scene without meshes must stay empty, not get assimp's stand-in skeleton mesh.
   importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
-  // Only the COLLADA reader: another format in a .dae file is an error, not a guess.
+  // COLLADA only: a file that assimp reads with another of its readers is refused below (its
+  // format metadata), not drawn by a guess.
   const std::size_t collada = importer.GetImporterIndex(".dae");
   if (collada == static_cast<std::size_t>(-1))
     throw MeshFileError("mesh '" + path + "': this assimp has no COLLADA reader");
