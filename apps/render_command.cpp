@@ -5,15 +5,30 @@
 #include <iomanip>
 
 #include "model_command.hpp"  // UsageError
+#include "spacehil/io/run_log_reader.hpp"
 #include "spacehil/mujoco/render_run.hpp"
 
 namespace spacehil::app {
+
+std::vector<double> figure7_default_times(const std::string& log_path) {
+  const std::vector<double> paper{0.0, 6.6, 13.3, 20.0};
+  io::RunLog log;
+  try {
+    log = io::read_run_log(log_path);
+  } catch (const io::RunLogError&) {
+    return paper;
+  }
+  const auto& t = log.scalar("t");
+  if (t.empty() || t.back() >= paper.back()) return paper;
+  const double end = t.back();
+  return {t.front(), end / 3.0, 2.0 * end / 3.0, end};
+}
 
 void run_render_command(const RenderCommandOptions& o, std::ostream& out, std::ostream& err) {
   mujoco::RunRenderRequest rq;
   rq.log_path = o.log_path;
   rq.out_dir = o.out_dir;
-  rq.times = o.times;
+  rq.times = o.times.empty() ? figure7_default_times(o.log_path) : o.times;
   rq.testbed = o.scene == "both" || o.scene == "testbed";
   rq.satellite = o.scene == "both" || o.scene == "satellite";
   if (!rq.testbed && !rq.satellite) {
@@ -29,7 +44,7 @@ void run_render_command(const RenderCommandOptions& o, std::ostream& out, std::o
     err << "spacehil: warning: " << w << '\n';
   };
   progress.figure_written = [&](const mujoco::RunRenderResult& r) {
-    const std::size_t times = o.times.size(), scenes = r.scenes.size();
+    const std::size_t times = rq.times.size(), scenes = r.scenes.size();
     out << "figure 7: " << times << " time" << (times == 1 ? "" : "s") << " x " << scenes
         << " scene" << (scenes == 1 ? "" : "s") << ", " << o.width << "x" << o.height << ", from '"
         << o.log_path << "' (" << mujoco::seconds_text(r.log_start, 3) << " .. "
@@ -73,10 +88,11 @@ CLI::App* add_render_command(CLI::App& app, RenderCommandOptions& o, std::ostrea
   cmd->add_option("--out", o.out_dir, "output directory (created if needed)")
       ->required()
       ->type_name("DIR");
-  cmd->add_option("--times", o.times, "frame times [s], comma-separated (default: the paper's)")
+  cmd->add_option("--times", o.times,
+                  "frame times [s], comma-separated (default: the paper's 0,6.6,13.3,20; a log "
+                  "shorter than 20 s: its start, thirds and end)")
       ->delimiter(',')
-      ->type_name("T,...")
-      ->capture_default_str();
+      ->type_name("T,...");
   cmd->add_option("--width", o.width, "frame width [px]")
       ->check(CLI::Range(16, 4096))
       ->capture_default_str();

@@ -133,13 +133,7 @@ std::string run_report_command(const ReportCommandOptions& o, std::ostream& out,
     ro.out_dir = (dir / "frames").string();
     ro.video_path = o.video_path;
     ro.quiet = o.quiet;
-    // The paper's times, clipped to the log (a shorter run shows its own start, thirds and end).
-    io::RunLog head = io::read_run_log(o.log_path);
-    const auto& t = head.scalar("t");
-    if (!t.empty() && t.back() < 20.0) {
-      const double T = t.back();
-      ro.times = {t.front(), T / 3.0, 2.0 * T / 3.0, T};
-    }
+    // ro.times empty: the paper's times clipped to the log, as `spacehil render` chooses them.
     std::ostringstream sink;
     if (!o.quiet) err << "report: rendering figure 7\n";
     run_render_command(ro, sink, err);

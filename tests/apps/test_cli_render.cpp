@@ -142,6 +142,18 @@ TEST_F(CliRender, TimeOutsideTheLogIsAClearError) {
   EXPECT_FALSE(fs::exists(temp_dir() / "bad_t"));  // checked before anything is written
 }
 
+// Without --times a log shorter than the paper's 20 s (an emulation or capture run) gets frames
+// at its start, thirds and end, as `spacehil report` draws it, not an error about t = 6.6 s.
+TEST_F(CliRender, ShortLogWithoutTimesGetsItsStartThirdsAndEnd) {
+  const fs::path out = temp_dir() / "short_default";
+  const CliRun r = run_cli("render " + q(short_log()) + " --out " + q(out) +
+                           " --scene testbed --width 64 --height 48");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("4 times x 1 scene"), std::string::npos) << r.out;
+  for (const char* t : {"00.000", "00.667", "01.333", "02.000"})
+    EXPECT_TRUE(fs::exists(out / (std::string("fig07_testbed_t") + t + ".png"))) << t << "\n" << r.out;
+}
+
 TEST_F(CliRender, BadOrTruncatedLogIsAClearError) {
   const fs::path text = temp_dir() / "not_a_log.h5";
   std::ofstream(text) << "hello\n";
