@@ -3,10 +3,11 @@
 # (scenarios/paper.yaml lists them all).
 #
 # What an hour costs (docs/performance.md, "Long runs"): the loop's memory does not depend on
-# the duration; the log does. Every cycle logged: 3 600 001 records, at most 2.1 GB before
-# compression (580 B per record), about 1.1 GB compressed (the paper's 20 s: 5.9 MB). With
-# log_every: 10 below, every 10th cycle (100 Hz; the pose error decays like exp(-t), K = 1):
-# 360 001 records, about 0.1 GB. Before the robot moves, the
+# the duration; the log does. Every cycle logged: 3 600 001 records, at most 4.2 GB before
+# compression (1168 B per record with the capture and emulation columns; the paper's 20 s
+# compress to 6.1 MB). With log_every: 10 below, every 10th cycle (100 Hz; the pose error decays
+# like exp(-t), K = 1): 360 001 records, at most 0.42 GB before compression, 25 MB as written
+# (the arm at rest after the first seconds compresses well). Before the robot moves, the
 # run compares that estimate with the output's free space (refused when not even half fits).
 # Decimation applies to the whole record: all datasets keep one row per logged cycle.
 name: paper_hour
