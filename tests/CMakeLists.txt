@@ -59,6 +59,14 @@ add_test(NAME repo.no_machine_paths COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(repo.no_machine_paths PROPERTIES SKIP_RETURN_CODE 77)
 
+# scripts/soak-test refuses a soak too short to judge memory before it runs anything (it used to
+# run it and then fail its verdict).
+add_test(NAME repo.soak_test_too_short
+  COMMAND ${SPACEHIL_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/soak-test --duration 30 --port 30540
+          --build ${CMAKE_BINARY_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/soak_too_short)
+set_tests_properties(repo.soak_test_too_short PROPERTIES TIMEOUT 20
+  PASS_REGULAR_EXPRESSION "--duration 30 s is too short: .* give at least 70 s")
+
 # The shipped FRI example (README, docs/fri_testbed.md): the test-bed in TORQUE mode with a
 # requested frame, our FRI client running scenarios/fri_torque.yaml against it over loopback.
 add_test(NAME example.fri_torque_loopback
