@@ -228,7 +228,21 @@ TEST(CliCampaign, ShippedExampleRunsAndDrawsItsFigure) {
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_EQ(lines(d / "out" / "results.csv"), 25);
   EXPECT_TRUE(fs::exists(d / "out" / "campaign.png")) << r.err;
-  EXPECT_TRUE(fs::exists(d / "out" / "summary.txt"));
+  // Its draws give more failed runs than the summary lists (five that complete and miss a
+  // criterion, one inertia the parser refuses): a run that did not complete is listed first.
+  const std::string summary = slurp(d / "out" / "summary.txt");
+  std::istringstream rows(slurp(d / "out" / "results.csv"));
+  std::string row;
+  std::getline(rows, row);
+  int not_completed = 0;
+  while (std::getline(rows, row)) {
+    if (row.find(",completed,") != std::string::npos) continue;
+    ++not_completed;
+    const std::string index = row.substr(0, row.find(','));
+    EXPECT_NE(summary.find("worst runs"), std::string::npos) << summary;
+    EXPECT_NE(summary.find("  run " + index + ": "), std::string::npos) << row << "\n" << summary;
+  }
+  EXPECT_GT(not_completed, 0) << "no run of the example fails to complete: the check above is void";
   fs::remove_all(d);
 }
 

@@ -273,7 +273,8 @@ CampaignStatistics campaign_statistics(const Campaign& c, const ResultsTable& t)
       s.saltelli.push_back(out);
     }
   }
-  // Worst runs: the failed ones, then by final position error.
+  // Worst runs: the failed ones, then by final position error; a run without one (it did not
+  // complete: refused, thrown, timed out) is the worst of all, not the last of the failures.
   std::vector<std::tuple<int, double, std::uint64_t, std::string>> order;
   const int e_col = t.column("final_position_error_m");
   for (const auto& r : t.rows) {
@@ -289,7 +290,7 @@ CampaignStatistics campaign_statistics(const Campaign& c, const ResultsTable& t)
       }
       if (!crit.empty()) why += " (fails " + crit + ")";
     }
-    order.emplace_back(failed ? 0 : 1, std::isnan(e) ? HUGE_VAL : -e,
+    order.emplace_back(failed ? 0 : 1, std::isnan(e) ? -HUGE_VAL : -e,
                        std::stoull(r[static_cast<std::size_t>(index_col)]), why);
   }
   std::sort(order.begin(), order.end());

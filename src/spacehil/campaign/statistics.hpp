@@ -77,7 +77,9 @@ struct CampaignStatistics {
   std::vector<std::vector<double>> spearman_matrix, first_order_matrix;
   // sampling: saltelli only: per matrix row and factor (Campaign::factor_names).
   std::vector<std::vector<SaltelliIndex>> saltelli;
-  std::vector<std::pair<std::uint64_t, std::string>> worst;  // failed runs first, then largest final error
+  // Failed runs first (those without a final error, which did not complete, before the rest),
+  // then largest final error; at most 5.
+  std::vector<std::pair<std::uint64_t, std::string>> worst;
 };
 
 CampaignStatistics campaign_statistics(const Campaign& c, const ResultsTable& t);
