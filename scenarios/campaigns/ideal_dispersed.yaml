@@ -27,7 +27,7 @@ dispersions:
   - keys: ["satellite.inertia_kgm2[0][0]", "satellite.inertia_kgm2[1][1]",
            "satellite.inertia_kgm2[2][2]"]   # each principal moment, +-20 % at most
     truncated_normal: {mean: 1, std: 0.1, low: 0.8, high: 1.2}
-    apply: scale
+    apply: scale                        # (a draw that breaks A + B >= C, run 22, is refused: invalid_scenario)
   - key: faults.command_delay_cycles
     choice: {values: [0, 1, 2], weights: [2, 1, 1]}
 convergence: {position_m: 0.001, orientation_deg: 0.1}
