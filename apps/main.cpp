@@ -47,7 +47,13 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    std::cerr << "spacehil: error: " << e.what() << "\nRun 'spacehil --help' for the options.\n";
+    // Point at the help of the (sub)command whose options were wrong: the top level lists none.
+    std::string command = "spacehil";
+    for (const CLI::App* sub = &app; !sub->get_subcommands().empty();) {
+      sub = sub->get_subcommands().front();
+      command += " " + sub->get_name();
+    }
+    std::cerr << "spacehil: error: " << e.what() << "\nRun '" << command << " --help' for the options.\n";
     return 2;
   } catch (const spacehil::app::RunFailure& e) {
     std::cerr << "spacehil: run failed: " << e.what() << '\n';

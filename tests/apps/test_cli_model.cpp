@@ -290,6 +290,15 @@ TEST(CliModel, HelpAndMissingSubcommand) {
   const CliRun none = run_cli("");
   EXPECT_EQ(none.exit_code, 2);
   EXPECT_FALSE(none.err.empty());
+  EXPECT_NE(none.err.find("Run 'spacehil --help'"), std::string::npos) << none.err;
+  // An option error points at the subcommand's help, where its options are (the top level's
+  // lists only the subcommands).
+  const CliRun both = run_cli("model --theta-deg=0,0,0,0,0,0,0 --theta-rad=0,0,0,0,0,0,0");
+  EXPECT_EQ(both.exit_code, 2);
+  EXPECT_NE(both.err.find("Run 'spacehil model --help'"), std::string::npos) << both.err;
+  const CliRun merge = run_cli("campaign merge --no-such-option");
+  EXPECT_EQ(merge.exit_code, 2);
+  EXPECT_NE(merge.err.find("Run 'spacehil campaign merge --help'"), std::string::npos) << merge.err;
 }
 
 TEST(CliModel, BadInputExitsWithCode2NamingTheOption) {
