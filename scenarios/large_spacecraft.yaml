@@ -1,6 +1,6 @@
 # A large spacecraft with a long arm, from one URDF whose root link is the spacecraft:
 # robots/large_spacecraft.urdf, a 5000 kg bus with an 8-joint, 9 m arm whose second boom
-# telescopes (a prismatic joint, its rate in m/s). The arm is light next to the bus (395 kg),
+# telescopes (a prismatic joint, its rate in m/s). The arm is light next to the bus (375 kg),
 # so the bus barely moves: the free-floating case close to a fixed base.
 name: large_spacecraft
 description: >-
