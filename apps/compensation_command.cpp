@@ -68,7 +68,7 @@ std::string run_compensation_command(const CompensationCommandOptions& o, std::o
   out << "compensation: " << json << '\n';
   out.flush();
   if (!o.no_figure) {
-    const int rc = run_python(report_python_dir(), {"--compensation", json, "--out", dir.string()},
+    const int rc = run_python(report_python_dir(), {"--compensation", json, "--out", dir.string(), "--quiet"},
                               "spacehil_report.emulation");
     if (rc != 0) throw RunFailure("compensation: /usr/bin/python3 -m spacehil_report.emulation exited with " + std::to_string(rc), 1);
     out << "figure: " << (dir / "compensation.png").string() << '\n';

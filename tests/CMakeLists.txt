@@ -126,7 +126,8 @@ add_test(NAME example.emulation_compensation
           --out ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/compensation)
 set_tests_properties(example.emulation_compensation PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED emulation_logs
   ENVIRONMENT "MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig"
-  PASS_REGULAR_EXPRESSION "figure: .*compensation.png")
+  PASS_REGULAR_EXPRESSION "figure: .*compensation.png"
+  FAIL_REGULAR_EXPRESSION "\n/[^\n]*compensation[.]png")  # the path once, not also Python's bare line
 add_test(NAME report.emulation
   COMMAND ${SPACEHIL_PYTHON} -m spacehil_report.emulation
           ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/emulation_contact_mockup.h5

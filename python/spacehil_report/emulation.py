@@ -121,6 +121,8 @@ def main(argv=None):
     ap.add_argument("logs", nargs="*")
     ap.add_argument("--compensation", help="compensation.json of spacehil compensation")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--quiet", action="store_true",
+                    help="do not print the figure's path (spacehil compensation prints its own)")
     a = ap.parse_args(argv)
     import matplotlib
     matplotlib.use("Agg")
@@ -131,7 +133,9 @@ def main(argv=None):
             print(f"{a.compensation}: cannot read ({e})", file=sys.stderr)
             return 2
         out = a.out or os.path.dirname(os.path.abspath(a.compensation))
-        print(save(compensation_figure(comp), out, "compensation"))
+        path = save(compensation_figure(comp), out, "compensation")
+        if not a.quiet:
+            print(path)
         if not a.logs:
             return 0
     if not a.logs:
@@ -144,7 +148,9 @@ def main(argv=None):
             return 2
         runs.append((os.path.basename(path), d))
     out = a.out or os.path.dirname(os.path.abspath(a.logs[0]))
-    print(save(energy_figure(runs), out, "emulation"))
+    path = save(energy_figure(runs), out, "emulation")
+    if not a.quiet:
+        print(path)
     return 0
 
 
