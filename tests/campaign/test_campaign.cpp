@@ -496,4 +496,6 @@ TEST(CampaignFile, SaltelliSamplingKeys) {
   EXPECT_EQ(error_of("base: " + kBase + "\nsampling: saltelli\n" + disp, f),
             "camp.yaml:1: base_samples: required for sampling: saltelli (the number N of base samples)");
   EXPECT_EQ(error_of(campaign_text("base_samples: 4\n" + disp), f), "camp.yaml:4: base_samples: only for sampling: saltelli");
+  // A key that would change nothing is a mistake: the user meant another sampling.
+  EXPECT_EQ(error_of(campaign_text("grid_levels: 4\n" + disp), f), "camp.yaml:4: grid_levels: only for sampling: grid");
 }

@@ -463,6 +463,8 @@ Campaign load_campaign_string(const std::string& text, const std::string& source
   else rd.fail(root["sampling"], "sampling", "must be random, latin_hypercube, sobol, grid or saltelli, got '" + method + "'");
   if (root["base_samples"] && c.sampling != SamplingMethod::Saltelli)
     rd.fail(root["base_samples"], "base_samples", "only for sampling: saltelli");
+  if (root["grid_levels"] && c.sampling != SamplingMethod::Grid)
+    rd.fail(root["grid_levels"], "grid_levels", "only for sampling: grid");
   if (root["grid_levels"]) c.grid_levels = static_cast<int>(rd.integer(root["grid_levels"], "grid_levels", 1));
   if (c.sampling == SamplingMethod::Grid) {
     if (root["runs"]) rd.fail(root["runs"], "runs", "a grid's run count is the product of its levels: leave runs out");
