@@ -1,5 +1,5 @@
-// The run-log writer's cost per record, on its own thread (the loop's side is one copy into the
-// queue, measured by tests/io: push). Records: the paper's 20 s experiment on the MuJoCo
+// The run-log writer's cost per record, on its own thread, and the loop's side: push(), the
+// record packed into the queue (BM_RunLogPush). Records: the paper's 20 s experiment on the MuJoCo
 // test-bed (20 001 records, with the test-bed's encoder and torque-sensor noise, so that they
 // compress like a real run's), made once; each iteration writes them all through a fresh
 // RunLogWriter and closes it. The iteration time is the writer thread's own CPU time
@@ -15,7 +15,9 @@
 #include <malloc.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -93,5 +95,35 @@ BENCHMARK(BM_RunLogWriter)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
+
+// The control loop's cost of logging: push() of the paper's records into the queue, the writer
+// held so that only the producer runs; when the queue is full the timer stops while the writer
+// drains it. Counter queued_bytes: a record's size in the queue (sizeof(LogRecord) before the
+// records were packed to the log's columns).
+void BM_RunLogPush(benchmark::State& st) {
+  const std::vector<LogRecord>& records = paper_records();
+  const fs::path dir = fs::temp_directory_path() / ("spacehil_bench_push_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  io::RunLogAttributes attributes;
+  attributes.scenario_name = "bench";
+  io::RunLogWriter w((dir / "push.h5").string(), 7, attributes);
+  w.hold_writer();
+  std::size_t k = 0;
+  for (auto _ : st) {
+    if (!w.push(records[k++ % records.size()])) {
+      st.PauseTiming();
+      w.release_writer();
+      while (w.queued_approx() > 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      w.hold_writer();
+      st.ResumeTiming();
+    }
+  }
+  w.release_writer();
+  st.counters["queued_bytes"] = static_cast<double>(w.queued_record_bytes());
+  st.counters["record_bytes"] = static_cast<double>(sizeof(LogRecord));
+  w.close();
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_RunLogPush)->Unit(benchmark::kNanosecond);
 
 }  // namespace

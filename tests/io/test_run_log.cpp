@@ -432,6 +432,36 @@ TEST(SpscQueue, CapacityIsAPowerOfTwoAndEverySlotIsUsable) {
   EXPECT_EQ(q.size_approx(), 8u);
 }
 
+// The byte-slot queue of packed log records: slots of a run-time size, filled in place, popped
+// in order across the end of the storage; a full queue does not call the filler.
+TEST(SpscSlotQueue, SlotsKeepTheirBytesInOrderAcrossTheWrap) {
+  EXPECT_THROW(SpscSlotQueue(4, 0), std::invalid_argument);
+  EXPECT_THROW(SpscSlotQueue(0, 8), std::invalid_argument);
+  SpscSlotQueue q(4, 13);
+  EXPECT_EQ(q.capacity(), 4u);
+  EXPECT_EQ(q.slot_bytes(), 16u);  // 8-byte aligned slots
+  auto fill = [](unsigned char tag) {
+    return [tag](unsigned char* slot) {
+      for (int b = 0; b < 13; ++b) slot[b] = static_cast<unsigned char>(tag + b);
+    };
+  };
+  std::vector<unsigned char> out(8 * 16);
+  unsigned char next_in = 0, next_out = 0;
+  for (int round = 0; round < 5; ++round) {  // the head walks past the end several times
+    while (q.try_push(fill(static_cast<unsigned char>(10 * next_in)))) ++next_in;
+    EXPECT_EQ(q.size_approx(), 4u);
+    bool called = false;
+    EXPECT_FALSE(q.try_push([&](unsigned char*) { called = true; }));
+    EXPECT_FALSE(called);
+    const std::size_t n = q.pop_bulk(out.data(), static_cast<std::size_t>(1 + round % 4));
+    for (std::size_t i = 0; i < n; ++i, ++next_out)
+      for (int b = 0; b < 13; ++b)
+        ASSERT_EQ(out[i * 16 + static_cast<std::size_t>(b)], static_cast<unsigned char>(10 * next_out + b))
+            << "round " << round << " slot " << i;
+  }
+  EXPECT_EQ(q.pop_bulk(out.data(), 8), static_cast<std::size_t>(next_in - next_out));
+}
+
 TEST(SpscQueue, FullQueueRejectsWithoutOverwriting) {
   SpscQueue<int> q(4);
   for (int i = 0; i < 4; ++i) ASSERT_TRUE(q.try_push(i));

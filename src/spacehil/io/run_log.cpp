@@ -415,13 +415,35 @@ std::size_t run_log_chunk_records(double record_period, double flush_interval) {
   return static_cast<std::size_t>(std::clamp(rows, 32.0, 1024.0));
 }
 
+RunLogWriter::PackedLayout RunLogWriter::packed_layout(int n_joints, int n_ee) {
+  // The constructor refuses an n_joints out of range after this; lay out a valid one meanwhile.
+  n_joints = std::clamp(n_joints, 1, kMaxJoints);
+  n_ee = std::clamp(n_ee, 1, kMaxEndEffectors);
+  PackedLayout l;
+  l.field_offset.assign(kFields.size(), 0);
+  for (std::size_t i = 0; i < kFields.size(); ++i) {
+    const LogField& f = kFields[i];
+    if (!log_field_present(f, n_ee)) continue;
+    const std::size_t bytes = record_element_size(f.type) * static_cast<std::size_t>(log_field_columns(f, n_joints, n_ee));
+    l.field_offset[i] = l.bytes;
+    if (!l.segments.empty() && l.segments.back().record_offset + l.segments.back().bytes == f.offset &&
+        l.segments.back().packed_offset + l.segments.back().bytes == l.bytes)
+      l.segments.back().bytes += bytes;
+    else
+      l.segments.push_back({f.offset, l.bytes, bytes});
+    l.bytes += bytes;
+  }
+  return l;
+}
+
 RunLogWriter::RunLogWriter(std::string path, int n_joints, const RunLogAttributes& attributes,
                            const RunLogOptions& options)
     : path_(std::move(path)),
       n_(n_joints),
       n_ee_(std::max(1, static_cast<int>(attributes.end_effectors.size()))),
       options_(options),
-      queue_(options.queue_capacity) {
+      layout_(packed_layout(n_joints, n_ee_)),
+      queue_(options.queue_capacity, layout_.bytes) {
   if (n_joints < 1 || n_joints > kMaxJoints) {
     throw std::invalid_argument("RunLogWriter: n_joints must be in [1, " +
                                 std::to_string(kMaxJoints) + "], got " +
@@ -442,7 +464,7 @@ RunLogWriter::RunLogWriter(std::string path, int n_joints, const RunLogAttribute
                                 std::to_string(options.deflate_level));
   keep_freed_memory();  // HDF5's buffers recycled by the writer, not faulted in again
   datasets_.assign(kFields.size(), -1);
-  batch_.resize(options.batch_records);
+  batch_.assign(options.batch_records * queue_.slot_bytes(), 0);
   column_buffer_.assign(options.batch_records * kMaxFieldColumns * sizeof(double), 0);
 
   detail::Hdf5QuietScope quiet;
@@ -617,7 +639,7 @@ void RunLogWriter::writer_main() noexcept {
     }
     const bool stopping = stop_.load(std::memory_order_acquire);
     const std::size_t got =
-        queue_.pop_bulk(batch_.data() + batch_size_, batch_.size() - batch_size_);
+        queue_.pop_bulk(batch_.data() + batch_size_ * queue_.slot_bytes(), options_.batch_records - batch_size_);
     if (!healthy()) {
       batch_size_ = 0;  // after an error: discard
     } else {
@@ -634,7 +656,7 @@ void RunLogWriter::writer_main() noexcept {
       const std::size_t whole =
           batch_size_ >= to_boundary ? batch_size_ - (batch_size_ - to_boundary) % chunk : 0;
       if (batch_size_ > 0 && (drained || now - last_flush_ >= flush_interval ||
-                              (whole == 0 && batch_size_ == batch_.size()))) {
+                              (whole == 0 && batch_size_ == options_.batch_records))) {
         write_batch(batch_size_);
       } else if (whole > 0) {
         write_batch(whole);
@@ -658,6 +680,7 @@ bool RunLogWriter::write_batch(std::size_t rows) noexcept {
   const hsize_t start = written_.load(std::memory_order_relaxed);
   const hsize_t k = rows;
   unsigned char* buffer = column_buffer_.data();
+  const std::size_t slot = queue_.slot_bytes();
   for (std::size_t i = 0; i < kFields.size(); ++i) {
     const LogField& f = kFields[i];
     const hid_t ds = datasets_[i];
@@ -668,7 +691,7 @@ bool RunLogWriter::write_batch(std::size_t rows) noexcept {
       // Rounded to nearest; beyond float's range (never for these quantities) to +-inf.
       float* out = reinterpret_cast<float*>(buffer);
       for (std::size_t r = 0; r < k; ++r) {
-        const unsigned char* row = reinterpret_cast<const unsigned char*>(&batch_[r]) + f.offset;
+        const unsigned char* row = batch_.data() + r * slot + layout_.field_offset[i];
         for (std::size_t c = 0; c < cols; ++c) {
           double v = 0.0;
           std::memcpy(&v, row + c * sizeof(double), sizeof(double));
@@ -681,8 +704,7 @@ bool RunLogWriter::write_batch(std::size_t rows) noexcept {
     } else {
       const std::size_t row_bytes = record_element_size(f.type) * cols;
       for (std::size_t r = 0; r < k; ++r) {
-        std::memcpy(buffer + r * row_bytes,
-                    reinterpret_cast<const unsigned char*>(&batch_[r]) + f.offset, row_bytes);
+        std::memcpy(buffer + r * row_bytes, batch_.data() + r * slot + layout_.field_offset[i], row_bytes);
       }
     }
     const hsize_t dims[2] = {start + k, cols};
@@ -720,8 +742,7 @@ bool RunLogWriter::write_batch(std::size_t rows) noexcept {
     }
   }
   // The rest (part of a chunk) to the front, for the next write.
-  std::copy(batch_.begin() + static_cast<std::ptrdiff_t>(rows),
-            batch_.begin() + static_cast<std::ptrdiff_t>(batch_size_), batch_.begin());
+  std::memmove(batch_.data(), batch_.data() + rows * slot, (batch_size_ - rows) * slot);
   batch_size_ -= rows;
   written_.store(start + k, std::memory_order_release);
   flushes_.fetch_add(1, std::memory_order_relaxed);

@@ -42,6 +42,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <span>
@@ -181,7 +182,7 @@ class RunLogWriter {
   // record counted in dropped()) when the queue is full, after close() or after an error.
   // Lock-free, allocation-free, never waits, never throws.
   bool push(const LogRecord& record) noexcept {
-    if (!accepting_.load(std::memory_order_relaxed) || !queue_.try_push(record)) {
+    if (!accepting_.load(std::memory_order_relaxed) || !try_push(record)) {
       producer_.dropped.store(producer_.dropped.load(std::memory_order_relaxed) + 1,
                               std::memory_order_relaxed);
       return false;
@@ -195,7 +196,7 @@ class RunLogWriter {
   // the queue is full, so that the writer, not the queue, sets the pace and nothing is dropped.
   // False (counted in dropped()) after close() or an error. Allocation-free; sleeps.
   bool push_wait(const LogRecord& record) noexcept {
-    while (accepting_.load(std::memory_order_relaxed) && !queue_.try_push(record)) {
+    while (accepting_.load(std::memory_order_relaxed) && !try_push(record)) {
       producer_.waits.store(producer_.waits.load(std::memory_order_relaxed) + 1,
                             std::memory_order_relaxed);
       std::this_thread::sleep_for(std::chrono::microseconds(200));
@@ -228,6 +229,9 @@ class RunLogWriter {
     return max_write_seconds_.load(std::memory_order_relaxed);
   }
   std::size_t queue_capacity() const noexcept { return queue_.capacity(); }
+  // Bytes a record takes in the queue: only the columns this log has (n joints, not
+  // kMaxJoints; per-end-effector blocks only with several), in place of sizeof(LogRecord).
+  std::size_t queued_record_bytes() const noexcept { return queue_.slot_bytes(); }
   std::size_t queued_approx() const noexcept { return queue_.size_approx(); }
   const std::string& path() const noexcept { return path_; }
   int n_joints() const noexcept { return n_; }
@@ -255,6 +259,24 @@ class RunLogWriter {
     std::atomic<std::uint64_t> waits{0};
   };
 
+  // A contiguous run of bytes of LogRecord that the log keeps, and where it goes in a packed
+  // record (fields in table order, each with its log's columns only).
+  struct PackedSegment {
+    std::size_t record_offset, packed_offset, bytes;
+  };
+  struct PackedLayout {
+    std::vector<PackedSegment> segments;  // adjacent fields merged
+    std::vector<std::size_t> field_offset;  // per log_fields() entry, in the packed record
+    std::size_t bytes = 0;
+  };
+  static PackedLayout packed_layout(int n_joints, int n_ee);
+  bool try_push(const LogRecord& record) noexcept {
+    return queue_.try_push([this, &record](unsigned char* slot) {
+      const auto* from = reinterpret_cast<const unsigned char*>(&record);
+      for (const PackedSegment& s : layout_.segments)
+        std::memcpy(slot + s.packed_offset, from + s.record_offset, s.bytes);
+    });
+  }
   void create_file(const RunLogAttributes& attributes);
   void writer_main() noexcept;
   bool write_batch(std::size_t rows) noexcept;  // writes batch_[0, rows) and flushes
@@ -267,7 +289,8 @@ class RunLogWriter {
   const int n_;
   const int n_ee_;  // >= 1
   const RunLogOptions options_;
-  SpscQueue<LogRecord> queue_;
+  const PackedLayout layout_;  // read-only after construction
+  SpscSlotQueue queue_;
   ProducerCounters producer_;
 
   std::atomic<bool> accepting_{false};
@@ -284,7 +307,7 @@ class RunLogWriter {
   // then the writer thread, then close() after joining it).
   std::int64_t file_ = -1;                 // hid_t
   std::vector<std::int64_t> datasets_;     // hid_t per log_fields() entry (-1: not in this log)
-  std::vector<LogRecord> batch_;           // preallocated, batch_records
+  std::vector<unsigned char> batch_;       // preallocated, batch_records packed records
   std::size_t batch_size_ = 0;
   std::vector<unsigned char> column_buffer_;  // preallocated, batch_records * widest row
   std::chrono::steady_clock::time_point last_flush_{};

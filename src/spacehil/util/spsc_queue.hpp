@@ -16,6 +16,7 @@
 #include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -26,62 +27,44 @@ namespace spacehil {
 // 128 rather than 64: x86 prefetches cache lines in adjacent pairs.
 inline constexpr std::size_t kQueueCacheLine = 128;
 
-template <class T>
-class SpscQueue {
-  static_assert(std::is_nothrow_copy_assignable_v<T> && std::is_default_constructible_v<T>,
-                "SpscQueue<T>: T must be default constructible and nothrow copy assignable");
+namespace detail {
 
+// The head/tail counters of both queues below: slot indices, fullness and emptiness.
+class SpscCounters {
  public:
   static constexpr std::size_t kMaxCapacity = std::size_t{1} << 40;
 
-  // Capacity: min_capacity rounded up to a power of two. Throws std::invalid_argument for 0 or
-  // more than kMaxCapacity, std::bad_alloc when the storage cannot be had.
-  explicit SpscQueue(std::size_t min_capacity)
-      : capacity_(checked_capacity(min_capacity)),
-        mask_(capacity_ - 1),
-        storage_(new T[capacity_]()) {}
-
-  SpscQueue(const SpscQueue&) = delete;
-  SpscQueue& operator=(const SpscQueue&) = delete;
+  explicit SpscCounters(std::size_t min_capacity)
+      : capacity_(checked_capacity(min_capacity)), mask_(capacity_ - 1) {}
 
   std::size_t capacity() const noexcept { return capacity_; }
 
-  // Producer only. False (queue unchanged) when full.
-  bool try_push(const T& value) noexcept {
+  // Producer: the slot to write next, or false when full. publish() after writing it.
+  bool reserve(std::size_t& slot) noexcept {
     const std::uint64_t tail = producer_.tail.load(std::memory_order_relaxed);
     if (tail - producer_.cached_head >= capacity_) {
       producer_.cached_head = consumer_.head.load(std::memory_order_acquire);
       if (tail - producer_.cached_head >= capacity_) return false;
     }
-    storage_[tail & mask_] = value;
-    producer_.tail.store(tail + 1, std::memory_order_release);
+    slot = static_cast<std::size_t>(tail & mask_);
     return true;
   }
+  void publish() noexcept {
+    producer_.tail.store(producer_.tail.load(std::memory_order_relaxed) + 1, std::memory_order_release);
+  }
 
-  // Consumer only. False when empty.
-  bool try_pop(T& out) noexcept {
+  // Consumer: up to max_items readable slots from `first` (wrapping past capacity() - 1),
+  // how many; consume(n) after reading them. `fresh`: look at the producer's counter even
+  // when the cached one says there are some.
+  std::size_t readable(std::size_t& first, std::size_t max_items, bool fresh) noexcept {
     const std::uint64_t head = consumer_.head.load(std::memory_order_relaxed);
-    if (head == consumer_.cached_tail) {
+    if (fresh || head == consumer_.cached_tail)
       consumer_.cached_tail = producer_.tail.load(std::memory_order_acquire);
-      if (head == consumer_.cached_tail) return false;
-    }
-    out = storage_[head & mask_];
-    consumer_.head.store(head + 1, std::memory_order_release);
-    return true;
+    first = static_cast<std::size_t>(head & mask_);
+    return std::min(static_cast<std::size_t>(consumer_.cached_tail - head), max_items);
   }
-
-  // Consumer only. Moves up to max_items of the oldest items to out[0..), returns how many.
-  std::size_t pop_bulk(T* out, std::size_t max_items) noexcept {
-    const std::uint64_t head = consumer_.head.load(std::memory_order_relaxed);
-    consumer_.cached_tail = producer_.tail.load(std::memory_order_acquire);
-    const std::size_t available = static_cast<std::size_t>(consumer_.cached_tail - head);
-    const std::size_t n = std::min(available, max_items);
-    const std::size_t first = static_cast<std::size_t>(head & mask_);
-    const std::size_t part1 = std::min(n, capacity_ - first);
-    std::copy(storage_.get() + first, storage_.get() + first + part1, out);
-    std::copy(storage_.get(), storage_.get() + (n - part1), out + part1);
-    consumer_.head.store(head + n, std::memory_order_release);
-    return n;
+  void consume(std::size_t n) noexcept {
+    consumer_.head.store(consumer_.head.load(std::memory_order_relaxed) + n, std::memory_order_release);
   }
 
   // Either side (a snapshot that may be stale by the time it is used).
@@ -90,7 +73,6 @@ class SpscQueue {
     const std::uint64_t tail = producer_.tail.load(std::memory_order_acquire);
     return tail >= head ? static_cast<std::size_t>(tail - head) : 0;
   }
-  bool empty_approx() const noexcept { return size_approx() == 0; }
 
  private:
   static std::size_t checked_capacity(std::size_t min_capacity) {
@@ -115,9 +97,119 @@ class SpscQueue {
   // of the members that follow).
   const std::size_t capacity_;
   const std::size_t mask_;
-  const std::unique_ptr<T[]> storage_;
   ProducerSide producer_;
   ConsumerSide consumer_;
+};
+
+}  // namespace detail
+
+template <class T>
+class SpscQueue {
+  static_assert(std::is_nothrow_copy_assignable_v<T> && std::is_default_constructible_v<T>,
+                "SpscQueue<T>: T must be default constructible and nothrow copy assignable");
+
+ public:
+  static constexpr std::size_t kMaxCapacity = detail::SpscCounters::kMaxCapacity;
+
+  // Capacity: min_capacity rounded up to a power of two. Throws std::invalid_argument for 0 or
+  // more than kMaxCapacity, std::bad_alloc when the storage cannot be had.
+  explicit SpscQueue(std::size_t min_capacity)
+      : counters_(min_capacity), storage_(new T[counters_.capacity()]()) {}
+
+  SpscQueue(const SpscQueue&) = delete;
+  SpscQueue& operator=(const SpscQueue&) = delete;
+
+  std::size_t capacity() const noexcept { return counters_.capacity(); }
+
+  // Producer only. False (queue unchanged) when full.
+  bool try_push(const T& value) noexcept {
+    std::size_t slot = 0;
+    if (!counters_.reserve(slot)) return false;
+    storage_[slot] = value;
+    counters_.publish();
+    return true;
+  }
+
+  // Consumer only. False when empty.
+  bool try_pop(T& out) noexcept {
+    std::size_t first = 0;
+    if (counters_.readable(first, 1, false) == 0) return false;
+    out = storage_[first];
+    counters_.consume(1);
+    return true;
+  }
+
+  // Consumer only. Moves up to max_items of the oldest items to out[0..), returns how many.
+  std::size_t pop_bulk(T* out, std::size_t max_items) noexcept {
+    std::size_t first = 0;
+    const std::size_t n = counters_.readable(first, max_items, true);
+    const std::size_t part1 = std::min(n, capacity() - first);
+    std::copy(storage_.get() + first, storage_.get() + first + part1, out);
+    std::copy(storage_.get(), storage_.get() + (n - part1), out + part1);
+    counters_.consume(n);
+    return n;
+  }
+
+  std::size_t size_approx() const noexcept { return counters_.size_approx(); }
+  bool empty_approx() const noexcept { return size_approx() == 0; }
+
+ private:
+  detail::SpscCounters counters_;
+  const std::unique_ptr<T[]> storage_;
+};
+
+// The same queue of fixed-size byte slots whose size is known only at run time (the run log's
+// records packed to the columns a log has): the producer fills a slot in place.
+class SpscSlotQueue {
+ public:
+  // slot_bytes > 0, rounded up to a multiple of 8 (slots stay 8-byte aligned).
+  SpscSlotQueue(std::size_t min_capacity, std::size_t slot_bytes)
+      : counters_(min_capacity),
+        slot_bytes_(checked_slot(slot_bytes)),
+        storage_(new std::uint64_t[counters_.capacity() * slot_bytes_ / 8]()) {}
+
+  SpscSlotQueue(const SpscSlotQueue&) = delete;
+  SpscSlotQueue& operator=(const SpscSlotQueue&) = delete;
+
+  std::size_t capacity() const noexcept { return counters_.capacity(); }
+  std::size_t slot_bytes() const noexcept { return slot_bytes_; }
+
+  // Producer only: fill(unsigned char* slot) writes the slot's slot_bytes(). False (fill not
+  // called, queue unchanged) when full.
+  template <class Fill>
+  bool try_push(Fill&& fill) noexcept {
+    std::size_t slot = 0;
+    if (!counters_.reserve(slot)) return false;
+    fill(bytes() + slot * slot_bytes_);
+    counters_.publish();
+    return true;
+  }
+
+  // Consumer only. Copies up to max_items of the oldest slots to out (max_items *
+  // slot_bytes() bytes), returns how many.
+  std::size_t pop_bulk(unsigned char* out, std::size_t max_items) noexcept {
+    std::size_t first = 0;
+    const std::size_t n = counters_.readable(first, max_items, true);
+    const std::size_t part1 = std::min(n, capacity() - first);
+    if (part1 > 0) std::memcpy(out, bytes() + first * slot_bytes_, part1 * slot_bytes_);
+    if (n > part1) std::memcpy(out + part1 * slot_bytes_, bytes(), (n - part1) * slot_bytes_);
+    counters_.consume(n);
+    return n;
+  }
+
+  std::size_t size_approx() const noexcept { return counters_.size_approx(); }
+  bool empty_approx() const noexcept { return size_approx() == 0; }
+
+ private:
+  static std::size_t checked_slot(std::size_t slot_bytes) {
+    if (slot_bytes == 0) throw std::invalid_argument("SpscSlotQueue: slot size must be positive");
+    return (slot_bytes + 7) / 8 * 8;
+  }
+  unsigned char* bytes() const noexcept { return reinterpret_cast<unsigned char*>(storage_.get()); }
+
+  detail::SpscCounters counters_;
+  const std::size_t slot_bytes_;
+  const std::unique_ptr<std::uint64_t[]> storage_;
 };
 
 }  // namespace spacehil
