@@ -169,6 +169,13 @@ TEST(ModelErrors, BadInputNamesWhatIsWrong) {
   s = random_spec(DhConvention::Standard, 0);
   expect_error_containing([&] { arm_from_dh(s); }, "rows");
 
+  // The controller's axis order must be a permutation of the joints.
+  Arm arm = builtin::iiwa14_paper();
+  arm.controller_joint_order[3] = 1;
+  expect_error_containing([&] { validate(arm); }, "axis A4 reads joint 2 ('A2'), which axis A2 reads already");
+  arm.controller_joint_order[3] = 7;
+  expect_error_containing([&] { validate(arm); }, "axis A4 reads joint 8, which the arm does not have (1..7)");
+
   Satellite sat = builtin::paper_satellite();
   sat.mass = 0.0;
   expect_error_containing([&] { validate(sat); }, "satellite");

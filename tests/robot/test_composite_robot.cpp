@@ -6,6 +6,7 @@
 // - the robot's faults and stop reach the loop, the other joints stop too.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "spacehil/io/urdf.hpp"
@@ -63,6 +64,38 @@ TEST(ArmOfEndEffector, ChainHasTheTreesKinematicsForThatEndEffector) {
   }
   std::vector<int> joints;
   EXPECT_THROW(arm_of_end_effector(tree("two_arm_servicer.urdf"), 7, joints), ModelError);
+}
+
+TEST(ArmOfEndEffector, ControllerMapIsTheTreesRestrictedToTheChain) {
+  // A tree controller's axes as a random signed permutation of the tree's joints: the chain's
+  // robot reads, axis by axis, what the tree's controller reads on the axes of chain joints, in
+  // their order.
+  Arm arm = tree("two_arm_servicer.urdf");
+  std::vector<int> order(static_cast<std::size_t>(arm.n));
+  for (int k = 0; k < arm.n; ++k) order[static_cast<std::size_t>(k)] = (5 * k + 3) % arm.n;  // 5 is prime to n
+  test::rng().seed(3);
+  for (int k = 0; k < arm.n; ++k) {
+    arm.controller_joint_order[static_cast<std::size_t>(k)] = order[static_cast<std::size_t>(k)];
+    arm.controller_joint_sign[static_cast<std::size_t>(k)] = test::uniform(-1.0, 1.0) < 0.0 ? -1.0 : 1.0;
+  }
+  ASSERT_NO_THROW(validate(arm));
+  ASSERT_FALSE(arm.controller_order_is_identity());
+  for (int e = 0; e < arm.n_ee; ++e) {
+    std::vector<int> joints;
+    const Arm sub = arm_of_end_effector(arm, e, joints);
+    ASSERT_NO_THROW(validate(sub));
+    const VectorJ theta = test::random_joints(arm);
+    VectorJ theta_sub(sub.n), reading(arm.n), reading_sub(sub.n);
+    for (int i = 0; i < sub.n; ++i) theta_sub[i] = theta[joints[static_cast<std::size_t>(i)]];
+    model_to_controller(arm, theta, reading);
+    model_to_controller(sub, theta_sub, reading_sub);
+    std::vector<double> expected;
+    for (int k = 0; k < arm.n; ++k)
+      if (std::find(joints.begin(), joints.end(), order[static_cast<std::size_t>(k)]) != joints.end())
+        expected.push_back(reading[k]);
+    ASSERT_EQ(expected.size(), static_cast<std::size_t>(sub.n));
+    for (int k = 0; k < sub.n; ++k) EXPECT_EQ(reading_sub[k], expected[static_cast<std::size_t>(k)]) << "ee " << e << " axis " << k;
+  }
 }
 
 TEST(CompositeRobot, WithAnIdealChainItIsTheIdealTree) {

@@ -22,6 +22,24 @@ void validate_rotation(const Matrix3d& R, const std::string& what) {
     fail(what, "is not a proper rotation matrix (R^T R != I or det R < 0)");
 }
 
+// A permutation of 0..n-1: every model joint read by exactly one controller axis.
+void validate_controller_joint_order(const Arm& arm, const std::string& who) {
+  std::array<int, kMaxJoints> axis_of{};
+  axis_of.fill(-1);
+  for (int k = 0; k < arm.n; ++k) {
+    const int j = arm.controller_joint_order[static_cast<std::size_t>(k)];
+    const std::string axis = "controller_joint_order: axis A" + std::to_string(k + 1);
+    if (j < 0 || j >= arm.n)
+      fail(who, axis + " reads joint " + std::to_string(j + 1) + ", which the arm does not have (1.." +
+                    std::to_string(arm.n) + ")");
+    int& seen = axis_of[static_cast<std::size_t>(j)];
+    if (seen >= 0)
+      fail(who, axis + " reads joint " + std::to_string(j + 1) + " ('" + arm.links[j].joint_name +
+                    "'), which axis A" + std::to_string(seen + 1) + " reads already");
+    seen = k;
+  }
+}
+
 }  // namespace
 
 Vector3d principal_moments(const Matrix3d& I) {
@@ -99,6 +117,11 @@ Arm arm_of_end_effector(const Arm& arm, int ee, std::vector<int>& joints) {
     sub.links[i].parent = i - 1;  // the placement stays: it is relative to the same parent
     sub.controller_joint_sign[i] = arm.controller_joint_sign[j];
   }
+  int axis = 0;
+  for (int k = 0; k < arm.n; ++k) {
+    const auto at = std::find(joints.begin(), joints.end(), arm.controller_joint_order[static_cast<std::size_t>(k)]);
+    if (at != joints.end()) sub.controller_joint_order[static_cast<std::size_t>(axis++)] = static_cast<int>(at - joints.begin());
+  }
   sub.n_ee = 1;
   sub.end_effectors[0] = EndEffector{e.name, sub.n - 1, e.R_link_ee, e.p_link_ee};
   for (const NamedFrame& f : arm.frames) {
@@ -157,6 +180,7 @@ void validate(const Arm& arm) {
     if (arm.controller_joint_sign[i] != 1.0 && arm.controller_joint_sign[i] != -1.0)
       fail(w, "controller joint sign must be +1 or -1");
   }
+  validate_controller_joint_order(arm, who);
   if (arm.n_ee < 1 || arm.n_ee > kMaxEndEffectors)
     fail(who, "number of end effectors must be 1.." + std::to_string(kMaxEndEffectors) +
                   ", got " + std::to_string(arm.n_ee));

@@ -102,10 +102,14 @@ struct Arm {
   std::string visual_dir;
   bool visuals_optional = false;
   bool base_visuals_are_satellite = false;
-  // Map from model joint angles to the robot controller's joint readings:
-  // theta_controller = controller_joint_sign .* theta_model (KUKA iiwa vs the paper's DH: joints
-  // 2, 4, 6 flip). Entries are +1 or -1.
+  // Map from model joint angles to the robot controller's joint readings, a signed permutation:
+  // controller axis k (A1..An) reads model joint controller_joint_order[k], with the sign of that
+  // model joint, theta_controller[k] = s[o[k]] * theta_model[o[k]] (model_to_controller below).
+  // The sign is indexed by MODEL joint (KUKA iiwa vs the paper's DH: joints 2, 4, 6 flip);
+  // entries +1 or -1. The order is a permutation of 0..n-1, identity unless a file arm's
+  // scenario gives robot.controller_joint_order.
   std::array<double, kMaxJoints> controller_joint_sign = all_ones();
+  std::array<int, kMaxJoints> controller_joint_order = identity_order();
   // Where the parameters came from and what was changed on loading (shown by `spacehil model`).
   std::vector<std::string> notes;
 
@@ -124,7 +128,35 @@ struct Arm {
     for (double& x : s) x = 1.0;
     return s;
   }
+  static constexpr std::array<int, kMaxJoints> identity_order() {
+    std::array<int, kMaxJoints> o{};
+    for (int i = 0; i < kMaxJoints; ++i) o[static_cast<std::size_t>(i)] = i;
+    return o;
+  }
+  bool controller_order_is_identity() const {
+    for (int k = 0; k < n; ++k)
+      if (controller_joint_order[static_cast<std::size_t>(k)] != k) return false;
+    return true;
+  }
 };
+
+// The controller's wire <-> the model through Arm::controller_joint_sign and _order, for the
+// arm's n joints (any indexable: VectorJ, std::array, a C array). Allocation-free; the map is
+// its own inverse only when the order is the identity, hence the two directions.
+template <class Model, class Controller>
+void model_to_controller(const Arm& arm, const Model& model, Controller&& controller) {
+  for (int k = 0; k < arm.n; ++k) {
+    const int j = arm.controller_joint_order[static_cast<std::size_t>(k)];
+    controller[k] = arm.controller_joint_sign[static_cast<std::size_t>(j)] * model[j];
+  }
+}
+template <class Controller, class Model>
+void controller_to_model(const Arm& arm, const Controller& controller, Model&& model) {
+  for (int k = 0; k < arm.n; ++k) {
+    const int j = arm.controller_joint_order[static_cast<std::size_t>(k)];
+    model[j] = arm.controller_joint_sign[static_cast<std::size_t>(j)] * controller[k];
+  }
+}
 
 // Makes links 0..n-1 a chain (parent = i - 1) with one end effector on the last link at
 // (R_last_ee, p_last_ee): the shape every serial loader builds.
@@ -134,7 +166,9 @@ void make_serial(Arm& arm, const Matrix3d& R_last_ee, const Vector3d& p_last_ee,
 // What one physical robot plays of a tree: the chain of joints that move end effector `ee` (its
 // link and every ancestor, root first) as a serial arm whose one end effector is that one, with
 // the chain links' own bodies (side branches are not on that robot). joints[i] is the index in
-// `arm` of the chain's joint i. Throws ModelError for an end effector the arm does not have.
+// `arm` of the chain's joint i. The controller map is the tree's restricted to the chain: its
+// robot's axes are the tree's controller axes that read chain joints, in their order, re-indexed.
+// Throws ModelError for an end effector the arm does not have.
 Arm arm_of_end_effector(const Arm& arm, int ee, std::vector<int>& joints);
 
 // The satellite (base) body. Its body frame Pi_sat has its origin at the satellite CoM.
