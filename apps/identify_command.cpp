@@ -170,12 +170,16 @@ void run_identify_command(const IdentifyCommandOptions& o, std::ostream& out, st
                         std::to_string(r.samples) + " samples; estimate: " +
                         (o.least_squares_only ? "weighted least squares (prior-nearest arm)" : "physically consistent") +
                         "; prior: " + prior.arm.name + ".");
-  std::string signs;
+  std::string signs, order;
   for (int j = 0; j < n; ++j) signs += (j ? ", " : "") + fmt("%.0f", prior.arm.controller_joint_sign[static_cast<std::size_t>(j)]);
+  if (!prior.arm.controller_order_is_identity()) {
+    for (int k = 0; k < n; ++k) order += (k ? ", " : "") + std::to_string(prior.arm.controller_joint_order[static_cast<std::size_t>(k)] + 1);
+    order = ", controller_joint_order: [" + order + "]";
+  }
   wo.comments.push_back("Use in a scenario: robot: {urdf: " + std::filesystem::path(o.out_path).filename().string() +
                         ", base_link: base_link, tip_link: " +
                         (arm.end_effectors[0].name.empty() ? std::string("ee0") : arm.end_effectors[0].name) +
-                        ", controller_joint_sign: [" + signs + "]}");
+                        ", controller_joint_sign: [" + signs + "]" + order + "}");
   if (io_.regressor.friction) {
     std::string off;
     for (int j = 0; j < n; ++j) off += (j ? " " : "") + fmt("%.4g", chosen.full[10 * n + 3 * j + 2]);

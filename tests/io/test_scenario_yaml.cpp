@@ -94,12 +94,14 @@ std::vector<std::string> differences(const Scenario& a, const Scenario& b, doubl
   d.same("arm.name", aa.name, ab.name);
   d.same("arm.n", aa.n, ab.n);
   d.same("arm.controller_joint_sign", aa.controller_joint_sign, ab.controller_joint_sign);
+  d.same("arm.controller_joint_order", aa.controller_joint_order, ab.controller_joint_order);
   const ArmSource &xa = a.arm_source, &xb = b.arm_source;
   d.same("arm_source.kind", xa.kind, xb.kind);
   d.same("arm_source.urdf_text", xa.urdf_text, xb.urdf_text);
   d.same("arm_source.base_link", xa.base_link, xb.base_link);
   d.same("arm_source.tip_link", xa.tip_link, xb.tip_link);
   d.same("arm_source.controller_joint_sign", xa.controller_joint_sign, xb.controller_joint_sign);
+  d.same("arm_source.controller_joint_order", xa.controller_joint_order, xb.controller_joint_order);
   if (aa.n == ab.n) {
     for (int i = 0; i < aa.n; ++i) {
       const std::string li = "arm.links[" + std::to_string(i) + "].";
@@ -778,6 +780,15 @@ TEST(ScenarioYamlFileRobots, RoundTripNeedsNoFile) {
               "initial:\n  theta_deg: [10, 20, 30]\ndesired:\n  r_ee_m: [0.1, 0.2, 0.3]\n")
           .string());
   EXPECT_EQ(u.system.arm.controller_joint_sign[1], -1.0);
+  // Names and numbers mixed (the planar arm's joints are j1, j2, j3): axis A1 reads joint 3.
+  const Scenario o = load_scenario_file(
+      t.write("o.yaml",
+              "robot: {urdf: planar3.urdf, base_link: base, tip_link: ee, "
+              "controller_joint_sign: [1, -1, 1], controller_joint_order: [3, j1, \"j2\"]}\n"
+              "initial:\n  theta_deg: [10, 20, 30]\ndesired:\n  r_ee_m: [0.1, 0.2, 0.3]\n")
+          .string());
+  EXPECT_EQ((std::vector<int>(o.system.arm.controller_joint_order.begin(), o.system.arm.controller_joint_order.begin() + 3)),
+            (std::vector<int>{2, 0, 1}));
   const Scenario d = load_scenario_file(t.write("d.yaml", test::planar3_dh_scenario()).string());
   const std::string iiwa = "robot: {urdf: " + test::test_data_path("lbr_iiwa14.urdf") +
                            ", base_link: link_0, tip_link: link_ee, name: my_iiwa}\n" + kIiwaTheta;
@@ -785,6 +796,7 @@ TEST(ScenarioYamlFileRobots, RoundTripNeedsNoFile) {
   const std::string u_yaml = scenario_to_yaml(u), d_yaml = scenario_to_yaml(d);
   fs::remove_all(t.dir);  // the written scenarios must not need the URDF any more
   expect_round_trip(u, "URDF arm");
+  expect_round_trip(o, "URDF arm with a controller joint order");
   expect_round_trip(d, "DH arm");
   expect_round_trip(k, "iiwa URDF file");
   EXPECT_EQ(u_yaml.find("planar3.urdf"), std::string::npos) << u_yaml;
@@ -864,6 +876,20 @@ TEST(ScenarioYamlErrors, FileRobots) {
                       "[1, 1, 1]\n" +
                       kIiwaTheta,
                   "robot.controller_joint_sign", 5, {"must have 7 entries", "got 3"});
+  // Order maps: a joint twice, a name the file does not have, a number beyond the arm, the count.
+  const std::string iiwa_file = "robot:\n  urdf: " + data + "\n  base_link: link_0\n  tip_link: link_ee\n";
+  expect_error_at(iiwa_file + "  controller_joint_order: [A1, A2, A3, 4, A5, A4, A7]\n" + kIiwaTheta,
+                  "robot.controller_joint_order[5]", 5,
+                  {"joint 4 ('A4') is named twice", "axis A4 reads it already"});
+  expect_error_at(iiwa_file + "  controller_joint_order: [A1, A2, A3, A4, A5, A6, joint_7]\n" + kIiwaTheta,
+                  "robot.controller_joint_order[6]", 5,
+                  {"unknown joint 'joint_7'", "A1, A2, A3, A4, A5, A6, A7"});
+  expect_error_at(iiwa_file + "  controller_joint_order: [1, 2, 3, 4, 5, 6, 8]\n" + kIiwaTheta,
+                  "robot.controller_joint_order[6]", 5, {"joint number 8 is beyond the arm's 7 joints"});
+  expect_error_at(iiwa_file + "  controller_joint_order: [0, 2, 3, 4, 5, 6, 7]\n" + kIiwaTheta,
+                  "robot.controller_joint_order[0]", 5, {"must be >= 1"});
+  expect_error_at(iiwa_file + "  controller_joint_order: [A2, A1]\n" + kIiwaTheta,
+                  "robot.controller_joint_order", 5, {"must have 7 entries", "got 2"});
   // DH tables.
   expect_error_at(dh_with_row("{a_m: 0.3, alpha_deg: 0, d_m: 0, com_m: [0, 0, 0], "
                               "inertia_kgm2: [1, 1, 1]}"),

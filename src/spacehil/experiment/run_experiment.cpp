@@ -43,6 +43,15 @@ io::RunLogAttributes log_attributes(const Scenario& sc, const ExperimentOptions&
   attrs.numbers["seed"] = static_cast<double>(sc.seed);
   attrs.numbers["realtime"] = o.realtime ? 1.0 : 0.0;
   attrs.strings["robot_link"] = o.robot.fri ? o.robot.text : "simulated";
+  // The map toward the robot controller (docs/conventions.md): which model joint (1-based) each
+  // controller axis reads, and the sign of each model joint.
+  std::string order, signs;
+  for (int k = 0; k < arm.n; ++k) {
+    order += (k ? "," : "") + std::to_string(arm.controller_joint_order[static_cast<std::size_t>(k)] + 1);
+    signs += (k ? "," : "") + std::string(arm.controller_joint_sign[static_cast<std::size_t>(k)] < 0 ? "-1" : "1");
+  }
+  attrs.strings["controller_joint_order"] = order;
+  attrs.strings["controller_joint_sign"] = signs;
   if (r.fri != nullptr) {
     attrs.numbers["fri_send_period_ms"] = sc.fri.send_period_ms;
     attrs.numbers["fri_receive_multiplier"] = sc.fri.receive_multiplier;

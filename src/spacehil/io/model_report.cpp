@@ -87,19 +87,15 @@ ModelReportRequest default_model_report_request(const std::string& robot) {
     q.theta_m_source = "zero (the paper's configuration has 7 joints)";
     return q;
   }
-  // Same physical pose in another model's convention: via the controller's readings,
-  // reading = sign .* model.
+  // Same physical pose in another model's convention: via the controller's readings.
   const Arm paper_arm = builtin::iiwa14_paper();
-  q.theta_m = paper.theta_initial;
-  bool mapped = false;
-  for (int i = 0; i < arm.n; ++i) {
-    const double sign = paper_arm.controller_joint_sign[static_cast<std::size_t>(i)] *
-                        arm.controller_joint_sign[static_cast<std::size_t>(i)];
-    q.theta_m[i] *= sign;
-    mapped = mapped || sign < 0.0;
-  }
+  VectorJ reading = VectorJ::Zero(arm.n);
+  model_to_controller(paper_arm, paper.theta_initial, reading);
+  q.theta_m = VectorJ::Zero(arm.n);
+  controller_to_model(arm, reading, q.theta_m);
+  const bool mapped = q.theta_m != paper.theta_initial;
   q.theta_m_source = mapped ? "paper section 4.2 initial configuration, mapped from the paper's "
-                              "joint signs to this model's (via controller_joint_sign)"
+                              "joint signs to this model's (via controller_joint_sign and _order)"
                             : "paper section 4.2 initial configuration";
   return q;
 }
@@ -220,6 +216,14 @@ ojson model_report(const ModelReportRequest& request) {
       joints.push_back(arm.links[i].joint_name);
     }
     r["joint_names"] = joints;
+    // Toward the robot controller: axis k reads model joint order[k] (1-based), sign per model joint.
+    ojson order = ojson::array(), signs = ojson::array();
+    for (int k = 0; k < n; ++k) {
+      order.push_back(arm.controller_joint_order[static_cast<std::size_t>(k)] + 1);
+      signs.push_back(arm.controller_joint_sign[static_cast<std::size_t>(k)]);
+    }
+    r["controller_joint_order"] = order;
+    r["controller_joint_sign"] = signs;
     r["joint_types"] = types;
     r["link_parents"] = parents;
     ojson ees = ojson::array();

@@ -141,7 +141,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
       {"robot",
        {"name", "urdf", "urdf_text", "mjcf", "mjcf_text", "base_link", "tip_link",
         "root_is_spacecraft", "end_effectors", "make_inertia_physical", "dh",
-        "controller_joint_sign", "render_shapes", "mesh_dir"}},
+        "controller_joint_sign", "controller_joint_order", "render_shapes", "mesh_dir"}},
       {"robot.dh", {"convention", "inertia_frame", "rows", "flange_to_ee"}},
       {"robot.dh.rows[]",
        {"a_m", "alpha_deg", "alpha_rad", "d_m", "theta_offset_deg", "theta_offset_rad", "mass_kg",
@@ -944,8 +944,51 @@ void read_joint_signs(const Section& s, Arm& arm, ArmSource& src) {
         src.controller_joint_sign[static_cast<std::size_t>(i)];
 }
 
+// controller_joint_order: the model joint each controller axis A1..An reads, by the file's
+// joint name or its 1-based number (a plain integer); identity when not given.
+void read_joint_order(const Section& s, Arm& arm, ArmSource& src) {
+  const Reader& rd = s.reader();
+  src.controller_joint_order.clear();
+  s.read("controller_joint_order", [&](const YAML::Node& n, const std::string& p) {
+    const std::string n_text = std::to_string(arm.n);
+    rd.need_sequence(n, p, static_cast<std::size_t>(arm.n),
+                     "one model joint (name or number 1.." + n_text + ") per controller axis A1..A" + n_text);
+    std::vector<int> axis_of(static_cast<std::size_t>(arm.n), -1);
+    for (int k = 0; k < arm.n; ++k) {
+      const YAML::Node& e = n[k];
+      const std::string pk = p + "[" + std::to_string(k) + "]";
+      rd.need_scalar(e, pk, "a joint name or number");
+      const std::string& text = e.Scalar();
+      const bool plain_integer = e.Tag() != "!" && !text.empty() &&
+                                 text.find_first_not_of("+-0123456789") == std::string::npos;
+      int j = -1;
+      if (plain_integer) {
+        const long long v = rd.integer(e, pk, 1);
+        if (v > arm.n) rd.fail(e, pk, "joint number " + text + " is beyond the arm's " + n_text + " joints");
+        j = static_cast<int>(v - 1);
+      } else {
+        for (int i = 0; i < arm.n && j < 0; ++i)
+          if (arm.links[i].joint_name == text) j = i;
+        if (j < 0) {
+          std::string names;
+          for (int i = 0; i < arm.n; ++i) names += (i ? ", " : "") + arm.links[i].joint_name;
+          rd.fail(e, pk, "unknown joint '" + text + "' (the arm's joints, model order: " + names + ")");
+        }
+      }
+      int& seen = axis_of[static_cast<std::size_t>(j)];
+      if (seen >= 0)
+        rd.fail(e, pk, "joint " + std::to_string(j + 1) + " ('" + arm.links[j].joint_name +
+                           "') is named twice: axis A" + std::to_string(seen + 1) + " reads it already");
+      seen = k;
+      src.controller_joint_order.push_back(j);
+    }
+  });
+  for (std::size_t k = 0; k < src.controller_joint_order.size(); ++k)
+    arm.controller_joint_order[k] = src.controller_joint_order[k];
+}
+
 // robot: {urdf | urdf_text: ..., base_link, tip_link} or {dh: {...}}, with name and
-// controller_joint_sign.
+// controller_joint_sign and _order.
 void read_file_robot(const Section& s, Scenario& sc) {
   const Reader& rd = s.reader();
   ArmSource& src = sc.arm_source;
@@ -983,6 +1026,7 @@ void read_file_robot(const Section& s, Scenario& sc) {
     arm = read_urdf_robot(s, key, src, sc.system.satellite);
   }
   read_joint_signs(s, arm, src);
+  read_joint_order(s, arm, src);
   sc.robot = name.empty() ? arm.name : name;
   if (sc.robot.empty()) s.fail("name", "is required (the URDF's robot has no name)");
   sc.system.arm = std::move(arm);
@@ -1517,6 +1561,10 @@ void read_robot_model(const Section& s, const std::string& key, const Arm& arm, 
   }
   const std::string mismatch = compensation_model_mismatch(arm, out.arm);
   if (!mismatch.empty()) s.fail(key, "'" + where + "' " + mismatch);
+  // The same robot behind the same controller: its readings map to these joints as the
+  // scenario's robot's do (the FRI test-bed playing it speaks the scenario's wire).
+  out.arm.controller_joint_sign = arm.controller_joint_sign;
+  out.arm.controller_joint_order = arm.controller_joint_order;
 }
 
 // Microgravity emulation (scenario/emulation_options.hpp): present means an emulation run.
@@ -1916,6 +1964,24 @@ void write_robot(std::ostringstream& o, const Scenario& s) {
   o << "  controller_joint_sign: "
     << num_list(a.controller_joint_sign.data(), static_cast<int>(a.controller_joint_sign.size()))
     << "\n";
+  if (!a.controller_joint_order.empty()) {
+    const Arm& arm = s.system.arm;
+    // By name when the names identify the joints (what a user writes), else by number.
+    bool by_name = true;
+    for (int i = 0; i < arm.n; ++i) {
+      const std::string& name = arm.links[i].joint_name;
+      by_name = by_name && !name.empty() && name.find_first_not_of("+-0123456789") != std::string::npos;
+      for (int j = 0; j < i; ++j) by_name = by_name && arm.links[j].joint_name != name;
+    }
+    o << "  controller_joint_order: [";
+    for (std::size_t k = 0; k < a.controller_joint_order.size(); ++k) {
+      const int j = a.controller_joint_order[k];
+      o << (k ? ", " : "");
+      if (by_name) o << quoted(arm.links[j].joint_name);
+      else o << j + 1;
+    }
+    o << "]\n";
+  }
 }
 
 }  // namespace

@@ -15,7 +15,11 @@
 //       name: string                   (the robot's label; default: the URDF's robot name)
 //       make_inertia_physical: bool    (false; URDF and MJCF robots: raise a tensor that breaks
 //                                       A + B >= C minimally, noted, instead of refusing it)
-//       controller_joint_sign: [n] of +1 | -1   (Arm::controller_joint_sign; default all +1)
+//       controller_joint_sign: [n] of +1 | -1   (Arm::controller_joint_sign, per MODEL joint;
+//                                       default all +1)
+//       controller_joint_order: [n] of joint name | 1-based joint number   (the model joint
+//                                       each controller axis A1..An reads, Arm::
+//                                       controller_joint_order; a permutation; default identity)
 //       render_shapes: visual | collision | capsules   (visual; what `spacehil render` draws:
 //                                       the links' <visual> or <collision> geometry, or none)
 //       mesh_dir: PATH                 (urdf_text only: the folder mesh names resolve against;
@@ -27,7 +31,7 @@
 //                          scenario's satellite; true: the top-level body is the spacecraft)
 //       end_effectors: [site or body names] (default: every leaf body below a joint)
 //       render_shapes: visual | capsules   (visual: `spacehil render` draws the file's geoms)
-//       name, controller_joint_sign: as above
+//       name, controller_joint_sign, controller_joint_order: as above
 //   | robot:                           (an arm from a DH table, model/dh.hpp)
 //       dh:
 //         convention: standard | modified           (required)
@@ -43,7 +47,7 @@
 //             velocity_limit_deg_s | velocity_limit_rad_s: > 0    torque_limit_Nm: > 0
 //                           (limits not given: unlimited)
 //         flange_to_ee: {p_m: [3], rotation_deg | rotation_rad: [3] (ZYX) | rotation_matrix}
-//       name: string (default dh_arm)    controller_joint_sign: as above
+//       name: string (default dh_arm)    controller_joint_sign, _order: as above
 //   hardware_arm: end-effector name    (the robot, test-bed or FRI, moves only the joints that
 //                                       move this end effector, as one serial arm; every other
 //                                       joint follows its command exactly; default: all joints)

@@ -74,6 +74,9 @@ struct ArmSource {
   std::string mesh_dir;
   // One +1/-1 per joint (Arm::controller_joint_sign); file arms only, empty: all +1.
   std::vector<double> controller_joint_sign;
+  // The model joint (0-based) of each controller axis (Arm::controller_joint_order); file arms
+  // only, empty: not given (identity).
+  std::vector<int> controller_joint_order;
 };
 
 struct Scenario {
