@@ -16,6 +16,9 @@
 #include "spacehil/fri/fri_controller.hpp"
 #include "support/allocation_counter.hpp"
 #include "support/fake_fri_client.hpp"
+#include "support/fri_fake.hpp"
+
+#include <mujoco/mujoco.h>
 
 namespace spacehil::fri {
 namespace {
@@ -99,6 +102,48 @@ std::vector<int> state_path(const std::vector<MonitoringRecord>& r) {
   for (const auto& m : r)
     if (p.empty() || p.back() != m.state) p.push_back(m.state);
   return p;
+}
+
+// A controller that numbers and orients its axes its own way (Arm::controller_joint_order,
+// _sign): the monitoring message it sends, decoded, carries on axis k MuJoCo's joint o[k] (found
+// by its name in MuJoCo's own model, read from its qpos) times that joint's sign.
+TEST(FriController, WireAxesAreTheSignedPermutationOfMujocosJoints) {
+  Arm arm = builtin::iiwa14_paper();
+  const std::array<int, 7> order{6, 0, 5, 1, 4, 2, 3};
+  const std::array<double, 7> sign{-1, -1, 1, 1, -1, 1, -1};  // per model joint
+  for (std::size_t k = 0; k < 7; ++k) {
+    arm.controller_joint_order[k] = order[k];
+    arm.controller_joint_sign[k] = sign[k];
+  }
+  MujocoTestbed robot(arm, builtin::paper_scenario().theta_initial, TestbedOptions{}, 3);
+  test::UdpSocket client;
+  FriControllerOptions o;
+  o.client_port = client.port();
+  o.local_port = 0;
+  FriController c(robot, o);
+  c.open_session(test::mono_seconds());
+  c.cycle(test::mono_seconds(), timespec{}, 0.0);  // no physics after the message: qpos is its sample
+  std::array<std::uint8_t, 2048> buf{};
+  const long n = client.receive(buf.data(), buf.size(), 1.0);
+  ASSERT_GT(n, 0);
+  FRIMonitoringMessage m;
+  ASSERT_EQ(decode(std::span<const std::uint8_t>(buf.data(), static_cast<std::size_t>(n)), m), CodecError::None);
+  const test::FriQ measured = test::joint_positions(m.monitordata().measuredjointposition());
+  const test::FriQ commanded = test::joint_positions(m.monitordata().commandedjointposition());
+  const test::FriQ ipo = test::joint_positions(m.ipodata().jointposition());
+  const mjModel* mm = robot.mujoco().model();
+  const mjData* md = robot.mujoco().data();
+  for (std::size_t k = 0; k < 7; ++k) {
+    const auto j = static_cast<std::size_t>(order[k]);
+    const int id = mj_name2id(mm, mjOBJ_JOINT, arm.links[j].joint_name.c_str());
+    ASSERT_GE(id, 0) << arm.links[j].joint_name;
+    const double q = md->qpos[mm->jnt_qposadr[id]];
+    EXPECT_NEAR(measured[k], sign[j] * q, 1e-12) << "axis A" << k + 1;
+    EXPECT_NEAR(commanded[k], sign[j] * q, 1e-12) << "axis A" << k + 1;  // holding where it stands
+    EXPECT_NEAR(ipo[k], sign[j] * q, 1e-12) << "axis A" << k + 1;
+  }
+  // The joints stand apart, so a wrong axis would show.
+  EXPECT_GT(std::abs(measured[0] - measured[1]), 0.1);
 }
 
 TEST(FriController, FullSessionMovesTheRobotAndFollowsTheSheet) {

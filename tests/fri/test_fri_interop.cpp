@@ -12,6 +12,8 @@
 #include <cmath>
 #include <thread>
 
+#include <mujoco/mujoco.h>
+
 #include "spacehil/model/builtin.hpp"
 #include "spacehil/fri/fri_controller.hpp"
 #include "spacehil/fri/fri_robot.hpp"
@@ -19,8 +21,14 @@
 namespace spacehil {
 namespace {
 
-TEST(FriInterop, ClientRobotDrivesTheTestbedController) {
-  const Arm arm = builtin::iiwa14_paper();
+// MuJoCo's own reading of the arm's joint j, by the joint's name in MuJoCo's model.
+double mujoco_joint(const MujocoTestbed& bed, int j) {
+  const mjModel* m = bed.mujoco().model();
+  const int id = mj_name2id(m, mjOBJ_JOINT, bed.model().arm.links[j].joint_name.c_str());
+  return id < 0 ? std::nan("") : bed.mujoco().data()->qpos[m->jnt_qposadr[id]];
+}
+
+void drive_testbed_over_fri(const Arm& arm) {
   const VectorJ theta0 = builtin::paper_scenario().theta_initial;
   MujocoTestbed bed(arm, theta0, TestbedOptions{}, 5);
   // The client binds a free port and keeps to the first controller it hears (no host given);
@@ -90,10 +98,14 @@ TEST(FriInterop, ClientRobotDrivesTheTestbedController) {
     ASSERT_EQ(client.read(s), RobotStatus::Ok) << client.error();
   }
   const VectorJ moved = s.theta_measured - start;
-  // 0.1 rad/s and -0.2 rad/s for 0.5 s: 0.05 and -0.1 rad, within a few command periods.
+  // 0.1 rad/s and -0.2 rad/s for 0.5 s: 0.05 and -0.1 rad, within a few command periods; in
+  // MuJoCo's joints of those names too.
   EXPECT_NEAR(moved[1], 0.05, 2e-3);
   EXPECT_NEAR(moved[5], -0.10, 2e-3);
   for (int j : {0, 2, 3, 4, 6}) EXPECT_LT(std::abs(moved[j]), 5e-4) << j;
+  EXPECT_NEAR(mujoco_joint(bed, 1) - theta0[1], 0.05, 2e-3);
+  EXPECT_NEAR(mujoco_joint(bed, 5) - theta0[5], -0.10, 2e-3);
+  for (int j : {0, 2, 3, 4, 6}) EXPECT_LT(std::abs(mujoco_joint(bed, j) - theta0[j]), 5e-4) << j;
   EXPECT_EQ(controller.state(), fri::COMMANDING_ACTIVE);
   EXPECT_EQ(controller.counters().commands_clamped.load(), 0u);
   EXPECT_EQ(controller.counters().foreign.load() + controller.counters().invalid.load(), 0u);
@@ -110,6 +122,17 @@ TEST(FriInterop, ClientRobotDrivesTheTestbedController) {
   EXPECT_NE(client.error().find("IDLE"), std::string::npos) << client.error();
   std::printf("[fri interop] client -> test-bed: A2 moved %.4f rad, A6 %.4f rad; client ended "
               "with: %s\n", moved[1], moved[5], client.error().c_str());
+}
+
+TEST(FriInterop, ClientRobotDrivesTheTestbedController) { drive_testbed_over_fri(builtin::iiwa14_paper()); }
+
+// A controller that numbers and orients its axes its own way (Arm::controller_joint_order and
+// _sign), the same map on both sides: the model's joints move as commanded all the same.
+TEST(FriInterop, ClientRobotDrivesTheTestbedControllerThroughASignedPermutation) {
+  Arm arm = builtin::iiwa14_paper();
+  arm.controller_joint_order = {5, 0, 6, 1, 4, 2, 3};
+  arm.controller_joint_sign = {-1, 1, 1, -1, -1, 1, -1};
+  drive_testbed_over_fri(arm);
 }
 
 }  // namespace

@@ -271,6 +271,86 @@ TEST(FriRobot, SignMapAgreesWithTheUrdfOfKukasReadings) {
   }
 }
 
+// A controller that numbers and orients its axes its own way: axis k reads model joint
+// kOrder[k], with the sign of that model joint (Arm::controller_joint_order, _sign).
+const std::array<int, 7> kOrder{6, 0, 5, 1, 4, 2, 3};
+const Q kOrderSigns{-1, -1, 1, 1, -1, 1, -1};  // per model joint
+Arm permuted(Arm arm) {
+  for (std::size_t k = 0; k < 7; ++k) {
+    arm.controller_joint_order[k] = kOrder[k];
+    arm.controller_joint_sign[k] = kOrderSigns[k];
+  }
+  return arm;
+}
+
+TEST(FriRobot, SignedPermutationReadsTheSamePoseAsTheUrdfsOwnReadings) {
+  // One pose of the public URDF (its joint senses are KUKA's): read by a controller with the
+  // URDF's numbering, and by one that permutes and flips the axes. Through the same URDF, with
+  // the map of each, the flange must be the same point (URDF kinematics, not the map, decide).
+  test::rng().seed(11);
+  const Arm urdf = io::robot_by_name("iiwa14_urdf");
+  for (int trial = 0; trial < 3; ++trial) {
+    Q q{}, wire{};
+    for (std::size_t j = 0; j < 7; ++j) q[j] = test::uniform(-2.0, 2.0);
+    for (std::size_t k = 0; k < 7; ++k) wire[k] = kOrderSigns[static_cast<std::size_t>(kOrder[k])] * q[static_cast<std::size_t>(kOrder[k])];
+    std::array<Vector3d, 2> flange;
+    std::array<VectorJ, 2> theta;
+    for (int i = 0; i < 2; ++i) {
+      Mon m = mon(0, COMMANDING_ACTIVE);
+      m.measured = i == 0 ? q : wire;
+      Session session({step(m), step(mon(1, IDLE), false)}, test_options(), i == 0 ? urdf : permuted(urdf));
+      const RunResult r = session.run();
+      ASSERT_EQ(r.states.size(), 1u);
+      flange[static_cast<std::size_t>(i)] = r.states[0].r_flange_base;
+      theta[static_cast<std::size_t>(i)] = r.states[0].theta_measured;
+    }
+    EXPECT_LT((flange[0] - flange[1]).norm(), 1e-12) << "trial " << trial;
+    EXPECT_EQ(theta[0], theta[1]) << "trial " << trial;
+  }
+}
+
+TEST(FriRobot, SignedPermutationOfCommandsTorquesAndLimitsAtTheWire) {
+  // Axis k of every answer carries model joint o[k] with its sign: the velocity's integral, the
+  // TORQUE mode's torques, and the clamp at that joint's data-sheet speed (iiwa14_r820.md).
+  const Arm arm = permuted(paper_arm());
+  FriOptions o = test_options();
+  o.command_mode = FriCommandMode::Torque;
+  o.joint_torque = {1, 2, 3, 4, 5, 6, 7};  // model convention
+  std::vector<Step> script;
+  for (std::uint32_t seq = 0; seq < 8; ++seq) {
+    Mon m = mon(seq, seq == 0 ? COMMANDING_WAIT : COMMANDING_ACTIVE);
+    m.mode = TORQUE;
+    script.push_back(step(m));
+  }
+  script.push_back(step(mon(8, IDLE), false));
+  Session session(script, o, arm);
+  const Q v{0.1, 0.2, -0.1, 0.05, -0.2, 0.3, -0.4};  // rad/s, model convention, below every limit
+  const Q fast{9, -9, 9, -9, 9, -9, 9};              // beyond every limit
+  const RunResult r = session.run([&](int c) { return c < 4 ? v : fast; });
+  ASSERT_EQ(r.cycles, 7);
+  const auto& answers = session.ctl.answers();
+  ASSERT_EQ(answers.size(), 8u);
+  Q expected = kIpo;
+  for (std::size_t a = 1; a < answers.size(); ++a) {
+    const MessageCommandData& c = answers[a].message.commanddata();
+    const Q q = joint_positions(c.jointposition()), tau = joint_positions(c.jointtorque());
+    for (std::size_t k = 0; k < 7; ++k) {
+      const auto j = static_cast<std::size_t>(kOrder[k]);
+      const double step = a <= 4 ? kOrderSigns[j] * v[j] * 0.001
+                                 : kOrderSigns[j] * (fast[j] > 0 ? 1 : -1) * arm.links[j].limits.velocity_max * 0.001;
+      expected[k] += step;
+      EXPECT_NEAR(q[k], expected[k], 1e-12) << "answer " << a << " axis A" << k + 1;
+      EXPECT_EQ(tau[k], kOrderSigns[j] * o.joint_torque[j]) << "axis A" << k + 1;
+    }
+  }
+  // The state back in the model's order: joint j = its sign times the axis that reads it.
+  for (std::size_t k = 0; k < 7; ++k) {
+    const auto j = static_cast<std::size_t>(kOrder[k]);
+    EXPECT_EQ(r.states[0].theta_measured[static_cast<int>(j)], kOrderSigns[j] * kMeasured[k]) << j;
+    EXPECT_EQ(r.states[0].theta_commanded[static_cast<int>(j)], kOrderSigns[j] * kCommanded[k]) << j;
+  }
+}
+
 TEST(FriRobot, ReceiveMultiplierThree) {
   FriOptions o = test_options();
   o.receive_multiplier = 3;
@@ -625,7 +705,12 @@ TEST(FriRobot, ARequestedFrameThatIsNotConfiguredIsAFault) {
   expect_fault(m, "requests transformation 'Tool'");
 }
 
-TEST(FriRobot, ReadAndWriteDoNotAllocate) {
+// The paper's sign map, and a signed permutation of the axes (the same work per call).
+class FriRobotAllocation : public testing::TestWithParam<bool> {};
+INSTANTIATE_TEST_SUITE_P(Maps, FriRobotAllocation, testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "SignedPermutation" : "SignsOnly"; });
+
+TEST_P(FriRobotAllocation, ReadAndWriteDoNotAllocate) {
   ASSERT_TRUE(test::allocation_counter_works());
   // Every datagram encoded beforehand; the controller thread only sends and receives.
   const int n = 300;
@@ -646,7 +731,7 @@ TEST(FriRobot, ReadAndWriteDoNotAllocate) {
   FriFrame frame;
   frame.name = "PBase";
   o.transformations = {frame};
-  FriRobot robot(paper_arm(), o, FriEndpoint{"127.0.0.1", controller.port()});
+  FriRobot robot(GetParam() ? permuted(paper_arm()) : paper_arm(), o, FriEndpoint{"127.0.0.1", controller.port()});
   std::atomic<int> answered{0};
   std::thread t([&] {
     std::array<std::uint8_t, 2048> buf{};

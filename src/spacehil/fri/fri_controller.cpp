@@ -292,13 +292,11 @@ FriController::FriController(MujocoTestbed& robot, const FriControllerOptions& o
     monitoring_.add_requestedtransformations()->set_name(name);
   transformation_count_.assign(options.transformations.size(), 0);
   latest_.assign(options.transformations.size(), FriTransformationRecord{});
-  sign_.resize(kJoints);
   q_min_.resize(kJoints);
   q_max_.resize(kJoints);
   step_max_.resize(kJoints);
   for (int i = 0; i < kJoints; ++i) {
     const JointLimits& L = arm.links[i].limits;
-    sign_[i] = arm.controller_joint_sign[i];
     q_min_[i] = L.position_min + MujocoTestbed::kSoftLimitMargin;
     q_max_[i] = L.position_max - MujocoTestbed::kSoftLimitMargin;
     step_max_[i] = std::min(L.velocity_max * t_cmd, options.max_step);
@@ -395,7 +393,7 @@ void FriController::close_session() {
 }
 
 void FriController::to_wire(const VectorJ& model, double* wire) const {
-  for (int i = 0; i < kJoints; ++i) wire[i] = sign_[i] * model[i];
+  model_to_controller(robot_.model().arm, model, wire);
 }
 
 void FriController::zero_mode_values() {
@@ -538,7 +536,7 @@ void FriController::handle_datagram(const std::uint8_t* data, std::size_t size, 
     else if (mode != WRENCH && fresh_has_wrench_) mode_problem_ = FriModeProblem::UnexpectedWrench;
   }
   if (!fresh_has_position_) return;
-  for (int i = 0; i < kJoints; ++i) command_in_[i] = sign_[i] * command_wire_[i];
+  controller_to_model(robot_.model().arm, command_wire_, command_in_);
   // COMMANDING_WAIT: an answer to one of the CW messages that echoes the IPO setpoint (with the
   // mode's values besides).
   if (state_ == COMMANDING_WAIT && answers_commanding && mode_problem_ == FriModeProblem::None &&
@@ -708,9 +706,10 @@ void FriController::apply_mode_values() {
   if (options_.command_mode == TORQUE && fresh_has_torque_) {
     // The data-sheet joint torques bound what the client may add (the motor torque as a whole
     // is limited again by the test-bed).
-    std::uint32_t mask = 0;
+    std::uint32_t mask = 0;  // model joints
+    controller_to_model(robot_.model().arm, torque_wire_, tau_cmd_);
     for (int i = 0; i < kJoints; ++i) {
-      const double t = sign_[i] * torque_wire_[i];
+      const double t = tau_cmd_[i];
       tau_cmd_[i] = std::clamp(t, -torque_max_[i], torque_max_[i]);
       if (tau_cmd_[i] != t) mask |= 1u << i;
     }
@@ -797,7 +796,7 @@ void FriController::send_monitoring(double now, const timespec& stamp) {
   // External torque: the controller's model of the arm along its motion minus the sensors.
   const VectorJ& ext = external_.update(state_sample_.t, robot_.theta_true(), robot_.dtheta_true(),
                                         state_sample_.tau_measured);
-  for (int i = 0; i < kJoints; ++i) w[i] = sign_[i] * ext[i];
+  to_wire(ext, w);
   set_joint_values(*md->mutable_externaltorque(), w);
   for (int i = 0; i < md->readiorequest_size(); ++i) {
     FriIOValue* v = md->mutable_readiorequest(i);

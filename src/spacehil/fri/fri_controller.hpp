@@ -13,8 +13,9 @@
 //      next messages is its sequence counter (section 8);
 //   3. robot application: overlay start/stop requests and timers, safety stop and release;
 //   4. quality over the sliding window; session state machine (below);
-//   5. COMMANDING_ACTIVE only: the command's joint positions (KUKA's signs, mapped to the
-//      model's by Arm::controller_joint_sign) become the servo's target, limited as a robot
+//   5. COMMANDING_ACTIVE only: the command's joint positions (KUKA's signs and axis order, mapped
+//      to the model's by Arm::controller_joint_sign and _order) become the servo's target
+//      (MuJoCo's joints are in model order), limited as a robot
 //      controller does (joint range less MujocoTestbed::kSoftLimitMargin, data-sheet joint speed
 //      x command period, optional max step); in every other state commands are ignored;
 //   6. one monitoring message, all fields of section 4 with exactly 7 values per vector, our
@@ -159,11 +160,11 @@ enum class FriEventType : std::uint8_t {
   OverlayRefused,    // a start request while a safety stop is active
   SafetyStop,        // a = SafetyState
   SafetyReleased,
-  CommandClamped,    // first clamped command of an overlay (a = joint mask)
+  CommandClamped,    // first clamped command of an overlay (a = mask of model joints)
   ForeignDatagram,   // first one from an address (counted always, reported once per session)
   InvalidDatagram,   // first one (a = CodecError)
   // Added for the command modes, transformations and the diagnosis:
-  TorqueClamped,           // first commanded torque over the limits of an overlay (a = mask)
+  TorqueClamped,           // first commanded torque over the limits of an overlay (a = mask of model joints)
   TransformationReceived,  // first one of a name (text = name, x/y/z = translation [mm])
   TransformationRejected,  // first rejected one (text = name, a = FriTransformationProblem)
   Diagnosis,               // a = FriDiagnosis, other fields per kind (describe())
@@ -220,7 +221,7 @@ struct FriCounters {
   std::atomic<std::uint64_t> transformations{0}, transformations_rejected{0}, transformations_unlogged{0};
   std::atomic<std::uint64_t> unreachable{0}, diagnoses{0};
   std::atomic<std::uint32_t> state_mask{0};  // bit s: state s was announced
-  std::atomic<std::uint32_t> clamped_mask{0};  // joints ever clamped
+  std::atomic<std::uint32_t> clamped_mask{0};  // model joints ever clamped
   std::atomic<int> state{IDLE}, quality{POOR}, safety{NORMAL_OPERATION};
   std::atomic<std::uint32_t> sequence{0};
   std::atomic<double> on_time_fraction{0.0}, mean_latency{0.0};
@@ -361,7 +362,7 @@ class FriController {
   double tracking_ = 0.0;        // ipoData.trackingPerformance
 
   // Joint data, model convention.
-  VectorJ sign_, q_min_, q_max_, step_max_;
+  VectorJ q_min_, q_max_, step_max_;
   VectorJ ipo_, commanded_, command_in_, target_;
   double command_wire_[kJoints] = {};
   RobotState state_sample_;

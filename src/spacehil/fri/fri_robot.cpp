@@ -120,17 +120,20 @@ FriRobot::FriRobot(const Arm& arm, const FriOptions& options, const FriEndpoint&
   if (!(opt_.joint_limit_margin >= 0.0)) bad("the joint limit margin must not be negative");
   if (opt_.client_port < 0 || opt_.client_port > 65535 || endpoint_.port < 0 || endpoint_.port > 65535)
     bad("UDP ports must lie in 0..65535");
+  validate(arm);  // the controller map is a signed permutation
   for (int i = 0; i < kJoints; ++i) {
+    // Controller axis i reads model joint j: its limits, through j's sign.
     const auto k = static_cast<std::size_t>(i);
-    const double s = arm.controller_joint_sign[k];
-    const JointLimits& lim = arm.links[k].limits;
-    sign_[k] = s;
+    const int j = arm.controller_joint_order[k];
+    const double s = arm.controller_joint_sign[static_cast<std::size_t>(j)];
+    const JointLimits& lim = arm.links[j].limits;
     // The model's interval mapped through the sign: [lo, hi] or [-hi, -lo].
     lo_[k] = (s > 0 ? lim.position_min : -lim.position_max) + opt_.joint_limit_margin;
     hi_[k] = (s > 0 ? lim.position_max : -lim.position_min) - opt_.joint_limit_margin;
     vmax_[k] = lim.velocity_max;
     if (!(lo_[k] < hi_[k]))
-      bad("the joint limit margin leaves no range for joint " + std::to_string(i + 1));
+      bad("the joint limit margin leaves no range for joint " + std::to_string(j + 1) + " (axis A" +
+          std::to_string(i + 1) + ")");
   }
   if (opt_.transformations.size() > static_cast<std::size_t>(kMaxTransformations))
     bad("at most 5 transformations (the SDK's buffers), not " + std::to_string(opt_.transformations.size()));
@@ -143,11 +146,9 @@ FriRobot::FriRobot(const Arm& arm, const FriOptions& options, const FriEndpoint&
       frame_wire_[f][static_cast<std::size_t>(4 * r + 3)] = 1e3 * fr.translation[r];  // m -> mm (KUKA's unit)
     }
   }
-  for (int i = 0; i < kJoints; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    torque_wire_[k] = sign_[k] * opt_.joint_torque[k];
-    if (!std::isfinite(torque_wire_[k])) bad("fri.joint_torque is not finite");
-  }
+  model_to_controller(arm, opt_.joint_torque, torque_wire_);  // torques move with their joints
+  for (double t : torque_wire_)
+    if (!std::isfinite(t)) bad("fri.joint_torque is not finite");
   for (double w : opt_.wrench)
     if (!std::isfinite(w)) bad("fri.wrench is not finite");
   reserve_storage(in_, out_);
@@ -476,13 +477,12 @@ RobotStatus FriRobot::write(const RobotCommand& command) {
     return status_;
   }
   for (int i = 0; i < kJoints; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    last_velocity_[k] = sign_[k] * command.dtheta_desired[i];  // model -> KUKA convention
-    if (!std::isfinite(last_velocity_[k])) {
+    if (!std::isfinite(command.dtheta_desired[i])) {
       fail(RobotStatus::Fault, "the command's velocity of joint %d is not finite", i + 1);
       break;
     }
   }
+  model_to_controller(model_.arm, command.dtheta_desired, last_velocity_);  // model -> KUKA convention
   if (opt_.command_mode == FriCommandMode::Torque && command.tau_feedforward.size() == kJoints && !holding_) {
     set_joint_torque(command.tau_feedforward);
     feedforward_ = true;
@@ -601,10 +601,8 @@ void FriRobot::send_positions(const double* q) {
 }
 
 void FriRobot::set_joint_torque(const VectorJ& tau) {
-  for (int i = 0; i < kJoints && i < tau.size(); ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    torque_wire_[k] = sign_[k] * tau[i];  // torques flip with their joints
-  }
+  if (tau.size() != kJoints) return;
+  model_to_controller(model_.arm, tau, torque_wire_);  // torques move and flip with their joints
 }
 
 void FriRobot::set_wrench(const std::array<double, 6>& wrench) { opt_.wrench = wrench; }
@@ -614,16 +612,13 @@ void FriRobot::fill_state(RobotState& s) {
   s.theta_measured.resize(kJoints);
   s.theta_commanded.resize(kJoints);
   s.tau_measured.resize(kJoints);
-  for (int i = 0; i < kJoints; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    // KUKA -> model: the sign map is its own inverse; torques flip with their joints.
-    s.theta_measured[i] = sign_[k] * measured_[k];
-    s.theta_commanded[i] = sign_[k] * (has_commanded_ ? commanded_[k] : target_[k]);
-    s.tau_measured[i] = sign_[k] * torque_[k];
-  }
+  // KUKA -> model; torques move and flip with their joints.
+  const Arm& arm = model_.arm;
+  controller_to_model(arm, measured_, s.theta_measured);
+  controller_to_model(arm, has_commanded_ ? commanded_ : target_, s.theta_commanded);
+  controller_to_model(arm, torque_, s.tau_measured);
   s.tau_external.resize(has_external_ ? kJoints : 0);
-  for (int i = 0; i < s.tau_external.size(); ++i)
-    s.tau_external[i] = sign_[static_cast<std::size_t>(i)] * external_[static_cast<std::size_t>(i)];
+  if (has_external_) controller_to_model(arm, external_, s.tau_external);
   forward_kinematics(model_, data_, s.theta_measured);
   ee_in_base(data_, s.R_base_flange, s.r_flange_base);
 }

@@ -20,8 +20,9 @@
 //   - drains the socket and answers only the newest message (§9);
 //   - accepts datagrams only from the configured controller address and port (or, with no
 //     host given, from the first controller heard); others are counted and dropped (§1).
-// Joint quantities cross the wire in KUKA's convention: theta_kuka = s .* theta_model with
-// s = Arm::controller_joint_sign (joints 2, 4, 6 negated for the paper's iiwa 14 table).
+// Joint quantities cross the wire in KUKA's convention: axis k carries model joint o[k],
+// theta_kuka[k] = s[o[k]] * theta_model[o[k]] with s = Arm::controller_joint_sign (joints 2, 4, 6
+// negated for the paper's iiwa 14 table) and o = Arm::controller_joint_order (model_to_controller).
 //
 // read() also gives monitorData.externalTorque (RobotState::tau_external, model convention) when
 // the controller sends it. In TORQUE mode a write() whose command carries tau_feedforward (the
@@ -102,7 +103,7 @@ class FriRobot final : public RobotInterface {
   int local_port() const { return local_port_; }
   const FriStats& stats() const { return stats_; }
   fri::FRISessionState session_state() const { return session_; }
-  // The latest target sent in COMMANDING_ACTIVE, KUKA convention [rad].
+  // The latest target sent in COMMANDING_ACTIVE, KUKA convention and axis order [rad].
   const std::array<double, fri::kJoints>& target() const { return target_; }
   // TORQUE mode: the additional joint torques [N m, model convention] of the following
   // commanding answers; WRENCH mode: the wrench [Fx, Fy, Fz, tau_A, tau_B, tau_C] (as on the
@@ -132,7 +133,6 @@ class FriRobot final : public RobotInterface {
   FriEndpoint endpoint_;
   FixedBaseModel model_;
   Data data_;
-  std::array<double, fri::kJoints> sign_{};
   std::array<double, fri::kJoints> lo_{}, hi_{}, vmax_{};  // KUKA convention, margin applied
   int fd_ = -1;
   int local_port_ = 0;

@@ -1,8 +1,8 @@
 #pragma once
 // The robot as the HIL loop sees it (ros2_control style): read the state, write a command.
 // The virtual test-bed, the ideal robot and a real robot link are interchangeable behind it.
-// Joint quantities are in the MODEL's convention (the paper's DH signs); a driver applies
-// Arm::controller_joint_sign at its wire.
+// Joint quantities are in the MODEL's convention and order (the paper's DH signs); a driver
+// applies Arm::controller_joint_sign and _order at its wire.
 #include <cstdint>
 #include <string>
 
