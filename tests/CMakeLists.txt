@@ -65,6 +65,12 @@ add_test(NAME example.fri_torque_loopback
   COMMAND sh ${PROJECT_SOURCE_DIR}/scenarios/fri_torque_loopback.sh $<TARGET_FILE:spacehil>
           ${CMAKE_CURRENT_BINARY_DIR}/example_fri_torque)
 set_tests_properties(example.fri_torque_loopback PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE)
+# A controller that numbers its axes from the flange (scenarios/fri_joint_map.yaml,
+# controller_joint_order): the test-bed plays it, our FRI client runs it over loopback.
+add_test(NAME example.fri_joint_map_loopback
+  COMMAND sh ${PROJECT_SOURCE_DIR}/scenarios/fri_joint_map_loopback.sh $<TARGET_FILE:spacehil>
+          ${CMAKE_CURRENT_BINARY_DIR}/example_fri_joint_map)
+set_tests_properties(example.fri_joint_map_loopback PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE)
 
 # Python bindings (python/, `import spacehil`): pytest against the CLI built here, and the
 # shipped example (a model, the paper's run, a figure).

@@ -765,5 +765,70 @@ TEST(E2eFri, GarbageAndAnotherPortAreDroppedAndTheRunCompletes) {
   expect_no_command_beyond_a_limit(f.sent);
 }
 
+// A controller that numbers and orients its axes otherwise than the model file
+// (scenarios/fri_joint_map.yaml: axes counted from the flange, joints 2, 4, 6 flipped): the
+// test-bed plays the scenario with that map at its wire, the client undoes it. The logged
+// (model) trajectory is that of the same scenario without the map, to the loopback tolerance of
+// the paper's run above, while the wire carries the axes permuted and flipped: the client's
+// first answer echoes the controller's commanded position, the scenario's initial joints.
+ScenarioMaker shipped_scenario(const std::string& shipped, bool with_map) {
+  return [shipped, with_map](const fs::path& dir, int client_port) {
+    const fs::path scenarios = fs::path(SPACEHIL_TEST_DATA_DIR) / ".." / ".." / "scenarios";
+    std::string text = slurp(scenarios / (shipped + ".yaml"));
+    Edits edits{{"urdf: robots/", "urdf: " + (scenarios / "robots").string() + "/"},
+                {"client_port: 30462", "client_port: " + std::to_string(client_port)},
+                {"receive_timeout_ms: 100", "receive_timeout_ms: 500"}};
+    if (!with_map) {
+      edits.push_back({"controller_joint_order: [A7, A6, A5, A4, A3, A2, A1]", ""});
+      edits.push_back({"controller_joint_sign: [1, -1, 1, -1, 1, -1, 1]", ""});
+    }
+    for (const auto& [from, to] : edits) {
+      const std::size_t at = text.find(from);
+      EXPECT_NE(at, std::string::npos) << from;
+      if (at != std::string::npos) text.replace(at, from.size(), to);
+    }
+    const fs::path p = dir / (shipped + ".yaml");
+    std::ofstream(p) << text;
+    return p;
+  };
+}
+
+TEST(E2eFri, SignedPermutationOfTheAxesLeavesTheLoggedTrajectoryAlone) {
+  const E2e b = run_e2e_until_timing_allows("joint_map", 1.0, {}, true, shipped_scenario("fri_joint_map", true), true);
+  ASSERT_EQ(b.client.exit_code, 0) << b.client.out << b.client.err << b.testbed_output;
+  const E2e a = run_e2e_until_timing_allows("joint_map_plain", 1.0, {}, true, shipped_scenario("fri_joint_map", false), true);
+  ASSERT_EQ(a.client.exit_code, 0) << a.client.out << a.client.err << a.testbed_output;
+  // The wire: the scenario's initial joints (deg, file order), as each controller reads them.
+  const double deg = 3.14159265358979323846 / 180.0;
+  const std::array<double, 7> theta0{-26.25, 65.96, 0.72, 67.57, -63.15, -2.56, 140.79};
+  const std::array<double, 7> sign{1, -1, 1, -1, 1, -1, 1};
+  ASSERT_FALSE(a.sent.empty());
+  ASSERT_FALSE(b.sent.empty());
+  for (std::size_t k = 0; k < 7; ++k) {
+    const std::size_t j = 6 - k;  // axis A1 reads the file's A7
+    EXPECT_NEAR(b.sent[0].q[k], sign[j] * theta0[j] * deg, 1e-9) << "axis A" << k + 1;
+    EXPECT_NEAR(a.sent[0].q[k], theta0[k] * deg, 1e-9) << "axis A" << k + 1;
+  }
+  const io::RunLog la = io::read_run_log(a.log.string()), lb = io::read_run_log(b.log.string());
+  ASSERT_TRUE(la.complete);
+  ASSERT_TRUE(lb.complete);
+  EXPECT_EQ(lb.strings.at("controller_joint_order"), "7,6,5,4,3,2,1");
+  EXPECT_EQ(lb.strings.at("controller_joint_sign"), "1,-1,1,-1,1,-1,1");
+  EXPECT_EQ(la.strings.at("controller_joint_order"), "1,2,3,4,5,6,7");
+  const Eigen::Index rows = std::min(la.array("theta_measured").rows(), lb.array("theta_measured").rows());
+  ASSERT_GT(rows, 500);
+  const auto max_diff = [&](const char* name) {
+    return (la.array(name).topRows(rows) - lb.array(name).topRows(rows)).cwiseAbs().maxCoeff();
+  };
+  const double travel = (la.array("r_ee_ine").rowwise() - la.array("r_ee_ine").row(0)).rowwise().norm().maxCoeff();
+  std::printf("through the controller's signed permutation vs without (1 s over FRI): max |theta| %.4f rad, "
+              "|r_ee| %.3f mm, |r_s| %.4f mm; end effector travel %.1f mm\n",
+              max_diff("theta_measured"), 1e3 * max_diff("r_ee_ine"), 1e3 * max_diff("r_s_ine"), 1e3 * travel);
+  EXPECT_GT(travel, 0.02);  // the arm moves: otherwise agreement would say nothing
+  EXPECT_LT(max_diff("theta_measured"), 0.05);
+  EXPECT_LT(max_diff("r_ee_ine"), 5e-3);
+  EXPECT_LT(max_diff("r_s_ine"), 5e-4);
+}
+
 }  // namespace
 }  // namespace spacehil
