@@ -770,6 +770,25 @@ TEST(ScenarioYamlFileRobots, DhTableAndUrdfOfOnePlanarArmAgree) {
   EXPECT_LT((a.end_effectors[0].p_link_ee - b.end_effectors[0].p_link_ee).norm(), 1e-15);
 }
 
+TEST(ScenarioYamlFileRobots, TestbedRobotIsBehindTheSameControllerMap) {
+  // testbed.robot is the same robot with other parameters, behind the same controller: the FRI
+  // test-bed playing it must speak the scenario's wire (axis order and signs).
+  const std::string data = test::test_data_path("lbr_iiwa14.urdf");
+  const std::string file = "{urdf: " + data + ", base_link: link_0, tip_link: link_ee}";
+  const Scenario sc = load_scenario_string(
+      "robot:\n  urdf: " + data + "\n  base_link: link_0\n  tip_link: link_ee\n"
+      "  controller_joint_order: [A7, A6, A5, A4, A3, A2, A1]\n  controller_joint_sign: [1, -1, 1, -1, 1, -1, 1]\n" +
+          kIiwaTheta + "testbed:\n  kind: mujoco\n  friction: false\n  robot: " + file + "\n",
+      "dir/s.yaml");
+  const Arm &arm = sc.system.arm, &tb = sc.testbed.robot.arm;
+  ASSERT_EQ(tb.n, 7);
+  for (std::size_t k = 0; k < 7; ++k) {
+    EXPECT_EQ(arm.controller_joint_order[k], static_cast<int>(6 - k));
+    EXPECT_EQ(tb.controller_joint_order[k], arm.controller_joint_order[k]) << k;
+    EXPECT_EQ(tb.controller_joint_sign[k], arm.controller_joint_sign[k]) << k;
+  }
+}
+
 TEST(ScenarioYamlFileRobots, RoundTripNeedsNoFile) {
   const TempScenario t("round_trip");
   t.write("planar3.urdf", test::planar3_urdf());

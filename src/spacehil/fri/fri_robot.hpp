@@ -107,7 +107,7 @@ class FriRobot final : public RobotInterface {
   const std::array<double, fri::kJoints>& target() const { return target_; }
   // TORQUE mode: the additional joint torques [N m, model convention] of the following
   // commanding answers; WRENCH mode: the wrench [Fx, Fy, Fz, tau_A, tau_B, tau_C] (as on the
-  // wire). Allocation-free.
+  // wire). Allocation-free; torques of another size than 7 are ignored.
   void set_joint_torque(const VectorJ& tau_model);
   void set_wrench(const std::array<double, 6>& wrench);
   // Polled when a signal interrupts the wait for a message (e.g. set by SIGINT): read() then
