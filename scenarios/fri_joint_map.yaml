@@ -41,6 +41,6 @@ testbed:
   friction: false   # the test-bed's friction data are the built-in iiwa's only
 
 fri:
-  client_port: 30462
+  client_port: 30472
   receive_timeout_ms: 100          # a shared machine stalls longer than 5 send periods
   connect_timeout_s: 10

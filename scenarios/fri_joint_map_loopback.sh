@@ -10,10 +10,10 @@ SPACEHIL=${1:-spacehil}
 OUT=${2:-out/fri_joint_map}
 HERE=$(dirname "$0")
 mkdir -p "$OUT"
-"$SPACEHIL" testbed "$HERE/fri_joint_map.yaml" --port 30462 --overlay-after 0.2 --duration 5 \
+"$SPACEHIL" testbed "$HERE/fri_joint_map.yaml" --port 30472 --overlay-after 0.2 --duration 5 \
   --quality-window-s 3 --answer-deadline-ms 5 >"$OUT/testbed.txt" 2>"$OUT/testbed.err" &
 TESTBED=$!
-"$SPACEHIL" run "$HERE/fri_joint_map.yaml" --robot fri:127.0.0.1:30463 --duration 1 --out "$OUT" >"$OUT/run.txt"
+"$SPACEHIL" run "$HERE/fri_joint_map.yaml" --robot fri:127.0.0.1:30473 --duration 1 --out "$OUT" >"$OUT/run.txt"
 RUN=$?
 kill -TERM "$TESTBED" 2>/dev/null
 wait "$TESTBED"

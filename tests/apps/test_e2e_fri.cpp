@@ -776,7 +776,7 @@ ScenarioMaker shipped_scenario(const std::string& shipped, bool with_map) {
     const fs::path scenarios = fs::path(SPACEHIL_TEST_DATA_DIR) / ".." / ".." / "scenarios";
     std::string text = slurp(scenarios / (shipped + ".yaml"));
     Edits edits{{"urdf: robots/", "urdf: " + (scenarios / "robots").string() + "/"},
-                {"client_port: 30462", "client_port: " + std::to_string(client_port)},
+                {"client_port: 30472", "client_port: " + std::to_string(client_port)},
                 {"receive_timeout_ms: 100", "receive_timeout_ms: 500"}};
     if (!with_map) {
       edits.push_back({"controller_joint_order: [A7, A6, A5, A4, A3, A2, A1]", ""});
