@@ -254,6 +254,21 @@ inertial axes at the end-effector origin. SI units, radians.)")
                                for (int i = 0; i < x.n_ee(); ++i) v.push_back(x.system().arm.end_effectors[i].name);
                                return v;
                              })
+      .def_property_readonly("controller_joint_order",
+                             [](const Model& x) {
+                               Eigen::VectorXi o(x.n());
+                               for (int k = 0; k < x.n(); ++k) o[k] = x.system().arm.controller_joint_order[static_cast<std::size_t>(k)];
+                               return o;
+                             },
+                             "(n,) the model joint (0-based) each robot controller axis reads "
+                             "(docs/conventions.md): wire = sign[order] * theta[order]")
+      .def_property_readonly("controller_joint_sign",
+                             [](const Model& x) {
+                               Eigen::VectorXd s(x.n());
+                               for (int j = 0; j < x.n(); ++j) s[j] = x.system().arm.controller_joint_sign[static_cast<std::size_t>(j)];
+                               return s;
+                             },
+                             "(n,) +1 or -1 per model joint toward the robot controller")
       .def_property_readonly("joint_limits",
                              [](const Model& x) {
                                Eigen::MatrixXd L(x.n(), 2);

@@ -816,6 +816,12 @@ TEST(ScenarioYamlFileRobots, RoundTripNeedsNoFile) {
   fs::remove_all(t.dir);  // the written scenarios must not need the URDF any more
   expect_round_trip(u, "URDF arm");
   expect_round_trip(o, "URDF arm with a controller joint order");
+  // A DH table's joints by number (its names are generated: joint_1..).
+  std::string dh_text = test::planar3_dh_scenario();
+  dh_text.replace(dh_text.find("  name: planar3_dh\n"), 19, "  name: planar3_dh\n  controller_joint_order: [2, joint_3, 1]\n");
+  const Scenario dh_order = load_scenario_string(dh_text, "dh_order.yaml");
+  EXPECT_EQ(dh_order.arm_source.controller_joint_order, (std::vector<int>{1, 2, 0}));
+  expect_round_trip(dh_order, "DH arm with a controller joint order");
   expect_round_trip(d, "DH arm");
   expect_round_trip(k, "iiwa URDF file");
   EXPECT_EQ(u_yaml.find("planar3.urdf"), std::string::npos) << u_yaml;

@@ -134,6 +134,18 @@ def test_dynamics_equal_cli(case):
     np.testing.assert_allclose(a, dq_v, rtol=0, atol=1e-8)
 
 
+def test_controller_joint_map_is_the_clis():
+    # A controller that counts its axes from the flange and flips joints 2, 4, 6.
+    p = scenario_path("fri_joint_map.yaml")
+    m = spacehil.model(scenario=p)
+    ref = cli_json("model", "--scenario", p, "--only", "controller_joint_order,controller_joint_sign")
+    np.testing.assert_array_equal(m.controller_joint_order + 1, ref["controller_joint_order"])
+    np.testing.assert_array_equal(m.controller_joint_sign, ref["controller_joint_sign"])
+    theta = m.theta_default
+    wire = m.controller_joint_sign[m.controller_joint_order] * theta[m.controller_joint_order]
+    np.testing.assert_array_equal(wire, theta[::-1] * np.array([1, -1, 1, -1, 1, -1, 1]))
+
+
 def test_report_is_the_cli_json(case):
     _, m, (theta, dtheta, r_s, Theta_s), ref = case
     rep = m.report(theta, dtheta, r_s, Theta_s)
