@@ -127,5 +127,36 @@ TEST(FreeBody, RejectsBadParameters) {
   EXPECT_FALSE(FreeBody(p, s).valid());
 }
 
+// Under a wrench held constant in the inertial frame (a reactive mock-up's contact): the CoM
+// follows the parabola r0 + v0 t + f t^2 / (2 m) and the angular momentum about the CoM grows
+// linearly, L(t) = L0 + tau t (Euler's law, whatever the tumbling), while the same body without
+// the wrench keeps L0. Asymmetric inertia, 1 s in periods of 1 ms as the emulation steps it.
+TEST(FreeBody, HeldWrenchChangesTheMomentaByItsImpulse) {
+  FreeBodyParameters p;
+  p.mass = 5.0;
+  p.I_com_body = Vector3d(0.2, 0.35, 0.5).asDiagonal();
+  FreeBodyState s0;
+  s0.r_ine = Vector3d(0.3, -0.1, 0.9);
+  s0.v_ine = Vector3d(0.0, 0.01, 0.02);
+  s0.q_ine_body = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Vector3d(1, 2, 3).normalized()));
+  s0.omega_body = Vector3d(0.3, -0.2, 0.5);
+  FreeBody body(p, s0), free(p, s0);
+  ASSERT_TRUE(body.valid());
+  const Vector3d f(1.5, -0.5, 2.0), tau(0.05, 0.02, -0.03);
+  auto L_com = [&](const FreeBody& b) { return Vector3d(b.state().q_ine_body * (p.I_com_body * b.state().omega_body)); };
+  const Vector3d L0 = L_com(body);
+  for (int k = 0; k < 1000; ++k) {
+    body.advance(1e-3, f, tau);
+    free.advance(1e-3);
+  }
+  const double t = 1.0;
+  const Vector3d r = s0.r_ine + s0.v_ine * t + 0.5 * f / p.mass * t * t;
+  EXPECT_LT((body.state().r_ine - r).norm(), 1e-12);
+  EXPECT_LT((body.state().v_ine - (s0.v_ine + f / p.mass * t)).norm(), 1e-12);
+  EXPECT_LT((L_com(body) - (L0 + tau * t)).norm(), 1e-9 * tau.norm());
+  EXPECT_LT((L_com(free) - L0).norm(), 1e-12);
+  EXPECT_GT((L_com(body) - L_com(free)).norm(), 0.9 * tau.norm() * t);
+}
+
 }  // namespace
 }  // namespace spacehil

@@ -31,33 +31,46 @@ double FreeBody::kinetic_energy() const {
          0.5 * s_.omega_body.dot(p_.I_com_body * s_.omega_body);
 }
 
-void FreeBody::advance(double dt) {
+void FreeBody::advance(double dt) { advance(dt, Vector3d::Zero(), Vector3d::Zero()); }
+
+void FreeBody::advance(double dt, const Vector3d& force_ine, const Vector3d& torque_ine) {
   if (!(dt > 0.0) || !valid_) return;
   const int n = std::max(1, static_cast<int>(std::ceil(dt / p_.max_step - 1e-9)));
   const double h = dt / n;
-  for (int i = 0; i < n; ++i) step(h);
-  // The CoM's straight line in one exact step (no error to accumulate).
-  s_.r_ine += s_.v_ine * dt;
+  for (int i = 0; i < n; ++i) step(h, torque_ine);
+  // The CoM's parabola (a straight line without force) in one exact step.
+  const Vector3d a = force_ine / p_.mass;
+  s_.r_ine += s_.v_ine * dt + 0.5 * dt * dt * a;
+  s_.v_ine += dt * a;
   s_.t += dt;
 }
 
-void FreeBody::step(double h) {
+void FreeBody::step(double h, const Vector3d& torque_ine) {
   const Matrix3d& I = p_.I_com_body;
-  auto wdot = [&](const Vector3d& w) -> Vector3d { return I_inv_ * (-w.cross(I * w)); };
+  const bool torque = !torque_ine.isZero(0.0);
+  // Euler's equations in body axes; the torque, constant in the inertial frame, turns with q.
+  auto wdot = [&](const Vector3d& w, const Eigen::Vector4d& q) -> Vector3d {
+    Vector3d rhs = -w.cross(I * w);
+    if (torque) rhs += Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().conjugate() * torque_ine;
+    return I_inv_ * rhs;
+  };
   const Eigen::Vector4d q(s_.q_ine_body.w(), s_.q_ine_body.x(), s_.q_ine_body.y(),
                           s_.q_ine_body.z());
   const Vector3d w = s_.omega_body;
-  const Vector3d a1 = wdot(w);
+  const Vector3d a1 = wdot(w, q);
   const Eigen::Vector4d k1 = quaternion_rate(q, w);
+  const Eigen::Vector4d q2 = q + 0.5 * h * k1;
   const Vector3d w2 = w + 0.5 * h * a1;
-  const Vector3d a2 = wdot(w2);
-  const Eigen::Vector4d k2 = quaternion_rate(q + 0.5 * h * k1, w2);
+  const Vector3d a2 = wdot(w2, q2);
+  const Eigen::Vector4d k2 = quaternion_rate(q2, w2);
+  const Eigen::Vector4d q3 = q + 0.5 * h * k2;
   const Vector3d w3 = w + 0.5 * h * a2;
-  const Vector3d a3 = wdot(w3);
-  const Eigen::Vector4d k3 = quaternion_rate(q + 0.5 * h * k2, w3);
+  const Vector3d a3 = wdot(w3, q3);
+  const Eigen::Vector4d k3 = quaternion_rate(q3, w3);
+  const Eigen::Vector4d q4 = q + h * k3;
   const Vector3d w4 = w + h * a3;
-  const Vector3d a4 = wdot(w4);
-  const Eigen::Vector4d k4 = quaternion_rate(q + h * k3, w4);
+  const Vector3d a4 = wdot(w4, q4);
+  const Eigen::Vector4d k4 = quaternion_rate(q4, w4);
   Eigen::Vector4d qn = q + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   qn.normalize();
   s_.q_ine_body = Eigen::Quaterniond(qn[0], qn[1], qn[2], qn[3]);

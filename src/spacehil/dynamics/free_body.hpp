@@ -1,6 +1,9 @@
 #pragma once
 // A torque-free rigid body in the inertial frame: the capture target (issue 14). Its CoM moves
 // in a straight line; its attitude follows Euler's equations I dw/dt = -w x (I w) in body axes.
+// Under a wrench held over a step (a reactive contact mock-up, docs/emulation.md: force f on
+// the CoM and torque tau about it, both inertial axes, constant in the inertial frame over the
+// step): m dv/dt = f, integrated exactly, and I dw/dt = R^T tau - w x (I w), R at each RK4 stage.
 //
 // Integration: classical RK4 on (q_ine_body, omega_body) in fixed sub-steps no longer than
 // `max_step` (the quaternion re-normalised after each). With |omega| h <= 1e-3 the local error of
@@ -33,6 +36,8 @@ class FreeBody {
   bool valid() const { return valid_; }
   // Advances by dt >= 0 (in sub-steps <= max_step). No allocation.
   void advance(double dt);
+  // The same under force_ine on the CoM and torque_ine about it (inertial axes), held over dt.
+  void advance(double dt, const Vector3d& force_ine, const Vector3d& torque_ine);
   const FreeBodyState& state() const { return s_; }
   const FreeBodyParameters& parameters() const { return p_; }
 
@@ -44,7 +49,7 @@ class FreeBody {
   double kinetic_energy() const;
 
  private:
-  void step(double h);
+  void step(double h, const Vector3d& torque_ine);
   FreeBodyParameters p_;
   Matrix3d I_inv_ = Matrix3d::Identity();
   FreeBodyState s_;
