@@ -27,8 +27,12 @@ PenaltyContact::PenaltyContact(const mjModel* m, const ContactMockup& mockup)
   if (m->nv > 64) throw std::runtime_error("contact mock-up: more than 64 degrees of freedom");
   if (mockup.moving) {
     const int body = mj_name2id(m, mjOBJ_BODY, kMockupBody);
-    if (body < 0 || m->body_mocapid[body] < 0)
-      throw std::runtime_error("MuJoCo model has no mocap body '" + std::string(kMockupBody) + "' (moving mock-up)");
+    // A mocap body (placed by its user) or, in the pure reference of a reactive target, a free
+    // one (MuJoCo moves it, and mj_jac gives its velocity at the contact).
+    const bool free_body = body >= 0 && m->body_jntnum[body] == 1 && m->jnt_type[m->body_jntadr[body]] == mjJNT_FREE;
+    if (body < 0 || (m->body_mocapid[body] < 0 && !free_body))
+      throw std::runtime_error("MuJoCo model has no mocap or free body '" + std::string(kMockupBody) +
+                               "' (moving mock-up)");
     mocap_ = m->body_mocapid[body];
   }
 }
@@ -38,6 +42,7 @@ void PenaltyContact::place_mockup(mjData* d, const Matrix3d& R_world_box, const 
   if (mocap_ < 0) return;
   set_mocap_pose(d, mocap_, R_world_box, r_box_world);
   partner_center_ = r_box_world;
+  partner_R_ = R_world_box;
   partner_v_ = v_box_world;
   partner_w_ = w_box_world;
 }
@@ -47,6 +52,8 @@ double PenaltyContact::apply(const mjModel* m, mjData* d, double* qfrc) {
   mj_comPos(m, d);
   mj_collision(m, d);
   force_tip_.setZero();
+  force_mockup_.setZero();
+  moment_mockup_.setZero();
   tangential_ = 0.0;
   penetration_ = 0.0;
   double total = 0.0;
@@ -88,6 +95,9 @@ double PenaltyContact::apply(const mjModel* m, mjData* d, double* qfrc) {
     mj_applyFT(m, d, f2, zero, pt, body2, qfrc);
     mj_applyFT(m, d, f1, zero, pt, body1, qfrc);
     force_tip_ += (tip_second ? 1.0 : -1.0) * f2v;
+    const Vector3d f_mockup = (tip_second ? -1.0 : 1.0) * f2v;
+    force_mockup_ += f_mockup;
+    moment_mockup_ += (point - partner_center_).cross(f_mockup);
     normal_tip_ = (tip_second ? 1.0 : -1.0) * n;
     point_ = point;
     penetration_ = std::max(penetration_, p);
@@ -95,6 +105,13 @@ double PenaltyContact::apply(const mjModel* m, mjData* d, double* qfrc) {
     total += f;
   }
   return total;
+}
+
+Vector6d PenaltyContact::wrench_on_mockup_box() const {
+  Vector6d w;
+  w.head<3>().noalias() = partner_R_.transpose() * force_mockup_;
+  w.tail<3>().noalias() = partner_R_.transpose() * moment_mockup_;
+  return w;
 }
 
 }  // namespace spacehil::mujoco

@@ -8,7 +8,9 @@
 // velocity v_t in the tangent plane: f_t = -min(mu f, b_t |v_t|) v_t / |v_t| (regularised
 // Coulomb: |f_t| <= mu f always, = mu f when sliding faster than mu f / b_t). A moving mock-up
 // is a mocap body (no degrees of freedom: the force on it is lost, as on a body of infinite
-// mass); its velocity enters dp/dt and v_t as place_mockup() gives it. Why not MuJoCo's soft contact: its force is set by a reference
+// mass, but measured: wrench_on_mockup_box(), what an F/T sensor at its mount reads); its
+// velocity enters dp/dt and v_t as place_mockup() gives it. In the pure reference of a reactive
+// target the mock-up's body has a free joint instead, and the force acts on it. Why not MuJoCo's soft contact: its force is set by a reference
 // acceleration times the effective inertia at the contact, which differs between the ground
 // robot (fixed base, a servo behind every joint) and the free-floating arm; a spring of the same
 // N/m in both is what makes the emulated contact and the pure simulation's the same contact.
@@ -45,12 +47,18 @@ class PenaltyContact {
   const Vector3d& force_on_tip() const { return force_tip_; }
   double penetration() const { return penetration_; }
   const Vector3d& point() const { return point_; }
+  // Of the latest apply(), a moving mock-up placed by place_mockup(): the contact's wrench on the
+  // mock-up, [f; m about its centre], in the box axes it was placed with (a reactive target's
+  // mount sensor, docs/conventions.md).
+  Vector6d wrench_on_mockup_box() const;
 
  private:
   int tip_geom_ = -1, mockup_geom_ = -1;
   double k_ = 0.0, b_ = 0.0, mu_ = 0.0, b_t_ = 0.0;
   int mocap_ = -1;  // the moving mock-up's mocap index
   Vector3d partner_center_ = Vector3d::Zero(), partner_v_ = Vector3d::Zero(), partner_w_ = Vector3d::Zero();
+  Matrix3d partner_R_ = Matrix3d::Identity();
+  Vector3d force_mockup_ = Vector3d::Zero(), moment_mockup_ = Vector3d::Zero();  // world axes
   Vector3d normal_tip_ = Vector3d::Zero();
   double tangential_ = 0.0;
   Vector3d force_tip_ = Vector3d::Zero();

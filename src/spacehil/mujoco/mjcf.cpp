@@ -353,7 +353,14 @@ void write_arm(std::ostringstream& os, int depth, const Arm& arm, const MjcfName
 
 void write_footer(std::ostringstream& os, const Arm& arm, const MjcfNames& names,
                   const MjcfOptions& opt) {
-  if (opt.mockup.enabled && opt.mockup.moving) {
+  if (opt.mockup.enabled && opt.mockup.moving && opt.mockup_free_body) {
+    // Its user sets its free joint's state (at the origin until then).
+    os << "    <body name=\"" << kMockupBody << "\">\n      <freejoint/>\n";
+    os << "      <inertial pos=\"0 0 0\" mass=\"" << num(opt.mockup.mass) << "\" diaginertia=\""
+       << vec3(opt.mockup.inertia_principal) << "\"/>\n";
+    os << "      " << mockup_geom(opt.mockup, false) << "\n";
+    os << "    </body>\n";
+  } else if (opt.mockup.enabled && opt.mockup.moving) {
     // Placed by its user through mocap_pos / mocap_quat (at the origin until then).
     os << "    <body name=\"" << kMockupBody << "\" mocap=\"true\">\n";
     os << "      " << mockup_geom(opt.mockup, false) << "\n";

@@ -69,6 +69,10 @@ struct MjcfOptions {
   // pair. Their contacts are detected within kMockupMargin and never active in MuJoCo's solver
   // (gap > margin): mujoco/contact.hpp applies the force.
   ContactMockup mockup;
+  // A moving mock-up as a free body (a free joint, ContactMockup::mass and inertia_principal
+  // about the box centre along its axes) instead of a mocap body: the pure reference of a
+  // reactive target, where the contact acts on it. Its qpos/qvel follow the arm's.
+  bool mockup_free_body = false;
   // A wrist force/torque sensor (TestbedOptions::wrist_sensor): end effector 0 gets a jointless,
   // massless body kWristToolBody at its frame holding site kWristSite and the mock-up's tip, and
   // MuJoCo sensors force kWristForceSensor / torque kWristTorqueSensor on that site: what the

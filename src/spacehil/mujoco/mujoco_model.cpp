@@ -75,6 +75,7 @@ MujocoModel::MujocoModel(MujocoModel&& o) noexcept
       floating_(o.floating_),
       n_(o.n_),
       nv_(o.nv_),
+      partners_(o.partners_),
       ee_site_(o.ee_site_),
       warning_(std::move(o.warning_)) {}
 
@@ -87,6 +88,7 @@ MujocoModel& MujocoModel::operator=(MujocoModel&& o) noexcept {
     floating_ = o.floating_;
     n_ = o.n_;
     nv_ = o.nv_;
+    partners_ = o.partners_;
     ee_site_ = o.ee_site_;
     warning_ = std::move(o.warning_);
   }
@@ -116,13 +118,19 @@ void MujocoModel::check_layout() {
   if (m->njnt == 0) throw std::runtime_error("MuJoCo model has no joints");
   floating_ = m->jnt_type[0] == mjJNT_FREE;
   const int first = floating_ ? 1 : 0;
-  n_ = m->njnt - first;
+  int last = m->njnt;  // the arm's joints end where the trailing free joints begin
+  while (last > first && m->jnt_type[last - 1] == mjJNT_FREE) --last;
+  partners_ = m->njnt - last;
+  for (int j = last; j < m->njnt; ++j)
+    if (m->body_parentid[m->jnt_bodyid[j]] != 0)
+      throw std::runtime_error("MuJoCo model: a free joint after the arm must be on a child of the world");
+  n_ = last - first;
   nv_ = (floating_ ? 6 : 0) + n_;
   if (n_ > kMaxJoints) {
     throw std::runtime_error("MuJoCo model has " + std::to_string(n_) + " arm joints (at most " +
                              std::to_string(kMaxJoints) + ")");
   }
-  if (m->nv != nv_ || m->nq != nv_ + (floating_ ? 1 : 0)) {
+  if (m->nv != nv_ + 6 * partners_ || m->nq != nv_ + (floating_ ? 1 : 0) + 7 * partners_) {
     throw std::runtime_error("MuJoCo model: nq/nv do not match one free joint + hinges");
   }
   if (floating_) {
@@ -254,6 +262,7 @@ VectorV MujocoModel::inverse_force() const { return to_ours(d_->qfrc_inverse); }
 VectorV MujocoModel::applied_force() const { return to_ours(d_->qfrc_applied); }
 
 void MujocoModel::mass_matrix(MatrixVV& M) const {
+  if (partners_ > 0) throw std::logic_error("MujocoModel::mass_matrix: the model has free bodies besides the system");
   M.resize(nv_, nv_);
   // mj_fullM writes row-major; M_mj is symmetric, so the column-major buffer holds it too.
   mj_fullM(m_, M.data(), d_->qM);
@@ -267,6 +276,7 @@ void MujocoModel::mass_matrix(MatrixVV& M) const {
 
 void MujocoModel::site_jacobian(int site, Matrix6V& J) const {
   if (site < 0 || site >= m_->nsite) throw std::out_of_range("MujocoModel: bad site id");
+  if (partners_ > 0) throw std::logic_error("MujocoModel::site_jacobian: the model has free bodies besides the system");
   Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor, 3, kMaxDof> jp(3, nv_), jr(3, nv_);
   mj_jacSite(m_, d_, jp.data(), jr.data(), site);
   J.resize(6, nv_);

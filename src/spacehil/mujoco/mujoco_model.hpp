@@ -5,7 +5,10 @@
 // Supported layouts (what mjcf_from_model generates, checked on construction):
 //   floating: joint 0 is a free joint on a child of the world whose body frame origin is its
 //     CoM (body_ipos = 0), followed by n hinge joints of the arm, in chain order;
-//   fixed base: n hinge joints only.
+//   fixed base: n hinge joints only;
+//   either followed by free joints of other bodies under the world (a reactive mock-up in the
+//     pure reference of an emulation, MjcfOptions::mockup_free_body): their qpos/qvel come after
+//     the arm's, outside q_v (nv() leaves them out; mass_matrix and site_jacobian refuse them).
 //
 // Generalised coordinates, floating system (n arm joints, nv = 6 + n):
 //   qpos_mj = [r_s_ine; q(R_ine_sat) as (w, x, y, z); theta_m]            (7 + n)
@@ -61,6 +64,7 @@ class MujocoModel {
   bool floating() const { return floating_; }
   int n() const { return n_; }    // arm joints
   int nv() const { return nv_; }  // 6 + n or n
+  int partner_bodies() const { return partners_; }  // free bodies after the arm
   // Warning MuJoCo left in its error buffer on a successful load (usually empty).
   const std::string& load_warning() const { return warning_; }
   // Id of a named object; throws std::runtime_error if there is none.
@@ -115,6 +119,7 @@ class MujocoModel {
   bool floating_ = false;
   int n_ = 0;
   int nv_ = 0;
+  int partners_ = 0;
   int ee_site_ = -1;
   std::string warning_;
 };

@@ -364,6 +364,9 @@ void MujocoTestbed::step(double h) {
 }
 
 void MujocoTestbed::accumulate_wrench(double weight) {
+  // The moving mock-up's mount sensor: the contact force of the step just taken, in the box's
+  // axes of that step (the sensor turns with the box).
+  if (contact_ && contact_->moving()) wrench_mockup_sensed_ += weight * contact_->wrench_on_mockup_box();
   if (tool_body_ < 0) return;
   // mj_step evaluated the sensors at the step's start, under the forces held over it. MuJoCo's
   // force and torque sensors give what the flange exerts on the tool (its cfrc_int, in the
@@ -381,6 +384,7 @@ void MujocoTestbed::advance(double dt) {
   const long steps = static_cast<long>(k);
   tau_sensed_.setZero();
   wrench_sensed_.setZero();
+  wrench_mockup_sensed_.setZero();
   for (long s = 0; s < steps; ++s) {
     step(h_);
     tau_sensed_ += (h_ / dt) * tau_transmitted_;  // each step's torque, held over the step
@@ -414,6 +418,8 @@ void MujocoTestbed::sample_measurement() {
   }
   sample_.has_wrench = tool_body_ >= 0;
   sample_.wrench_flange = wrench_sensed_;
+  sample_.has_mockup_wrench = contact_ && contact_->moving();
+  sample_.wrench_mockup = wrench_mockup_sensed_;
   Matrix3d R_world_site;
   Vector3d r_site_world;
   mj_.site_pose(mj_.ee_site(), R_world_site, r_site_world);
@@ -431,6 +437,8 @@ RobotStatus MujocoTestbed::read(RobotState& state) {
   state.r_flange_base = sample_.r_flange_base;
   state.has_wrench = sample_.has_wrench;
   state.wrench_flange = sample_.wrench_flange;
+  state.has_mockup_wrench = sample_.has_mockup_wrench;
+  state.wrench_mockup = sample_.wrench_mockup;
   return RobotStatus::Ok;
 }
 

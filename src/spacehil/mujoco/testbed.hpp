@@ -89,6 +89,9 @@
 // Contact mock-up (TestbedOptions::mockup, mujoco/contact.hpp): a box fixed to the base (or
 // moving, placed by move_mockup()) and a sphere on the end effector; the penalty force is evaluated with the servo, once per physics
 // step and held over it, and enters MuJoCo as qfrc_applied (and the friction's implicit step).
+// A moving mock-up has a force/torque sensor at its mount (the carrying robot's, on a dual-robot
+// facility): the contact's wrench on the box about its centre in box axes, averaged over each
+// advance() like the joint torques (RobotState::wrench_mockup; a reactive target's input).
 //
 // Friction (TestbedOptions::friction): tau_friction = b .* dtheta + s .* tanh(dtheta / eps)
 // (viscous b, static s: JointFriction, default the Stuerz 2017 identification of the iiwa 14;
@@ -307,6 +310,9 @@ class MujocoTestbed final : public SimulatedRobot {
   // mean over the advance() that ended at the newest sample (what read() reports).
   bool has_wrist_sensor() const { return tool_body_ >= 0; }
   const Vector6d& wrench_sensed() const { return wrench_sensed_; }
+  // A moving mock-up's mount sensor: the contact's wrench on the box about its centre, box axes,
+  // mean over the advance() that ended at the newest sample (RobotState::wrench_mockup).
+  const Vector6d& mockup_wrench_sensed() const { return wrench_mockup_sensed_; }
 
  private:
   void init(const VectorJ& theta_initial, const JointFriction* friction);
@@ -371,6 +377,7 @@ class MujocoTestbed final : public SimulatedRobot {
   // Wrist sensor: the tool body and the sensors' slots in sensordata (-1: none).
   int tool_body_ = -1, force_adr_ = -1, torque_adr_ = -1;
   Vector6d wrench_sensed_ = Vector6d::Zero();
+  Vector6d wrench_mockup_sensed_ = Vector6d::Zero();  // the moving mock-up's mount sensor
   std::array<double, kMaxJoints> qfrc_contact_{};
 
   // Newest measurement sample.

@@ -39,6 +39,9 @@ RobotStatus CompositeRobot::read(RobotState& state) {
   }
   state.R_base_flange = robot_state_.R_base_flange;
   state.r_flange_base = robot_state_.r_flange_base;
+  // The mock-up's mount is the hardware's scene, not a joint: passed as it is.
+  state.has_mockup_wrench = robot_state_.has_mockup_wrench;
+  state.wrench_mockup = robot_state_.wrench_mockup;
   return RobotStatus::Ok;
 }
 

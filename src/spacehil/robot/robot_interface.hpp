@@ -26,6 +26,12 @@ struct RobotState {
   // (docs/conventions.md), the mean over the last period as the joint torques are.
   bool has_wrench = false;
   Vector6d wrench_flange = Vector6d::Zero();
+  // A force/torque sensor at the mount of a moving contact mock-up, when the robot has one
+  // (has_mockup_wrench; a reactive target, docs/emulation.md): the wrench the contact exerts on
+  // the mock-up, [f (N); m (N m)] about the box centre (the target's CoM) in box axes
+  // (docs/conventions.md), the mean over the last period as the joint torques are.
+  bool has_mockup_wrench = false;
+  Vector6d wrench_mockup = Vector6d::Zero();
 };
 
 struct RobotCommand {

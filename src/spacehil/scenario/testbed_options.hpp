@@ -34,11 +34,18 @@ struct ContactMockup {
   // rigid body (the capture's torque-free target model, dynamics/free_body.hpp) with its CoM at
   // the box centre and its principal axes along the box's, starting at center_base/R_base_box
   // with these velocities (robot base axes at t = 0). Its motion is prescribed by the model: the
-  // contact does not act back on it (a target much heavier than the forces involved).
+  // contact does not act back on it (a heavy target) unless `reactive` (below).
   bool moving = false;
   Vector3d velocity_base = Vector3d::Zero();  // m/s, of the box centre
   Vector3d omega_base = Vector3d::Zero();     // rad/s
   Vector3d inertia_principal = Vector3d(2.0, 2.5, 3.0);  // kg m^2, about the box axes
+  // A reactive target (moving only): the contact acts back on it, as on a dual-robot facility
+  // whose second robot carries the target and moves it as the target's free-body dynamics under
+  // the wrench an F/T sensor at its mount measures (RobotState::wrench_mockup). Then `mass` and
+  // `inertia_principal` are the target's own (the emulation's body, the pure reference's free
+  // joint); without it the body's mass plays no part.
+  bool reactive = false;
+  double mass = 0.0;  // kg, > 0 when reactive
 };
 
 struct TestbedOptions {
