@@ -91,7 +91,7 @@ set_tests_properties(example.identification PROPERTIES TIMEOUT 120
 # stabilised, a safety stop; the figure from the contact logs.
 foreach(_emu free_floating contact_mockup contact_delay25_naive contact_delay25_passivity
         identified_compensation identified_compensation_rest contact_wrist_wrench
-        contact_delay25_predictor contact_moving contact_friction)
+        contact_delay25_predictor contact_moving contact_friction contact_reactive)
   add_test(NAME example.emulation_${_emu}
     COMMAND $<TARGET_FILE:spacehil> run ${PROJECT_SOURCE_DIR}/scenarios/emulation/${_emu}.yaml
             --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/example_emulation)
@@ -130,7 +130,7 @@ set_tests_properties(report.emulation PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED em
 # Validation of the contact examples against the pure simulation in microgravity
 # (docs/emulation.md "Validating an emulation run"), and their figure.
 set(_emu_validated contact_mockup contact_delay25_naive contact_delay25_passivity
-    contact_delay25_predictor contact_moving contact_friction contact_wrist_wrench)
+    contact_delay25_predictor contact_moving contact_friction contact_wrist_wrench contact_reactive)
 foreach(_emu IN LISTS _emu_validated)
   add_test(NAME example.emulation_validate_${_emu}
     COMMAND $<TARGET_FILE:spacehil> validate ${CMAKE_CURRENT_BINARY_DIR}/example_emulation/emulation_${_emu}.h5)

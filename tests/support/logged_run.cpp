@@ -4,9 +4,22 @@
 
 #include "spacehil/dynamics/momentum.hpp"
 #include "spacehil/io/scenario_yaml.hpp"
+#include "spacehil/kinematics/kinematics.hpp"
+#include "spacehil/mujoco/testbed.hpp"
 #include "support/allocation_counter.hpp"
 
 namespace spacehil::test {
+
+void drive_flange(MujocoTestbed& robot, Data& d, const VectorJ& theta, const Vector3d& v_base, double T) {
+  const FixedBaseModel& model = robot.model();
+  forward_kinematics(model, d, theta);
+  compute_jacobians(d);
+  const Eigen::Matrix<double, 3, Eigen::Dynamic> Jv = model.R_ine_base.transpose() * d.ee[0].J_m.topRows<3>();
+  RobotCommand cmd;
+  cmd.dtheta_desired = Jv.completeOrthogonalDecomposition().solve(v_base);
+  robot.write(cmd);
+  robot.advance(T);
+}
 
 LoggedRun run_logged(const Scenario& sc, SimulatedRobot& robot, long* allocations) {
   LoggedRun r;

@@ -5,7 +5,16 @@
 
 #include "spacehil/runtime/hil_loop.hpp"
 
+namespace spacehil {
+class MujocoTestbed;
+}
+
 namespace spacehil::test {
+
+// One period of the test-bed's flange driven at v_base (base axes) by the position rows'
+// pseudo-inverse of the ground arm's Jacobian at theta (d: the test-bed model's workspace): the
+// command written, the robot advanced by T.
+void drive_flange(MujocoTestbed& robot, Data& d, const VectorJ& theta, const Vector3d& v_base, double T);
 
 struct LoggedRun {
   RunSummary summary;

@@ -193,7 +193,6 @@ TEST(EmulationSensing, WristWrenchIsTheContactAndMapsToTheJointTorqueResidual) {
   Data d(model);
   const double T = 0.001;
   RobotState st;
-  RobotCommand cmd;
   std::vector<RobotState> states;
   std::vector<VectorJ> contact_torque;
   double worst_force = 0.0, worst_map = 0.0, worst_residual = 0.0, worst_static = 0.0, worst_smooth = 0.0,
@@ -230,14 +229,8 @@ TEST(EmulationSensing, WristWrenchIsTheContactAndMapsToTheJointTorqueResidual) {
       peak_tau = std::max(peak_tau, tau_r.cwiseAbs().maxCoeff());
     }
     tau_w_prev = tau_w;
-    // 5 cm/s down (base z) by the position rows' pseudo-inverse, for 0.6 s; then hold.
-    forward_kinematics(model, d, st.theta_measured);
-    compute_jacobians(d);
-    const Eigen::Matrix<double, 3, Eigen::Dynamic> Jv = model.R_ine_base.transpose() * d.ee[0].J_m.topRows<3>();
-    const Vector3d v = k < 600 ? Vector3d(0.0, 0.0, -0.05) : Vector3d::Zero();
-    cmd.dtheta_desired = Jv.completeOrthogonalDecomposition().solve(v);
-    robot.write(cmd);
-    robot.advance(T);
+    // 5 cm/s down (base z) for 0.6 s; then hold.
+    test::drive_flange(robot, d, st.theta_measured, k < 600 ? Vector3d(0.0, 0.0, -0.05) : Vector3d::Zero(), T);
   }
   std::printf("wrist sensor: static contact %.2f N, force vs contact %.2e N, J^T w vs contact's J^T f %.2e N m; "
               "J^T w vs joint-torque residual %.3e N m over the run, %.3e N m away from the command's steps, %.3e N m held "

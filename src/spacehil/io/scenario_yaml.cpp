@@ -125,7 +125,8 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& schema() {
        {"center_m", "half_extents_m", "rotation_deg", "rotation_rad", "rotation_matrix",
         "tip_radius_m", "stiffness_N_m", "damping_Ns_m", "friction_mu", "friction_damping_Ns_m",
         "motion"}},
-      {"testbed.mockup.motion", {"velocity_m_s", "omega_deg_s", "omega_rad_s", "inertia_kg_m2"}},
+      {"testbed.mockup.motion",
+       {"velocity_m_s", "omega_deg_s", "omega_rad_s", "inertia_kg_m2", "reactive", "mass_kg"}},
       {"fri",
        {"send_period_ms", "receive_multiplier", "client_port", "receive_timeout_ms",
         "receive_timeout_s", "connect_timeout_s", "max_step_deg", "max_step_rad",
@@ -1307,6 +1308,12 @@ void read_testbed(const Section& s, TestbedOptions& t) {
         c.inertia_principal = rd.vec3(n, p);
         if (!(c.inertia_principal.minCoeff() > 0.0)) rd.fail(n, p, "must be three positive principal moments");
       });
+      mo.read("reactive", &Reader::boolean, c.reactive);
+      mo.read("mass_kg", &Reader::positive, c.mass);
+      if (c.reactive && !mo.has("mass_kg"))
+        mo.fail("reactive", "needs mass_kg: the contact pushes the target by its mass");
+      if (!c.reactive && mo.has("mass_kg"))
+        mo.fail("mass_kg", "needs reactive: true (a kinematic mock-up moves regardless of its mass)");
     }
   }
 }
@@ -2048,6 +2055,7 @@ std::string scenario_to_yaml(const Scenario& s) {
       o << "      velocity_m_s: " << v3(t.mockup.velocity_base) << "\n";
       o << "      omega_rad_s: " << v3(t.mockup.omega_base) << "\n";
       o << "      inertia_kg_m2: " << v3(t.mockup.inertia_principal) << "\n";
+      if (t.mockup.reactive) o << "      reactive: true\n      mass_kg: " << num(t.mockup.mass) << "\n";
     }
   }
   const FriOptions& fr = s.fri;

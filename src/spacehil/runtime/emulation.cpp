@@ -40,6 +40,7 @@ const char* to_string(EmulationLimit limit) {
     case EmulationLimit::NonFinite: return "non-finite state";
     case EmulationLimit::NoWrench: return "no wrist wrench";
     case EmulationLimit::NoExternalTorque: return "no external joint torque";
+    case EmulationLimit::NoMockupWrench: return "no mock-up wrench";
   }
   return "?";
 }
@@ -86,6 +87,7 @@ void Emulation::reset(const SatellitePose& pose, const VectorJ& theta) {
   for (auto* ring : {&tau_ring_, &theta_ring_})
     for (VectorJ& v : *ring) v.setZero(n);
   for (VectorJ& v : theta_ring_) v = theta_;
+  for (Vector6d& w : mockup_wrench_ring_) w.setZero();
   tau_ext_filtered_.setZero(n);
   k_ = 0;
   setpoint_ = theta_;
@@ -247,6 +249,18 @@ bool Emulation::step(const RobotState& robot, const EndEffectorTarget& target,
   // 1. External torque, the environment's work through the robot over the last period.
   external_torque(robot);
   if (limit_ == EmulationLimit::NoWrench || limit_ == EmulationLimit::NoExternalTorque) return false;
+  // A reactive target moves under the wrench at its mount: without it the target would be
+  // emulated as if nothing touched it while the arm pushes it.
+  if (mockup_.reactive()) {
+    if (!robot.has_mockup_wrench) {
+      limit_ = EmulationLimit::NoMockupWrench;
+      return false;
+    }
+    cyc_.wrench_mockup = robot.wrench_mockup;
+    mockup_wrench_ring_[slot(k)] = robot.wrench_mockup;
+    cyc_.wrench_mockup_applied =
+        k >= opt_.sensing_delay_cycles ? mockup_wrench_ring_[slot(k - opt_.sensing_delay_cycles)] : Vector6d::Zero();
+  }
   // The estimate of the Dynamics compensation is of t_{k-1}: its work over [t_{k-3/2},
   // t_{k-1/2}], half of the central difference; the Gravity one and the wrist wrench are of
   // the last period.
@@ -260,7 +274,7 @@ bool Emulation::step(const RobotState& robot, const EndEffectorTarget& target,
   theta_robot_prev_ = robot.theta_measured;
   tau_ring_[slot(k)] = cyc_.tau_ext;
   // The moving mock-up, where the robot is to see it (the state at t_k, command-delayed).
-  mockup_.step(pose_, q_v_.head<6>());
+  mockup_.step(pose_, q_v_.head<6>(), cyc_.wrench_mockup_applied);
   // The robot's joints the estimate is of (Dynamics: t_{k-1}), and the mock-up it saw then, for
   // the predictor.
   const std::int64_t k_est = opt_.compensation == GravityCompensation::Dynamics && k > 0 ? k - 1 : k;
@@ -383,6 +397,11 @@ std::string Emulation::limit_message(double t) const {
       std::snprintf(buf, sizeof buf,
                     "emulation stopped at t = %.3f s: emulation.external_torque is fri, but the "
                     "robot reports no external joint torque (robot stopped)", t);
+      break;
+    case EmulationLimit::NoMockupWrench:
+      std::snprintf(buf, sizeof buf,
+                    "emulation stopped at t = %.3f s: testbed.mockup.motion.reactive is true, but the "
+                    "robot reports no force/torque sensor at the mock-up's mount (robot stopped)", t);
       break;
     case EmulationLimit::ExternalTorque:
       std::snprintf(buf, sizeof buf,

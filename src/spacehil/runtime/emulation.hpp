@@ -43,6 +43,7 @@ enum class EmulationLimit : std::uint32_t {
   NonFinite,       // the integration failed
   NoWrench,        // external_torque: wrist_wrench, and the robot reports no wrist wrench
   NoExternalTorque,  // external_torque: fri, and the robot reports no external joint torque
+  NoMockupWrench,    // a reactive mock-up, and the robot reports no wrench at its mount
 };
 const char* to_string(EmulationLimit limit);
 
@@ -69,6 +70,10 @@ struct EmulationCycle {
   Vector6d wrench_satellite = Vector6d::Zero();  // [F; tau about the CoM], inertial, applied this step
   double work_satellite = 0.0;    // J, of that wrench so far (outside the observer's joint port)
   Vector6d momentum = Vector6d::Zero();  // [P; L about the inertial origin]
+  // A reactive mock-up: the mount sensor's wrench this cycle and what its body gets this step
+  // (after the sensing delay), [f; m about its CoM], box axes.
+  Vector6d wrench_mockup = Vector6d::Zero();
+  Vector6d wrench_mockup_applied = Vector6d::Zero();
 };
 
 // The space manipulator's own joint torques (EmulationController) at a state of the
@@ -137,6 +142,7 @@ class Emulation {
   static constexpr int kRing = kMaxEmulationDelayCycles + 2;
   std::array<VectorJ, kRing> tau_ring_{};
   std::array<VectorJ, kRing> theta_ring_{};
+  std::array<Vector6d, kRing> mockup_wrench_ring_{};  // a reactive mock-up's mount wrench
   std::uint64_t k_ = 0;
   std::array<VectorJ, 3> theta_meas_{};  // the robot's joints at k, k-1, k-2 (slot k % 3)
   std::array<double, 3> t_meas_{};        // and their time stamps [s]

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace spacehil {
@@ -11,8 +12,10 @@ FreeBody mockup_free_body(const ContactMockup& m, const Satellite& satellite, co
     throw std::invalid_argument("testbed.mockup.motion.inertia_kg_m2: must be three positive moments");
   const Matrix3d R_ine_base = s0.R_ine_sat * satellite.R_sat_base;
   const Vector3d r_base_ine = s0.r_s_ine + s0.R_ine_sat * satellite.r_q_sat;
+  if (m.reactive && !(m.mass > 0.0 && std::isfinite(m.mass)))
+    throw std::invalid_argument("testbed.mockup.motion.mass_kg: must be positive for a reactive target");
   FreeBodyParameters p;
-  p.mass = 1.0;  // the body's translation is free of force: its mass plays no part
+  p.mass = m.reactive ? m.mass : 1.0;  // a kinematic body is free of force: its mass plays no part
   p.I_com_body = m.inertia_principal.asDiagonal();
   FreeBodyState x;
   x.r_ine = r_base_ine + R_ine_base * m.center_base;
@@ -78,13 +81,18 @@ const MockupMotion& EmulatedMockup::seen_by_robot(std::uint64_t i) const {
   return at(i >= d ? i - d : 0);
 }
 
-void EmulatedMockup::step(const SatellitePose& pose, const Vector6d& v_satellite) {
+void EmulatedMockup::step(const SatellitePose& pose, const Vector6d& v_satellite, const Vector6d& wrench_box) {
   if (!enabled_) return;
   const auto slot = [](std::uint64_t k) { return static_cast<std::size_t>(k % kRing); };
   ring_[slot(k_)] = mockup_in_base(sc_.system.satellite, pose, v_satellite, mockup_in_inertial(body_));
   const auto d = static_cast<std::uint64_t>(std::max(0, sc_.emulation.command_delay_cycles));
   sent_ = ring_[slot(k_ >= d ? k_ - d : 0)];
-  body_.advance(period_);
+  if (sc_.testbed.mockup.reactive) {
+    const Matrix3d R_ine_box = body_.R_ine_body();
+    body_.advance(period_, R_ine_box * wrench_box.head<3>(), R_ine_box * wrench_box.tail<3>());
+  } else {
+    body_.advance(period_);
+  }
   ++k_;
 }
 

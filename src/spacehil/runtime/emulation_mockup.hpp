@@ -13,6 +13,11 @@
 // is on the end effector's tip, and 7 joints over-determine its 6 components), and the
 // satellite gets its share [f; (r_ee - r_s) x f + m] (eq. 3's wrench at the CoM). With a mock-up
 // fixed to the base the contact is internal and the satellite must get nothing.
+// A reactive target (ContactMockup::reactive; a dual-robot facility such as DLR's OOS-SIM, whose
+// second robot moves the target as its free-body dynamics under the wrench measured at its
+// mount): the body is advanced under the mount sensor's wrench (RobotState::wrench_mockup, box
+// axes), applied like the joint torques in the body's present axes, held over the period, so
+// the target takes the impulse the servicer gives it.
 // Everything is preallocated: no heap use per cycle.
 #include <array>
 #include <cstdint>
@@ -33,8 +38,9 @@ struct MockupMotion {
 };
 
 // The free body of a moving mock-up at t = 0: its initial pose and velocities (robot base axes)
-// carried to the inertial frame by the satellite's initial pose and mounting. Throws
-// std::invalid_argument for an inertia that is not positive.
+// carried to the inertial frame by the satellite's initial pose and mounting; a reactive one
+// has its mass. Throws std::invalid_argument for an inertia or (reactive) a mass that is not
+// positive.
 FreeBody mockup_free_body(const ContactMockup& mockup, const Satellite& satellite,
                           const SatellitePose& satellite0);
 
@@ -61,7 +67,10 @@ class EmulatedMockup {
   // At measurement k (emulated satellite at `pose` with [v_s; omega_s]): records the box
   // relative to the base, advances the body by one period. sent(): the motion the robot is to
   // see from now on, `command_delay_cycles` behind, as the emulated joints it is sent.
-  void step(const SatellitePose& pose, const Vector6d& v_satellite);
+  // wrench_box: a reactive target's [f; m about its CoM] in its own axes, held over the period
+  // (ignored by a kinematic one).
+  void step(const SatellitePose& pose, const Vector6d& v_satellite, const Vector6d& wrench_box = Vector6d::Zero());
+  bool reactive() const { return enabled_ && sc_.testbed.mockup.reactive; }
   const MockupMotion& sent() const { return sent_; }
   // The motion relative to the emulated base recorded at measurement i (<= the latest step's,
   // and within the delay ring), and the one the robot saw at its own time t_i (i minus the

@@ -26,10 +26,14 @@ std::vector<EmulationReferenceSample> simulate_emulation_reference(const Scenari
   mo.motors = false;
   mo.visual_geoms = false;
   mo.mockup = sc.testbed.mockup;
+  // A reactive target is a body of the model (a free joint): the contact acts on it as on the
+  // arm, so servicer + target keep their momentum.
+  const bool reactive = sc.testbed.mockup.enabled && sc.testbed.mockup.moving && sc.testbed.mockup.reactive;
+  mo.mockup_free_body = reactive;
   mujoco::MujocoModel mj(model, mo);
   std::optional<mujoco::PenaltyContact> contact;
   if (sc.testbed.mockup.enabled) contact.emplace(mj.model(), sc.testbed.mockup);
-  // A moving mock-up: the same free body as the emulation's, moved each physics step.
+  // A kinematic moving mock-up: the same free body as the emulation's, moved each physics step.
   std::optional<FreeBody> partner;
   if (contact && contact->moving())
     partner.emplace(mockup_free_body(sc.testbed.mockup, model.satellite, sc.satellite_initial));
@@ -47,6 +51,26 @@ std::vector<EmulationReferenceSample> simulate_emulation_reference(const Scenari
     q_v.tail(n) = sc.emulation.dtheta_initial;
   }
   mj.set_state(sc.satellite_initial, sc.theta_initial, q_v);
+  // The reactive target's free joint: qpos [r; q(R_ine_box)], qvel [v (inertial); omega (box axes)].
+  int target_qpos = -1, target_dof = -1;
+  if (reactive) {
+    const int body = mj.id(mjOBJ_BODY, mujoco::kMockupBody);
+    const int joint = mj.model()->body_jntadr[body];
+    target_qpos = mj.model()->jnt_qposadr[joint];
+    target_dof = mj.model()->jnt_dofadr[joint];
+    const FreeBodyState x0 = mockup_free_body(sc.testbed.mockup, model.satellite, sc.satellite_initial).state();
+    double* qp = mj.data()->qpos + target_qpos;
+    double* qv = mj.data()->qvel + target_dof;
+    for (int r = 0; r < 3; ++r) {
+      qp[r] = x0.r_ine[r];
+      qv[r] = x0.v_ine[r];
+      qv[3 + r] = x0.omega_body[r];
+    }
+    qp[3] = x0.q_ine_body.w();
+    qp[4] = x0.q_ine_body.x();
+    qp[5] = x0.q_ine_body.y();
+    qp[6] = x0.q_ine_body.z();
+  }
   mj.clear_inputs();
   VectorJ torque_max(n);
   for (int i = 0; i < n; ++i)
@@ -61,7 +85,8 @@ std::vector<EmulationReferenceSample> simulate_emulation_reference(const Scenari
   std::vector<EmulationReferenceSample> out;
   out.reserve(static_cast<std::size_t>(cycles) + 1);
   VectorJ tau(n);
-  std::vector<double> qfrc(static_cast<std::size_t>(mj.nv()));
+  const int nv_all = mj.model()->nv;  // with the reactive target's six
+  std::vector<double> qfrc(static_cast<std::size_t>(nv_all));
   auto sample = [&](double t) {
     EmulationReferenceSample s;
     s.t = t;
@@ -84,6 +109,17 @@ std::vector<EmulationReferenceSample> simulate_emulation_reference(const Scenari
       s.penetration = contact->penetration();
       if (partner) s.r_mockup_ine = partner->state().r_ine;
     }
+    if (reactive) {
+      const mjtNum* qp = mj.data()->qpos + target_qpos;
+      const mjtNum* qv = mj.data()->qvel + target_dof;
+      const ContactMockup& mk = sc.testbed.mockup;
+      const Eigen::Quaterniond q(qp[3], qp[4], qp[5], qp[6]);
+      const Vector3d r(qp[0], qp[1], qp[2]), v(qv[0], qv[1], qv[2]), w_box(qv[3], qv[4], qv[5]);
+      s.r_mockup_ine = r;
+      s.momentum_target.head<3>() = mk.mass * v;
+      s.momentum_target.tail<3>() = q.normalized() * (mk.inertia_principal.cwiseProduct(w_box)) + r.cross(mk.mass * v);
+      s.kinetic_energy_target = 0.5 * mk.mass * v.squaredNorm() + 0.5 * w_box.dot(mk.inertia_principal.cwiseProduct(w_box));
+    }
     return s;
   };
   for (std::uint64_t k = 0;; ++k) {
@@ -96,7 +132,7 @@ std::vector<EmulationReferenceSample> simulate_emulation_reference(const Scenari
       place();
       if (contact) contact->apply(mj.model(), mj.data(), qfrc.data());
       mjData* md = mj.data();
-      for (int j = 0; j < mj.nv(); ++j) md->qfrc_applied[j] = qfrc[static_cast<std::size_t>(j)];
+      for (int j = 0; j < nv_all; ++j) md->qfrc_applied[j] = qfrc[static_cast<std::size_t>(j)];
       for (int i = 0; i < n; ++i) md->qfrc_applied[6 + i] += tau[i];
       mj.step();
       if (partner) partner->advance(h);
@@ -151,6 +187,15 @@ EmulationComparison compare_emulation_with_reference(const io::RunLog& log, cons
     c.penetration_pure.push_back(p.penetration);
     c.kinetic_energy_emulated.push_back(ke[static_cast<std::size_t>(i)]);
     c.kinetic_energy_pure.push_back(p.kinetic_energy);
+  }
+  c.reactive = c.mockup && sc.testbed.mockup.moving && sc.testbed.mockup.reactive;
+  if (c.reactive) {
+    const EmulationReferenceSample& a = ref.front();
+    c.target_travel_pure = (ref.back().r_mockup_ine - a.r_mockup_ine).norm();
+    c.target_momentum_change_pure = (ref.back().momentum_target - a.momentum_target).head<3>().norm();
+    for (const EmulationReferenceSample& p : ref)
+      c.total_momentum_drift_pure = std::max(
+          c.total_momentum_drift_pure, (p.momentum + p.momentum_target - a.momentum - a.momentum_target).norm());
   }
   auto vmax = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
   c.ee_distance_max = vmax(c.ee_distance);

@@ -4,7 +4,8 @@
 // joint at the satellite CoM, zero gravity) with the scenario's contact mock-up fixed to the arm
 // base (so on the satellite: the contact is internal and the momentum stays) or moving with its
 // free body (runtime/emulation_mockup.hpp; a mocap body: the momentum changes by the contact's
-// impulse), the same penalty
+// impulse; a reactive one is a body of the model with a free joint, its mass and inertia, and
+// servicer + target keep their momentum), the same penalty
 // contact (mujoco/contact.hpp) at the test-bed's physics step, and the space controller's torque
 // (runtime/emulation.hpp, space_controller_torque) held over each control period as in the loop.
 // MuJoCo's RK4 at the test-bed's physics step integrates it.
@@ -28,8 +29,11 @@ struct EmulationReferenceSample {
   double normal_force = 0.0;   // N, magnitude
   double tangential_force = 0.0;  // N, magnitude (friction)
   Vector3d r_mockup_ine = Vector3d::Zero();  // a moving mock-up's centre
-  double kinetic_energy = 0.0; // J
-  Vector6d momentum = Vector6d::Zero();  // [P; L about the origin]
+  double kinetic_energy = 0.0; // J, of the servicer
+  Vector6d momentum = Vector6d::Zero();  // [P; L about the origin], of the servicer
+  // A reactive target's: [P; L about the origin] and kinetic energy (zero otherwise).
+  Vector6d momentum_target = Vector6d::Zero();
+  double kinetic_energy_target = 0.0;  // J
 };
 
 // One sample per control period from t = 0 to the scenario's duration (cycles + 1 samples).
@@ -55,6 +59,12 @@ struct EmulationComparison {
   std::vector<double> penetration_pure;    // m
   std::vector<double> kinetic_energy_emulated, kinetic_energy_pure;  // J
   bool mockup = false;
+  // A reactive target in the pure simulation: how far it went, its momentum change, and the
+  // largest departure of servicer + target's momentum from its start (conserved: round-off).
+  bool reactive = false;
+  double target_travel_pure = 0.0;           // m
+  double target_momentum_change_pure = 0.0;  // N s, |P_target(end) - P_target(0)|
+  double total_momentum_drift_pure = 0.0;    // |[P; L_O](t) - [P; L_O](0)|, max
   double ee_distance_max = 0.0, ee_distance_final = 0.0, joint_error_max = 0.0;
   double peak_force_pure = 0.0, penetration_max_pure = 0.0;
 };

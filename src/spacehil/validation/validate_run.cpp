@@ -529,6 +529,10 @@ ValidationResult validate_run(const io::RunLog& log, const ValidationOptions& o)
                                 {"penetration_max_pure_m", e.penetration_max_pure},
                                 {"kinetic_energy_final_emulated_J", e.kinetic_energy_emulated.back()},
                                 {"kinetic_energy_final_pure_J", e.kinetic_energy_pure.back()}};
+    if (e.reactive)
+      s["emulation_reference"]["reactive_target"] = {{"travel_pure_m", e.target_travel_pure},
+                                                     {"momentum_change_pure_Ns", e.target_momentum_change_pure},
+                                                     {"total_momentum_drift_pure", e.total_momentum_drift_pure}};
     r.notes.push_back("emulation vs the pure simulation of the same system in microgravity (one MuJoCo "
                       "model, no robot, no loop" + std::string(e.mockup ? ", the same contact" : "") +
                       "): emulated end effector within " + fmt("%.3g", e.ee_distance_max * 1e3) +
@@ -610,6 +614,12 @@ std::string summary_table(const ValidationResult& r) {
     if (e.mockup) {
       std::snprintf(buf, sizeof buf, "  %-30s %9.4g  N (penetration %.3g mm)\n", "pure contact force, peak",
                     e.peak_force_pure, e.penetration_max_pure * 1e3);
+      o << buf;
+    }
+    if (e.reactive) {
+      std::snprintf(buf, sizeof buf, "  %-30s %9.4g  mm (momentum change %.4g N s; servicer + target: %.2g)\n",
+                    "pure reactive target moved", e.target_travel_pure * 1e3, e.target_momentum_change_pure,
+                    e.total_momentum_drift_pure);
       o << buf;
     }
   }
