@@ -155,7 +155,7 @@ foreach(_emu IN LISTS _emu_validated)
 endforeach()
 # Two figures of docs/emulation.md: the delay schemes, and the other contacts.
 foreach(_fig IN ITEMS "delay:contact_mockup contact_delay25_naive contact_delay25_passivity contact_delay25_predictor"
-                      "contacts:contact_mockup contact_moving contact_friction contact_wrist_wrench")
+                      "contacts:contact_mockup contact_moving contact_reactive contact_friction contact_wrist_wrench")
   string(REGEX REPLACE ":.*" "" _name "${_fig}")
   string(REGEX REPLACE "^[a-z]*:" "" _runs "${_fig}")
   string(REPLACE " " ";" _runs "${_runs}")
