@@ -259,6 +259,16 @@ TEST(Validate, EmulationRunIsComparedWithThePureSimulationInMicrogravity) {
               "kinetic energy at the end %.3g J vs %.3g J\n", g.ee_distance_max * 1e3, g.peak_force_pure,
               b.ee_distance_max * 1e3, b.kinetic_energy_emulated.back(), b.kinetic_energy_pure.back());
   EXPECT_EQ(g.t.size(), 2001u);  // every record of the 2 s run
+  // The robot's clock does not pair the records: FRI stamps jitter (1.9e-7 s seen over
+  // loopback) and a skipped message puts `t` a period ahead, while the emulation steps once per
+  // cycle. The same log with such a clock compares the same records to the same numbers.
+  io::RunLog jittered = io::read_run_log(good.string());
+  std::vector<double>& t = jittered.scalars.at("t");
+  for (std::size_t k = 0; k < t.size(); ++k) t[k] += 2e-7 * std::sin(0.37 * static_cast<double>(k)) + (k > 1000 ? 1e-3 : 0.0);
+  const EmulationComparison gj = compare_emulation_with_reference(jittered, rg.scenario);
+  ASSERT_EQ(gj.t.size(), g.t.size());
+  EXPECT_EQ(gj.ee_distance, g.ee_distance);
+  EXPECT_EQ(gj.t, g.t);
   EXPECT_GT(g.peak_force_pure, 5.0) << "the pure simulation should touch the mock-up";
   EXPECT_LT(g.ee_distance_max, 0.5e-3);
   EXPECT_GT(b.ee_distance_max, 10e-3);
@@ -272,9 +282,11 @@ g = f['emulation_reference']
 for n in ['t', 'theta_emulated', 'theta_pure', 'r_ee_pure_ine', 'ee_distance', 'joint_error',
           'normal_force_pure', 'kinetic_energy_emulated', 'kinetic_energy_pure']:
     assert 'unit' in g[n].attrs and 'description' in g[n].attrs, n
-t_log = log['t'][:]
-idx = np.searchsorted(t_log, g['t'][:])
-assert np.all(np.abs(t_log[idx] - g['t'][:]) < 1e-12)
+# Every record, by its cycle (the robot's clock `t` may jitter; the emulation steps per cycle).
+assert g['t'].shape[0] == log['cycle'].shape[0]
+T = g['t'][1] - g['t'][0]
+assert np.abs(g['t'][:] - log['cycle'][:] * T).max() < 1e-12
+idx = np.arange(log['cycle'].shape[0])
 r_ee = log['r_ee_ine'][:][idx]
 d = np.linalg.norm(r_ee - g['r_ee_pure_ine'][:], axis=1)
 assert np.abs(d - g['ee_distance'][:]).max() < 1e-15, np.abs(d - g['ee_distance'][:]).max()

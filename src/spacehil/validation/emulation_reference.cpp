@@ -143,7 +143,7 @@ std::vector<EmulationReferenceSample> simulate_emulation_reference(const Scenari
 
 EmulationComparison compare_emulation_with_reference(const io::RunLog& log, const Scenario& sc) {
   if (!sc.emulation.enabled) throw std::invalid_argument(log.path + ": the run's scenario has no emulation: section");
-  for (const char* name : {"t", "theta_emulated", "r_ee_ine", "r_s_ine", "emulation_kinetic_energy"})
+  for (const char* name : {"cycle", "theta_emulated", "r_ee_ine", "r_s_ine", "emulation_kinetic_energy"})
     if (!log.has(name)) throw std::invalid_argument(log.path + ": dataset '" + std::string(name) + "' missing");
   const int n = sc.system.arm.n;
   const Eigen::MatrixXd& theta = log.array("theta_emulated");
@@ -151,20 +151,20 @@ EmulationComparison compare_emulation_with_reference(const io::RunLog& log, cons
     throw std::invalid_argument(log.path + ": theta_emulated has " + std::to_string(theta.cols()) +
                                 " columns, the scenario's arm " + std::to_string(n) + " joints");
   const std::vector<EmulationReferenceSample> ref = simulate_emulation_reference(sc);
-  const std::vector<double>& t = log.scalar("t");
+  const std::vector<double>& cycle = log.scalar("cycle");
   const Eigen::MatrixXd& r_ee = log.array("r_ee_ine");
   const Eigen::MatrixXd& r_s = log.array("r_s_ine");
   const std::vector<double>& ke = log.scalar("emulation_kinetic_energy");
   const double T = sc.control_period;
-  // The log's `t` is cycle x period (the emulated clock); a record belongs to the reference
-  // sample of its cycle.
+  // Each loop cycle advances the emulated system by one control period, whatever the robot's
+  // clock (`t`) did: over FRI its stamps jitter and a skipped message puts it a period ahead.
+  // So a record belongs to the reference sample of its cycle.
   std::vector<std::pair<Eigen::Index, std::size_t>> match;
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    const double k = std::round(t[i] / T);
-    if (k < 0.0 || std::fabs(t[i] - k * T) > 1e-6 * T || k >= static_cast<double>(ref.size())) continue;
-    match.emplace_back(static_cast<Eigen::Index>(i), static_cast<std::size_t>(k));
+  for (std::size_t i = 0; i < cycle.size(); ++i) {
+    if (!(cycle[i] >= 0.0) || cycle[i] >= static_cast<double>(ref.size())) continue;
+    match.emplace_back(static_cast<Eigen::Index>(i), static_cast<std::size_t>(cycle[i]));
   }
-  if (match.empty()) throw std::invalid_argument(log.path + ": no record falls on a control period");
+  if (match.empty()) throw std::invalid_argument(log.path + ": no record's cycle lies within the scenario's duration");
   EmulationComparison c;
   c.mockup = sc.testbed.mockup.enabled;
   const auto m = static_cast<Eigen::Index>(match.size());
@@ -175,7 +175,7 @@ EmulationComparison compare_emulation_with_reference(const io::RunLog& log, cons
   for (Eigen::Index j = 0; j < m; ++j) {
     const auto [i, k] = match[static_cast<std::size_t>(j)];
     const EmulationReferenceSample& p = ref[k];
-    c.t.push_back(t[static_cast<std::size_t>(i)]);
+    c.t.push_back(static_cast<double>(k) * T);
     c.theta_emulated.row(j) = theta.row(i);
     c.theta_pure.row(j) = p.theta.transpose();
     c.r_ee_emulated_ine.row(j) = r_ee.row(i);
@@ -189,13 +189,16 @@ EmulationComparison compare_emulation_with_reference(const io::RunLog& log, cons
     c.kinetic_energy_pure.push_back(p.kinetic_energy);
   }
   c.reactive = c.mockup && sc.testbed.mockup.moving && sc.testbed.mockup.reactive;
-  if (c.reactive) {
+  if (c.reactive) {  // over the records compared (a run that stopped early: up to its stop)
     const EmulationReferenceSample& a = ref.front();
-    c.target_travel_pure = (ref.back().r_mockup_ine - a.r_mockup_ine).norm();
-    c.target_momentum_change_pure = (ref.back().momentum_target - a.momentum_target).head<3>().norm();
-    for (const EmulationReferenceSample& p : ref)
-      c.total_momentum_drift_pure = std::max(
-          c.total_momentum_drift_pure, (p.momentum + p.momentum_target - a.momentum - a.momentum_target).norm());
+    const EmulationReferenceSample& b = ref[match.back().second];
+    c.target_travel_pure = (b.r_mockup_ine - a.r_mockup_ine).norm();
+    c.target_momentum_change_pure = (b.momentum_target - a.momentum_target).head<3>().norm();
+    for (std::size_t k = 0; k <= match.back().second; ++k) {
+      const Vector6d d = ref[k].momentum + ref[k].momentum_target - a.momentum - a.momentum_target;
+      c.total_linear_momentum_drift_pure = std::max(c.total_linear_momentum_drift_pure, d.head<3>().norm());
+      c.total_angular_momentum_drift_pure = std::max(c.total_angular_momentum_drift_pure, d.tail<3>().norm());
+    }
   }
   auto vmax = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
   c.ee_distance_max = vmax(c.ee_distance);

@@ -42,12 +42,12 @@ struct EmulationReferenceSample {
 // mock-up or an emulation.
 std::vector<EmulationReferenceSample> simulate_emulation_reference(const Scenario& sc);
 
-// An emulation run's log against that reference, on the log's records that fall on a control
-// period (all of them unless decimated; a run that stopped early up to its stop): what
+// An emulation run's log against that reference, record by record through the log's `cycle`
+// (every record; a run that stopped early up to its stop): what
 // `spacehil validate` reports for an emulation run, since an emulation is right when it
 // behaves as the same system in microgravity would.
 struct EmulationComparison {
-  std::vector<double> t;            // s, loop time of the compared records
+  std::vector<double> t;            // s, cycle x period of the compared records (emulated time)
   Eigen::MatrixXd theta_emulated;   // rad [records x n], the log's theta_emulated
   Eigen::MatrixXd theta_pure;       // rad, the reference
   Eigen::MatrixXd r_ee_emulated_ine;  // m [records x 3], the log's r_ee_ine (end effector 0)
@@ -64,7 +64,8 @@ struct EmulationComparison {
   bool reactive = false;
   double target_travel_pure = 0.0;           // m
   double target_momentum_change_pure = 0.0;  // N s, |P_target(end) - P_target(0)|
-  double total_momentum_drift_pure = 0.0;    // |[P; L_O](t) - [P; L_O](0)|, max
+  double total_linear_momentum_drift_pure = 0.0;   // N s, max |P(t) - P(0)| of both bodies
+  double total_angular_momentum_drift_pure = 0.0;  // N m s, the same of L about the origin
   double ee_distance_max = 0.0, ee_distance_final = 0.0, joint_error_max = 0.0;
   double peak_force_pure = 0.0, penetration_max_pure = 0.0;
 };

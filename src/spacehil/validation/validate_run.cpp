@@ -532,7 +532,8 @@ ValidationResult validate_run(const io::RunLog& log, const ValidationOptions& o)
     if (e.reactive)
       s["emulation_reference"]["reactive_target"] = {{"travel_pure_m", e.target_travel_pure},
                                                      {"momentum_change_pure_Ns", e.target_momentum_change_pure},
-                                                     {"total_momentum_drift_pure", e.total_momentum_drift_pure}};
+                                                     {"total_linear_momentum_drift_pure_Ns", e.total_linear_momentum_drift_pure},
+                                                     {"total_angular_momentum_drift_pure_Nms", e.total_angular_momentum_drift_pure}};
     r.notes.push_back("emulation vs the pure simulation of the same system in microgravity (one MuJoCo "
                       "model, no robot, no loop" + std::string(e.mockup ? ", the same contact" : "") +
                       "): emulated end effector within " + fmt("%.3g", e.ee_distance_max * 1e3) +
@@ -617,9 +618,10 @@ std::string summary_table(const ValidationResult& r) {
       o << buf;
     }
     if (e.reactive) {
-      std::snprintf(buf, sizeof buf, "  %-30s %9.4g  mm (momentum change %.4g N s; servicer + target: %.2g)\n",
+      std::snprintf(buf, sizeof buf,
+                    "  %-30s %9.4g  mm (momentum change %.4g N s; servicer + target drift %.2g N s, %.2g N m s)\n",
                     "pure reactive target moved", e.target_travel_pure * 1e3, e.target_momentum_change_pure,
-                    e.total_momentum_drift_pure);
+                    e.total_linear_momentum_drift_pure, e.total_angular_momentum_drift_pure);
       o << buf;
     }
   }

@@ -202,7 +202,7 @@ void write_validation_file(const ValidationResult& r, const std::string& path) {
       const EmulationComparison& e = *r.emulation;
       const std::string g = "/emulation_reference";
       w.group(g);
-      w.vector(g + "/t", e.t, "s", "loop time of the compared log records (cycle x period)");
+      w.vector(g + "/t", e.t, "s", "emulated time of the compared log records: cycle x period (every record)");
       w.matrix(g + "/theta_emulated", e.theta_emulated, "rad", "the log's emulated joint angles", jc);
       w.matrix(g + "/theta_pure", e.theta_pure, "rad",
                "joint angles of the pure MuJoCo simulation of the system in microgravity", jc);
