@@ -715,6 +715,18 @@ TEST(E2eFri, EmulationOnFriExternalTorqueIsRefusedWithoutAnFriRobot) {
   EXPECT_FALSE(fs::exists(dir / "emulation_contact_mockup.h5"));
 }
 
+// A reactive target needs the wrench at the mock-up's mount, which FRI does not carry: refused
+// before any connection is tried (exit 2, not the connect timeout's exit 4).
+TEST(E2eFri, ReactiveTargetIsRefusedOverFri) {
+  const fs::path dir = temp_dir("emulation_reactive_fri");
+  const fs::path sc = emulation_scenario("contact_reactive")(dir, 30998);
+  const test::CliRun r = test::run_cli("run " + sc.string() + " --robot fri:127.0.0.1:30997 --quiet --out " + dir.string());
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("testbed.mockup.motion.reactive moves the target by the wrench at the mock-up's mount"),
+            std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "emulation_contact_reactive.h5"));
+}
+
 void expect_lost(const E2e& f, const char* text) {
   EXPECT_EQ(f.client.exit_code, 4) << text << "\n" << f.client.out << f.client.err << f.testbed_output;
   EXPECT_NE(f.client.err.find(text), std::string::npos) << f.client.err;

@@ -43,6 +43,11 @@ RobotUnderTest make_robot(const Scenario& sc, const RobotSpec& spec, bool realti
                                 "controller's own external-torque estimate (FRI's externalTorque), "
                                 "which only a robot over FRI reports: run with --robot fri[:HOST[:PORT]] "
                                 "(and no hardware_arm), or use external_torque: sensors");
+  if (sc.emulation.enabled && sc.testbed.mockup.enabled && sc.testbed.mockup.moving &&
+      sc.testbed.mockup.reactive && spec.fri)
+    throw std::invalid_argument(sc.source + ": testbed.mockup.motion.reactive moves the target by the "
+                                "wrench at the mock-up's mount, which FRI does not carry: run it on the "
+                                "in-process MuJoCo test-bed (no --robot fri)");
   // A named hardware_arm: the robot is that end effector's chain, the other joints are ideal.
   // The test-bed's own arm (testbed.robot) when it is not the scenario's; FRI: the real one.
   const Arm* arm = sc.testbed.robot.arm.n > 0 && !spec.fri ? &sc.testbed.robot.arm : &sc.system.arm;
