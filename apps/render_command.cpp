@@ -14,7 +14,7 @@ std::vector<double> figure7_default_times(const std::string& log_path) {
   const std::vector<double> paper{0.0, 6.6, 13.3, 20.0};
   io::RunLog log;
   try {
-    log = io::read_run_log(log_path);
+    log = io::read_run_log(log_path, {"t"});  // the span only: not every record of a long log
   } catch (const io::RunLogError&) {
     return paper;
   }

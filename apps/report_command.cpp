@@ -141,7 +141,7 @@ std::string run_report_command(const ReportCommandOptions& o, std::ostream& out,
   }
   // 3. Figures 8-17 and the HTML page; an emulation run's compensation quality with them.
   std::vector<std::string> args = {"--log", o.log_path, "--validation", vpath, "--out", dir.string()};
-  if (const io::RunLog head = io::read_run_log(o.log_path);
+  if (const io::RunLog head = io::read_run_log(o.log_path, {"t"});
       head.scenario_yaml.find("\nemulation:") != std::string::npos) {
     CompensationCommandOptions co;
     co.logs = {o.log_path};

@@ -650,6 +650,23 @@ TEST(RunLogWriter, JointArraysHoldOnlyTheArmsJoints) {
   EXPECT_EQ(count_mismatches(log, 3, 1500), 0);
 }
 
+// Only the datasets asked for (render's span of a log): the same values as the full read, the
+// attributes, and a complete log stays complete.
+TEST(RunLogReader, ChosenDatasetsOnly) {
+  const std::string path = temp_path("chosen.h5");
+  write_log(path, 3, 1500);
+  const RunLog full = read_run_log(path);
+  const RunLog part = read_run_log(path, {"t", "theta_measured"});
+  EXPECT_TRUE(part.complete);
+  EXPECT_EQ(part.records, full.records);
+  EXPECT_EQ(part.scalars.size(), 1u);
+  EXPECT_EQ(part.arrays.size(), 1u);
+  EXPECT_EQ(part.scalar("t"), full.scalar("t"));
+  EXPECT_EQ(part.array("theta_measured"), full.array("theta_measured"));
+  EXPECT_EQ(part.scenario_yaml, full.scenario_yaml);
+  EXPECT_FALSE(part.has("r_ee_ine"));
+}
+
 TEST(RunLogWriter, EmptyRunGivesAValidCompleteLog) {
   const std::string path = temp_path("empty.h5");
   write_log(path, 7, 0);

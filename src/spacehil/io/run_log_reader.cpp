@@ -432,7 +432,7 @@ const Eigen::MatrixXd& RunLog::array(const std::string& name) const {
   return it->second;
 }
 
-RunLog read_run_log(const std::string& path) {
+RunLog read_run_log(const std::string& path, const std::vector<std::string>& datasets) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
   if (ec && ec != std::errc::no_such_file_or_directory) {
@@ -551,6 +551,11 @@ RunLog read_run_log(const std::string& path) {
       names.push_back(f.name);
   }
 
+  if (!datasets.empty())
+    std::erase_if(names, [&](const std::string& name) {
+      return std::find(datasets.begin(), datasets.end(), name) == datasets.end();
+    });
+
   const bool trim_fill = !closed;
   std::map<std::string, DatasetRead> read;
   for (const std::string& name : names) {
@@ -604,7 +609,8 @@ RunLog read_run_log(const std::string& path) {
 
   bool all_fields = true;
   for (const LogField& f : log_fields())
-    all_fields = all_fields && (!log_field_present(f, log.n_end_effectors) || read.count(f.name));
+    all_fields = all_fields && (!log_field_present(f, log.n_end_effectors) || read.count(f.name) ||
+                                (!datasets.empty() && std::find(datasets.begin(), datasets.end(), f.name) == datasets.end()));
   const bool counts_match =
       log.numbers.count("record_count") && log.numbers["record_count"] == double(common) &&
       common == longest;

@@ -57,7 +57,9 @@ struct RunLog {
 // an HDF5 file that is not a run log, a run log lacking one of the LogRecord datasets, a
 // dataset of the wrong shape or type. An incomplete (crashed, killed) or truncated file is no
 // error: what it holds is returned with complete = false and the reasons in `warnings`.
-RunLog read_run_log(const std::string& path);
+// `datasets` not empty: the attributes and only those datasets (e.g. {"t"}: a log's span without
+// reading an hour of records).
+RunLog read_run_log(const std::string& path, const std::vector<std::string>& datasets = {});
 
 // Writes `dir`/timing.csv, joints.csv, satellite.csv, end_effector.csv, control.csv (one row
 // per record; first column t [s], timing.csv starts with cycle; header "name [unit]", array
