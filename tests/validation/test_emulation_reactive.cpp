@@ -20,6 +20,7 @@
 #include "spacehil/io/scenario_yaml.hpp"
 #include "spacehil/mujoco/testbed.hpp"
 #include "spacehil/robot/ideal_robot.hpp"
+#include "spacehil/runtime/emulation_mockup.hpp"
 #include "spacehil/runtime/hil_loop.hpp"
 #include "spacehil/validation/emulation_reference.hpp"
 #include "support/allocation_counter.hpp"
@@ -247,6 +248,28 @@ TEST(EmulationReactive, EmulatedTargetTakesTheServicersImpulseAndFollowsThePureS
               heavy_drift_bound * 1e3);
   EXPECT_LT(heavy_pushed, heavy_drift_bound);
   EXPECT_LT(heavy_vs_kinematic, heavy_drift_bound);
+
+  // The log keeps the box where the emulation had it (r_target_ine, q_ine_target: render draws
+  // it from them): the reactive one along the pure simulation's free body, the kinematic one on
+  // the torque-free body propagated here from the scenario.
+  double logged_vs_pure = 0.0, kinematic_vs_model = 0.0;
+  for (std::size_t i = 0; i < std::min(r.log.size(), ref.size()); ++i)
+    logged_vs_pure = std::max(logged_vs_pure, (v3(r.log[i].r_target_ine) - ref[i].r_mockup_ine).norm());
+  FreeBody body = mockup_free_body(kinematic.testbed.mockup, kinematic.system.satellite, kinematic.satellite_initial);
+  for (std::size_t i = 0; i < k.log.size(); ++i) {
+    const MockupMotion m = mockup_in_inertial(body);
+    const Eigen::Quaterniond q(m.R);
+    const auto& ql = k.log[i].q_ine_target;
+    kinematic_vs_model = std::max({kinematic_vs_model, (v3(k.log[i].r_target_ine) - m.r).norm(),
+                                   std::min(Eigen::Vector4d(ql[0] - q.w(), ql[1] - q.x(), ql[2] - q.y(), ql[3] - q.z()).norm(),
+                                            Eigen::Vector4d(ql[0] + q.w(), ql[1] + q.x(), ql[2] + q.y(), ql[3] + q.z()).norm())});
+    body.advance(sc.control_period);
+  }
+  std::printf("logged box: reactive vs pure %.3f mm at most; kinematic vs its model %.2e\n", logged_vs_pure * 1e3,
+              kinematic_vs_model);
+  EXPECT_LT(logged_vs_pure, 5e-3);
+  EXPECT_GT((v3(r.log.back().r_target_ine) - v3(k.log.back().r_target_ine)).norm(), 0.05);  // pushed away
+  EXPECT_LT(kinematic_vs_model, 1e-12);
 }
 
 // A robot without the mount sensor (the ideal robot here; over FRI likewise): a reactive target

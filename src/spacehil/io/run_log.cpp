@@ -133,9 +133,9 @@ constexpr std::array kFields{
                        "abort reason: 0 none, 1 timeout, 2 lost tracking, 3 limits, "
                        "4 grasp rejected"),
     SPACEHIL_LOG_FIELD(r_target_ine, Float64, 3, "m", "", "x,y,z", "target",
-                       "target CoM position in Pi_ine"),
+                       "target CoM position in Pi_ine (an emulation's moving mock-up: the box centre)"),
     SPACEHIL_LOG_FIELD(q_ine_target, Float64, 4, "1", "", "w,x,y,z", "target",
-                       "target attitude as a unit quaternion"),
+                       "target attitude as a unit quaternion (an emulation's moving mock-up: the box axes)"),
     SPACEHIL_LOG_FIELD(v_target_ine, Float64, 3, "m/s", "", "x,y,z", "target",
                        "target CoM velocity, inertial"),
     SPACEHIL_LOG_FIELD(omega_target_ine, Float64, 3, "rad/s", "", "x,y,z", "target",

@@ -44,7 +44,10 @@ class Track {
     if (log.has("capture_phase") && log.has("r_target_ine") && log.has("q_ine_target")) {
       const std::vector<double>& phase = log.scalar("capture_phase");
       target_ = std::any_of(phase.begin(), phase.end(), [](double p) { return p != 0.0; });
-      if (target_) {
+      // An emulation's moving mock-up keeps its box in the same columns (logs from 2026-12-22).
+      logged_mockup_ = !target_ && log.has("theta_emulated") &&
+                       log.array("q_ine_target").cwiseAbs().maxCoeff() > 0.0;
+      if (target_ || logged_mockup_) {
         rt_ = &log.array("r_target_ine");
         qt_ = &log.array("q_ine_target");
       }
@@ -104,6 +107,7 @@ class Track {
   }
 
   bool has_target() const { return target_; }
+  bool has_logged_mockup() const { return logged_mockup_; }
   // The target's CoM pose in the inertial frame.
   std::pair<Vector3d, Matrix3d> target(double t) const {
     const auto [i, a] = locate(t);
@@ -131,6 +135,7 @@ class Track {
   static constexpr double kTimeSlack = 1e-6;
 
   bool target_ = false;
+  bool logged_mockup_ = false;
   const Eigen::MatrixXd* rt_ = nullptr;
   const Eigen::MatrixXd* qt_ = nullptr;
 
@@ -363,9 +368,14 @@ bool mockup_in_scene(const SceneRenderer& r, const Track& track, double t, const
   Vector3d c_base = mv.mockup.center_base;
   if (mv.mockup.moving) {
     const double tb = testbed ? std::max(track.start(), t - mv.delay) : t;
-    FreeBody body = mv.body0;
-    body.advance(tb - track.start());
-    const MockupMotion m = mockup_in_inertial(body);
+    MockupMotion m;
+    if (track.has_logged_mockup()) {  // the emulation's own box: a reactive one went where pushed
+      std::tie(m.r, m.R) = track.target(tb);
+    } else {  // older logs: the kinematic body from its start
+      FreeBody body = mv.body0;
+      body.advance(tb - track.start());
+      m = mockup_in_inertial(body);
+    }
     if (!testbed) {
       c = m.r;
       R = m.R;

@@ -73,6 +73,7 @@ EmulatedMockup::EmulatedMockup(const Scenario& sc, double period)
 
 void EmulatedMockup::reset() {
   body_ = body0_;
+  inertial_ = mockup_in_inertial(body_);
   k_ = 0;
 }
 
@@ -84,7 +85,8 @@ const MockupMotion& EmulatedMockup::seen_by_robot(std::uint64_t i) const {
 void EmulatedMockup::step(const SatellitePose& pose, const Vector6d& v_satellite, const Vector6d& wrench_box) {
   if (!enabled_) return;
   const auto slot = [](std::uint64_t k) { return static_cast<std::size_t>(k % kRing); };
-  ring_[slot(k_)] = mockup_in_base(sc_.system.satellite, pose, v_satellite, mockup_in_inertial(body_));
+  inertial_ = mockup_in_inertial(body_);
+  ring_[slot(k_)] = mockup_in_base(sc_.system.satellite, pose, v_satellite, inertial_);
   const auto d = static_cast<std::uint64_t>(std::max(0, sc_.emulation.command_delay_cycles));
   sent_ = ring_[slot(k_ >= d ? k_ - d : 0)];
   if (sc_.testbed.mockup.reactive) {

@@ -79,6 +79,9 @@ class EmulatedMockup {
   const MockupMotion& seen_by_robot(std::uint64_t i) const;
   std::uint64_t steps() const { return k_; }
   const FreeBody& body() const { return body_; }
+  // The box in the inertial frame at the latest step's measurement (before it advanced): what
+  // the log keeps (r_target_ine, q_ine_target), since a reactive one's path is in no model.
+  const MockupMotion& inertial() const { return inertial_; }
 
  private:
   static constexpr int kRing = kMaxEmulationDelayCycles + 2;
@@ -87,6 +90,7 @@ class EmulatedMockup {
   double period_ = 0.0;
   FreeBody body0_, body_;
   std::array<MockupMotion, kRing> ring_{};
+  MockupMotion inertial_;
   std::uint64_t k_ = 0;
   MockupMotion sent_;
 };

@@ -279,7 +279,11 @@ void HilLoop::log_cycle(double dt, double compute, std::uint32_t faults) {
     fill_end_effector_record(plant_.output(), sc_.system.arm.n_ee, r_ees_desired_ine_,
                              Theta_ees_desired_ine_, record_);
   if (capture_.enabled()) fill_capture_record(capture_.cycle(), capture_.abort_reason(), record_);
-  if (emulation_.enabled()) fill_emulation_record(emulation_.cycle(), record_);
+  if (emulation_.enabled()) {
+    fill_emulation_record(emulation_.cycle(), record_);
+    // A moving mock-up's box in the target columns (no capture runs beside an emulation).
+    if (emulation_.mockup().enabled()) fill_mockup_record(emulation_.mockup().inertial(), record_);
+  }
   if (!opt_.log(record_)) ++summary_.log_records_rejected;
 }
 

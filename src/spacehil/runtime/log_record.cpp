@@ -87,6 +87,14 @@ void fill_capture_record(const CaptureCycle& c, CaptureAbort abort, LogRecord& r
   rec.kinetic_energy = c.kinetic_energy;
 }
 
+void fill_mockup_record(const MockupMotion& box_ine, LogRecord& rec) {
+  copy3(rec.r_target_ine, box_ine.r);
+  const Eigen::Quaterniond q(box_ine.R);
+  rec.q_ine_target = {q.w(), q.x(), q.y(), q.z()};
+  copy3(rec.v_target_ine, box_ine.v);
+  copy3(rec.omega_target_ine, box_ine.w);
+}
+
 void fill_emulation_record(const EmulationCycle& c, LogRecord& rec) {
   copyj(rec.theta_emulated, c.theta_emulated);
   copyj(rec.tau_external, c.tau_ext);

@@ -133,7 +133,10 @@ enum class CaptureAbort : std::uint32_t;
 void fill_capture_record(const CaptureCycle& capture, CaptureAbort abort, LogRecord& record);
 
 struct EmulationCycle;
+struct MockupMotion;
 // The emulation's part of a record (runtime/emulation.hpp).
 void fill_emulation_record(const EmulationCycle& emulation, LogRecord& record);
+// A moving mock-up's box (centre and axes, inertial frame) into r_target_ine / q_ine_target.
+void fill_mockup_record(const MockupMotion& box_ine, LogRecord& record);
 
 }  // namespace spacehil
