@@ -28,6 +28,25 @@ std::size_t slot(std::int64_t k) {
   return static_cast<std::size_t>(((k % n) + n) % n);
 }
 
+// A stop for an input the options need and the robot does not report: the option that asks
+// for it and what the robot lacks (nullptr for the other limits).
+struct MissingInput {
+  const char* option;
+  const char* lacking;
+};
+const MissingInput* missing_input(EmulationLimit limit) {
+  static constexpr MissingInput wrench{"emulation.external_torque is wrist_wrench", "wrist force/torque sensor"};
+  static constexpr MissingInput external{"emulation.external_torque is fri", "external joint torque"};
+  static constexpr MissingInput mount{"testbed.mockup.motion.reactive is true",
+                                      "force/torque sensor at the mock-up's mount"};
+  switch (limit) {
+    case EmulationLimit::NoWrench: return &wrench;
+    case EmulationLimit::NoExternalTorque: return &external;
+    case EmulationLimit::NoMockupWrench: return &mount;
+    default: return nullptr;
+  }
+}
+
 }  // namespace
 
 const char* to_string(EmulationLimit limit) {
@@ -248,7 +267,7 @@ bool Emulation::step(const RobotState& robot, const EndEffectorTarget& target,
   const auto k = static_cast<std::int64_t>(k_);
   // 1. External torque, the environment's work through the robot over the last period.
   external_torque(robot);
-  if (limit_ == EmulationLimit::NoWrench || limit_ == EmulationLimit::NoExternalTorque) return false;
+  if (missing_input(limit_) != nullptr) return false;
   // A reactive target moves under the wrench at its mount: without it the target would be
   // emulated as if nothing touched it while the arm pushes it.
   if (mockup_.reactive()) {
@@ -383,26 +402,19 @@ bool Emulation::step(const RobotState& robot, const EndEffectorTarget& target,
 std::string Emulation::limit_message(double t) const {
   char buf[256];
   const double deg = 180.0 / std::numbers::pi;
+  if (const MissingInput* m = missing_input(limit_)) {
+    std::snprintf(buf, sizeof buf, "emulation stopped at t = %.3f s: %s, but the robot reports no %s (robot stopped)",
+                  t, m->option, m->lacking);
+    return buf;
+  }
   switch (limit_) {
     case EmulationLimit::None: return {};
     case EmulationLimit::NonFinite:
       std::snprintf(buf, sizeof buf, "emulation stopped at t = %.3f s: the emulated state became non-finite", t);
       break;
     case EmulationLimit::NoWrench:
-      std::snprintf(buf, sizeof buf,
-                    "emulation stopped at t = %.3f s: emulation.external_torque is wrist_wrench, but the "
-                    "robot reports no wrist force/torque sensor (robot stopped)", t);
-      break;
     case EmulationLimit::NoExternalTorque:
-      std::snprintf(buf, sizeof buf,
-                    "emulation stopped at t = %.3f s: emulation.external_torque is fri, but the "
-                    "robot reports no external joint torque (robot stopped)", t);
-      break;
-    case EmulationLimit::NoMockupWrench:
-      std::snprintf(buf, sizeof buf,
-                    "emulation stopped at t = %.3f s: testbed.mockup.motion.reactive is true, but the "
-                    "robot reports no force/torque sensor at the mock-up's mount (robot stopped)", t);
-      break;
+    case EmulationLimit::NoMockupWrench: break;  // above
     case EmulationLimit::ExternalTorque:
       std::snprintf(buf, sizeof buf,
                     "emulation stopped at t = %.3f s: external torque on joint %d is %.1f N m, "
